@@ -1,0 +1,92 @@
+// `trackgrasp bench pipe`: the PIPE benchmark table (bench/pipe_report.hpp), optionally as JSON.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "bench/pipe_report.hpp"
+#include "commands.hpp"
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::apps {
+namespace {
+
+struct BenchPipeFlags {
+  std::string json;
+  std::string sizes;
+  bool sizes_given = false;  // `--sizes ''` is an error, not "the default"
+  bool quick = false;
+};
+
+// Opens the JSON output before anything is measured, so that a bad path fails in a second,
+// not after minutes; the temporary is removed if the run fails (no file left behind).
+std::unique_ptr<core::AtomicFile> open_json(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code ec;
+  if (fs::is_directory(target, ec))
+    throw core::Error("--json", path, "is a folder (expected a file path)");
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(parent, ec))
+    throw core::Error("--json", path,
+                      "its folder does not exist (expected a path in an existing folder)");
+  try {
+    return std::make_unique<core::AtomicFile>(target);
+  } catch (const core::Error&) {
+    throw core::Error("--json", path, "cannot open for writing (expected a writable path)");
+  }
+}
+
+void run_bench_pipe(const BenchPipeFlags& flags) {
+  bench::PipeBenchOptions options;
+  options.quick = flags.quick;
+  if (flags.sizes_given) options.sizes = bench::parse_sizes(flags.sizes, "--sizes");
+  std::unique_ptr<core::AtomicFile> json;
+  if (!flags.json.empty()) json = open_json(flags.json);
+
+  const bench::PipeReport report = bench::run_pipe_bench(options, &std::cerr);
+  bench::print_pipe_table(report, std::cout);
+  if (json) {
+    json->stream() << bench::pipe_report_json(report);
+    json->commit();
+    std::cout << "\nwrote " << flags.json << "\n";
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  CLI::App* bench =
+      app.add_subcommand("bench", "Benchmarks (DESIGN §9); see `trackgrasp bench pipe --help`");
+  bench->require_subcommand(1);
+
+  auto flags = std::make_shared<BenchPipeFlags>();
+  CLI::App* pipe = bench->add_subcommand(
+      "pipe",
+      "PIPE benchmark: per stage and whole cycle of two cameras — scalar reference, SIMD, SIMD + "
+      "TBB on 2 threads and an equivalent composed of OpenCV calls — measured in one run. Prints "
+      "µs per cycle, headroom = (1/60 s) / time and the ratio to OpenCV, and checks the issue's "
+      "targets.");
+  pipe->add_option("--json", flags->json,
+                   "Also write the results as JSON to this file (records {stage, impl, width, "
+                   "height, threads, us_per_cycle}, machine, timing method, targets)");
+  CLI::Option* sizes = pipe->add_option(
+      "--sizes", flags->sizes,
+      "Comma-separated square image sides (default 256,512,1024,2048; with --quick "
+      "256,512,1024)");
+  pipe->add_flag("--quick", flags->quick,
+                 "Few repetitions (3 short batches) and no 2048 unless --sizes asks: a smoke run");
+  pipe->footer(
+      "Example:\n"
+      "  trackgrasp bench pipe --quick --sizes 256,512 --json pipe_bench.json\n"
+      "Sizes up to 256 use the pipe1993 profile, larger ones the wide profile. The table goes to\n"
+      "stdout, progress to stderr; the JSON is written atomically (complete or absent).");
+  pipe->callback([flags, sizes] {
+    flags->sizes_given = sizes->count() > 0;
+    run_bench_pipe(*flags);
+  });
+}
+
+}  // namespace trackgrasp::apps

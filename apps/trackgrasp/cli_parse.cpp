@@ -1,0 +1,41 @@
+#include "cli_parse.hpp"
+
+#include <charconv>
+
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::apps {
+namespace {
+template <typename T>
+bool parse_whole(const std::string& s, T& out) {
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
+}
+}  // namespace
+
+Size parse_size(const std::string& text, const std::string& flag) {
+  const auto x = text.find('x');
+  Size s;
+  if (x == std::string::npos || !parse_whole(text.substr(0, x), s.width) ||
+      !parse_whole(text.substr(x + 1), s.height))
+    throw core::Error(flag, text, "expected WxH, e.g. 256x256");
+  if (s.width <= 0 || s.height <= 0) throw core::Error(flag, text, "expected a positive width and height");
+  return s;
+}
+
+Range parse_range(const std::string& text, const std::string& flag) {
+  const auto c = text.find(':');
+  Range r;
+  if (c == std::string::npos || !parse_whole(text.substr(0, c), r.first) ||
+      !parse_whole(text.substr(c + 1), r.last) || r.first < 0 || r.first > r.last)
+    throw core::Error(flag, text, "expected A:B with 0 ≤ A ≤ B");
+  return r;
+}
+
+int parse_int(const std::string& text, const std::string& flag) {
+  int v = 0;
+  if (!parse_whole(text, v)) throw core::Error(flag, text, "expected a whole number");
+  return v;
+}
+
+}  // namespace trackgrasp::apps

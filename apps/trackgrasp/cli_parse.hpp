@@ -1,0 +1,24 @@
+#pragma once
+// Small, strict parsers for flag values; each throws core::Error naming the flag.
+#include <cstdint>
+#include <string>
+
+namespace trackgrasp::apps {
+
+struct Size {
+  int width = 0;
+  int height = 0;
+};
+struct Range {
+  std::int64_t first = 0;
+  std::int64_t last = 0;
+};
+
+/// "WxH" with both positive, e.g. "256x256".
+Size parse_size(const std::string& text, const std::string& flag);
+/// "A:B" with A ≤ B, both ≥ 0.
+Range parse_range(const std::string& text, const std::string& flag);
+/// A whole decimal number, nothing else.
+int parse_int(const std::string& text, const std::string& flag);
+
+}  // namespace trackgrasp::apps

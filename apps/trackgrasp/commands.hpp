@@ -1,0 +1,10 @@
+#pragma once
+// Each subcommand lives in its own file and registers itself on the top-level app here.
+#include <CLI/CLI.hpp>
+
+namespace trackgrasp::apps {
+
+void add_pipe_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+
+}  // namespace trackgrasp::apps

@@ -1,0 +1,41 @@
+#pragma once
+// Output files that are either complete or absent.
+//
+// Usage:
+//     AtomicFile out("run/centroids.csv");   // opens "run/centroids.csv.tmp.<pid>"
+//     out.stream() << "cycle_out,...\n";
+//     out.commit();                           // flush, close, rename into place
+// If `commit()` is never reached (an exception, an early return) the destructor removes the
+// temporary, so a failed run leaves no half-written file behind (brief: "Nothing is lost").
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+#include <cstdint>
+
+namespace trackgrasp::core {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path target);
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile();
+
+  std::ostream& stream() { return out_; }
+  /// Flushes, closes and renames the temporary onto the target. Throws Error on I/O failure.
+  void commit();
+  const std::filesystem::path& target() const { return target_; }
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+/// Writes `bytes` to `target` atomically (temporary + rename). Throws Error on failure.
+void write_file_atomically(const std::filesystem::path& target,
+                           const std::vector<std::uint8_t>& bytes);
+
+}  // namespace trackgrasp::core

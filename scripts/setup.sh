@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# One-step set-up on a fresh Debian 12 machine: install every Debian package the project uses,
+# then configure and build Release into build/. Re-running it is cheap (apt and ninja skip
+# what is already done). Run as root or with sudo available.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libopencv-dev          # images, video, the OpenCV benchmark peer, calibration
+  libeigen3-dev          # geometry
+  libtbb-dev             # threads
+  libhwy-dev             # Google Highway SIMD with runtime dispatch
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
+  libosmesa6-dev libegl-dev   # off-screen rendering (render module)
+  gnuplot-nox            # plots from the CSVs the commands write
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$(nproc)"
+echo "setup: built into build/ (CLI: build/apps/trackgrasp/trackgrasp)"

@@ -1,0 +1,51 @@
+# One GoogleTest binary per module folder. Files named *_slow_test.cpp go into a second binary
+# labelled "slow"; everything else is labelled "quick" (`ctest -L quick` for a fast subset).
+include(GoogleTest)
+
+file(GLOB support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(trackgrasp_test_support STATIC ${support_srcs})
+target_include_directories(trackgrasp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trackgrasp_test_support PUBLIC trackgrasp::core GTest::gtest)
+trackgrasp_warnings(trackgrasp_test_support)
+
+function(trackgrasp_module_tests module)
+  cmake_parse_arguments(T "" "" "DEPS;INCLUDES" ${ARGN})
+  file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  set(quick "")
+  set(slow "")
+  foreach(f ${all})
+    if(f MATCHES "_slow_test\\.cpp$")
+      list(APPEND slow ${f})
+    else()
+      list(APPEND quick ${f})
+    endif()
+  endforeach()
+  foreach(kind quick slow)
+    if(${kind})
+      set(exe ${module}_${kind}_tests)
+      add_executable(${exe} ${${kind}})
+      target_link_libraries(${exe} PRIVATE trackgrasp_test_support ${T_DEPS} GTest::gtest_main)
+      target_include_directories(${exe} PRIVATE ${T_INCLUDES})
+      trackgrasp_warnings(${exe})
+      gtest_discover_tests(${exe} PROPERTIES LABELS "${kind};${module}" DISCOVERY_TIMEOUT 60)
+    endif()
+  endforeach()
+endfunction()
+
+trackgrasp_module_tests(core DEPS trackgrasp::core)
+# pipe_emu tests may reach the private backend headers (src/) to test schedules directly.
+trackgrasp_module_tests(pipe_emu DEPS trackgrasp::pipe_emu hwy::hwy TBB::tbb ${OpenCV_LIBS}
+                        INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)
+trackgrasp_module_tests(bench DEPS trackgrasp_bench_report)
+
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp)
+if(cli_tests)
+  add_executable(apps_tests ${cli_tests})
+  target_link_libraries(apps_tests PRIVATE trackgrasp_test_support trackgrasp::pipe_emu GTest::gtest_main)
+  target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>")
+  trackgrasp_warnings(apps_tests)
+  add_dependencies(apps_tests trackgrasp)
+  gtest_discover_tests(apps_tests PROPERTIES LABELS "quick;apps" DISCOVERY_TIMEOUT 60)
+endif()
+
+add_subdirectory(install)

@@ -1,0 +1,9 @@
+# Installs the project into a scratch prefix and builds a tiny consumer against it with
+# find_package(trackgrasp) — the proof that the exported package config works.
+add_test(NAME install.consumer_builds_against_installed_tree
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                 -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(install.consumer_builds_against_installed_tree PROPERTIES LABELS "slow;install" TIMEOUT 600)

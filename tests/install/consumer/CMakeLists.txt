@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.22)
+project(trackgrasp_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(trackgrasp REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE trackgrasp::pipe_emu)

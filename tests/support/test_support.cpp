@@ -1,0 +1,62 @@
+#include "test_support.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace trackgrasp::testing {
+
+std::optional<std::filesystem::path> test_data_dir() {
+  const char* v = std::getenv("TRACKGRASP_TEST_DATA");
+  if (v == nullptr || *v == '\0') return std::nullopt;
+  return std::filesystem::absolute(v);
+}
+
+CommandResult run_command(const std::vector<std::string>& argv) {
+  // stdout and stderr go to temporary files: simple, and no pipe can fill up and block.
+  const auto dir = make_scratch_dir("cmd");
+  const std::string out_path = (dir / "out").string(), err_path = (dir / "err").string();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  CommandResult r;
+  pid_t pid = 0;
+  if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) == 0) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  const auto read = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = read(out_path);
+  r.err = read(err_path);
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+std::filesystem::path make_scratch_dir(const std::string& name) {
+  static std::atomic<int> counter{0};
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("trackgrasp_test_" + std::to_string(::getpid()) + "_" +
+                    std::to_string(counter++) + "_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace trackgrasp::testing

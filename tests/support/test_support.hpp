@@ -1,0 +1,56 @@
+#pragma once
+// Helpers shared by the test suites: seeded random images and the sample-data folder.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "trackgrasp/core/image.hpp"
+
+namespace trackgrasp::testing {
+
+/// A plane of uniformly random values in [lo, hi], reproducible from `seed`. When `stride_pad`
+/// is true the view's stride is deliberately larger than the plane's default alignment padding
+/// would make it — callers use `view()` of the returned plane as usual.
+template <typename T>
+core::Plane<T> random_plane(int width, int height, std::uint32_t seed, int lo, int hi) {
+  core::Plane<T> p(width, height);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> dist(lo, hi);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) p.row(y)[x] = static_cast<T>(dist(rng));
+  return p;
+}
+
+/// The folder named by TRACKGRASP_TEST_DATA, or nothing when the variable is unset.
+std::optional<std::filesystem::path> test_data_dir();
+
+/// What a command printed and how it ended.
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+/// Runs `argv` (no shell: arguments are passed as they are) and collects its output.
+CommandResult run_command(const std::vector<std::string>& argv);
+
+/// A unique empty scratch folder under the build tree's temp area, removed by the caller's
+/// fixture (or left for inspection when a test fails).
+std::filesystem::path make_scratch_dir(const std::string& name);
+
+}  // namespace trackgrasp::testing
+
+/// Skips (with a clear reason) when TRACKGRASP_TEST_DATA is unset; fails when it is set but
+/// `file` is not in it. Binds `var` to the file's full path.
+#define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                                                  \
+  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                                  \
+  if (!var##_dir)                                                                                 \
+    GTEST_SKIP() << "TRACKGRASP_TEST_DATA is not set: this test needs the sample data (" << file \
+                 << "); CI sets it to ../shared/data";                                            \
+  const std::filesystem::path var = *var##_dir / (file);                                          \
+  ASSERT_TRUE(std::filesystem::exists(var)) << var << " is missing from TRACKGRASP_TEST_DATA"
