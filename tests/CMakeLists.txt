@@ -37,6 +37,12 @@ trackgrasp_module_tests(core DEPS trackgrasp::core)
 trackgrasp_module_tests(pipe_emu DEPS trackgrasp::pipe_emu hwy::hwy TBB::tbb ${OpenCV_LIBS}
                         INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)
 trackgrasp_module_tests(bench DEPS trackgrasp_bench_report)
+foreach(m world control render)
+  if(TARGET trackgrasp_${m})
+    trackgrasp_module_tests(${m} DEPS trackgrasp::${m} trackgrasp::world trackgrasp::control ${OpenCV_LIBS}
+                            INCLUDES ${CMAKE_SOURCE_DIR}/${m}/src)
+  endif()
+endforeach()
 
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp)
 if(cli_tests)

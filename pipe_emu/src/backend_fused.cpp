@@ -13,7 +13,6 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "backend_fused.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
-
 #include "hwy/highway.h"
 #include "simd_rows-inl.h"
 
@@ -51,23 +50,27 @@ inline bool s_pixel(const MeasureJob& j, const uint16_t* vs, const int16_t* vd, 
   return normal_flow_value(j.gain, it, d) >= j.threshold;
 }
 
-// S for the pixels [x, x + Lanes(du)) into bits (x a multiple of 8, so whole bytes); true
-// when any is set. The constants come by value: the byte stores into `bits` may alias anything
+// S for the pixels [x, x + Lanes(du)) into bits (x a multiple of 8, so whole bytes).
+// The constants come by value: the byte stores into `bits` may alias anything
 // a reference points to, which would make the compiler reload (and recompute) them per vector.
 template <int kShift, class D>
-HWY_INLINE bool s_vector(D du, int it_min, int gain, int threshold, const uint16_t* vs,
-                         const int16_t* vd, const uint8_t* a, const uint8_t* b, int x,
-                         uint8_t* bits) {
+HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16_t* vs,
+                         const int16_t* vd, const uint8_t* it_row, int x, uint8_t* bits) {
   const hn::RebindToSigned<D> di;
   const hn::Rebind<uint8_t, D> d8;
-  const auto it = hn::BitCast(du, hn::Abs(hn::Sub(hn::BitCast(di, hn::PromoteTo(du, hn::LoadU(d8, a + x))),
-                                                  hn::BitCast(di, hn::PromoteTo(du, hn::LoadU(d8, b + x))))));
-  // Bits stay as cleared: nothing below ⌈T/K⌉ can be set.
-  if (hn::AllFalse(du, hn::Gt(it, hn::Set(du, static_cast<uint16_t>(it_min - 1))))) return false;
+  const auto it = hn::PromoteTo(du, hn::LoadU(d8, it_row + x));
+  // Nothing below ⌈T/K⌉ can be set.
+  constexpr std::size_t kBytes = hn::MaxLanes(D()) / 8;
+  if (hn::AllFalse(du, hn::Gt(it, hn::Set(du, static_cast<uint16_t>(it_min - 1))))) {
+    std::memset(bits + x / 8, 0, kBytes);
+    return;
+  }
   const auto c255 = hn::Set(du, 255);
-  const auto gx = hn::Sub(hn::BitCast(di, hn::LoadU(du, vs + x + 1)), hn::BitCast(di, hn::LoadU(du, vs + x - 1)));
+  const auto gx = hn::Sub(hn::BitCast(di, hn::LoadU(du, vs + x + 1)),
+                          hn::BitCast(di, hn::LoadU(du, vs + x - 1)));
   const auto c = hn::LoadU(di, vd + x);
-  const auto gy = hn::Add(hn::Add(hn::LoadU(di, vd + x - 1), hn::LoadU(di, vd + x + 1)), hn::Add(c, c));
+  const auto gy =
+      hn::Add(hn::Add(hn::LoadU(di, vd + x - 1), hn::LoadU(di, vd + x + 1)), hn::Add(c, c));
   // |G| ≤ 1020: after >> 2 or more it is ≤ 255 and needs no clamp.
   auto ax = hn::ShiftRight<kShift>(hn::BitCast(du, hn::Abs(gx)));
   auto ay = hn::ShiftRight<kShift>(hn::BitCast(du, hn::Abs(gy)));
@@ -79,20 +82,16 @@ HWY_INLINE bool s_vector(D du, int it_min, int gain, int threshold, const uint16
   const auto lhs = hn::Mul(it, hn::Set(du, static_cast<uint16_t>(gain)));
   const auto rhs = hn::Sub(hn::Mul(dd, hn::Set(du, static_cast<uint16_t>(threshold))),
                            hn::AverageRound(dd, hn::Set(du, 1)));
-  const auto set = hn::Gt(lhs, rhs);
-  hn::StoreMaskBits(du, set, bits + x / 8);
-  return !hn::AllFalse(du, set);
+  hn::StoreMaskBits(du, hn::Gt(lhs, rhs), bits + x / 8);
 }
 
-// ⌈T/K⌉ ≥ 1 for 1 ≤ T ≤ 255: the smallest It that can be set.
-inline int it_min_of(const MeasureJob& j) { return (j.threshold + j.gain - 1) / j.gain; }
-
-// A cheap first look at row y (u8 lanes): does It reach ⌈T/K⌉ anywhere?
-bool row_may_move(const MeasureJob& j, int y) {
+// Stage 4 for row y into `it_out` (u8 lanes), and a cheap first look: does It reach ⌈T/K⌉
+// anywhere? The S pass then widens It from there instead of differencing the frames again.
+bool temporal_row(const MeasureJob& j, int y, uint8_t* it_out) {
   const int w = j.width;
   const uint8_t* a = j.a.row(y);
   const uint8_t* b = j.b.row(y);
-  const int it_min = it_min_of(j);
+  const int it_min = j.it_min;
   const hn::ScalableTag<uint8_t> d8;
   const int n8 = static_cast<int>(hn::Lanes(d8));
   auto most = hn::Zero(d8);
@@ -102,10 +101,16 @@ bool row_may_move(const MeasureJob& j, int y) {
       [&](int x) {
         const auto va = hn::LoadU(d8, a + x);
         const auto vb = hn::LoadU(d8, b + x);
-        most = hn::Max(most, hn::Or(hn::SaturatedSub(va, vb), hn::SaturatedSub(vb, va)));
+        const auto it = hn::Or(hn::SaturatedSub(va, vb), hn::SaturatedSub(vb, va));
+        hn::StoreU(it, d8, it_out + x);
+        most = hn::Max(most, it);
       },
-      [&](int x) { most1 = std::max(most1, std::abs(a[x] - b[x])); });
-  return most1 >= it_min || !hn::AllFalse(d8, hn::Gt(most, hn::Set(d8, static_cast<uint8_t>(it_min - 1))));
+      [&](int x) {
+        it_out[x] = static_cast<uint8_t>(std::abs(a[x] - b[x]));
+        most1 = std::max(most1, int{it_out[x]});
+      });
+  return most1 >= it_min ||
+         !hn::AllFalse(d8, hn::Gt(most, hn::Set(d8, static_cast<uint8_t>(it_min - 1))));
 }
 
 // Stage 5's vertical pass for row y into the buffers of y's parity.
@@ -115,38 +120,38 @@ void sobel_vertical_row(const MeasureJob& j, BandBuffers& buf, int y) {
                  buf.sobel_vs[y & 1], buf.sobel_vd[y & 1]);
 }
 
-// S row y for 1 ≤ T ≤ 255 into `bits` (words [0, buf.words), cleared here), from the vertical
-// sums of y (sobel_vertical_row). True when any pixel is set.
+// S row y for 1 ≤ T ≤ 255 into `bits` (all of words [0, buf.words) written), from the
+// vertical sums of y (sobel_vertical_row). Whether any bit ended up set is not tracked: a test per
+// vector costs more than emit_row's skipping of zero words.
 template <int kShift>
-bool s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
+void s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
   const int w = j.width;
   const uint8_t* a = j.a.row(y);
   const uint8_t* b = j.b.row(y);
   const uint16_t* vs = buf.sobel_vs[y & 1];
   const int16_t* vd = buf.sobel_vd[y & 1];
-  std::fill_n(bits, buf.words, uint64_t{0});
-  bool any = false;
   int x = 0;
 #if HWY_TARGET != HWY_SCALAR  // one-lane vectors cannot pack whole bytes of bits
   const int gain = j.gain;
   const int t = j.threshold;
-  const int it_min = it_min_of(j);
+  const int it_min = j.it_min;
+  const uint8_t* it_row = buf.it_row[y & 1];
   uint8_t* bytes = reinterpret_cast<uint8_t*>(bits);
   const hn::ScalableTag<uint16_t> du;
   const int n = static_cast<int>(hn::Lanes(du));
-  for (; x + n <= w; x += n) any |= s_vector<kShift>(du, it_min, gain, t, vs, vd, a, b, x, bytes);
+  for (; x + n <= w; x += n) s_vector<kShift>(du, it_min, gain, t, vs, vd, it_row, x, bytes);
   if (n > 8) {  // a narrower vector for what is left, then single pixels
     const hn::CappedTag<uint16_t, 8> du8;
-    for (; x + 8 <= w; x += 8) any |= s_vector<kShift>(du8, it_min, gain, t, vs, vd, a, b, x, bytes);
+    for (; x + 8 <= w; x += 8) s_vector<kShift>(du8, it_min, gain, t, vs, vd, it_row, x, bytes);
   }
 #endif
-  for (; x < w; ++x) {
-    if (s_pixel(j, vs, vd, a, b, x)) {
-      bits[x >> 6] |= uint64_t{1} << (x & 63);
-      any = true;
-    }
-  }
-  return any;
+  // The vectors wrote whole bytes up to x (a multiple of 8); the rest, up to the end of the
+  // last word, is cleared and then set pixel by pixel.
+  const int written = x / 8;
+  std::memset(reinterpret_cast<uint8_t*>(bits) + written, 0,
+              static_cast<std::size_t>(8 * buf.words - written));
+  for (; x < w; ++x)
+    if (s_pixel(j, vs, vd, a, b, x)) bits[x >> 6] |= uint64_t{1} << (x & 63);
 }
 
 // Every pixel of [0, w) set (T ≤ 0: V ≥ T always).
@@ -199,8 +204,9 @@ void flush_columns(BandBuffers& buf) {
   const int n = static_cast<int>(hn::Lanes(d32));
   const int cols = 64 * buf.words;  // both buffers hold this many
   for (int x = 0; x < cols; x += n)
-    hn::StoreU(hn::Add(hn::LoadU(d32, buf.col32 + x), hn::PromoteTo(d32, hn::LoadU(d8, buf.col8 + x))),
-               d32, buf.col32 + x);
+    hn::StoreU(
+        hn::Add(hn::LoadU(d32, buf.col32 + x), hn::PromoteTo(d32, hn::LoadU(d8, buf.col8 + x))),
+        d32, buf.col32 + x);
   std::fill_n(buf.col8, cols, uint8_t{0});
 }
 
@@ -230,7 +236,7 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
     j.row_counts[m] = count;
   };
   int vertical_done = -2;  // the last row whose Sobel vertical pass is in its buffers
-  int lookahead_row = -2;  // the row whose row_may_move answer is in lookahead_moves
+  int lookahead_row = -2;  // the row whose temporal_row answer is in lookahead_moves
   bool lookahead_moves = false;
   const bool formula = j.threshold >= 1 && j.threshold <= 255;
   for (int r = y0 - 1; r <= y1; ++r) {
@@ -241,17 +247,19 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
       if (j.threshold <= 0) {
         s_row_all(j.width, words, bits);
         any = true;
-      } else if (formula && (lookahead_row == r ? lookahead_moves : row_may_move(j, r))) {
+      } else if (formula &&
+                 (lookahead_row == r ? lookahead_moves : temporal_row(j, r, buf.it_row[r & 1]))) {
         if (vertical_done != r) sobel_vertical_row(j, buf, r);
         if (r + 1 <= y1 && r + 1 < h) {
           lookahead_row = r + 1;
-          lookahead_moves = row_may_move(j, r + 1);
+          lookahead_moves = temporal_row(j, r + 1, buf.it_row[(r + 1) & 1]);
           if (lookahead_moves) {
             sobel_vertical_row(j, buf, r + 1);
             vertical_done = r + 1;
           }
         }
-        any = s_row<kShift>(j, buf, r, bits);
+        s_row<kShift>(j, buf, r, bits);
+        any = true;
       }
     }
     ring[slot] = any ? bits : buf.zero_bits;
@@ -268,22 +276,33 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
 
 void fused_measure_band(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
   switch (j.shift) {  // a compile-time shift: one instruction, and no clamp for shift ≥ 2
-    case 0: return measure_rows<0>(j, buf, y0, y1);
-    case 1: return measure_rows<1>(j, buf, y0, y1);
-    case 2: return measure_rows<2>(j, buf, y0, y1);
-    case 3: return measure_rows<3>(j, buf, y0, y1);
-    case 4: return measure_rows<4>(j, buf, y0, y1);
-    case 5: return measure_rows<5>(j, buf, y0, y1);
-    case 6: return measure_rows<6>(j, buf, y0, y1);
-    case 7: return measure_rows<7>(j, buf, y0, y1);
-    default: return measure_rows<8>(j, buf, y0, y1);
+    case 0:
+      return measure_rows<0>(j, buf, y0, y1);
+    case 1:
+      return measure_rows<1>(j, buf, y0, y1);
+    case 2:
+      return measure_rows<2>(j, buf, y0, y1);
+    case 3:
+      return measure_rows<3>(j, buf, y0, y1);
+    case 4:
+      return measure_rows<4>(j, buf, y0, y1);
+    case 5:
+      return measure_rows<5>(j, buf, y0, y1);
+    case 6:
+      return measure_rows<6>(j, buf, y0, y1);
+    case 7:
+      return measure_rows<7>(j, buf, y0, y1);
+    default:
+      return measure_rows<8>(j, buf, y0, y1);
   }
 }
 
 void fused_ingest_band(const IngestJob& j, BandBuffers& buf, int y0, int y1) {
   // Stage 1 right after stage 2 has read the row: it is still in L1. (Streaming stores for
   // this copy, which measure never reads, measured no better.)
-  const auto digitize = [&](int y) { copy_row(j.captured.row(y), j.captured.width, j.digitized.row(y)); };
+  const auto digitize = [&](int y) {
+    copy_row(j.captured.row(y), j.captured.width, j.digitized.row(y));
+  };
   const SmoothBuffers sb{{buf.smooth_v[0], buf.smooth_v[1]}, buf.zero_row};
   if (j.kernel == SmoothKernel::kBinomial5x5) {
     smooth_rows<2>(j.captured, y0, y1, j.border, sb, j.smoothed, digitize);
@@ -320,9 +339,11 @@ BandBuffers::BandBuffers(int w) : width(w), words((w + 63) / 64) {
   bits_.reset(words + 2, 5);
   for (int k = 0; k < 4; ++k) s_rows[k] = bits_.row(k) + 1;
   zero_bits = bits_.row(4) + 1;
-  bytes_.reset(std::max(round_up(w, 64), cols) + kPad, 2);
+  bytes_.reset(std::max(round_up(w, 64), cols) + kPad, 4);
   zero_row = bytes_.row(0);
   col8 = bytes_.row(1);
+  it_row[0] = bytes_.row(2);
+  it_row[1] = bytes_.row(3);
   col32_.reset(cols + kPad, 1);
   col32 = col32_.row(0);
 }
@@ -337,9 +358,12 @@ void measure_band(const MeasureJob& job, BandBuffers& buf, int y0, int y1) {
 }  // namespace fused
 
 namespace {
-// Bands only pay once a band has enough rows of work to outweigh a task hand-off and the two
-// recomputed halo rows (measured on the 2-core AVX-512 machine: see the report of the issue).
-constexpr long kMinPixelsPerBand = 128 * 1024;
+// A band must have enough work to outweigh a task hand-off and its two recomputed halo rows.
+// Measured on the 2-core AVX-512 machine, two cameras per cycle, 2 row threads against 1:
+// 256² (two bands of 32K pixels) random frames 49 → 34 µs, the sparse synthetic scene 23 →
+// 22 µs (a wash: its measure is mostly per-row overhead); 512² scene 95 → 55 µs; 2048² scene
+// 2.1 → 1.1 ms. Smaller bands were not measured to pay.
+constexpr long kMinPixelsPerBand = 32 * 1024;
 }  // namespace
 
 FusedBackend::FusedBackend(const PipeParams& params, int width, int height, int row_threads)
@@ -352,9 +376,11 @@ FusedBackend::FusedBackend(const PipeParams& params, int width, int height, int 
       scratch_(width) {
   const long pixels = static_cast<long>(width) * height;
   int bands = 1;
-  if (row_threads > 1) bands = static_cast<int>(std::min<long>(row_threads, pixels / kMinPixelsPerBand));
+  if (row_threads > 1)
+    bands = static_cast<int>(std::min<long>(row_threads, pixels / kMinPixelsPerBand));
   bands = std::clamp(bands, 1, std::max(1, height / 8));
-  for (int k = 0; k <= bands; ++k) band_rows_.push_back(static_cast<int>(static_cast<long>(height) * k / bands));
+  for (int k = 0; k <= bands; ++k)
+    band_rows_.push_back(static_cast<int>(static_cast<long>(height) * k / bands));
   buffers_.reserve(static_cast<std::size_t>(bands));
   for (int k = 0; k < bands; ++k) buffers_.emplace_back(width);
 }
@@ -379,7 +405,8 @@ void FusedBackend::ingest(core::ConstImageView<std::uint8_t> captured,
                           core::ImageView<std::uint8_t> smoothed) {
   const fused::IngestJob job{captured, digitized, smoothed, params_.smooth_kernel, params_.border};
   for_each_band([&](int k) {
-    fused::ingest_band(job, buffers_[static_cast<std::size_t>(k)], band_rows_[k], band_rows_[k + 1]);
+    fused::ingest_band(job, buffers_[static_cast<std::size_t>(k)], band_rows_[k],
+                       band_rows_[k + 1]);
   });
 }
 
@@ -394,9 +421,11 @@ void FusedBackend::measure(const FrameSet& frames, Histograms& out) {
   job.shift = params_.gradient_shift;
   job.gain = params_.lut_gain;
   job.threshold = params_.threshold;
+  job.it_min = (job.threshold + job.gain - 1) / job.gain;  // ⌈T/K⌉, used for 1 ≤ T ≤ 255
   job.row_counts = row_counts_.data();
   for_each_band([&](int k) {
-    fused::measure_band(job, buffers_[static_cast<std::size_t>(k)], band_rows_[k], band_rows_[k + 1]);
+    fused::measure_band(job, buffers_[static_cast<std::size_t>(k)], band_rows_[k],
+                        band_rows_[k + 1]);
   });
 
   // Stages 10–11 from the counts (backend_fused.hpp, step 3). Ramp values as the ramp-AND
@@ -412,7 +441,8 @@ void FusedBackend::measure(const FrameSet& frames, Histograms& out) {
       nonzero += c;
       if (v < bins.size()) bins[v] += c;
     }
-    const std::uint64_t all = static_cast<std::uint64_t>(width_) * static_cast<std::uint64_t>(height_);
+    const std::uint64_t all =
+        static_cast<std::uint64_t>(width_) * static_cast<std::uint64_t>(height_);
     if (!bins.empty()) bins[0] += static_cast<std::uint32_t>(all - nonzero);
     const int bits = params_.bin_bits();
     if (bits < 32)
@@ -427,25 +457,8 @@ void FusedBackend::measure(const FrameSet& frames, Histograms& out) {
 }
 
 void FusedBackend::measure_stages(const FrameSet& f, StageImages& s) {
-  // The stage order of StagewiseBackend::run_stages, with the simd kernels.
-  const KernelSet& k = kernels_;
-  k.temporal(temporal_minuend(f, params_.temporal_pair), temporal_subtrahend(f, params_.temporal_pair),
-             s.it.view());
-  k.gradients(f.i1, s.ix.view(), s.iy.view(), params_.gradient_shift, params_.border, scratch_);
-  k.denominator(s.ix.cview(), s.iy.cview(), s.d.view());
-  k.lut(s.it.cview(), s.d.cview(), lut_, s.v.view());
-  k.threshold(s.v.cview(), params_.threshold, s.m.view());
-  k.isolated(s.m.cview(), s.isolated.view(), scratch_);
-  const int bits = params_.bin_bits();
-  if (params_.profile == Profile::kPipe1993) {
-    k.ramp_and8(s.isolated.cview(), s.ramp_x8.view(), s.ramp_y8.view());
-    k.histogram8(s.ramp_x8.cview(), s.hist.x, bits);
-    k.histogram8(s.ramp_y8.cview(), s.hist.y, bits);
-  } else {
-    k.ramp_and16(s.isolated.cview(), s.ramp_x16.view(), s.ramp_y16.view());
-    k.histogram16(s.ramp_x16.cview(), s.hist.x, bits);
-    k.histogram16(s.ramp_y16.cview(), s.hist.y, bits);
-  }
+  // Dumps need every stage's image: the stage-by-stage order with the simd kernels.
+  run_stages(kernels_, params_, lut_, scratch_, f, s);
 }
 
 }  // namespace trackgrasp::pipe_emu

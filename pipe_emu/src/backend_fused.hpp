@@ -3,15 +3,22 @@
 // pass with no full-size intermediate, bit-identical to running the stage kernels one by one
 // (tests/pipe_emu/fused_test.cpp).
 //
-// Per row y of a band, with I1 the middle frame and A, B the temporal pair:
-//   1. S(y) = [V ≥ T], stages 4–8 at once, as one bit per pixel. The Sobel of I1 goes through
-//      two padded u16 / i16 row buffers (vertical pass, then horizontal); V is never formed:
+// Usage: make_backend(BackendKind::kFused, ...) (backend_factory.cpp); tests construct it
+// directly to see how many row bands it uses.
+//
+// Ingest (stages 1–2) smooths row by row through a padded u16 row buffer and copies each row
+// into the frame buffer while it is still in L1. Measure, per row y of a band, with I1 the
+// middle frame and A, B the temporal pair:
+//   1. S(y) = [V ≥ T], stages 4–8 at once, as one bit per pixel. It = |A − B| goes to a u8
+//      row; the Sobel of I1 goes through padded u16 / i16 row buffers (vertical pass, then
+//      horizontal); D and V are never stored:
 //      for 1 ≤ T ≤ 255 the threshold is folded into the LUT as a multiply-compare
 //          V ≥ T  ⟺  D ≥ 1  and  K·It ≥ T·D − ⌊D/2⌋        (derivation in backend_fused.cpp)
 //      whose operands fit u16; T ≤ 0 sets every pixel, T ≥ 256 none. A row (or vector) whose
 //      It never reaches ⌈T/K⌉ — the smallest It the inequality admits — is all clear and
 //      skips the Sobel.
-//   2. M(y − 1), stage 9, from the rolling three S rows (u64 words, a shift per neighbour).
+//   2. M(y), stage 9, from S(y − 1 .. y + 1) in a ring of S rows (u64 words: a shift per
+//      neighbour), formed once S(y + 2) is done so that it never loads fresh stores.
 //   3. Stages 10–11 without images: each set pixel of M adds 1 to its column's and its row's
 //      count. X = M & x is then x where M is set and 0 elsewhere, so bin v ≥ 1 of the X
 //      histogram is the sum of the counts of the columns whose ramp value is v, bin 0 holds
@@ -41,17 +48,18 @@ inline constexpr int kPad = 64;
 struct BandBuffers {
   explicit BandBuffers(int width);
   int width;
-  int words;                  // u64 words per bit row: ⌈width / 64⌉
+  int words;  // u64 words per bit row: ⌈width / 64⌉
   // Row buffers come in pairs (and S rows in a ring of four) so that no pass reads what the
   // pass just before it stored (see measure_rows in backend_fused.cpp).
   std::uint16_t* smooth_v[2];  // stage 2 vertical sums, padded
   std::uint16_t* sobel_vs[2];  // stage 5 vertical [1 2 1] sums, padded; index = row parity
   std::int16_t* sobel_vd[2];   // stage 5 vertical differences, padded; index = row parity
+  std::uint8_t* it_row[2];     // stage 4, It of a row; index = row parity
   std::uint8_t* zero_row;      // ≥ width zeros: rows outside the image under Border::kZero
   std::uint64_t* s_rows[4];    // ring of S rows, one bit per pixel, a zero word on each side
-  std::uint64_t* zero_bits;   // a clear S row (outside the image, or a row with nothing set)
-  std::uint8_t* col8;         // per-column counts of set M pixels since the last flush (≤ 255)
-  std::uint32_t* col32;       // per-column counts of set M pixels in this band
+  std::uint64_t* zero_bits;    // a clear S row (outside the image, or a row with nothing set)
+  std::uint8_t* col8;          // per-column counts of set M pixels since the last flush (≤ 255)
+  std::uint32_t* col32;        // per-column counts of set M pixels in this band
 
  private:
   core::Plane<std::uint16_t> rows16_;
@@ -70,6 +78,7 @@ struct MeasureJob {
   int shift = 2;
   int gain = 16;
   int threshold = 10;
+  int it_min = 1;  // ⌈T/K⌉: no pixel with a smaller It can be set (for 1 ≤ T ≤ 255)
   std::uint32_t* row_counts = nullptr;  // [height]: set M pixels per row (each band its rows)
 };
 

@@ -65,13 +65,13 @@ void StagewiseBackend::ingest(core::ConstImageView<std::uint8_t> captured,
 }
 
 void StagewiseBackend::measure(const FrameSet& frames, Histograms& out) {
-  run_stages(frames, work_);
+  run_stages(kernels_, params_, lut_, scratch_, frames, work_);
   out.x = work_.hist.x;  // same sizes: assignment copies without reallocating
   out.y = work_.hist.y;
 }
 
 void StagewiseBackend::measure_stages(const FrameSet& frames, StageImages& out) {
-  run_stages(frames, out);
+  run_stages(kernels_, params_, lut_, scratch_, frames, out);
 }
 
 core::ConstImageView<std::uint8_t> temporal_minuend(const FrameSet& f, TemporalPair p) {
@@ -81,17 +81,17 @@ core::ConstImageView<std::uint8_t> temporal_subtrahend(const FrameSet& f, Tempor
   return p == TemporalPair::kI0I1 ? f.i1 : f.i2;
 }
 
-void StagewiseBackend::run_stages(const FrameSet& f, StageImages& s) {
-  const KernelSet& k = kernels_;
-  k.temporal(temporal_minuend(f, params_.temporal_pair), temporal_subtrahend(f, params_.temporal_pair),
+void run_stages(const KernelSet& k, const PipeParams& params, const NormalFlowLut& lut,
+                KernelScratch& scratch, const FrameSet& f, StageImages& s) {
+  k.temporal(temporal_minuend(f, params.temporal_pair), temporal_subtrahend(f, params.temporal_pair),
              s.it.view());
-  k.gradients(f.i1, s.ix.view(), s.iy.view(), params_.gradient_shift, params_.border, scratch_);
+  k.gradients(f.i1, s.ix.view(), s.iy.view(), params.gradient_shift, params.border, scratch);
   k.denominator(s.ix.cview(), s.iy.cview(), s.d.view());
-  k.lut(s.it.cview(), s.d.cview(), lut_, s.v.view());
-  k.threshold(s.v.cview(), params_.threshold, s.m.view());
-  k.isolated(s.m.cview(), s.isolated.view(), scratch_);
-  const int bits = params_.bin_bits();
-  if (params_.profile == Profile::kPipe1993) {
+  k.lut(s.it.cview(), s.d.cview(), lut, s.v.view());
+  k.threshold(s.v.cview(), params.threshold, s.m.view());
+  k.isolated(s.m.cview(), s.isolated.view(), scratch);
+  const int bits = params.bin_bits();
+  if (params.profile == Profile::kPipe1993) {
     k.ramp_and8(s.isolated.cview(), s.ramp_x8.view(), s.ramp_y8.view());
     k.histogram8(s.ramp_x8.cview(), s.hist.x, bits);
     k.histogram8(s.ramp_y8.cview(), s.hist.y, bits);

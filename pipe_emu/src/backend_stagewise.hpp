@@ -31,6 +31,12 @@ struct KernelSet {
 core::ConstImageView<std::uint8_t> temporal_minuend(const FrameSet& f, TemporalPair p);
 core::ConstImageView<std::uint8_t> temporal_subtrahend(const FrameSet& f, TemporalPair p);
 
+/// Stages 4–11 one by one with the kernels of `k`, keeping every image in `s`. The one
+/// definition of the stage order: the stagewise backends and the fused backend's
+/// measure_stages() (dumps) both run it.
+void run_stages(const KernelSet& k, const PipeParams& params, const NormalFlowLut& lut,
+                KernelScratch& scratch, const FrameSet& f, StageImages& s);
+
 class StagewiseBackend final : public Backend {
  public:
   StagewiseBackend(BackendKind kind, const PipeParams& params, int width, int height);
@@ -41,8 +47,6 @@ class StagewiseBackend final : public Backend {
   void measure_stages(const FrameSet& frames, StageImages& out) override;
 
  private:
-  void run_stages(const FrameSet& frames, StageImages& s);
-
   BackendKind kind_;
   KernelSet kernels_;
   PipeParams params_;

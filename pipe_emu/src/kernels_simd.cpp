@@ -16,7 +16,6 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
-
 #include "hwy/highway.h"
 #include "simd_rows-inl.h"
 
@@ -30,7 +29,9 @@ using std::uint16_t;
 using std::uint32_t;
 using std::uint8_t;
 
-std::uint8_t* scratch_u8(KernelScratch& s, int k) { return reinterpret_cast<uint8_t*>(s.row_i16(k)); }
+std::uint8_t* scratch_u8(KernelScratch& s, int k) {
+  return reinterpret_cast<uint8_t*>(s.row_i16(k));
+}
 
 }  // namespace
 
@@ -77,8 +78,10 @@ void simd_gradients(ConstImageView<uint8_t> in, ImageView<int16_t> ix, ImageView
   const int w = in.width;
   const hn::ScalableTag<int16_t> di;
   const int n = static_cast<int>(hn::Lanes(di));
-  uint16_t* vs = scratch.row_u16(0);
-  int16_t* vd = scratch.row_i16(1);
+  // Two pairs of vertical-pass rows, by row parity: the vertical pass of row y + 1 runs before
+  // the horizontal pass of row y, which so never loads what was just stored (smooth_rows).
+  uint16_t* const vs[2] = {scratch.row_u16(0), scratch.row_u16(1)};
+  int16_t* const vd[2] = {scratch.row_i16(2), scratch.row_i16(3)};
   uint8_t* zero = scratch_u8(scratch, KernelScratch::kRows - 1);
   if (border == Border::kZero) std::fill_n(zero, w, uint8_t{0});
   const auto c255 = hn::Set(di, 255);
@@ -91,25 +94,30 @@ void simd_gradients(ConstImageView<uint8_t> in, ImageView<int16_t> ix, ImageView
     const int mag = std::min(255, std::abs(g) >> shift);
     return static_cast<int16_t>(g < 0 ? -mag : mag);
   };
-  const int16_t* vsi = reinterpret_cast<const int16_t*>(vs);  // 0..1020: same bits as i16
-  for (int y = 0; y < in.height; ++y) {
+  const auto vertical = [&](int y) {
     sobel_vertical(border_row(in, y - 1, border, zero), in.row(y),
-                   border_row(in, y + 1, border, zero), w, border, vs, vd);
+                   border_row(in, y + 1, border, zero), w, border, vs[y & 1], vd[y & 1]);
+  };
+  vertical(0);
+  for (int y = 0; y < in.height; ++y) {
+    if (y + 1 < in.height) vertical(y + 1);
+    const int16_t* vsi = reinterpret_cast<const int16_t*>(vs[y & 1]);  // 0..1020: same bits
+    const int16_t* vdi = vd[y & 1];
     int16_t* ox = ix.row(y);
     int16_t* oy = iy.row(y);
     for_each_vector(
         w, n,
         [&](int x) {
           const auto gx = hn::Sub(hn::LoadU(di, vsi + x + 1), hn::LoadU(di, vsi + x - 1));
-          const auto c = hn::LoadU(di, vd + x);
-          const auto gy = hn::Add(hn::Add(hn::LoadU(di, vd + x - 1), hn::LoadU(di, vd + x + 1)),
+          const auto c = hn::LoadU(di, vdi + x);
+          const auto gy = hn::Add(hn::Add(hn::LoadU(di, vdi + x - 1), hn::LoadU(di, vdi + x + 1)),
                                   hn::Add(c, c));
           hn::StoreU(reduce(gx), di, ox + x);
           hn::StoreU(reduce(gy), di, oy + x);
         },
         [&](int x) {
           ox[x] = reduce1(vsi[x + 1] - vsi[x - 1]);
-          oy[x] = reduce1(vd[x - 1] + 2 * vd[x] + vd[x + 1]);
+          oy[x] = reduce1(vdi[x - 1] + 2 * vdi[x] + vdi[x + 1]);
         });
   }
 }
@@ -124,7 +132,9 @@ void simd_denominator(ConstImageView<int16_t> ix, ConstImageView<int16_t> iy,
   // Any i16 input: Abs(−32768) keeps the bits 0x8000, which read as u16 are exactly 32768, so
   // BitCast(u16, Abs(v)) is |v| for every v. Each term is capped at 255 before the sum, which
   // leaves min(255, |a| + |b|) unchanged and keeps the sum ≤ 510.
-  const auto mag = [&](hn::Vec<decltype(di)> v) { return hn::Min(hn::BitCast(du, hn::Abs(v)), c255); };
+  const auto mag = [&](hn::Vec<decltype(di)> v) {
+    return hn::Min(hn::BitCast(du, hn::Abs(v)), c255);
+  };
   for (int y = 0; y < ix.height; ++y) {
     const int16_t* px = ix.row(y);
     const int16_t* py = iy.row(y);
@@ -132,7 +142,8 @@ void simd_denominator(ConstImageView<int16_t> ix, ConstImageView<int16_t> iy,
     for_each_vector(
         ix.width, n,
         [&](int x) {
-          const auto sum = hn::Min(hn::Add(mag(hn::LoadU(di, px + x)), mag(hn::LoadU(di, py + x))), c255);
+          const auto sum =
+              hn::Min(hn::Add(mag(hn::LoadU(di, px + x)), mag(hn::LoadU(di, py + x))), c255);
           hn::StoreU(hn::DemoteTo(d8, hn::BitCast(di, sum)), d8, po + x);
         },
         [&](int x) {
@@ -212,13 +223,15 @@ void simd_isolated(ConstImageView<uint8_t> m, ImageView<uint8_t> out, KernelScra
   const int h = m.height;
   const hn::ScalableTag<uint8_t> d;
   const int n = static_cast<int>(hn::Lanes(d));
-  // Three padded copies of the rows around y (a ring), and a zero row for outside the image:
-  // with element −1 and w cleared, the x ± 1 neighbours need no edge cases.
-  uint8_t* ring[3] = {scratch_u8(scratch, 0), scratch_u8(scratch, 1), scratch_u8(scratch, 2)};
-  uint8_t* zero = scratch_u8(scratch, 3);
+  // Padded copies of the rows (a ring of four: row y + 2 is copied before row y is formed, so
+  // no load reads a store still in flight), and a zero row for outside the image: with element
+  // −1 and w cleared, the x ± 1 neighbours need no edge cases.
+  uint8_t* ring[4] = {scratch_u8(scratch, 0), scratch_u8(scratch, 1), scratch_u8(scratch, 2),
+                      scratch_u8(scratch, 3)};
+  uint8_t* zero = scratch_u8(scratch, 4);
   std::fill_n(zero - 1, w + 2, uint8_t{0});
   const auto load_row = [&](int y) {
-    uint8_t* r = ring[y % 3];
+    uint8_t* r = ring[y & 3];
     copy_row(m.row(y), w, r);
     r[-1] = 0;
     r[w] = 0;
@@ -227,10 +240,10 @@ void simd_isolated(ConstImageView<uint8_t> m, ImageView<uint8_t> out, KernelScra
   if (h > 1) load_row(1);
   const auto z = hn::Zero(d);
   for (int y = 0; y < h; ++y) {
-    if (y >= 1 && y + 1 < h) load_row(y + 1);  // overwrites row y − 2, no longer needed
-    const uint8_t* up = y > 0 ? ring[(y - 1) % 3] : zero;
-    const uint8_t* mid = ring[y % 3];
-    const uint8_t* dn = y + 1 < h ? ring[(y + 1) % 3] : zero;
+    if (y + 2 < h) load_row(y + 2);  // into the slot of row y − 2, no longer needed
+    const uint8_t* up = y > 0 ? ring[(y - 1) & 3] : zero;
+    const uint8_t* mid = ring[y & 3];
+    const uint8_t* dn = y + 1 < h ? ring[(y + 1) & 3] : zero;
     uint8_t* po = out.row(y);
     for_each_vector(
         w, n,
@@ -339,7 +352,8 @@ void histogram_impl(ConstImageView<T> img, std::span<uint32_t> bins, int bin_bit
         zeros += static_cast<std::uint64_t>(n32);
         return;
       }
-      const auto on_x = hn::Eq(v, hn::And(hn::Add(iota, hn::Set(d32, static_cast<uint32_t>(x))), ramp_mask));
+      const auto on_x =
+          hn::Eq(v, hn::And(hn::Add(iota, hn::Set(d32, static_cast<uint32_t>(x))), ramp_mask));
       const std::size_t r0 = static_cast<uint32_t>(x) & kRampMask;
       if (r0 + static_cast<std::size_t>(n32) <= ramp_limit && hn::AllTrue(d32, hn::Or(on_x, is0))) {
         // bins r0 .. r0 + n32 − 1 in order; a lane on ramp value 0 is counted here, in bin 0.
@@ -404,7 +418,9 @@ HWY_EXPORT(simd_histogram16);
 
 namespace simd {
 
-const char* active_target_name() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(simd_target_bit)()); }
+const char* active_target_name() {
+  return hwy::TargetName(HWY_DYNAMIC_DISPATCH(simd_target_bit)());
+}
 
 void digitize(ConstImageView<std::uint8_t> in, ImageView<std::uint8_t> out) {
   HWY_DYNAMIC_DISPATCH(simd_digitize)(in, out);
@@ -425,8 +441,8 @@ void denominator(ConstImageView<std::int16_t> ix, ConstImageView<std::int16_t> i
                  ImageView<std::uint8_t> d) {
   HWY_DYNAMIC_DISPATCH(simd_denominator)(ix, iy, d);
 }
-void lut(ConstImageView<std::uint8_t> it, ConstImageView<std::uint8_t> d, const NormalFlowLut& table,
-         ImageView<std::uint8_t> v) {
+void lut(ConstImageView<std::uint8_t> it, ConstImageView<std::uint8_t> d,
+         const NormalFlowLut& table, ImageView<std::uint8_t> v) {
   HWY_DYNAMIC_DISPATCH(simd_lut)(it, d, table, v);
 }
 void threshold(ConstImageView<std::uint8_t> v, int t, ImageView<std::uint8_t> m) {
@@ -435,7 +451,8 @@ void threshold(ConstImageView<std::uint8_t> v, int t, ImageView<std::uint8_t> m)
 void isolated(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> out, KernelScratch& scratch) {
   HWY_DYNAMIC_DISPATCH(simd_isolated)(m, out, scratch);
 }
-void ramp_and(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> x, ImageView<std::uint8_t> y) {
+void ramp_and(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> x,
+              ImageView<std::uint8_t> y) {
   HWY_DYNAMIC_DISPATCH(simd_ramp_and8)(m, x, y);
 }
 void ramp_and(ConstImageView<std::uint8_t> m, ImageView<std::uint16_t> x,

@@ -43,8 +43,8 @@ HWY_INLINE void for_each_vector(int w, int n, const Body& body, const Pixel& pix
 
 // Row `y` of `img` as stage 2 / 5 stencils see it: clamped under replicate, a zero row under
 // zero border (`zero_row` holds at least `img.width` zeros).
-inline const std::uint8_t* border_row(core::ConstImageView<std::uint8_t> img, int y,
-                                      Border border, const std::uint8_t* zero_row) {
+inline const std::uint8_t* border_row(core::ConstImageView<std::uint8_t> img, int y, Border border,
+                                      const std::uint8_t* zero_row) {
   if (y < 0 || y >= img.height) {
     if (border == Border::kZero) return zero_row;
     y = std::clamp(y, 0, img.height - 1);
@@ -94,8 +94,8 @@ inline std::uint16_t binomial_vertical_at(const std::uint8_t* const* rows, int x
   if constexpr (R == 1) {
     return static_cast<std::uint16_t>(rows[0][x] + 2 * rows[1][x] + rows[2][x]);
   } else {
-    return static_cast<std::uint16_t>(rows[0][x] + 4 * rows[1][x] + 6 * rows[2][x] + 4 * rows[3][x] +
-                                      rows[4][x]);
+    return static_cast<std::uint16_t>(rows[0][x] + 4 * rows[1][x] + 6 * rows[2][x] +
+                                      4 * rows[3][x] + rows[4][x]);
   }
 }
 
@@ -178,7 +178,8 @@ inline void smooth_rows(core::ConstImageView<std::uint8_t> in, int y0, int y1, B
     const std::uint8_t* rows[2 * R + 1];
     for (int j = 0; j <= 2 * R; ++j) rows[j] = border_row(in, y - R + j, border, buf.zero_row);
     binomial_vertical<R>(rows, w, dst);
-    pad_row(dst, w, R, border, binomial_vertical_at<R>(rows, 0), binomial_vertical_at<R>(rows, w - 1));
+    pad_row(dst, w, R, border, binomial_vertical_at<R>(rows, 0),
+            binomial_vertical_at<R>(rows, w - 1));
   };
   const bool prefetch = static_cast<long>(w) * in.height >= kPrefetchMinPixels;
   vertical(y0, buf.v[y0 & 1]);

@@ -5,8 +5,10 @@
 // over their whole ranges, odd sizes, every Highway target, and any number of row threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
@@ -58,7 +60,9 @@ Frames moving_frames(int w, int h, std::uint32_t seed, int dx, int dy, int cell,
     f[static_cast<std::size_t>(k)].reset(w, h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        const int v = base[static_cast<std::size_t>((y + margin - k * dy) * bw + (x + margin - k * dx))] + jitter(rng);
+        const int v =
+            base[static_cast<std::size_t>((y + margin - k * dy) * bw + (x + margin - k * dx))] +
+            jitter(rng);
         f[static_cast<std::size_t>(k)].row(y)[x] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
       }
   }
@@ -79,8 +83,9 @@ std::string describe(const PipeParams& p) {
   return std::string(profile_name(p.profile)) +
          (p.smooth_kernel == SmoothKernel::kBinomial5x5 ? " 5x5" : " 3x3") +
          (p.border == Border::kZero ? " zero" : " replicate") + " pair " +
-         std::to_string(static_cast<int>(p.temporal_pair)) + " shift " + std::to_string(p.gradient_shift) +
-         " K " + std::to_string(p.lut_gain) + " T " + std::to_string(p.threshold);
+         std::to_string(static_cast<int>(p.temporal_pair)) + " shift " +
+         std::to_string(p.gradient_shift) + " K " + std::to_string(p.lut_gain) + " T " +
+         std::to_string(p.threshold);
 }
 
 struct Outcome {
@@ -89,7 +94,8 @@ struct Outcome {
 };
 
 // Ingests the three frames into both backends (their frame buffers compared), then measures.
-Outcome expect_fused_equals_scalar(const PipeParams& params, const Frames& captured, int row_threads = 1) {
+Outcome expect_fused_equals_scalar(const PipeParams& params, const Frames& captured,
+                                   int row_threads = 1) {
   const int w = captured[0].width(), h = captured[0].height();
   const auto scalar = make_backend(BackendKind::kScalar, params, w, h);
   const auto fused = make_backend(BackendKind::kFused, params, w, h, row_threads);
@@ -119,9 +125,18 @@ Outcome expect_fused_equals_scalar(const PipeParams& params, const Frames& captu
 void expect_on_all_frame_kinds(const PipeParams& params, int w, int h, std::uint32_t seed) {
   SCOPED_TRACE(describe(params) + " " + std::to_string(w) + "x" + std::to_string(h) + " seed " +
                std::to_string(seed));
-  { SCOPED_TRACE("random frames"); expect_fused_equals_scalar(params, random_frames(w, h, seed)); }
-  { SCOPED_TRACE("moving texture"); expect_fused_equals_scalar(params, moving_frames(w, h, seed, 2, 1, 6, 2)); }
-  { SCOPED_TRACE("noiseless texture"); expect_fused_equals_scalar(params, moving_frames(w, h, seed, -1, 3, 4, 0)); }
+  {
+    SCOPED_TRACE("random frames");
+    expect_fused_equals_scalar(params, random_frames(w, h, seed));
+  }
+  {
+    SCOPED_TRACE("moving texture");
+    expect_fused_equals_scalar(params, moving_frames(w, h, seed, 2, 1, 6, 2));
+  }
+  {
+    SCOPED_TRACE("noiseless texture");
+    expect_fused_equals_scalar(params, moving_frames(w, h, seed, -1, 3, 4, 0));
+  }
   if (w >= 32 && h >= 32) {
     SCOPED_TRACE("synthetic scene");
     expect_fused_equals_scalar(params, scene_frames(w, h, static_cast<int>(seed % 2)));
@@ -175,7 +190,8 @@ TEST(FusedBackend, EqualsScalarForRandomParameterCombinations) {
   std::mt19937 rng(seed);
   const auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   for (int i = 0; i < 40; ++i) {
-    const SizeCase s = kSizes[static_cast<std::size_t>(pick(0, static_cast<int>(kSizes.size()) - 1))];
+    const SizeCase s =
+        kSizes[static_cast<std::size_t>(pick(0, static_cast<int>(kSizes.size()) - 1))];
     PipeParams p = default_params(s.profile);
     p.border = pick(0, 1) ? Border::kZero : Border::kReplicate;
     p.smooth_kernel = pick(0, 1) ? SmoothKernel::kBinomial5x5 : SmoothKernel::kBinomial3x3;
@@ -225,8 +241,9 @@ TEST(FusedBackend, EqualsScalarOnEveryHighwayTarget) {
   for (const SimdTarget& t : targets) {
     SCOPED_TRACE("target " + t.name);
     ScopedSimdTarget pin(t.bit);
-    for (const SizeCase s : {SizeCase{Profile::kPipe1993, 8, 8}, SizeCase{Profile::kPipe1993, 256, 256},
-                             SizeCase{Profile::kWide, 257, 131}, SizeCase{Profile::kWide, 75, 11}}) {
+    for (const SizeCase s :
+         {SizeCase{Profile::kPipe1993, 8, 8}, SizeCase{Profile::kPipe1993, 256, 256},
+          SizeCase{Profile::kWide, 257, 131}, SizeCase{Profile::kWide, 75, 11}}) {
       PipeParams p = default_params(s.profile);
       std::uint32_t seed = 31;
       for (const int shift : {0, 2, 8}) {
@@ -270,7 +287,8 @@ TEST(FusedBackend, RowThreadsSplitLargeImagesIntoBandsWithoutChangingTheResult) 
     std::uint32_t seed;
   };
   for (const Case c : {Case{2048, 2048, 11}, Case{640, 480, 12}, Case{1024, 131, 13}}) {
-    SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + " seed " + std::to_string(c.seed));
+    SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + " seed " +
+                 std::to_string(c.seed));
     const PipeParams p = default_params(Profile::kWide);
     const Frames frames = moving_frames(c.w, c.h, c.seed, 2, 2, 6, 3);
     std::vector<Histograms> results;
@@ -298,11 +316,13 @@ TEST(FusedBackend, RowThreadsSplitLargeImagesIntoBandsWithoutChangingTheResult) 
   }
   // And bands agree with the scalar reference, not only with each other.
   SCOPED_TRACE("2048x2048 with 4 row threads against scalar");
-  expect_fused_equals_scalar(default_params(Profile::kWide), moving_frames(2048, 2048, 14, -3, 1, 5, 2), 4);
+  expect_fused_equals_scalar(default_params(Profile::kWide),
+                             moving_frames(2048, 2048, 14, -3, 1, 5, 2), 4);
 }
 
 TEST(FusedBackend, MeasureStagesKeepsEveryStageOfTheScalarScheduleAndTheSameHistograms) {
-  for (const SizeCase s : {SizeCase{Profile::kPipe1993, 256, 256}, SizeCase{Profile::kWide, 257, 131}}) {
+  for (const SizeCase s :
+       {SizeCase{Profile::kPipe1993, 256, 256}, SizeCase{Profile::kWide, 257, 131}}) {
     const PipeParams p = default_params(s.profile);
     const Frames f = moving_frames(s.w, s.h, 21, 2, 1, 6, 2);
     const auto scalar = make_backend(BackendKind::kScalar, p, s.w, s.h);

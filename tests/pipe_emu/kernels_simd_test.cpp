@@ -25,8 +25,11 @@ namespace {
 // An image over a std::vector: stride is width + pad elements, tight when pad == 0.
 template <typename T>
 struct Img {
-  Img(int w, int h, int pad = 0) : width(w), height(h), stride(w + pad), data(static_cast<std::size_t>(stride) * h) {}
-  ImageView<T> view() { return {data.data(), width, height, static_cast<std::ptrdiff_t>(stride * sizeof(T))}; }
+  Img(int w, int h, int pad = 0)
+      : width(w), height(h), stride(w + pad), data(static_cast<std::size_t>(stride) * h) {}
+  ImageView<T> view() {
+    return {data.data(), width, height, static_cast<std::ptrdiff_t>(stride * sizeof(T))};
+  }
   ConstImageView<T> cview() const {
     return {data.data(), width, height, static_cast<std::ptrdiff_t>(stride * sizeof(T))};
   }
@@ -53,7 +56,8 @@ Img<std::uint8_t> random_mask(int w, int h, std::uint32_t seed, double density, 
   std::bernoulli_distribution on(density);
   std::uniform_int_distribution<int> val(1, 255);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) img.at(x, y) = on(rng) ? static_cast<std::uint8_t>(any_value ? val(rng) : 255) : 0;
+    for (int x = 0; x < w; ++x)
+      img.at(x, y) = on(rng) ? static_cast<std::uint8_t>(any_value ? val(rng) : 255) : 0;
   return img;
 }
 
@@ -62,8 +66,9 @@ template <typename T>
   for (int y = 0; y < expected.height; ++y)
     for (int x = 0; x < expected.width; ++x)
       if (expected.at(x, y) != actual.at(x, y))
-        return ::testing::AssertionFailure() << "first difference at (" << x << ", " << y << "): scalar "
-                                             << +expected.at(x, y) << ", simd " << +actual.at(x, y);
+        return ::testing::AssertionFailure()
+               << "first difference at (" << x << ", " << y << "): scalar " << +expected.at(x, y)
+               << ", simd " << +actual.at(x, y);
   return ::testing::AssertionSuccess();
 }
 
@@ -71,7 +76,8 @@ template <typename T>
                                      const std::vector<std::uint32_t>& actual) {
   for (std::size_t i = 0; i < expected.size(); ++i)
     if (expected[i] != actual[i])
-      return ::testing::AssertionFailure() << "bin " << i << ": scalar " << expected[i] << ", simd " << actual[i];
+      return ::testing::AssertionFailure()
+             << "bin " << i << ": scalar " << expected[i] << ", simd " << actual[i];
   return ::testing::AssertionSuccess();
 }
 
@@ -195,7 +201,8 @@ TEST(SimdKernels, GradientsEqualScalarForEveryShiftAndBorderAtEverySize) {
     const auto in = random_img<std::uint8_t>(s.w, s.h, seed, 0, 255);
     for (int shift = 0; shift <= 8; ++shift) {
       for (const Border b : {Border::kReplicate, Border::kZero}) {
-        SCOPED_TRACE("shift " + std::to_string(shift) + (b == Border::kZero ? " zero" : " replicate"));
+        SCOPED_TRACE("shift " + std::to_string(shift) +
+                     (b == Border::kZero ? " zero" : " replicate"));
         KernelScratch scratch(s.w);
         Img<std::int16_t> rx(s.w, s.h), ry(s.w, s.h);
         scalar::gradients(in.cview(), rx.view(), ry.view(), shift, b, scratch);
@@ -237,7 +244,8 @@ TEST(SimdKernels, DenominatorEqualsScalarForInRangeAndFullRangeInputs) {
   for (const Size s : sizes) {
     for (const int range : {255, 32768}) {  // what gradients produce, then any i16 at all
       const std::uint32_t seed = 400 + static_cast<std::uint32_t>(s.w + range);
-      SCOPED_TRACE(describe(s) + " range " + std::to_string(range) + " seed " + std::to_string(seed));
+      SCOPED_TRACE(describe(s) + " range " + std::to_string(range) + " seed " +
+                   std::to_string(seed));
       const auto ix = random_img<std::int16_t>(s.w, s.h, seed, -range, std::min(range, 32767));
       const auto iy = random_img<std::int16_t>(s.w, s.h, seed + 1, -range, std::min(range, 32767));
       Img<std::uint8_t> ref(s.w, s.h);
@@ -277,7 +285,8 @@ TEST(SimdKernels, LutEqualsTheTableAtAllAddressesForSeveralGainsOnEveryTarget) {
     SCOPED_TRACE("gain " + std::to_string(gain));
     const NormalFlowLut lut(gain);
     Img<std::uint8_t> ref(256, 256);
-    for (int i = 0; i < 65536; ++i) ref.data[static_cast<std::size_t>(i)] = lut.table()[static_cast<std::size_t>(i)];
+    for (int i = 0; i < 65536; ++i)
+      ref.data[static_cast<std::size_t>(i)] = lut.table()[static_cast<std::size_t>(i)];
     for_each_target([&] {
       Img<std::uint8_t> v(256, 256);
       simd::lut(it.cview(), d.cview(), lut, v.view());
@@ -322,11 +331,14 @@ TEST(SimdKernels, LutEqualsScalarOnRandomImagesAtEverySize) {
 }
 
 TEST(SimdKernels, ThresholdEqualsScalarForEveryKindOfT) {
-  for (const Size s : kSizes) {
+  std::vector<Size> sizes = kSizes;
+  sizes.push_back(kLarge);
+  for (const Size s : sizes) {
     const std::uint32_t seed = 600 + static_cast<std::uint32_t>(s.w);
     SCOPED_TRACE(describe(s) + " seed " + std::to_string(seed));
     const auto v = random_img<std::uint8_t>(s.w, s.h, seed, 0, 255);
     for (const int t : {-5, 0, 1, 2, 10, 128, 254, 255, 256, 1000}) {
+      if (s.w == kLarge.w && t != 10) continue;  // one large case
       SCOPED_TRACE("T " + std::to_string(t));
       Img<std::uint8_t> ref(s.w, s.h);
       scalar::threshold(v.cview(), t, ref.view());
@@ -346,9 +358,10 @@ TEST(SimdKernels, IsolatedEqualsScalarOnSparseDenseAndArbitraryMasks) {
     for (const double density : {0.02, 0.1, 0.5, 0.97}) {
       for (const bool any_value : {false, true}) {
         if (s.w == kLarge.w && (density != 0.1 || any_value)) continue;  // one large case
-        const std::uint32_t seed = 700 + static_cast<std::uint32_t>(s.w + 1000 * density) + (any_value ? 1 : 0);
-        SCOPED_TRACE(describe(s) + " density " + std::to_string(density) + (any_value ? " any values" : " 255") +
-                     " seed " + std::to_string(seed));
+        const std::uint32_t seed =
+            700 + static_cast<std::uint32_t>(s.w + 1000 * density) + (any_value ? 1 : 0);
+        SCOPED_TRACE(describe(s) + " density " + std::to_string(density) +
+                     (any_value ? " any values" : " 255") + " seed " + std::to_string(seed));
         const auto m = random_mask(s.w, s.h, seed, density, any_value);
         KernelScratch scratch(s.w);
         Img<std::uint8_t> ref(s.w, s.h);
@@ -414,16 +427,21 @@ TEST(SimdKernels, HistogramEqualsScalarOnRampImagesRandomValuesAndShortBinArrays
       ramps.push_back(std::move(p));
     }
     std::vector<Img<std::uint8_t>> u8 = {ramps[0].x8, ramps[0].y8, ramps[1].x8, ramps[1].y8,
-                                          random_img<std::uint8_t>(s.w, s.h, seed + 2, 0, 255)};
-    std::vector<Img<std::uint16_t>> u16 = {ramps[0].x16, ramps[0].y16, ramps[1].x16, ramps[1].y16,
-                                            random_img<std::uint16_t>(s.w, s.h, seed + 3, 0, 65535),
-                                            random_img<std::uint16_t>(s.w, s.h, seed + 4, 0, 3 * s.w)};
-    const std::vector<std::size_t> bin_counts = {256, static_cast<std::size_t>(s.w), static_cast<std::size_t>(s.h),
-                                                 17, 1, 0, 65536};
+                                         random_img<std::uint8_t>(s.w, s.h, seed + 2, 0, 255)};
+    std::vector<Img<std::uint16_t>> u16 = {
+        ramps[0].x16,
+        ramps[0].y16,
+        ramps[1].x16,
+        ramps[1].y16,
+        random_img<std::uint16_t>(s.w, s.h, seed + 3, 0, 65535),
+        random_img<std::uint16_t>(s.w, s.h, seed + 4, 0, 3 * s.w)};
+    const std::vector<std::size_t> bin_counts = {
+        256, static_cast<std::size_t>(s.w), static_cast<std::size_t>(s.h), 17, 1, 0, 65536};
     const bool large = s.w == kLarge.w;  // fewer cases: the scalar target takes a while
     for (const int bits : {16, 32, 3}) {
       for (const std::size_t nbins : bin_counts) {
-        if ((bits == 3 || large) && nbins != 256 && nbins != static_cast<std::size_t>(s.w)) continue;
+        if ((bits == 3 || large) && nbins != 256 && nbins != static_cast<std::size_t>(s.w))
+          continue;
         if (large && bits != 16) continue;
         SCOPED_TRACE("bins " + std::to_string(nbins) + " bits " + std::to_string(bits));
         for (std::size_t i = 0; i < u8.size(); ++i) {

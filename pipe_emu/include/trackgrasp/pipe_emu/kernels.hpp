@@ -5,7 +5,7 @@
 // clarity. `simd::` computes the same thing with Highway vectors, dispatched at run time to the
 // best target the CPU supports (HWY_DYNAMIC_DISPATCH). The two must agree bit for bit on any
 // input of any size ≥ 8x8 with any stride; tests/pipe_emu/kernels_simd_test.cpp checks that for
-// every target compiled in. A fused schedule (fused.hpp) must agree with running these one by one.
+// every target compiled in. A fused schedule (src/backend_fused.hpp) must agree with running these one by one.
 //
 // Contracts shared by every kernel:
 //  - inputs and outputs are views of the same width x height (checked by the caller, not here);

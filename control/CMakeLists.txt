@@ -1,0 +1,1 @@
+trackgrasp_module(control DEPS trackgrasp::core)

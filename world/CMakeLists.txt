@@ -1,0 +1,1 @@
+trackgrasp_module(world DEPS trackgrasp::core PRIVATE_DEPS yaml-cpp)
