@@ -65,7 +65,6 @@ HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16
     std::memset(bits + x / 8, 0, kBytes);
     return;
   }
-  const auto c255 = hn::Set(du, 255);
   const auto gx = hn::Sub(hn::BitCast(di, hn::LoadU(du, vs + x + 1)),
                           hn::BitCast(di, hn::LoadU(du, vs + x - 1)));
   const auto c = hn::LoadU(di, vd + x);
@@ -75,10 +74,15 @@ HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16
   auto ax = hn::ShiftRight<kShift>(hn::BitCast(du, hn::Abs(gx)));
   auto ay = hn::ShiftRight<kShift>(hn::BitCast(du, hn::Abs(gy)));
   if constexpr (kShift < 2) {
+    const auto c255 = hn::Set(du, 255);
     ax = hn::Min(ax, c255);
     ay = hn::Min(ay, c255);
   }
-  const auto dd = hn::Min(hn::Add(ax, ay), c255);
+  // D = min(255, ax + ay) in one op: ax, ay ≤ 255 have a zero high byte, so a u8 saturating
+  // add of their bytes adds the low bytes clamped at 255 and leaves the high bytes 0 + 0 = 0.
+  const hn::Repartition<uint8_t, D> dbytes;
+  const auto dd =
+      hn::BitCast(du, hn::SaturatedAdd(hn::BitCast(dbytes, ax), hn::BitCast(dbytes, ay)));
   const auto lhs = hn::Mul(it, hn::Set(du, static_cast<uint16_t>(gain)));
   const auto rhs = hn::Sub(hn::Mul(dd, hn::Set(du, static_cast<uint16_t>(threshold))),
                            hn::AverageRound(dd, hn::Set(du, 1)));

@@ -1,0 +1,57 @@
+# trackgrasp — the default scenario: the paper's experiment (Allen et al., IEEE T-RA 9(2), 1993).
+#
+# Every field is optional: a missing field takes the default written here, so this file
+# doubles as the reference for the schema. Unknown keys, wrong types, non-finite numbers and
+# out-of-range values are errors naming the file and the dotted key (world.track.radius_m).
+# Units are in the key names (_m metres, _rad radians, _s seconds, _mps metres per second).
+#
+# Frames (world/include/trackgrasp/world/world.hpp): W has its origin in the plane of the
+# table surface, directly below the robot's axis 1, z up, x from the robot towards the track.
+# S is the PUMA 560's shoulder (DH base) frame.
+
+world:
+  # The shoulder in W. 0.31 m above the table puts the rail top (0.01 m) 0.30 m below the
+  # shoulder: with the 0.15 m gripper pointing down the wrist centre is then 0.10-0.15 m below
+  # the shoulder, where PUMA560.md shows the whole track in reach. The pedestal's foot
+  # (0.672 m below the shoulder) is at z = -0.362, on a floor beside the table.
+  X_WS:
+    p_m: [0.0, 0.0, 0.31]
+    rpy_rad: [0.0, 0.0, 0.0]     # R = Rz(yaw) Ry(pitch) Rx(roll); none: q1 = 0 points along W x
+  gripper_length_m: 0.15         # T6 (wrist centre) to the jaw tips along the approach axis
+
+  table:                         # a horizontal rectangle; its surface is z = centre_W z
+    size_x_m: 1.3
+    size_y_m: 1.6
+    centre_W: [0.9, 0.0, 0.0]    # metres: spans x 0.25..1.55 (the robot stands off its near edge)
+    texture_seed: 7              # deterministic procedural texture (gradients everywhere)
+
+  track:                         # a stadium: two straights and two half circles, 0.6 m x 0.3 m
+    straight_m: 0.3
+    radius_m: 0.15
+    centre_W: [0.58, 0.0, 0.01]  # metres: 0.58 m from axis 1; z = rail top, 0.01 m above the table
+    yaw_rad: 0.17453292519943295 # 10 deg: the paper's track, "slightly rotated in the plane"
+    long_axis_yaw0_rad: 1.5707963267948966  # 90 deg: long axis perpendicular to the robot's line
+    # Arc length s = 0 is the start of the first straight (the one far from the robot);
+    # s grows counter-clockwise seen from above.
+
+  train:                         # the locomotive, a box with a procedural texture
+    length_m: 0.18
+    width_m: 0.05
+    height_m: 0.06
+    s0_m: 0.0                    # arc length of the train's centre at t = 0
+    texture_seed: 3
+    speed:
+      # Piecewise-linear speed over time, held before the first and after the last knot.
+      # t_s: seconds, strictly increasing, rounded to ticks of 1/6,000,000 s; v_mps may be
+      # negative (the train backs up, still facing +s). A ramp through zero is a reversal, e.g.
+      #   knots: [{t_s: 0.0, v_mps: 0.2}, {t_s: 4.0, v_mps: 0.2}, {t_s: 5.0, v_mps: -0.2}]
+      knots:
+        - {t_s: 0.0, v_mps: 0.2}   # 20 cm/s, inside the paper's 10-30 cm/s
+
+  light:
+    p_W: [0.2, -0.6, 2.0]        # metres: a point light; the train's shadow falls on the table
+    ambient: 0.35                # fractions of full brightness, each in [0, 1]
+    diffuse: 0.65
+
+# cameras:  (the rig: core/camera.hpp, DESIGN §5)
+# render:   (image size, noise, flicker: render/)

@@ -1,0 +1,202 @@
+#pragma once
+// The scene as data (DESIGN §2): table, oval track, train motion along it, light, and the arm's
+// link poses — and the world state at any tick. `render` draws a WorldState; `sim` advances it.
+// This module does not know the robot's kinematics: the caller (apps, sim) runs forward
+// kinematics in control/ and hands the link poses in (arm_state_from_links).
+//
+//     const WorldParams params = load_world_params(file);  // or default_world_params()
+//     const OvalTrack track(params.track);
+//     const ArmState arm = arm_state_from_links(params.X_WS, control::puma560_link_poses(q),
+//                                               params.gripper_length_m, q, jaw_opening_m);
+//     const WorldState w = world_state_at(params, track, t_ticks, arm);
+//     // w.train.X_WTrain: where to draw the locomotive; w.arm.X_WL[i]: where to draw link i.
+//
+// Frames (monogram notation, core/geometry.hpp):
+//   W      the world: origin in the plane of the table surface, directly below the robot's
+//          axis 1; z up; x from axis 1 towards the track.
+//   S      the robot's shoulder (DH base) frame on axis 1; X_WS from the parameters.
+//   L0..L6 the PUMA's DH link frames (L0 = S, L6 = T6 = the wrist centre).
+//   T      the tool: X_T6T = Tz(gripper_length_m), the point midway between the jaw tips. The
+//          jaws close along ±y_T, so x_T is the direction a grasped train's heading takes.
+//   K      the track's own frame (internal): centre of the stadium, x_K along the straights.
+//   Train  the locomotive's body: origin on the rail top under the train's centre, x along the
+//          track tangent in the direction of increasing s, z up. A train running backwards
+//          (negative speed) is the same locomotive backing up: it does not turn round, so x
+//          still points along +s and the train moves along −x. Heading and tangent therefore
+//          never jump at a reversal.
+//
+// Time is integer ticks (core/ticks.hpp); seconds appear only in the scenario file.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "trackgrasp/core/geometry.hpp"
+#include "trackgrasp/core/ticks.hpp"
+
+namespace trackgrasp::world {
+
+using core::Pose;
+using core::Vec3;
+
+/// The table: a horizontal rectangle, its surface the plane z = centre_W.z().
+/// The default keeps the table's near edge 0.25 m in front of axis 1 so that the robot's
+/// pedestal stands beside it, not in it; the table reaches far enough behind and beside the
+/// track that cameras looking at the track see textured table everywhere around it.
+struct TableParams {
+  double size_x_m = 1.3;  // extent in W x and y, centred on `centre_W`
+  double size_y_m = 1.6;
+  Vec3 centre_W = Vec3(0.9, 0.0, 0.0);  // metres; spans x 0.25…1.55, y −0.8…0.8
+  std::uint32_t texture_seed = 7;       // deterministic procedural texture
+};
+
+/// Two straights joined by two half circles (a stadium), lying in the horizontal plane at the
+/// rail-top height centre_W.z(). Arc length s = 0 is the start of the first straight; s grows
+/// counter-clockwise seen from above, so the curvature on the bends is +1/radius.
+/// In the track frame K the first straight runs from (−straight/2, −radius) to
+/// (+straight/2, −radius). The long axis (x_K) points at yaw long_axis_yaw0_rad + yaw_rad in W:
+/// yaw0 = 90° puts it perpendicular to the line from axis 1 (W x), as PUMA560.md requires for
+/// reach; yaw_rad is the paper's "slightly rotated in the plane".
+struct TrackParams {
+  double straight_m = 0.30;
+  double radius_m = 0.15;  // 0.6 m x 0.3 m overall
+  // Centre 0.58 m from axis 1 (PUMA560.md: centres 0.52–0.66 m are reachable, 0.57–0.60 m
+  // recommended); z = rail top, 0.01 m above the table and 0.30 m below the shoulder.
+  Vec3 centre_W = Vec3(0.58, 0.0, 0.01);
+  double yaw_rad = 0.17453292519943295;            // 10°
+  double long_axis_yaw0_rad = 1.5707963267948966;  // 90°: long axis ⟂ the line from the robot
+};
+
+struct TrackPoint {
+  Vec3 p_W;              // on the track centre line, rail-top height
+  double heading_rad;    // direction of increasing s in the table plane, atan2 in W, in [−π, π]
+  double curvature_1pm;  // 0 on the straights, 1/radius on the bends (left turns)
+};
+
+/// Arc-length parameterised stadium. Cheap to construct; immutable.
+class OvalTrack {
+ public:
+  /// Throws core::Error when radius_m ≤ 0, straight_m < 0 or a value is not finite.
+  explicit OvalTrack(const TrackParams& params);
+  /// 2·straight + 2π·radius.
+  double length_m() const { return length_m_; }
+  /// The point at arc length s (any finite s: wraps modulo the length). Throws core::Error
+  /// for a non-finite s rather than returning NaN.
+  TrackPoint at(double s_m) const;
+  /// s wrapped into [0, length).
+  double wrap(double s_m) const;
+  const TrackParams& params() const { return params_; }
+
+ private:
+  TrackParams params_;
+  double length_m_;
+  double cos_yaw_, sin_yaw_;  // R_WK: the long axis' direction in W
+};
+
+/// Train speed over time: knots (t, v) joined linearly (ramps), held before the first and after
+/// the last knot. A negative speed runs backwards (a reversal is a ramp through zero, or a
+/// step when two knots are one tick apart). Knot times must increase strictly.
+///
+/// distance_at(t) = ∫_0^t v dt is exact for this piecewise-linear v: a sum of trapezoids whose
+/// widths are integer tick differences — no floating-point time is accumulated, and the result
+/// depends only on the knots and t (the same query always gives the same bits).
+struct SpeedKnot {
+  core::Ticks t = 0;
+  double v_mps = 0.2;
+};
+struct SpeedProfile {
+  std::vector<SpeedKnot> knots = {SpeedKnot{0, 0.2}};
+  /// v(t); 0 when there are no knots. Throws core::Error when the knot times do not increase.
+  double speed_at(core::Ticks t) const;
+  /// ∫_0^t v dt (metres); s(0) = 0, negative t integrates backwards. 0 when there are no knots.
+  /// O(number of knots). Throws core::Error when the knot times do not increase.
+  double distance_at(core::Ticks t) const;
+};
+
+struct TrainParams {
+  double length_m = 0.18;
+  double width_m = 0.05;
+  double height_m = 0.06;
+  double s0_m = 0.0;  // arc length at t = 0
+  SpeedProfile speed;
+  std::uint32_t texture_seed = 3;  // visible detail everywhere
+};
+
+struct LightParams {
+  Vec3 p_W = Vec3(0.2, -0.6, 2.0);  // a point light (metres); shadows are projected onto the table
+  double ambient = 0.35;            // fractions of full brightness, each in [0, 1]
+  double diffuse = 0.65;
+};
+
+/// The arm as the caller computed it (forward kinematics lives in control/). Build it with
+/// arm_state_from_links(); a default-constructed ArmState has every frame at the W origin.
+struct ArmState {
+  std::array<double, 6> q = {0, 0, 0, 0, 0, 0};  // joint angles, rad
+  double jaw_opening_m = 0.09;                   // distance between the jaws' inner faces
+  std::array<Pose, 7> X_WL = {Pose::Identity(), Pose::Identity(), Pose::Identity(),
+                              Pose::Identity(), Pose::Identity(), Pose::Identity(),
+                              Pose::Identity()};  // link frames 0..6 in W (0 = S, 6 = T6)
+  Pose X_WT = Pose::Identity();                   // tool (gripper centre between the jaw tips)
+};
+
+/// X_WL[i] = X_WS · X_SL[i] and X_WT = X_WL[6] · Tz(gripper_length_m). The caller passes the
+/// forward kinematics: arm_state_from_links(p.X_WS, control::puma560_link_poses(q), ...), which
+/// keeps world/ (and render/, which draws it) free of control/ (DESIGN §2).
+ArmState arm_state_from_links(const Pose& X_WS, const std::array<Pose, 7>& X_SL,
+                              double gripper_length_m, const std::array<double, 6>& q,
+                              double jaw_opening_m);
+
+struct WorldParams {
+  TableParams table;
+  TrackParams track;
+  TrainParams train;
+  LightParams light;
+  // Shoulder 0.31 m above the table: the rail top (0.01 m) is then 0.30 m below it, which
+  // with the 0.15 m gripper pointing down puts the wrist centre 0.10–0.15 m below the shoulder
+  // (PUMA560.md, "Where to put the track"). No rotation: with q1 = 0 the arm points along W x,
+  // at the track. The pedestal's foot (0.672 m below the shoulder) is then at z = −0.362:
+  // the robot stands on a floor 0.362 m below the table top, beside the table.
+  Pose X_WS = core::make_pose(core::Mat3::Identity(), Vec3(0.0, 0.0, 0.31));
+  double gripper_length_m = 0.15;  // T6 origin to the jaw tips (X_T6T = Tz(length))
+};
+
+struct TrainState {
+  double s_m = 0.0;          // arc length of the train's centre, wrapped into [0, length)
+  double travelled_m = 0.0;  // signed distance run since t = 0 (not wrapped): s0 + this = s
+  double speed_mps = 0.0;    // along +s; negative when backing up
+  TrackPoint track_point;    // the track at s_m
+  Pose X_WTrain = Pose::Identity();
+};
+
+struct WorldState {
+  core::Ticks t = 0;
+  TrainState train;
+  ArmState arm;
+};
+
+/// The defaults above (the values scenarios/default.yml spells out).
+WorldParams default_world_params();
+
+/// The world at tick t, with the arm as given. `track` must be OvalTrack(params.track); the
+/// caller keeps it to avoid rebuilding it each tick.
+WorldState world_state_at(const WorldParams& params, const OvalTrack& track, core::Ticks t,
+                          const ArmState& arm);
+/// The same, building the track from params.track.
+WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmState& arm);
+
+/// Reads the `world:` section of a scenario YAML file. Every field is optional and defaults to
+/// the values above; other top-level sections (cameras:, render:, …) are left to their readers.
+/// Throws core::Error(file, dotted key, what was expected) on a malformed field — wrong type,
+/// non-finite number, out-of-range value, non-increasing knot times, an unknown key — and
+/// core::Error(file, "", ...) when the file is missing or is not valid YAML. Knot times are
+/// written in seconds (`t_s`) and rounded to the nearest tick.
+/// Schema: scenarios/default.yml.
+WorldParams load_world_params(const std::filesystem::path& scenario_file);
+
+/// The `world:` section for `params` as YAML text ("world:\n  ..."), every field written, in
+/// the layout load_world_params reads back: doubles in shortest round-trip form, X_WS as a
+/// position and roll-pitch-yaw (read back to about 1e-15). For recording the scenario a run used.
+std::string world_params_to_yaml(const WorldParams& params);
+
+}  // namespace trackgrasp::world

@@ -1,0 +1,54 @@
+// The world state at a tick: the train from its speed profile, the arm as the caller gave it.
+#include "trackgrasp/world/world.hpp"
+
+#include <cmath>
+
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::world {
+
+WorldParams default_world_params() { return WorldParams{}; }
+
+ArmState arm_state_from_links(const Pose& X_WS, const std::array<Pose, 7>& X_SL,
+                              double gripper_length_m, const std::array<double, 6>& q,
+                              double jaw_opening_m) {
+  if (!std::isfinite(gripper_length_m) || gripper_length_m < 0.0)
+    throw core::Error("world::arm_state_from_links", "gripper_length_m",
+                      "expected a finite length >= 0");
+  ArmState arm;
+  arm.q = q;
+  arm.jaw_opening_m = jaw_opening_m;
+  for (std::size_t i = 0; i < X_SL.size(); ++i) arm.X_WL[i] = X_WS * X_SL[i];
+  Pose X_T6T = Pose::Identity();
+  X_T6T.translation() = Vec3(0.0, 0.0, gripper_length_m);
+  arm.X_WT = arm.X_WL[6] * X_T6T;
+  return arm;
+}
+
+WorldState world_state_at(const WorldParams& params, const OvalTrack& track, core::Ticks t,
+                          const ArmState& arm) {
+  WorldState w;
+  w.t = t;
+  w.arm = arm;
+
+  TrainState& train = w.train;
+  train.travelled_m = params.train.speed.distance_at(t);
+  train.speed_mps = params.train.speed.speed_at(t);
+  train.s_m = track.wrap(params.train.s0_m + train.travelled_m);
+  train.track_point = track.at(train.s_m);
+  // The body faces +s whatever the sign of the speed (world.hpp, frame Train).
+  const double c = std::cos(train.track_point.heading_rad);
+  const double s = std::sin(train.track_point.heading_rad);
+  core::Mat3 R_WTrain;
+  R_WTrain << c, -s, 0.0,  //
+      s, c, 0.0,           //
+      0.0, 0.0, 1.0;
+  train.X_WTrain = core::make_pose(R_WTrain, train.track_point.p_W);
+  return w;
+}
+
+WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmState& arm) {
+  return world_state_at(params, OvalTrack(params.track), t, arm);
+}
+
+}  // namespace trackgrasp::world
