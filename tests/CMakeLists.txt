@@ -32,7 +32,7 @@ function(trackgrasp_module_tests module)
   endforeach()
 endfunction()
 
-trackgrasp_module_tests(core DEPS trackgrasp::core)
+trackgrasp_module_tests(core DEPS trackgrasp::core opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 # pipe_emu tests may reach the private backend headers (src/) to test schedules directly.
 trackgrasp_module_tests(pipe_emu DEPS trackgrasp::pipe_emu hwy::hwy TBB::tbb ${OpenCV_LIBS}
                         INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)

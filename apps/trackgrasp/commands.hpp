@@ -6,5 +6,6 @@ namespace trackgrasp::apps {
 
 void add_pipe_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

@@ -1,7 +1,5 @@
 #include "trackgrasp/pipe_emu/frame_source.hpp"
 
-#include <glob.h>
-
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -9,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/glob.hpp"
 
 namespace trackgrasp::pipe_emu {
 namespace {
@@ -107,23 +106,12 @@ class SyntheticSource final : public FrameSource {
 
 }  // namespace
 
-std::vector<std::filesystem::path> expand_glob(const std::string& pattern) {
-  glob_t g{};
-  std::vector<std::filesystem::path> out;
-  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
-  }
-  ::globfree(&g);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 std::unique_ptr<FrameSource> open_video(const std::filesystem::path& path) {
   return std::make_unique<VideoSource>(path);
 }
 
 std::unique_ptr<FrameSource> open_frames(const std::string& glob_pattern) {
-  auto files = expand_glob(glob_pattern);
+  auto files = core::expand_glob(glob_pattern);
   if (files.empty()) throw Error(glob_pattern, "", "the glob matches no file");
   // Check the first file now so that a bad list fails before any output is written.
   const cv::Mat probe = cv::imread(files.front().string(), cv::IMREAD_UNCHANGED);

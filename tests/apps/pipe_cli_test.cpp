@@ -114,7 +114,8 @@ TEST(CliHelp, EveryCommandHasHelpWithAnExample) {
   EXPECT_NE(top.out.find("pipe"), std::string::npos);
   EXPECT_NE(top.out.find("bench"), std::string::npos);
   for (const std::vector<std::string>& cmd :
-       {std::vector<std::string>{"pipe"}, std::vector<std::string>{"bench", "pipe"}}) {
+       {std::vector<std::string>{"pipe"}, std::vector<std::string>{"bench", "pipe"},
+        std::vector<std::string>{"calibrate"}}) {
     std::vector<std::string> args = {TRACKGRASP_CLI};
     args.insert(args.end(), cmd.begin(), cmd.end());
     args.push_back("--help");

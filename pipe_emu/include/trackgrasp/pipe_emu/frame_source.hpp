@@ -41,7 +41,4 @@ std::unique_ptr<FrameSource> open_frames(const std::string& glob_pattern);
 /// The synthetic scene; renders cycle 0, 1, 2, ... and never ends.
 std::unique_ptr<FrameSource> open_synthetic(const SyntheticSceneParams& params);
 
-/// The sorted paths a glob matches (empty when none).
-std::vector<std::filesystem::path> expand_glob(const std::string& pattern);
-
 }  // namespace trackgrasp::pipe_emu
