@@ -19,7 +19,8 @@ Size parse_size(const std::string& text, const std::string& flag) {
   if (x == std::string::npos || !parse_whole(text.substr(0, x), s.width) ||
       !parse_whole(text.substr(x + 1), s.height))
     throw core::Error(flag, text, "expected WxH, e.g. 256x256");
-  if (s.width <= 0 || s.height <= 0) throw core::Error(flag, text, "expected a positive width and height");
+  if (s.width <= 0 || s.height <= 0)
+    throw core::Error(flag, text, "expected a positive width and height");
   return s;
 }
 

@@ -1,7 +1,8 @@
 // The stage-by-stage schedules (scalar and simd): each stage writes a full image.
+#include "backend_stagewise.hpp"
+
 #include <stdexcept>
 
-#include "backend_stagewise.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::pipe_emu {
@@ -28,20 +29,20 @@ StageImages::StageImages(const PipeParams& params, int width, int height)
 }
 
 // Both tables list the same stages from a different namespace; one macro keeps them in step.
-#define TRACKGRASP_KERNEL_SET(ns)                                                       \
-  KernelSet s;                                                                          \
-  s.digitize = &ns::digitize;                                                           \
-  s.smooth = &ns::smooth;                                                               \
-  s.temporal = &ns::temporal;                                                           \
-  s.gradients = &ns::gradients;                                                         \
-  s.denominator = &ns::denominator;                                                     \
-  s.lut = &ns::lut;                                                                     \
-  s.threshold = &ns::threshold;                                                         \
-  s.isolated = &ns::isolated;                                                           \
-  s.ramp_and8 = static_cast<decltype(s.ramp_and8)>(&ns::ramp_and);                      \
-  s.ramp_and16 = static_cast<decltype(s.ramp_and16)>(&ns::ramp_and);                    \
-  s.histogram8 = static_cast<decltype(s.histogram8)>(&ns::histogram);                   \
-  s.histogram16 = static_cast<decltype(s.histogram16)>(&ns::histogram);                 \
+#define TRACKGRASP_KERNEL_SET(ns)                                       \
+  KernelSet s;                                                          \
+  s.digitize = &ns::digitize;                                           \
+  s.smooth = &ns::smooth;                                               \
+  s.temporal = &ns::temporal;                                           \
+  s.gradients = &ns::gradients;                                         \
+  s.denominator = &ns::denominator;                                     \
+  s.lut = &ns::lut;                                                     \
+  s.threshold = &ns::threshold;                                         \
+  s.isolated = &ns::isolated;                                           \
+  s.ramp_and8 = static_cast<decltype(s.ramp_and8)>(&ns::ramp_and);      \
+  s.ramp_and16 = static_cast<decltype(s.ramp_and16)>(&ns::ramp_and);    \
+  s.histogram8 = static_cast<decltype(s.histogram8)>(&ns::histogram);   \
+  s.histogram16 = static_cast<decltype(s.histogram16)>(&ns::histogram); \
   return s
 
 KernelSet KernelSet::scalar_set() { TRACKGRASP_KERNEL_SET(scalar); }
@@ -83,8 +84,8 @@ core::ConstImageView<std::uint8_t> temporal_subtrahend(const FrameSet& f, Tempor
 
 void run_stages(const KernelSet& k, const PipeParams& params, const NormalFlowLut& lut,
                 KernelScratch& scratch, const FrameSet& f, StageImages& s) {
-  k.temporal(temporal_minuend(f, params.temporal_pair), temporal_subtrahend(f, params.temporal_pair),
-             s.it.view());
+  k.temporal(temporal_minuend(f, params.temporal_pair),
+             temporal_subtrahend(f, params.temporal_pair), s.it.view());
   k.gradients(f.i1, s.ix.view(), s.iy.view(), params.gradient_shift, params.border, scratch);
   k.denominator(s.ix.cview(), s.iy.cview(), s.d.view());
   k.lut(s.it.cview(), s.d.cview(), lut, s.v.view());
@@ -111,9 +112,12 @@ BackendKind parse_backend(std::string_view text, const std::string& source) {
 
 std::string_view backend_name(BackendKind kind) {
   switch (kind) {
-    case BackendKind::kScalar: return "scalar";
-    case BackendKind::kSimd: return "simd";
-    case BackendKind::kFused: return "fused";
+    case BackendKind::kScalar:
+      return "scalar";
+    case BackendKind::kSimd:
+      return "simd";
+    case BackendKind::kFused:
+      return "fused";
   }
   return "?";
 }

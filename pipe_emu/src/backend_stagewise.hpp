@@ -13,7 +13,8 @@ struct KernelSet {
   void (*digitize)(ConstImageView<U8>, ImageView<U8>);
   void (*smooth)(ConstImageView<U8>, ImageView<U8>, SmoothKernel, Border, KernelScratch&);
   void (*temporal)(ConstImageView<U8>, ConstImageView<U8>, ImageView<U8>);
-  void (*gradients)(ConstImageView<U8>, ImageView<I16>, ImageView<I16>, int, Border, KernelScratch&);
+  void (*gradients)(ConstImageView<U8>, ImageView<I16>, ImageView<I16>, int, Border,
+                    KernelScratch&);
   void (*denominator)(ConstImageView<I16>, ConstImageView<I16>, ImageView<U8>);
   void (*lut)(ConstImageView<U8>, ConstImageView<U8>, const NormalFlowLut&, ImageView<U8>);
   void (*threshold)(ConstImageView<U8>, int, ImageView<U8>);

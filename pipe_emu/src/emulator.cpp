@@ -9,7 +9,8 @@ namespace trackgrasp::pipe_emu {
 
 struct PipeEmulator::Camera {
   Camera(BackendKind kind, const PipeParams& params, int width, int height, int row_threads)
-      : backend(make_backend(kind, params, width, height, row_threads)), hist(params, width, height) {
+      : backend(make_backend(kind, params, width, height, row_threads)),
+        hist(params, width, height) {
     for (auto& p : digitized) p.reset(width, height);
     for (auto& p : smoothed) p.reset(width, height);
   }
@@ -36,7 +37,8 @@ PipeEmulator::PipeEmulator(const PipeParams& params, int width, int height, Emul
   // Cameras share the threads; what is left per camera may split its rows.
   const int row_threads = std::max(1, options.threads / options.cameras);
   for (int c = 0; c < options.cameras; ++c)
-    cameras_.push_back(std::make_unique<Camera>(options.backend, params, width, height, row_threads));
+    cameras_.push_back(
+        std::make_unique<Camera>(options.backend, params, width, height, row_threads));
   const std::size_t slots = static_cast<std::size_t>(latency_ + 1) * options.cameras;
   delay_.resize(slots);
   delay_filled_.assign(slots, 0);
@@ -84,8 +86,8 @@ void PipeEmulator::process_camera(int c, core::ConstImageView<std::uint8_t> fram
   m.valid = centroid.valid;
   m.cx_px = centroid.cx_px;
   m.cy_px = centroid.cy_px;
-  const std::size_t idx =
-      static_cast<std::size_t>(m.cycle_out % (latency_ + 1)) * cameras_.size() + static_cast<std::size_t>(c);
+  const std::size_t idx = static_cast<std::size_t>(m.cycle_out % (latency_ + 1)) * cameras_.size() +
+                          static_cast<std::size_t>(c);
   delay_[idx] = m;
   delay_filled_[idx] = 1;
 }
@@ -94,7 +96,8 @@ std::span<const CameraMeasurement> PipeEmulator::step(
     std::span<const core::ConstImageView<std::uint8_t>> frames, std::span<StageImages> stages) {
   const int ncam = options_.cameras;
   if (static_cast<int>(frames.size()) != ncam)
-    throw core::Error("pipe", "frames", "expected one frame per camera (" + std::to_string(ncam) + ")");
+    throw core::Error("pipe", "frames",
+                      "expected one frame per camera (" + std::to_string(ncam) + ")");
   for (const auto& f : frames)
     if (f.width != width_ || f.height != height_ || f.data == nullptr)
       throw core::Error("pipe", "frame size",

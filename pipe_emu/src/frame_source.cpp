@@ -1,9 +1,9 @@
 #include "trackgrasp/pipe_emu/frame_source.hpp"
 
 #include <algorithm>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "trackgrasp/core/error.hpp"
@@ -39,10 +39,12 @@ class VideoSource final : public FrameSource {
     // OpenCV logs every backend it tries and fails with (GStreamer, image sequences) to stderr;
     // a bad file must give our one-line error only, so its logging is silenced while opening.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    const bool opened = cap_.open(path.string(), cv::CAP_FFMPEG) || cap_.open(path.string(), cv::CAP_ANY);
+    const bool opened =
+        cap_.open(path.string(), cv::CAP_FFMPEG) || cap_.open(path.string(), cv::CAP_ANY);
     cv::utils::logging::setLogLevel(level);
     if (!opened || !cap_.isOpened())
-      throw Error(path.string(), "", "cannot open as a video (expected a file OpenCV's VideoCapture reads)");
+      throw Error(path.string(), "",
+                  "cannot open as a video (expected a file OpenCV's VideoCapture reads)");
     // Decode the first frame now: a file that opens but never decodes is corrupt.
     if (!cap_.read(first_) || first_.empty())
       throw Error(path.string(), "", "no frame decodes (corrupt or empty video)");

@@ -109,8 +109,8 @@ void denominator(ConstImageView<std::int16_t> ix, ConstImageView<std::int16_t> i
           std::min(255, std::abs(int{ix.row(y)[x]}) + std::abs(int{iy.row(y)[x]})));
 }
 
-void lut(ConstImageView<std::uint8_t> it, ConstImageView<std::uint8_t> d, const NormalFlowLut& table,
-         ImageView<std::uint8_t> v) {
+void lut(ConstImageView<std::uint8_t> it, ConstImageView<std::uint8_t> d,
+         const NormalFlowLut& table, ImageView<std::uint8_t> v) {
   for (int y = 0; y < it.height; ++y)
     for (int x = 0; x < it.width; ++x) v.row(y)[x] = table(it.row(y)[x], d.row(y)[x]);
 }
@@ -133,7 +133,8 @@ void isolated(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> out,
   }
 }
 
-void ramp_and(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> xo, ImageView<std::uint8_t> yo) {
+void ramp_and(ConstImageView<std::uint8_t> m, ImageView<std::uint8_t> xo,
+              ImageView<std::uint8_t> yo) {
   for (int y = 0; y < m.height; ++y) {
     for (int x = 0; x < m.width; ++x) {
       xo.row(y)[x] = static_cast<std::uint8_t>(m.row(y)[x] & x);

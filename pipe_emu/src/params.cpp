@@ -10,8 +10,8 @@ using core::Error;
 
 std::string_view stage_name(Stage s) {
   static constexpr std::array<std::string_view, kStageCount> kNames = {
-      "digitize", "smooth",  "frame_buffer", "temporal", "spatial",  "denominator",
-      "lut",      "threshold", "isolated",   "ramp_and", "histogram", "readout"};
+      "digitize", "smooth",    "frame_buffer", "temporal", "spatial",   "denominator",
+      "lut",      "threshold", "isolated",     "ramp_and", "histogram", "readout"};
   return kNames.at(static_cast<std::size_t>(s));
 }
 
@@ -41,7 +41,8 @@ void validate(const PipeParams& params, int width, int height, const std::string
     throw Error(source, "height " + std::to_string(height), "expected " + range);
   if (params.gradient_shift < 0 || params.gradient_shift > 8)
     throw Error(source, "gradient_shift", "expected 0..8");
-  if (params.lut_gain < 1 || params.lut_gain > 255) throw Error(source, "lut_gain", "expected 1..255");
+  if (params.lut_gain < 1 || params.lut_gain > 255)
+    throw Error(source, "lut_gain", "expected 1..255");
   if (params.threshold < 0 || params.threshold > 256)
     throw Error(source, "threshold", "expected 0..256 (256 = nothing ever moves)");
   for (int i = 0; i < kStageCount; ++i) {

@@ -50,7 +50,8 @@ PipeRunSummary run_pipe(PipeRunRequest req) {
   std::unique_ptr<StageDumpWriter> dump;
   if (req.dump_dir) {
     for (int c = 0; c < ncam; ++c) stages.emplace_back(req.params, req.width, req.height);
-    dump = std::make_unique<StageDumpWriter>(*req.dump_dir, req.params, req.width, req.height, ncam);
+    dump =
+        std::make_unique<StageDumpWriter>(*req.dump_dir, req.params, req.width, req.height, ncam);
   }
   std::unique_ptr<core::AtomicFile> csv;
   if (req.csv) {
@@ -66,13 +67,15 @@ PipeRunSummary run_pipe(PipeRunRequest req) {
     if (req.max_cycles && summary.cycles >= *req.max_cycles) break;
     bool all = true;
     for (int c = 0; c < ncam && all; ++c)
-      all = req.sources[static_cast<std::size_t>(c)]->next(frames[static_cast<std::size_t>(c)].view());
+      all = req.sources[static_cast<std::size_t>(c)]->next(
+          frames[static_cast<std::size_t>(c)].view());
     if (!all) break;
     // Keep the stages of the measurement this step computes (cycle_captured = n − 2).
     const core::Cycles computes = pipe.next_cycle() - 2;
     const bool keep = dump && computes >= req.dump_first && computes <= req.dump_last;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto out = pipe.step(views, keep ? std::span<StageImages>(stages) : std::span<StageImages>());
+    const auto out =
+        pipe.step(views, keep ? std::span<StageImages>(stages) : std::span<StageImages>());
     step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++summary.cycles;
     if (keep) {

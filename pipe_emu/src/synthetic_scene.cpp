@@ -10,8 +10,9 @@ namespace {
 
 // A well-mixed 32-bit hash of a lattice point (a splitmix64 finaliser).
 std::uint32_t hash3(std::uint32_t seed, std::int64_t i, std::int64_t j) {
-  std::uint64_t z = (static_cast<std::uint64_t>(seed) << 40) ^ (static_cast<std::uint64_t>(i) << 20) ^
-                    static_cast<std::uint64_t>(j) ^ 0x9E3779B97F4A7C15ull;
+  std::uint64_t z = (static_cast<std::uint64_t>(seed) << 40) ^
+                    (static_cast<std::uint64_t>(i) << 20) ^ static_cast<std::uint64_t>(j) ^
+                    0x9E3779B97F4A7C15ull;
   z += 0x9E3779B97F4A7C15ull;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
@@ -40,7 +41,9 @@ double reflect(double x, double lo, double hi) {
   return lo + (t <= span ? t : 2 * span - t);
 }
 
-std::uint8_t to_u8(double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
+std::uint8_t to_u8(double v) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+}
 
 }  // namespace
 
@@ -62,12 +65,14 @@ SyntheticSceneParams default_synthetic_scene(int width, int height, int camera) 
 
 SyntheticScene::SyntheticScene(const SyntheticSceneParams& params)
     : params_(params), background_(params.width, params.height) {
-  if (params.width < 1 || params.height < 1) throw core::Error("synthetic scene", "size", "expected ≥ 1x1");
+  if (params.width < 1 || params.height < 1)
+    throw core::Error("synthetic scene", "size", "expected ≥ 1x1");
   if (params.block_width_px < 1 || params.block_height_px < 1)
     throw core::Error("synthetic scene", "block size", "expected ≥ 1 px");
   for (int y = 0; y < params.height; ++y)
     for (int x = 0; x < params.width; ++x)
-      background_.row(y)[x] = to_u8(value_noise(params.seed, x, y, params.background_cell_px, 40, 200));
+      background_.row(y)[x] =
+          to_u8(value_noise(params.seed, x, y, params.background_cell_px, 40, 200));
 }
 
 void SyntheticScene::block_corner(double cycle, double& x_px, double& y_px) const {
@@ -93,8 +98,10 @@ void SyntheticScene::render(core::Cycles cycle, core::ImageView<std::uint8_t> ou
   block_corner(static_cast<double>(cycle), bx, by);
   const int x_begin = std::max(0, static_cast<int>(std::ceil(bx)));
   const int y_begin = std::max(0, static_cast<int>(std::ceil(by)));
-  const int x_end = std::min(params_.width, static_cast<int>(std::ceil(bx + params_.block_width_px)));
-  const int y_end = std::min(params_.height, static_cast<int>(std::ceil(by + params_.block_height_px)));
+  const int x_end =
+      std::min(params_.width, static_cast<int>(std::ceil(bx + params_.block_width_px)));
+  const int y_end =
+      std::min(params_.height, static_cast<int>(std::ceil(by + params_.block_height_px)));
   const std::uint32_t block_seed = params_.seed ^ 0xB10C5EEDu;
   for (int y = y_begin; y < y_end; ++y)
     for (int x = x_begin; x < x_end; ++x)

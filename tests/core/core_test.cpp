@@ -17,7 +17,7 @@ TEST(Ticks, OneBaseDividesTheVisionCycleMillisecondAndMicrosecondExactly) {
   EXPECT_EQ(kTicksPerCycle, 100'000);
   EXPECT_EQ(cycles_to_ticks(60), kTicksPerSecond);
   EXPECT_EQ(20 * kTicksPerMillisecond, 120'000);  // a 20 ms trajectory period
-  EXPECT_DOUBLE_EQ(cycles_to_seconds(15), 0.25);   // the paper's vision latency
+  EXPECT_DOUBLE_EQ(cycles_to_seconds(15), 0.25);  // the paper's vision latency
 }
 
 TEST(Plane, RowsAreAlignedAndStrideCoversTheWidth) {
@@ -77,7 +77,8 @@ TEST(AtomicFile, UnwritablePlaceIsAnErrorNamingTheFile) {
     AtomicFile f("/nonexistent_dir_for_trackgrasp/x.csv");
     FAIL() << "expected an Error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent_dir_for_trackgrasp/x.csv"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent_dir_for_trackgrasp/x.csv"),
+              std::string::npos);
   }
 }
 

@@ -1,16 +1,18 @@
+#include "trackgrasp/core/glob.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "support/test_support.hpp"
-#include "trackgrasp/core/glob.hpp"
 
 namespace trackgrasp::core {
 namespace {
 
 TEST(ExpandGlob, MatchesWildcardsInSortedOrderAndNothingWhenAbsent) {
   const auto dir = testing::make_scratch_dir("glob");
-  for (const char* name : {"b02.png", "a10.png", "a02.png", "c.txt"}) std::ofstream(dir / name) << "x";
+  for (const char* name : {"b02.png", "a10.png", "a02.png", "c.txt"})
+    std::ofstream(dir / name) << "x";
   const auto pngs = expand_glob((dir / "*.png").string());
   ASSERT_EQ(pngs.size(), 3u);
   EXPECT_EQ(pngs[0].filename(), "a02.png");

@@ -1,4 +1,6 @@
 // The emulator's timing contract (DESIGN §3–4) and what it measures on the synthetic scene.
+#include "trackgrasp/pipe_emu/emulator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "trackgrasp/core/error.hpp"
-#include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/synthetic_scene.hpp"
 
 namespace trackgrasp::pipe_emu {
@@ -64,7 +65,8 @@ TEST(PipeEmulatorLatency, MotionStartingAtCycleCIsFirstMeasuredWithCycleCaptured
       first = &m;
       break;
     }
-    EXPECT_EQ(m.count, 0) << "a still scene must give no moving pixel at cycle " << m.cycle_captured;
+    EXPECT_EQ(m.count, 0) << "a still scene must give no moving pixel at cycle "
+                          << m.cycle_captured;
   }
   ASSERT_NE(first, nullptr);
   EXPECT_EQ(first->cycle_captured, c);
@@ -161,8 +163,8 @@ TEST(PipeEmulatorAccuracy, CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirect
         }
       }
     }
-    std::printf("speed %.0f px/cycle: worst centroid error %.2f px (tolerance %.2f)\n", speed, worst,
-                centroid_tolerance_px(speed));
+    std::printf("speed %.0f px/cycle: worst centroid error %.2f px (tolerance %.2f)\n", speed,
+                worst, centroid_tolerance_px(speed));
   }
 }
 
@@ -174,7 +176,8 @@ TEST(PipeEmulator, BackendsAndThreadCountsGiveIdenticalMeasurements) {
   }();
   for (const BackendKind b : {BackendKind::kSimd, BackendKind::kFused}) {
     for (const int threads : {1, 2}) {
-      PipeEmulator pipe(default_params(Profile::kWide), w, h, {.cameras = 2, .backend = b, .threads = threads});
+      PipeEmulator pipe(default_params(Profile::kWide), w, h,
+                        {.cameras = 2, .backend = b, .threads = threads});
       SyntheticScene s0(default_synthetic_scene(w, h, 0)), s1(default_synthetic_scene(w, h, 1));
       core::Plane<std::uint8_t> f0(w, h), f1(w, h);
       std::size_t k = 0;

@@ -34,8 +34,10 @@ TEST(PipeEmulatorHotPath, StepAllocatesNothingAfterConstruction) {
       for (const int threads : {1, 2}) {
         SCOPED_TRACE(std::string(backend_name(b)) + " " + std::string(profile_name(profile)) +
                      " threads " + std::to_string(threads));
-        PipeEmulator pipe(default_params(profile), 256, 256, {.cameras = 2, .backend = b, .threads = threads});
-        SyntheticScene s0(default_synthetic_scene(256, 256, 0)), s1(default_synthetic_scene(256, 256, 1));
+        PipeEmulator pipe(default_params(profile), 256, 256,
+                          {.cameras = 2, .backend = b, .threads = threads});
+        SyntheticScene s0(default_synthetic_scene(256, 256, 0)),
+            s1(default_synthetic_scene(256, 256, 1));
         core::Plane<std::uint8_t> f0(256, 256), f1(256, 256);
         const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {f0.cview(), f1.cview()};
         long during = 0;

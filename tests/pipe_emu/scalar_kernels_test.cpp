@@ -106,7 +106,9 @@ TEST(NormalFlowLut, RoundsHalfUpSaturatesAndMapsZeroDenominatorToZero) {
   EXPECT_EQ(lut(200, 0), 0);    // D = 0: no gradient, no flow
   EXPECT_EQ(lut(0, 50), 0);
   for (int it = 0; it < 256; ++it)
-    for (int d = 0; d < 256; ++d) ASSERT_EQ(lut(static_cast<std::uint8_t>(it), static_cast<std::uint8_t>(d)), normal_flow_value(16, it, d));
+    for (int d = 0; d < 256; ++d)
+      ASSERT_EQ(lut(static_cast<std::uint8_t>(it), static_cast<std::uint8_t>(d)),
+                normal_flow_value(16, it, d));
 }
 
 TEST(ScalarThreshold, SetsPixelsAtOrAboveT) {
@@ -125,12 +127,12 @@ TEST(ScalarThreshold, SetsPixelsAtOrAboveT) {
 TEST(ScalarIsolated, RemovesSinglePixelsAndKeepsTwoPixelBlobs) {
   Plane<std::uint8_t> m(12, 12), out(12, 12);
   KernelScratch scratch(12);
-  m.row(2)[2] = 255;                     // alone
-  m.row(6)[6] = 1;                       // any non-zero counts as set ...
-  m.row(7)[7] = 255;                     // ... diagonal neighbours: a two-pixel blob
-  m.row(0)[11] = 255;                    // corner pixel, alone (outside is clear)
+  m.row(2)[2] = 255;   // alone
+  m.row(6)[6] = 1;     // any non-zero counts as set ...
+  m.row(7)[7] = 255;   // ... diagonal neighbours: a two-pixel blob
+  m.row(0)[11] = 255;  // corner pixel, alone (outside is clear)
   m.row(10)[0] = 255;
-  m.row(11)[0] = 255;                    // edge pair
+  m.row(11)[0] = 255;  // edge pair
   scalar::isolated(m.cview(), out.view(), scratch);
   EXPECT_EQ(out.row(2)[2], 0);
   EXPECT_EQ(out.row(6)[6], 255);

@@ -24,8 +24,10 @@ CommandResult run_command(const std::vector<std::string>& argv) {
   const std::string out_path = (dir / "out").string(), err_path = (dir / "err").string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -51,9 +53,9 @@ CommandResult run_command(const std::vector<std::string>& argv) {
 
 std::filesystem::path make_scratch_dir(const std::string& name) {
   static std::atomic<int> counter{0};
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("trackgrasp_test_" + std::to_string(::getpid()) + "_" +
-                    std::to_string(counter++) + "_" + name);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("trackgrasp_test_" + std::to_string(::getpid()) +
+                                                "_" + std::to_string(counter++) + "_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -1,13 +1,13 @@
 #pragma once
 // Helpers shared by the test suites: seeded random images and the sample-data folder.
+#include <gtest/gtest.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "trackgrasp/core/image.hpp"
 
@@ -48,9 +48,9 @@ std::filesystem::path make_scratch_dir(const std::string& name);
 /// Skips (with a clear reason) when TRACKGRASP_TEST_DATA is unset; fails when it is set but
 /// `file` is not in it. Binds `var` to the file's full path.
 #define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                                                  \
-  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                                  \
-  if (!var##_dir)                                                                                 \
+  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                                 \
+  if (!var##_dir)                                                                                \
     GTEST_SKIP() << "TRACKGRASP_TEST_DATA is not set: this test needs the sample data (" << file \
-                 << "); CI sets it to ../shared/data";                                            \
-  const std::filesystem::path var = *var##_dir / (file);                                          \
+                 << "); CI sets it to ../shared/data";                                           \
+  const std::filesystem::path var = *var##_dir / (file);                                         \
   ASSERT_TRUE(std::filesystem::exists(var)) << var << " is missing from TRACKGRASP_TEST_DATA"

@@ -2,7 +2,6 @@
 // on the built-in synthetic scene and fails unless a centroid comes out 15 cycles after capture.
 #include <array>
 #include <cstdio>
-
 #include <trackgrasp/pipe_emu/emulator.hpp>
 #include <trackgrasp/pipe_emu/synthetic_scene.hpp>
 

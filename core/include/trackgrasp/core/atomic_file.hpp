@@ -7,11 +7,11 @@
 //     out.commit();                           // flush, close, rename into place
 // If `commit()` is never reached (an exception, an early return) the destructor removes the
 // temporary, so a failed run leaves no half-written file behind (brief: "Nothing is lost").
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
-#include <cstdint>
 
 namespace trackgrasp::core {
 

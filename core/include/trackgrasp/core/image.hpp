@@ -63,7 +63,8 @@ class Plane {
     if (stride_ == 0) stride_ = kRowAlignment;
     // One spare aligned row-chunk at the end so a full-vector read at the last row's end stays
     // inside the allocation.
-    const std::size_t bytes = stride_ * static_cast<std::size_t>(height > 0 ? height : 0) + kRowAlignment;
+    const std::size_t bytes =
+        stride_ * static_cast<std::size_t>(height > 0 ? height : 0) + kRowAlignment;
     storage_.reset(static_cast<std::byte*>(std::aligned_alloc(kRowAlignment, bytes)));
     if (!storage_) throw std::bad_alloc();
     for (std::size_t i = 0; i < bytes; ++i) storage_.get()[i] = std::byte{0};

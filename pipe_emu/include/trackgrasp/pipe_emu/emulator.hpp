@@ -60,8 +60,9 @@ class PipeEmulator {
   /// empty (one StageImages per camera), the intermediates of the measurement *computed* this
   /// step (cycle_captured == computed_cycle_captured()) are written into it.
   /// The returned span stays valid until the next call.
-  std::span<const CameraMeasurement> step(std::span<const core::ConstImageView<std::uint8_t>> frames,
-                                          std::span<StageImages> stages = {});
+  std::span<const CameraMeasurement> step(
+      std::span<const core::ConstImageView<std::uint8_t>> frames,
+      std::span<StageImages> stages = {});
 
   /// Cycle number the next step() will capture.
   core::Cycles next_cycle() const { return next_cycle_; }

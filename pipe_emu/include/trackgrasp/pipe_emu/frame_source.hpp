@@ -1,7 +1,7 @@
 #pragma once
 // Where a camera's frames come from: a video file, a sorted list of image files, or the
-// built-in synthetic scene. Every source delivers 8-bit grey frames of the size the caller asks for (colour
-// is converted with OpenCV's BGR→grey weights, other sizes are resized with INTER_AREA).
+// built-in synthetic scene. Every source delivers 8-bit grey frames of the size the caller asks for
+// (colour is converted with OpenCV's BGR→grey weights, other sizes are resized with INTER_AREA).
 //
 //     auto cam0 = open_video("vtest.avi");      // throws core::Error naming the file
 //     core::Plane<std::uint8_t> frame(256, 256);
@@ -23,8 +23,8 @@ namespace trackgrasp::pipe_emu {
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  /// Writes the next frame into `out`, converted to grey and resized to out's size. False at the end of input.
-  /// Throws core::Error when an input that was there cannot be read.
+  /// Writes the next frame into `out`, converted to grey and resized to out's size. False at the
+  /// end of input. Throws core::Error when an input that was there cannot be read.
   virtual bool next(core::ImageView<std::uint8_t> out) = 0;
   /// What the frames come from, for logs ("video vtest.avi", "12 frames 'left*.jpg'").
   virtual std::string describe() const = 0;

@@ -5,7 +5,8 @@
 // clarity. `simd::` computes the same thing with Highway vectors, dispatched at run time to the
 // best target the CPU supports (HWY_DYNAMIC_DISPATCH). The two must agree bit for bit on any
 // input of any size ≥ 8x8 with any stride; tests/pipe_emu/kernels_simd_test.cpp checks that for
-// every target compiled in. A fused schedule (src/backend_fused.hpp) must agree with running these one by one.
+// every target compiled in. A fused schedule (src/backend_fused.hpp) must agree with running these
+// one by one.
 //
 // Contracts shared by every kernel:
 //  - inputs and outputs are views of the same width x height (checked by the caller, not here);
@@ -20,11 +21,11 @@
 //  gradients    Gx = Σ s(j) (in(x+1, y+j) − in(x−1, y+j)),  s = [1 2 1];  Gy likewise in y;
 //               Ix = sign(Gx) · min(255, |Gx| >> shift)    (i16, in −255..255)
 //  denominator  D = min(255, |Ix| + |Iy|)
-//  lut          V = lut[It · 256 + D] = D == 0 ? 0 : min(255, (2·K·It + D) / (2·D))  (round half up)
-//  threshold    M = V ≥ T ? 255 : 0
-//  isolated     out = (m(x, y) ≠ 0 and some 8-neighbour ≠ 0) ? 255 : 0; outside the image is 0
-//  ramp_and     X = M & x, Y = M & y  (u16 variant: M is widened to M·0x0101 first)
-//  histogram    bins[v] = #{pixels with value v} mod 2^bin_bits; values ≥ bins.size() are not
+//  lut          V = lut[It · 256 + D] = D == 0 ? 0 : min(255, (2·K·It + D) / (2·D))  (round half
+//  up) threshold    M = V ≥ T ? 255 : 0 isolated     out = (m(x, y) ≠ 0 and some 8-neighbour ≠ 0) ?
+//  255 : 0; outside the image is 0 ramp_and     X = M & x, Y = M & y  (u16 variant: M is widened to
+//  M·0x0101 first) histogram    bins[v] = #{pixels with value v} mod 2^bin_bits; values ≥
+//  bins.size() are not
 //               counted anywhere
 #include <cstdint>
 #include <memory>

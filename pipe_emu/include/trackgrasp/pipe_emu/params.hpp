@@ -10,11 +10,11 @@
 //                                            replicate border (i); 5x5 option
 //  3  frame buffer               u8          I0 (oldest), I1, I2 smoothed frames (a)     2
 //  4  temporal derivative It     u8          |I0 − I1| (a); option |I1 − I2|, |I0 − I2|  1 (4 ∥ 5)
-//  5  spatial gradients of I1    i16         3x3 Sobel, sign(G)·(|G| >> 2) (i)           1 (transfer)
-//  6  denominator D              u8          sat8(|Ix| + |Iy|) (i)                       1
-//  7  two-input LUT V(It, D)     u8          sat8(round(K·It / D)), D = 0 → 0, K = 16 (i) 1
-//  8  threshold M                u8          255 where V ≥ T, T = 10 (a; units i)         1
-//  9  remove isolated pixels     u8          clear a set pixel with no set 8-neighbour;  2
+//  5  spatial gradients of I1    i16         3x3 Sobel, sign(G)·(|G| >> 2) (i)           1
+//  (transfer) 6  denominator D              u8          sat8(|Ix| + |Iy|) (i) 1 7  two-input LUT
+//  V(It, D)     u8          sat8(round(K·It / D)), D = 0 → 0, K = 16 (i) 1 8  threshold M u8 255
+//  where V ≥ T, T = 10 (a; units i)         1 9  remove isolated pixels     u8          clear a set
+//  pixel with no set 8-neighbour;  2
 //                                            outside the image is clear (a, i)
 // 10  ramp-AND                   u8 / u16    X = M & x, Y = M & y (a)                    1
 // 11  histogram                  u32 bins    per coordinate; pipe1993 wraps at 2^16 (a)  1
@@ -74,12 +74,12 @@ inline constexpr int kMaxWideSide = 8192;     // bounded before anything is allo
 struct PipeParams {
   Profile profile = Profile::kPipe1993;
   SmoothKernel smooth_kernel = SmoothKernel::kBinomial3x3;  // (i)
-  Border border = Border::kReplicate;                        // (i)
-  TemporalPair temporal_pair = TemporalPair::kI0I1;          // (a) "I0 − I1"
-  int gradient_shift = 2;                                    // (i) |G| >> 2 keeps 8 bits
-  int lut_gain = 16;                                         // (i) K in V = K·It/D
-  int threshold = 10;                                        // (a) "10 px per 60 ms"; units (i)
-  StageLatencies latency;                                    // (a) sums to 15
+  Border border = Border::kReplicate;                       // (i)
+  TemporalPair temporal_pair = TemporalPair::kI0I1;         // (a) "I0 − I1"
+  int gradient_shift = 2;                                   // (i) |G| >> 2 keeps 8 bits
+  int lut_gain = 16;                                        // (i) K in V = K·It/D
+  int threshold = 10;                                       // (a) "10 px per 60 ms"; units (i)
+  StageLatencies latency;                                   // (a) sums to 15
 
   /// Number of histogram bins per axis for an image of this size.
   int bins_x(int width) const { return profile == Profile::kPipe1993 ? 256 : width; }

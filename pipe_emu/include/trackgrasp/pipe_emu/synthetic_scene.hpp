@@ -19,16 +19,16 @@ namespace trackgrasp::pipe_emu {
 struct SyntheticSceneParams {
   int width = 256;
   int height = 256;
-  std::uint32_t seed = 1;        // textures (background and block differ by seed)
-  double block_x0_px = 60.0;     // top-left corner at motion_start
+  std::uint32_t seed = 1;     // textures (background and block differ by seed)
+  double block_x0_px = 60.0;  // top-left corner at motion_start
   double block_y0_px = 90.0;
   int block_width_px = 48;
   int block_height_px = 32;
   double vx_px_per_cycle = 2.0;  // velocity in pixels per 1/60 s cycle
   double vy_px_per_cycle = 1.0;
   core::Cycles motion_start = 0;
-  int margin_px = 2;             // the block bounces this far from the border
-  int background_cell_px = 5;    // texture lattice spacing
+  int margin_px = 2;           // the block bounces this far from the border
+  int background_cell_px = 5;  // texture lattice spacing
   int block_cell_px = 3;
 };
 
