@@ -53,5 +53,24 @@ world:
     ambient: 0.35                # fractions of full brightness, each in [0, 1]
     diffuse: 0.65
 
-# cameras:  (the rig: core/camera.hpp, DESIGN §5)
-# render:   (image size, noise, flicker: render/)
+# The renderer (render/): image size, GL backend, sensor effects, and the arm's fixed pose for
+# `trackgrasp render` (a hover pose: tool pointing down, jaw tips 0.12 m over the near straight).
+render:
+  width_px: 256
+  height_px: 256
+  gl: osmesa                 # or egl (surfaceless): OSMesa is gone from Mesa 25.1 on
+  msaa_samples: 0            # 4: anti-aliased edges, ~2.5x slower
+  distort: false             # true: apply each camera's D to the rendered frames
+  near_m: 0.05
+  far_m: 20.0
+  noise_sigma_grey: 2.0      # Gaussian pixel noise, grey levels
+  gain_flicker: 0.01         # per-frame gain, relative σ
+  seed: 1
+  arm_q_rad: [0.293639056089305, 1.00721416766597, -3.68361112235631, 0.0, -0.465195698899457, -1.45169019590507]
+  jaw_opening_m: 0.09
+
+# cameras: absent = the default rig (two cameras 1.58 m from the track centre, 1.0 m baseline,
+# fx 300 px, 256 x 256). Give a rig file instead:
+#   cameras:
+#     rig_file: rig.yml
+# or each camera: camera0/camera1: {K: [fx,fy,cx,cy], D: [...], eye_W: [...], target_W: [...], up_W: [...]}

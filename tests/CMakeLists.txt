@@ -27,7 +27,9 @@ function(trackgrasp_module_tests module)
       target_link_libraries(${exe} PRIVATE trackgrasp_test_support ${T_DEPS} GTest::gtest_main)
       target_include_directories(${exe} PRIVATE ${T_INCLUDES})
       trackgrasp_warnings(${exe})
-      gtest_discover_tests(${exe} PROPERTIES LABELS "${kind};${module}" DISCOVERY_TIMEOUT 60)
+      # One label per test: gtest_discover_tests (CMake 3.25) splits a list-valued property into
+      # separate arguments, so "quick;core" would not survive. Select a module with -R instead.
+      gtest_discover_tests(${exe} PROPERTIES LABELS ${kind} DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
 endfunction()
@@ -37,7 +39,7 @@ trackgrasp_module_tests(core DEPS trackgrasp::core opencv_core opencv_imgproc op
 trackgrasp_module_tests(pipe_emu DEPS trackgrasp::pipe_emu hwy::hwy TBB::tbb ${OpenCV_LIBS}
                         INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)
 trackgrasp_module_tests(bench DEPS trackgrasp_bench_report)
-foreach(m world control render)
+foreach(m world control tracking render)
   if(TARGET trackgrasp_${m})
     trackgrasp_module_tests(${m} DEPS trackgrasp::${m} trackgrasp::world trackgrasp::control ${OpenCV_LIBS}
                             INCLUDES ${CMAKE_SOURCE_DIR}/${m}/src)
@@ -51,7 +53,7 @@ if(cli_tests)
   target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>")
   trackgrasp_warnings(apps_tests)
   add_dependencies(apps_tests trackgrasp)
-  gtest_discover_tests(apps_tests PROPERTIES LABELS "quick;apps" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(apps_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
 endif()
 
 add_subdirectory(install)

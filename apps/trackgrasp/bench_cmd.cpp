@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bench/pipe_report.hpp"
+#include "bench/render_report.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -86,6 +87,30 @@ void add_bench_command(CLI::App& app) {
   pipe->callback([flags, sizes] {
     flags->sizes_given = sizes->count() > 0;
     run_bench_pipe(*flags);
+  });
+
+  // `trackgrasp bench render` (bench/render_report.hpp).
+  auto rflags = std::make_shared<BenchPipeFlags>();  // uses json and quick
+  CLI::App* rnd = bench->add_subcommand(
+      "render",
+      "Render benchmark: both cameras of the default scene rendered and read back per 1/60 s "
+      "cycle at 256, 512 and 1024 pixels a side, with each GL backend, aliased and 4x MSAA, "
+      "without and with the sensor's noise; the ratio to the budget and the 1.5 ms target.");
+  rnd->add_option("--json", rflags->json, "Also write the results as JSON to this file");
+  rnd->add_flag("--quick", rflags->quick, "Few repetitions (3 short batches): a smoke run");
+  rnd->footer("Example:\n  trackgrasp bench render --json render_bench.json");
+  rnd->callback([rflags] {
+    std::unique_ptr<core::AtomicFile> json;
+    if (!rflags->json.empty()) json = open_json(rflags->json);
+    bench::RenderBenchOptions options;
+    options.quick = rflags->quick;
+    const bench::RenderReport report = bench::run_render_bench(options, &std::cerr);
+    bench::print_render_table(report, std::cout);
+    if (json) {
+      json->stream() << bench::render_report_json(report);
+      json->commit();
+      std::cout << "\nwrote " << rflags->json << "\n";
+    }
   });
 }
 

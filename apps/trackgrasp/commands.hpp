@@ -6,6 +6,7 @@ namespace trackgrasp::apps {
 
 void add_pipe_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_render_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "trackgrasp 0.1.0");
   trackgrasp::apps::add_pipe_command(app);
   trackgrasp::apps::add_bench_command(app);
+  trackgrasp::apps::add_render_command(app);
   trackgrasp::apps::add_calibrate_command(app);
   try {
     app.parse(argc, argv);

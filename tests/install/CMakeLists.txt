@@ -6,4 +6,4 @@ add_test(NAME install.consumer_builds_against_installed_tree
                  -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
-set_tests_properties(install.consumer_builds_against_installed_tree PROPERTIES LABELS "slow;install" TIMEOUT 600)
+set_tests_properties(install.consumer_builds_against_installed_tree PROPERTIES LABELS slow TIMEOUT 600)

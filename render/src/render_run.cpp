@@ -1,0 +1,170 @@
+// `trackgrasp render` as a function (render_run.hpp).
+#include "trackgrasp/render/render_run.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/ticks.hpp"
+
+namespace trackgrasp::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string frame_name(int camera, std::int64_t cycle, std::int64_t cycles) {
+  // Six digits, more when the run needs them, so that names sort in cycle order.
+  const std::size_t digits = std::max<std::size_t>(6, std::to_string(cycles - 1).size());
+  std::string n = std::to_string(cycle);
+  if (n.size() < digits) n.insert(0, digits - n.size(), '0');
+  return "cam" + std::to_string(camera) + "_" + n + ".png";
+}
+
+// A video written under a temporary name (ending in .avi, so that OpenCV picks the container)
+// and renamed into place by commit(); removed if commit() is never reached.
+class AtomicVideo {
+ public:
+  AtomicVideo(fs::path target, int width, int height)
+      : target_(std::move(target)),
+        temp_(target_.string() + ".tmp." + std::to_string(::getpid()) + ".avi") {
+    writer_.open(temp_.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 60.0,
+                 cv::Size(width, height), /*isColor=*/false);
+    if (!writer_.isOpened())
+      throw core::Error("--video", target_.string(),
+                        "cannot open an MJPG video writer (expected OpenCV's videoio)");
+  }
+  AtomicVideo(const AtomicVideo&) = delete;
+  AtomicVideo& operator=(const AtomicVideo&) = delete;
+  ~AtomicVideo() {
+    if (committed_) return;
+    writer_.release();
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+  void write(const cv::Mat& grey) { writer_.write(grey); }
+  void commit() {
+    writer_.release();
+    std::error_code ec;
+    fs::rename(temp_, target_, ec);
+    if (ec)
+      throw core::Error(target_.string(), "", "cannot move the video into place: " + ec.message());
+    committed_ = true;
+  }
+
+ private:
+  fs::path target_, temp_;
+  cv::VideoWriter writer_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+RenderRunSummary run_render(const RenderRunRequest& req) {
+  if (req.cycles < 1 || req.cycles > 100'000'000)
+    throw core::Error("--cycles", std::to_string(req.cycles), "expected 1..100000000");
+  if (req.camera < -1 || req.camera > 1)
+    throw core::Error("--camera", std::to_string(req.camera), "expected 0, 1 or all");
+  if (req.out_dir.empty()) throw core::Error("--out", "", "expected a folder");
+  std::error_code ec;
+  if (fs::exists(req.out_dir, ec) && !fs::is_directory(req.out_dir, ec))
+    throw core::Error("--out", req.out_dir.string(), "is a file (expected a folder)");
+
+  // Everything that can fail on input fails here, before the first file.
+  Renderer renderer(req.world, req.rig, req.params);
+  const world::OvalTrack track(req.world.track);
+  fs::create_directories(req.out_dir, ec);
+  if (ec)
+    throw core::Error("--out", req.out_dir.string(), "cannot create the folder: " + ec.message());
+
+  RenderRunSummary summary;
+  summary.gl = renderer.gl_info();
+  const bool want[2] = {req.camera != 1, req.camera != 0};
+  std::array<core::Plane<std::uint8_t>, 2> frames;
+  for (int i = 0; i < 2; ++i)
+    frames[static_cast<std::size_t>(i)].reset(req.rig.cameras[static_cast<std::size_t>(i)].width,
+                                              req.rig.cameras[static_cast<std::size_t>(i)].height);
+  std::array<std::unique_ptr<AtomicVideo>, 2> videos;
+  if (req.video)
+    for (int i = 0; i < 2; ++i)
+      if (want[i])
+        videos[static_cast<std::size_t>(i)] =
+            std::make_unique<AtomicVideo>(req.out_dir / ("cam" + std::to_string(i) + ".avi"),
+                                          req.rig.cameras[static_cast<std::size_t>(i)].width,
+                                          req.rig.cameras[static_cast<std::size_t>(i)].height);
+
+  core::AtomicFile csv(req.out_dir / "ground_truth.csv");
+  csv.stream() << "cycle,t_s,train_x_m,train_y_m,train_z_m,train_heading_rad,"
+                  "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad\n";
+  double render_s = 0.0;
+  std::vector<fs::path> pngs;
+  for (std::int64_t c = 0; c < req.cycles; ++c) {
+    const world::WorldState state =
+        world::world_state_at(req.world, track, core::cycles_to_ticks(c), req.arm);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (want[0] && want[1])
+      renderer.render_stereo(state, c, frames[0].view(), frames[1].view());
+    else
+      renderer.render(state, want[0] ? 0 : 1, c, frames[want[0] ? 0 : 1].view());
+    // Cycle 0 also draws the static background and warms llvmpipe's shader variants.
+    if (c > 0 || req.cycles == 1)
+      render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (int i = 0; i < 2; ++i) {
+      if (!want[i]) continue;
+      const auto& f = frames[static_cast<std::size_t>(i)];
+      const cv::Mat grey(f.height(), f.width(), CV_8UC1, const_cast<std::uint8_t*>(f.row(0)),
+                         static_cast<std::size_t>(f.stride_bytes()));
+      if (req.video) {
+        videos[static_cast<std::size_t>(i)]->write(grey);
+      } else {
+        std::vector<std::uint8_t> png;
+        if (!cv::imencode(".png", grey, png))
+          throw core::Error("--out", req.out_dir.string(), "PNG encoding failed");
+        const fs::path file = req.out_dir / frame_name(i, c, req.cycles);
+        core::write_file_atomically(file, png);
+        pngs.push_back(file);
+      }
+      ++summary.frames;
+    }
+    char row[512];
+    const auto& tr = state.train;
+    std::snprintf(row, sizeof row, "%lld,%.9f,%.9g,%.9g,%.9g,%.9g", static_cast<long long>(c),
+                  core::cycles_to_seconds(c), tr.X_WTrain.translation().x(),
+                  tr.X_WTrain.translation().y(), tr.X_WTrain.translation().z(),
+                  tr.track_point.heading_rad);
+    csv.stream() << row;
+    for (const double q : state.arm.q) {
+      std::snprintf(row, sizeof row, ",%.9g", q);
+      csv.stream() << row;
+    }
+    csv.stream() << '\n';
+  }
+  for (int i = 0; i < 2; ++i)
+    if (videos[static_cast<std::size_t>(i)]) {
+      videos[static_cast<std::size_t>(i)]->commit();
+      summary.files.push_back(req.out_dir / ("cam" + std::to_string(i) + ".avi"));
+    }
+  if (!pngs.empty()) {
+    summary.files.push_back(pngs.front());
+    if (pngs.size() > 1) summary.files.push_back(pngs.back());
+  }
+  csv.commit();
+  summary.files.push_back(csv.target());
+  core::write_rig(req.out_dir / "rig.yml", req.rig);
+  summary.files.push_back(req.out_dir / "rig.yml");
+  summary.cycles = req.cycles;
+  summary.render_us_per_cycle =
+      1e6 * render_s / static_cast<double>(req.cycles > 1 ? req.cycles - 1 : 1);
+  return summary;
+}
+
+}  // namespace trackgrasp::render

@@ -1,0 +1,716 @@
+// The renderer (renderer.hpp): GL resources, the draw passes, read-back, distortion, sensor.
+//
+// Both cameras share one framebuffer (MSAA or not), side by side, one viewport each.
+//   0. Once (and again when the static layers change): the static background — table, ties and
+//      rails (shadow receivers: stencil := 1) and the floor (stencil := 0) — into a framebuffer
+//      of its own. The cameras are fixed, so this is the same every cycle.
+//   Every cycle:
+//   1. one blit restores colour, depth and stencil of the background;
+//   2. the moving things (train, arm, gripper) and the markers: stencil := 0 where visible;
+//   3. shadows: coarse stand-ins of the train and arm flattened onto the table plane by the
+//      point light's projection matrix, no depth test, drawn only where stencil = 1 and then
+//      stencil := 2, so each receiver pixel is darkened once, to ambient / (ambient + diffuse ·
+//      l_z) of its value (the light's direct term removed: the table in the occluder's shadow).
+// Then the MSAA resolve (one blit for both cameras), one glReadPixels per camera straight into
+// the caller's view (no row flip: projection.hpp), the optional distortion remap, the sensor.
+// Why it is built this way (llvmpipe's cost model): render/README.md.
+#include "trackgrasp/render/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <tuple>
+
+#include "gl_api.hpp"
+#include "meshes.hpp"
+#include "textures.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/render/projection.hpp"
+
+namespace trackgrasp::render {
+
+using detail::MeshBuilder;
+using detail::Vertex;
+
+namespace {
+
+constexpr int kMinSide = 8;
+constexpr int kMaxSide = 4096;
+constexpr double kTableTexturePeriodM = 0.40;  // one tile of the table texture
+constexpr double kTrainTexturePeriodM = 0.08;  // one tile of the livery: 2 cm panels
+
+constexpr const char* kVertexShader = R"(#version 130
+uniform mat4 u_clip;   // clip from W (projection.hpp)
+uniform mat4 u_model;  // W from the mesh; projective for the shadow pass
+in vec3 a_pos;
+in vec3 a_normal;
+in vec2 a_uv;
+in float a_albedo;
+out vec3 v_pW;
+out vec3 v_nW;
+out vec2 v_uv;
+out float v_albedo;
+void main() {
+  vec4 pw = u_model * vec4(a_pos, 1.0);
+  v_pW = pw.xyz / pw.w;
+  v_nW = mat3(u_model) * a_normal;
+  v_uv = a_uv;
+  v_albedo = a_albedo;
+  gl_Position = u_clip * pw;
+}
+)";
+
+// One source, four programs (SHADING below): llvmpipe runs both sides of a branch on a
+// uniform, so an untextured object would still pay for the texture fetch.
+//   0 lit and textured   albedo · texture · (ambient + diffuse · max(n·l, 0))
+//   1 lit, no texture    albedo · (ambient + diffuse · max(n·l, 0))
+//   2 unlit              u_flat, or the albedo when u_flat < 0 (flat layers, markers)
+//   3 shadow             ambient / (ambient + diffuse · max(l_z, 0)), blended as a factor
+constexpr const char* kFragmentShader = R"(
+uniform float u_flat;
+uniform sampler2D u_tex;
+uniform float u_tex_amount;  // 0: the albedo alone, 1: albedo times the texture
+uniform float u_uv_scale;    // 1 / texture period (metres)
+uniform vec3 u_light_W;
+uniform float u_ambient;
+uniform float u_diffuse;
+in vec3 v_pW;
+in vec3 v_nW;
+in vec2 v_uv;
+in float v_albedo;
+void main() {
+#if SHADING == 2
+  gl_FragColor = vec4(u_flat >= 0.0 ? u_flat : v_albedo);
+#elif SHADING == 3
+  vec3 l = normalize(u_light_W - v_pW);  // on the table plane, normal +z
+  gl_FragColor = vec4(u_ambient / max(u_ambient + u_diffuse * max(l.z, 0.0), 1e-3));
+#else
+  vec3 l = normalize(u_light_W - v_pW);
+  vec3 n = normalize(v_nW);
+  float shade = u_ambient + u_diffuse * max(dot(n, l), 0.0);
+#if SHADING == 0
+  float t = mix(1.0, texture(u_tex, v_uv * u_uv_scale).r, u_tex_amount);
+#else
+  float t = 1.0;
+#endif
+  gl_FragColor = vec4(clamp(v_albedo * t * shade, 0.0, 1.0));
+#endif
+}
+)";
+
+bool same_pose(const core::Pose& a, const core::Pose& b) { return a.matrix() == b.matrix(); }
+
+bool same_arm(const world::ArmState& a, const world::ArmState& b) {
+  if (a.jaw_opening_m != b.jaw_opening_m || !same_pose(a.X_WT, b.X_WT)) return false;
+  for (std::size_t i = 0; i < a.X_WL.size(); ++i)
+    if (!same_pose(a.X_WL[i], b.X_WL[i])) return false;
+  return true;
+}
+
+std::array<float, 16> to_gl(const core::Mat4& M) {  // column-major floats
+  std::array<float, 16> f{};
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      f[static_cast<std::size_t>(c * 4 + r)] = static_cast<float>(M(r, c));
+  return f;
+}
+
+void check_camera(const core::PinholeCamera& c, int i) {
+  const std::string key = "cameras.camera" + std::to_string(i);
+  if (c.width < kMinSide || c.width > kMaxSide || c.height < kMinSide || c.height > kMaxSide)
+    throw core::Error("render", key + ".image_size",
+                      "expected " + std::to_string(kMinSide) + ".." + std::to_string(kMaxSide) +
+                          " pixels a side, got " + std::to_string(c.width) + "x" +
+                          std::to_string(c.height));
+  if (!(std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 && std::isfinite(c.cx) &&
+        std::isfinite(c.cy)))
+    throw core::Error("render", key + ".K", "expected finite fx, fy > 0 and finite cx, cy");
+}
+
+}  // namespace
+
+// One camera's slot in the shared framebuffer.
+struct CameraSlot {
+  core::PinholeCamera canvas;  // the camera as rendered: K shifted by the padding, larger size
+  int x0 = 0;                  // left column of the slot in the framebuffer
+  int pad_x = 0, pad_y = 0;    // margin rendered around the image when distorting
+  bool distort = false;
+  std::array<float, 16> clip{};
+  cv::Mat map1, map2;                 // the remap (fixed point) when distorting
+  core::Plane<std::uint8_t> scratch;  // the undistorted canvas when distorting
+};
+
+struct Renderer::Impl {
+  std::unique_ptr<GlContext> ctx;
+  detail::GlApi gl;
+  Sensor sensor;
+  std::array<CameraSlot, 2> slots;
+  int fb_width = 0, fb_height = 0;
+  int samples = 0;
+
+  struct Program {
+    GLuint id = 0;
+    GLint u_clip = -1, u_model = -1, u_flat = -1, u_tex = -1, u_tex_amount = -1, u_uv_scale = -1,
+          u_light = -1, u_ambient = -1, u_diffuse = -1;
+  };
+  enum Shading { kTextured = 0, kPlain = 1, kUnlit = 2, kShadow = 3 };
+  std::array<Program, 4> programs;
+  GLuint vao = 0;
+  GLuint fbo_ms = 0, rb_color_ms = 0, rb_depth_ms = 0;  // the drawing target (MSAA or not)
+  GLuint fbo_bg = 0, rb_color_bg = 0, rb_depth_bg = 0;  // the static background, drawn once
+  GLuint fbo_resolve = 0, rb_color_resolve = 0;         // single-sample, for read-back
+  // What the background holds: valid for these layers (floor, table, track, flat).
+  bool bg_valid = false;
+  SceneLayers bg_layers;
+  GLuint tex_table = 0, tex_train = 0;
+
+  struct Range {
+    GLint first = 0;
+    GLsizei count = 0;
+  };
+  GLuint vbo_static = 0;  // floor, table, ties, rails (W)
+  Range floor, table, ties, rails;
+  GLuint vbo_train = 0;  // the locomotive and its shadow stand-in (Train frame)
+  Range train, train_shadow;
+  GLuint vbo_arm = 0;  // arm, gripper, coarse arm for the shadow (W), rebuilt when it moves
+  Range arm, gripper, arm_shadow;
+  world::ArmState arm_cached;
+  bool arm_valid = false;
+  MeshBuilder arm_mesh;
+  GLuint vbo_markers = 0;
+  Range markers;
+
+  core::Mat4 shadow_matrix = core::Mat4::Identity();
+
+  explicit Impl(const SensorParams& sp) : sensor(sp) {}
+};
+
+namespace {
+
+GLuint compile(const detail::GlApi& gl, GLenum type, const char* src) {
+  const GLuint s = gl.CreateShader(type);
+  gl.ShaderSource(s, 1, &src, nullptr);
+  gl.CompileShader(s);
+  GLint ok = 0;
+  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[2048] = {0};
+    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw core::Error("--gl", "shader", std::string("does not compile: ") + log);
+  }
+  return s;
+}
+
+GLuint upload_texture(const detail::GlApi& gl, const detail::GreyTexture& t) {
+  GLuint id = 0;
+  gl.GenTextures(1, &id);
+  gl.BindTexture(GL_TEXTURE_2D, id);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, t.size, t.size, 0, GL_RED, GL_UNSIGNED_BYTE,
+                t.texels.data());
+  gl.GenerateMipmap(GL_TEXTURE_2D);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  return id;
+}
+
+void upload(const detail::GlApi& gl, GLuint vbo, const std::vector<Vertex>& v, GLenum usage) {
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)),
+                v.empty() ? nullptr : v.data(), usage);
+}
+
+}  // namespace
+
+Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
+                   const RenderParams& params)
+    : world_(world), rig_(rig), params_(params) {
+  for (int i = 0; i < 2; ++i) check_camera(rig.cameras[static_cast<std::size_t>(i)], i);
+  if (params.msaa_samples < 0 || params.msaa_samples > 16)
+    throw core::Error("render", "msaa_samples", "expected 0..16");
+  clip_from_camera(rig.cameras[0], params.near_m, params.far_m);  // validates near/far
+  impl_ = std::make_unique<Impl>(params.sensor);
+  Impl& r = *impl_;
+  r.ctx = GlContext::create(params.gl);
+  r.gl.load(*r.ctx);
+  const detail::GlApi& gl = r.gl;
+
+  // Camera slots: with distortion, render a margin wide enough for every source pixel.
+  int x0 = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    CameraSlot& s = r.slots[i];
+    const core::PinholeCamera& cam = rig.cameras[i];
+    s.canvas = cam;
+    s.distort = params.distort && cam.has_distortion();
+    if (s.distort) {
+      cv::Mat mx(cam.height, cam.width, CV_32FC1), my(cam.height, cam.width, CV_32FC1);
+      double lo_x = 0, hi_x = cam.width - 1, lo_y = 0, hi_y = cam.height - 1;
+      for (int v = 0; v < cam.height; ++v) {
+        for (int u = 0; u < cam.width; ++u) {
+          const auto src = cam.undistort_pixel(core::Vec2(u, v));
+          float sx = -1e6f, sy = -1e6f;  // no source: the constant border (black)
+          if (src && std::abs(src->x()) < 4.0 * cam.width &&
+              std::abs(src->y()) < 4.0 * cam.height) {
+            sx = static_cast<float>(src->x());
+            sy = static_cast<float>(src->y());
+            lo_x = std::min(lo_x, src->x());
+            hi_x = std::max(hi_x, src->x());
+            lo_y = std::min(lo_y, src->y());
+            hi_y = std::max(hi_y, src->y());
+          }
+          mx.at<float>(v, u) = sx;
+          my.at<float>(v, u) = sy;
+        }
+      }
+      // The margin: the samples' reach beyond the image plus one pixel for bilinear taps,
+      // at most half the image on each side.
+      const auto margin = [](double over, int side) {
+        return std::clamp(static_cast<int>(std::ceil(over)) + 2, 0, side / 2);
+      };
+      const int pad_x =
+          std::max(margin(-lo_x, cam.width), margin(hi_x - (cam.width - 1), cam.width));
+      const int pad_y =
+          std::max(margin(-lo_y, cam.height), margin(hi_y - (cam.height - 1), cam.height));
+      s.pad_x = pad_x;
+      s.pad_y = pad_y;
+      s.canvas.width = cam.width + 2 * pad_x;
+      s.canvas.height = cam.height + 2 * pad_y;
+      s.canvas.cx = cam.cx + pad_x;
+      s.canvas.cy = cam.cy + pad_y;
+      mx += static_cast<float>(pad_x);
+      my += static_cast<float>(pad_y);
+      cv::convertMaps(mx, my, s.map1, s.map2, CV_16SC2);
+      s.scratch.reset(s.canvas.width, s.canvas.height);
+    }
+    s.x0 = x0;
+    x0 += s.canvas.width;
+    s.clip = to_gl(clip_from_world(s.canvas, params.near_m, params.far_m));
+  }
+  r.fb_width = x0;
+  r.fb_height = std::max(r.slots[0].canvas.height, r.slots[1].canvas.height);
+
+  // Programs.
+  const GLuint vs = compile(gl, GL_VERTEX_SHADER, kVertexShader);
+  for (int k = 0; k < 4; ++k) {
+    Impl::Program& pr = r.programs[static_cast<std::size_t>(k)];
+    const std::string fs_src =
+        "#version 130\n#define SHADING " + std::to_string(k) + "\n" + kFragmentShader;
+    const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fs_src.c_str());
+    pr.id = gl.CreateProgram();
+    gl.AttachShader(pr.id, vs);
+    gl.AttachShader(pr.id, fs);
+    gl.BindAttribLocation(pr.id, 0, "a_pos");
+    gl.BindAttribLocation(pr.id, 1, "a_normal");
+    gl.BindAttribLocation(pr.id, 2, "a_uv");
+    gl.BindAttribLocation(pr.id, 3, "a_albedo");
+    gl.LinkProgram(pr.id);
+    GLint linked = 0;
+    gl.GetProgramiv(pr.id, GL_LINK_STATUS, &linked);
+    gl.DetachShader(pr.id, vs);
+    gl.DetachShader(pr.id, fs);
+    gl.DeleteShader(fs);
+    if (linked != GL_TRUE) {
+      char log[2048] = {0};
+      gl.GetProgramInfoLog(pr.id, sizeof log, nullptr, log);
+      gl.DeleteShader(vs);
+      throw core::Error("--gl", "shader", std::string("does not link: ") + log);
+    }
+    const auto loc = [&](const char* n) { return gl.GetUniformLocation(pr.id, n); };
+    pr.u_clip = loc("u_clip");
+    pr.u_model = loc("u_model");
+    pr.u_flat = loc("u_flat");
+    pr.u_tex = loc("u_tex");
+    pr.u_tex_amount = loc("u_tex_amount");
+    pr.u_uv_scale = loc("u_uv_scale");
+    pr.u_light = loc("u_light_W");
+    pr.u_ambient = loc("u_ambient");
+    pr.u_diffuse = loc("u_diffuse");
+    gl.UseProgram(pr.id);
+    if (pr.u_tex >= 0) gl.Uniform1i(pr.u_tex, 0);
+    if (pr.u_light >= 0)
+      gl.Uniform3f(pr.u_light, static_cast<float>(world.light.p_W.x()),
+                   static_cast<float>(world.light.p_W.y()),
+                   static_cast<float>(world.light.p_W.z()));
+    if (pr.u_ambient >= 0) gl.Uniform1f(pr.u_ambient, static_cast<float>(world.light.ambient));
+    if (pr.u_diffuse >= 0) gl.Uniform1f(pr.u_diffuse, static_cast<float>(world.light.diffuse));
+  }
+  gl.DeleteShader(vs);
+
+  // Framebuffers: colour R8 (grey), depth 24 + stencil 8.
+  GLint max_samples = 0;
+  gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  r.samples = std::min(params.msaa_samples, static_cast<int>(max_samples));
+  if (r.samples == 1) r.samples = 0;
+  // The drawing target and the static background (same format, so one blit restores it).
+  for (auto [fbo, color, depth] :
+       {std::tuple<GLuint*, GLuint*, GLuint*>{&r.fbo_ms, &r.rb_color_ms, &r.rb_depth_ms},
+        {&r.fbo_bg, &r.rb_color_bg, &r.rb_depth_bg}}) {
+    gl.GenFramebuffers(1, fbo);
+    gl.GenRenderbuffers(1, color);
+    gl.GenRenderbuffers(1, depth);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, *fbo);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, *color);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, r.samples, GL_R8, r.fb_width, r.fb_height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *color);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, *depth);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, r.samples, GL_DEPTH24_STENCIL8, r.fb_width,
+                                      r.fb_height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                               *depth);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw core::Error("--gl", std::string(gl_backend_name(params.gl)),
+                        "the drawing framebuffer is incomplete (R8 + depth/stencil, " +
+                            std::to_string(r.samples) + " samples)");
+  }
+  if (r.samples > 0) {
+    gl.GenFramebuffers(1, &r.fbo_resolve);
+    gl.GenRenderbuffers(1, &r.rb_color_resolve);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_resolve);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, r.rb_color_resolve);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_R8, r.fb_width, r.fb_height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                               r.rb_color_resolve);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw core::Error("--gl", std::string(gl_backend_name(params.gl)),
+                        "the resolve framebuffer is incomplete");
+  }
+
+  // Textures and static meshes.
+  r.tex_table = upload_texture(gl, detail::table_texture(world.table.texture_seed));
+  r.tex_train = upload_texture(gl, detail::train_texture(world.train.texture_seed));
+  gl.GenVertexArrays(1, &r.vao);
+  gl.BindVertexArray(r.vao);
+  GLuint vbos[4];
+  gl.GenBuffers(4, vbos);
+  r.vbo_static = vbos[0];
+  r.vbo_train = vbos[1];
+  r.vbo_arm = vbos[2];
+  r.vbo_markers = vbos[3];
+  {
+    MeshBuilder all, rails;
+    const auto mark = [&](Impl::Range& range, auto&& build) {
+      range.first = static_cast<GLint>(all.size());
+      build();
+      range.count = static_cast<GLsizei>(all.size()) - range.first;
+    };
+    mark(r.floor, [&] { detail::build_floor(all, world); });
+    mark(r.table, [&] { detail::build_table(all, world); });
+    mark(r.ties, [&] { detail::build_track(all, world, rails); });
+    r.rails.first = static_cast<GLint>(all.size());
+    r.rails.count = static_cast<GLsizei>(rails.size());
+    all.vertices().insert(all.vertices().end(), rails.vertices().begin(), rails.vertices().end());
+    upload(gl, r.vbo_static, all.vertices(), GL_STATIC_DRAW);
+    MeshBuilder train;
+    detail::build_train(train, world.train);
+    r.train = {0, static_cast<GLsizei>(train.size())};
+    detail::build_train_shadow_proxy(train, world.train);
+    r.train_shadow = {r.train.count, static_cast<GLsizei>(train.size()) - r.train.count};
+    upload(gl, r.vbo_train, train.vertices(), GL_STATIC_DRAW);
+  }
+
+  // The point light's projection onto the table plane π = (0, 0, 1, −h):
+  // M = (π·l) I − l πᵀ, l = (light, 1); M p lies on π for every p below the light.
+  const double h = world.table.centre_W.z();
+  const Eigen::Vector4d l = world.light.p_W.homogeneous();
+  const Eigen::Vector4d plane(0, 0, 1, -h);
+  r.shadow_matrix = plane.dot(l) * core::Mat4::Identity() - l * plane.transpose();
+
+  if (gl.GetError() != GL_NO_ERROR)
+    throw core::Error("--gl", std::string(gl_backend_name(params.gl)), "GL set-up failed");
+}
+
+Renderer::~Renderer() {
+  if (!impl_ || !impl_->ctx) return;
+  Impl& r = *impl_;
+  r.ctx->make_current();
+  const detail::GlApi& gl = r.gl;
+  if (gl.DeleteRenderbuffers == nullptr) return;  // the loader failed part-way
+  for (const Impl::Program& pr : r.programs) gl.DeleteProgram(pr.id);
+  const GLuint vbos[4] = {r.vbo_static, r.vbo_train, r.vbo_arm, r.vbo_markers};
+  gl.DeleteBuffers(4, vbos);
+  gl.DeleteVertexArrays(1, &r.vao);
+  const GLuint tex[2] = {r.tex_table, r.tex_train};
+  gl.DeleteTextures(2, tex);
+  const GLuint fbos[3] = {r.fbo_ms, r.fbo_bg, r.fbo_resolve};
+  gl.DeleteFramebuffers(3, fbos);
+  const GLuint rbs[5] = {r.rb_color_ms, r.rb_depth_ms, r.rb_color_bg, r.rb_depth_bg,
+                         r.rb_color_resolve};
+  gl.DeleteRenderbuffers(5, rbs);
+}
+
+const GlInfo& Renderer::gl_info() const { return impl_->ctx->info(); }
+
+bool Renderer::shadow_point(const core::Vec3& p_W, core::Vec3& on_table_W) const {
+  const Eigen::Vector4d q = impl_->shadow_matrix * p_W.homogeneous();
+  if (!(q.w() > 1e-12)) return false;
+  on_table_W = q.head<3>() / q.w();
+  return true;
+}
+
+void Renderer::set_markers(std::span<const Marker> markers) {
+  Impl& r = *impl_;
+  MeshBuilder m;
+  detail::build_markers(m, markers);
+  r.ctx->make_current();
+  upload(r.gl, r.vbo_markers, m.vertices(), GL_DYNAMIC_DRAW);
+  r.markers = {0, static_cast<GLsizei>(m.size())};
+}
+
+void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
+                             core::ImageView<std::uint8_t> out0,
+                             core::ImageView<std::uint8_t> out1) {
+  draw_and_read(state, frame, true, true, out0, out1);
+}
+
+void Renderer::render(const world::WorldState& state, int camera, std::int64_t frame,
+                      core::ImageView<std::uint8_t> out) {
+  if (camera != 0 && camera != 1)
+    throw core::Error("render", "camera", "expected 0 or 1, got " + std::to_string(camera));
+  if (camera == 0)
+    draw_and_read(state, frame, true, false, out, {});
+  else
+    draw_and_read(state, frame, false, true, {}, out);
+}
+
+void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame, bool cam0,
+                             bool cam1, core::ImageView<std::uint8_t> out0,
+                             core::ImageView<std::uint8_t> out1) {
+  Impl& r = *impl_;
+  const std::array<bool, 2> want = {cam0, cam1};
+  const std::array<core::ImageView<std::uint8_t>, 2> outs = {out0, out1};
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!want[i]) continue;
+    const core::PinholeCamera& cam = rig_.cameras[i];
+    if (outs[i].data == nullptr || outs[i].width != cam.width || outs[i].height != cam.height ||
+        outs[i].stride_bytes < outs[i].width)
+      throw core::Error(
+          "render", "camera" + std::to_string(i) + " image",
+          "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
+  }
+  r.ctx->make_current();
+  const detail::GlApi& gl = r.gl;
+  const SceneLayers& L = layers_;
+
+  // The arm mesh follows the arm; rebuilt only when a link pose or the jaw changed.
+  if ((L.arm || L.gripper) && (!r.arm_valid || !same_arm(r.arm_cached, state.arm))) {
+    MeshBuilder& m = r.arm_mesh;
+    m.vertices().clear();
+    const auto mark = [&](Impl::Range& range, auto&& build) {
+      range.first = static_cast<GLint>(m.size());
+      build();
+      range.count = static_cast<GLsizei>(m.size()) - range.first;
+    };
+    mark(r.arm, [&] { detail::build_arm(m, state.arm); });
+    mark(r.gripper, [&] { detail::build_gripper(m, state.arm); });
+    mark(r.arm_shadow, [&] { detail::build_arm(m, state.arm, 4); });
+    upload(gl, r.vbo_arm, r.arm_mesh.vertices(), GL_DYNAMIC_DRAW);
+    r.arm_cached = state.arm;
+    r.arm_valid = true;
+  }
+
+  gl.BindVertexArray(r.vao);
+  // Back faces are culled (half the triangles of a closed solid never reach llvmpipe's
+  // rasteriser). The meshes wind counter-clockwise seen from outside; the projection's y flip
+  // (projection.hpp) makes that clockwise in window coordinates.
+  gl.Enable(GL_CULL_FACE);
+  gl.CullFace(GL_BACK);
+  gl.FrontFace(GL_CW);
+  gl.Disable(GL_BLEND);
+  gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl.DepthMask(GL_TRUE);
+  gl.StencilMask(0xFF);
+  gl.DepthFunc(GL_LESS);
+  gl.ActiveTexture(GL_TEXTURE0);
+
+  const core::Mat4 I = core::Mat4::Identity();
+  const core::Mat4 X_WTrain = state.train.X_WTrain.matrix();
+  const auto bind_vbo = [&](GLuint vbo) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    const auto stride = static_cast<GLsizei>(sizeof(Vertex));
+    gl.EnableVertexAttribArray(0);
+    gl.EnableVertexAttribArray(1);
+    gl.EnableVertexAttribArray(2);
+    gl.EnableVertexAttribArray(3);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(0));
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<const void*>(6 * sizeof(float)));
+    gl.VertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride,
+                           reinterpret_cast<const void*>(8 * sizeof(float)));
+  };
+  const CameraSlot* camera = nullptr;  // whose u_clip the programs need
+  const auto use = [&](Impl::Shading k) -> const Impl::Program& {
+    const Impl::Program& pr = r.programs[static_cast<std::size_t>(k)];
+    gl.UseProgram(pr.id);
+    gl.UniformMatrix4fv(pr.u_clip, 1, GL_FALSE, camera->clip.data());
+    return pr;
+  };
+  // Lit (texture 0: untextured, else the GL id with its period), or white when flat.
+  const auto draw = [&](const Impl::Range& range, const core::Mat4& model, GLuint texture,
+                        double period_m, double tex_amount) {
+    if (range.count <= 0) return;
+    const auto m = to_gl(model);
+    if (L.flat) {
+      const Impl::Program& pr = use(Impl::kUnlit);
+      gl.Uniform1f(pr.u_flat, 1.0f);
+      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+    } else if (texture != 0) {
+      const Impl::Program& pr = use(Impl::kTextured);
+      gl.BindTexture(GL_TEXTURE_2D, texture);
+      gl.Uniform1f(pr.u_tex_amount, static_cast<float>(tex_amount));
+      gl.Uniform1f(pr.u_uv_scale, static_cast<float>(1.0 / period_m));
+      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+    } else {
+      const Impl::Program& pr = use(Impl::kPlain);
+      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+    }
+    gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+  };
+  const auto set_camera = [&](const CameraSlot& s) {
+    gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
+    gl.Scissor(s.x0, 0, s.canvas.width, s.canvas.height);
+    camera = &s;
+  };
+
+  // The static background — floor, table, track, the same in every frame because the cameras
+  // are fixed — is drawn once into its own framebuffer (colour, depth and the receivers'
+  // stencil) and restored by one blit per frame; llvmpipe pays for its big textured triangles
+  // once instead of every cycle.
+  const bool bg_stale = !r.bg_valid || r.bg_layers.floor != L.floor ||
+                        r.bg_layers.table != L.table || r.bg_layers.track != L.track ||
+                        r.bg_layers.flat != L.flat;
+  if (bg_stale) {
+    gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_bg);
+    gl.Disable(GL_SCISSOR_TEST);
+    gl.ClearColor(0, 0, 0, 0);
+    gl.ClearDepth(1.0);
+    gl.ClearStencil(0);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.Enable(GL_STENCIL_TEST);
+    gl.Enable(GL_SCISSOR_TEST);
+    gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    bind_vbo(r.vbo_static);
+    for (const CameraSlot& s : r.slots) {
+      set_camera(s);
+      // Receivers of shadows: stencil := 1; the floor: stencil := 0.
+      gl.StencilFunc(GL_ALWAYS, 1, 0xFF);
+      if (L.table) draw(r.table, I, r.tex_table, kTableTexturePeriodM, 1.0);
+      if (L.track) {
+        draw(r.ties, I, r.tex_table, 0.5 * kTableTexturePeriodM, 1.0);
+        draw(r.rails, I, 0, 1.0, 0.0);
+      }
+      gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
+      if (L.floor) draw(r.floor, I, r.tex_table, 3.0 * kTableTexturePeriodM, 0.8);
+    }
+    r.bg_valid = true;
+    r.bg_layers = L;
+  }
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo_bg);
+  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, r.fbo_ms);
+  gl.BlitFramebuffer(0, 0, r.fb_width, r.fb_height, 0, 0, r.fb_width, r.fb_height,
+                     GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT, GL_NEAREST);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_ms);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Enable(GL_STENCIL_TEST);
+  gl.Enable(GL_SCISSOR_TEST);
+
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!want[i]) continue;
+    set_camera(r.slots[i]);
+    // The moving things hide the receivers they cover: stencil := 0.
+    gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
+    gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    if (L.train) {
+      bind_vbo(r.vbo_train);
+      draw(r.train, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
+    }
+    if (L.arm || L.gripper) {
+      bind_vbo(r.vbo_arm);
+      if (L.arm) draw(r.arm, I, 0, 1.0, 0.0);
+      if (L.gripper) draw(r.gripper, I, 0, 1.0, 0.0);
+    }
+    if (r.markers.count > 0) {
+      bind_vbo(r.vbo_markers);
+      const Impl::Program& pr = use(Impl::kUnlit);
+      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(I).data());
+      gl.Uniform1f(pr.u_flat, -1.0f);  // each marker's own grey
+      gl.DrawArrays(GL_TRIANGLES, r.markers.first, r.markers.count);
+    }
+    // Shadows of the train and the arm on the receivers, once per pixel.
+    if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) {
+      gl.Disable(GL_CULL_FACE);  // flattened, the triangles' winding means nothing
+      gl.Disable(GL_DEPTH_TEST);
+      gl.DepthMask(GL_FALSE);
+      gl.Enable(GL_BLEND);
+      gl.BlendFunc(GL_DST_COLOR, GL_ZERO);  // dst := dst · src
+      gl.StencilFunc(GL_EQUAL, 1, 0xFF);
+      gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+      const Impl::Program& pr = use(Impl::kShadow);
+      const auto shadow = [&](const Impl::Range& range, const core::Mat4& model) {
+        if (range.count <= 0) return;
+        gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(r.shadow_matrix * model).data());
+        gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+      };
+      if (L.train) {
+        bind_vbo(r.vbo_train);
+        shadow(r.train_shadow, X_WTrain);
+      }
+      if (L.arm || L.gripper) {
+        bind_vbo(r.vbo_arm);
+        if (L.arm) shadow(r.arm_shadow, I);
+        if (L.gripper) shadow(r.gripper, I);
+      }
+      gl.Disable(GL_BLEND);
+      gl.DepthMask(GL_TRUE);
+      gl.Enable(GL_DEPTH_TEST);
+      gl.Enable(GL_CULL_FACE);
+    }
+  }
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.Disable(GL_STENCIL_TEST);
+
+  // Resolve and read back.
+  GLuint read_fbo = r.fbo_ms;
+  if (r.samples > 0) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo_ms);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, r.fbo_resolve);
+    gl.BlitFramebuffer(0, 0, r.fb_width, r.fb_height, 0, 0, r.fb_width, r.fb_height,
+                       GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    read_fbo = r.fbo_resolve;
+  }
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!want[i]) continue;
+    CameraSlot& s = r.slots[i];
+    if (!s.distort) {
+      gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(outs[i].stride_bytes));
+      gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE,
+                    outs[i].data);
+    } else {
+      gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(s.scratch.stride_bytes()));
+      gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE,
+                    s.scratch.row(0));
+      const cv::Mat src(s.canvas.height, s.canvas.width, CV_8UC1, s.scratch.row(0),
+                        static_cast<std::size_t>(s.scratch.stride_bytes()));
+      cv::Mat dst(outs[i].height, outs[i].width, CV_8UC1, outs[i].data,
+                  static_cast<std::size_t>(outs[i].stride_bytes));
+      cv::remap(src, dst, s.map1, s.map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    }
+  }
+  gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
+  if (const GLenum e = gl.GetError(); e != GL_NO_ERROR)
+    throw core::Error("--gl", std::string(gl_backend_name(params_.gl)),
+                      "GL error " + std::to_string(e) + " while rendering");
+  for (std::size_t i = 0; i < 2; ++i)
+    if (want[i]) r.sensor.apply(static_cast<int>(i), frame, outs[i]);
+}
+
+}  // namespace trackgrasp::render

@@ -1,0 +1,96 @@
+// Procedural textures (textures.hpp).
+#include "textures.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace trackgrasp::render::detail {
+namespace {
+
+std::uint64_t mix64(std::uint64_t z) {  // SplitMix64's finaliser (see sensor.cpp)
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// A lattice value in [0, 1) for (seed, octave, i, j).
+double lattice(std::uint32_t seed, int octave, int i, int j) {
+  const std::uint64_t h =
+      mix64((static_cast<std::uint64_t>(seed) << 32) ^
+            mix64(static_cast<std::uint64_t>(octave) * 0x9E3779B97F4A7C15ULL ^
+                  (static_cast<std::uint64_t>(i) << 20) ^ static_cast<std::uint64_t>(j)));
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+// Periodic value noise with `cells` lattice cells across the tile, smoothstep-interpolated.
+double value_noise(std::uint32_t seed, int octave, int cells, double x, double y) {
+  const double fx = x * cells, fy = y * cells;
+  const int i0 = static_cast<int>(std::floor(fx)), j0 = static_cast<int>(std::floor(fy));
+  const double tx = fx - i0, ty = fy - j0;
+  const double sx = tx * tx * (3.0 - 2.0 * tx), sy = ty * ty * (3.0 - 2.0 * ty);
+  const auto at = [&](int i, int j) {
+    return lattice(seed, octave, ((i % cells) + cells) % cells, ((j % cells) + cells) % cells);
+  };
+  const double a = at(i0, j0), b = at(i0 + 1, j0), c = at(i0, j0 + 1), d = at(i0 + 1, j0 + 1);
+  return (a * (1 - sx) + b * sx) * (1 - sy) + (c * (1 - sx) + d * sx) * sy;
+}
+
+double fractal(std::uint32_t seed, double x, double y, int base_cells, int octaves) {
+  double sum = 0.0, norm = 0.0, w = 1.0;
+  for (int o = 0, cells = base_cells; o < octaves; ++o, cells *= 2, w *= 0.6) {
+    sum += w * value_noise(seed, o, cells, x, y);
+    norm += w;
+  }
+  return sum / norm;  // in [0, 1], mean 0.5
+}
+
+std::uint8_t to_u8(double v) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0), 0L, 255L));
+}
+
+}  // namespace
+
+GreyTexture table_texture(std::uint32_t seed, int size) {
+  GreyTexture t{size, std::vector<std::uint8_t>(static_cast<std::size_t>(size) * size)};
+  constexpr int kPlanks = 6;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const double u = (x + 0.5) / size, v = (y + 0.5) / size;
+      const int plank = static_cast<int>(v * kPlanks);
+      const double plank_shade = 0.85 + 0.3 * lattice(seed, 99, plank, 0);
+      const double in_plank = v * kPlanks - plank;  // 0..1 across the plank
+      const double seam = (in_plank < 0.04 || in_plank > 0.96) ? 0.55 : 1.0;
+      // Grain: noise stretched along the plank (u) plus fractal blotches.
+      const double grain = value_noise(seed, 50 + plank, 8, u, v * 6.0);
+      const double n = fractal(seed, u, v, 4, 5);
+      t.texels[static_cast<std::size_t>(y) * size + x] =
+          to_u8(std::min(1.0, (0.35 + 0.55 * n + 0.25 * grain) * plank_shade * seam * 0.85));
+    }
+  }
+  return t;
+}
+
+GreyTexture train_texture(std::uint32_t seed, int size) {
+  GreyTexture t{size, std::vector<std::uint8_t>(static_cast<std::size_t>(size) * size)};
+  constexpr int kPanels = 4;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const double u = (x + 0.5) / size, v = (y + 0.5) / size;
+      const double pu = u * kPanels - std::floor(u * kPanels);
+      const double pv = v * kPanels - std::floor(v * kPanels);
+      const bool seam = pu < 0.06 || pv < 0.06;
+      // Rivets: a dot near each panel corner.
+      const double du = std::min(std::abs(pu - 0.16), std::abs(pu - 0.84));
+      const double dv = std::min(std::abs(pv - 0.16), std::abs(pv - 0.84));
+      const bool rivet = du * du + dv * dv < 0.004;
+      const double n = fractal(seed, u, v, 8, 4);
+      double g = 0.6 + 0.5 * n;
+      if (seam) g *= 0.45;
+      if (rivet) g = 1.0;
+      t.texels[static_cast<std::size_t>(y) * size + x] = to_u8(std::min(1.0, g));
+    }
+  }
+  return t;
+}
+
+}  // namespace trackgrasp::render::detail

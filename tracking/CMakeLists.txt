@@ -1,0 +1,1 @@
+trackgrasp_module(tracking DEPS trackgrasp::core)
