@@ -331,4 +331,33 @@ void build_markers(MeshBuilder& m, std::span<const Marker> markers) {
   for (const Marker& mk : markers) m.sphere(mk.p_W, mk.radius_m, 6, 12, mk.grey / 255.0);
 }
 
+void build_chessboard(MeshBuilder& m, const Chessboard& b) {
+  const double s = b.square_m;
+  const double x0 = -2 * s, x1 = (b.inner_cols + 1) * s, y0 = -2 * s, y1 = (b.inner_rows + 1) * s;
+  // The front, counter-clockwise seen from −z (x right, y down on screen); the texture's
+  // (0, 0) at (x0, y0). Albedo 1: the texture carries the greys.
+  m.quad(Vec3(x0, y0, 0), Vec3(x0, y1, 0), Vec3(x1, y1, 0), Vec3(x1, y0, 0), Vec3(0, 0, -1), 1.0,
+         Vec2(0, 0), Vec2(0, 1), Vec2(1, 1), Vec2(1, 0));
+  m.quad(Vec3(x0, y0, 0), Vec3(x1, y0, 0), Vec3(x1, y1, 0), Vec3(x0, y1, 0), Vec3(0, 0, 1), 0.5,
+         Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1));
+}
+
+std::vector<std::uint8_t> chessboard_texels(const Chessboard& b, int& width, int& height) {
+  constexpr int t = kChessboardTexelsPerSquare;
+  width = (b.inner_cols + 3) * t;
+  height = (b.inner_rows + 3) * t;
+  std::vector<std::uint8_t> texels(static_cast<std::size_t>(width) * height);
+  // Square (a, c) spans [a s, (a + 1) s] x [c s, (c + 1) s] of the board frame, a = −2 .. cols,
+  // c = −2 .. rows; the pattern is a = −1 .. cols − 1, c = −1 .. rows − 1, dark where a + c is
+  // even (square (0, 0) is dark); the rest is the light margin.
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const int a = x / t - 2, c = y / t - 2;
+      const bool pattern = a >= -1 && a < b.inner_cols && c >= -1 && c < b.inner_rows;
+      const bool dark = pattern && (a + c + 4) % 2 == 0;
+      texels[static_cast<std::size_t>(y) * width + x] = dark ? b.dark_grey : b.light_grey;
+    }
+  return texels;
+}
+
 }  // namespace trackgrasp::render::detail

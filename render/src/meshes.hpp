@@ -7,6 +7,7 @@
 // Winding: every triangle is counter-clockwise seen from the side its normal points to (from
 // outside a solid), so that the renderer can cull back faces.
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -84,6 +85,14 @@ void build_train_shadow_proxy(MeshBuilder& m, const world::TrainParams& p);
 /// at ±jaw_opening/2 along y_T, from z_T = −kFingerLengthM to 0 (the tips at the tool point).
 void build_gripper(MeshBuilder& m, const world::ArmState& arm);
 void build_markers(MeshBuilder& m, std::span<const Marker> markers);
+/// The chessboard in its own frame B (renderer.hpp, Chessboard; X_WB is not used): the front
+/// (normal −z_B, 6 vertices) as one quad over the pattern and its one-square margin, texture
+/// coordinates 0..1 across it (chessboard_texels), then the back (+z_B) as one mid-grey quad.
+void build_chessboard(MeshBuilder& m, const Chessboard& board);
+/// The front's texture: (cols + 3) x (rows + 3) squares of kChessboardTexelsPerSquare texels
+/// (row 0 at the board's −y edge), dark and light greys; its size in width x height.
+std::vector<std::uint8_t> chessboard_texels(const Chessboard& board, int& width, int& height);
+inline constexpr int kChessboardTexelsPerSquare = 16;
 
 inline constexpr double kFingerLengthM = 0.05;
 inline constexpr double kFingerThicknessM = 0.008;  // along y_T

@@ -6,7 +6,8 @@
 //      of its own. The cameras are fixed, so this is the same every cycle.
 //   Every cycle:
 //   1. one blit restores colour, depth and stencil of the background;
-//   2. the moving things (train, arm, gripper) and the markers: stencil := 0 where visible;
+//   2. the moving things (train, arm, gripper), the markers and the chessboard: stencil := 0
+//      where visible;
 //   3. shadows: coarse stand-ins of the train and arm flattened onto the table plane by the
 //      point light's projection matrix, no depth test, drawn only where stencil = 1 and then
 //      stencil := 2, so each receiver pixel is darkened once, to ambient / (ambient + diffuse ·
@@ -20,6 +21,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -62,12 +64,13 @@ void main() {
 }
 )";
 
-// One source, four programs (SHADING below): llvmpipe runs both sides of a branch on a
+// One source, five programs (SHADING below): llvmpipe runs both sides of a branch on a
 // uniform, so an untextured object would still pay for the texture fetch.
 //   0 lit and textured   albedo · texture · (ambient + diffuse · max(n·l, 0))
 //   1 lit, no texture    albedo · (ambient + diffuse · max(n·l, 0))
 //   2 unlit              u_flat, or the albedo when u_flat < 0 (flat layers, markers)
 //   3 shadow             ambient / (ambient + diffuse · max(l_z, 0)), blended as a factor
+//   4 unlit textured     the texture's grey at v_uv as it is (the chessboard)
 constexpr const char* kFragmentShader = R"(
 uniform float u_flat;
 uniform sampler2D u_tex;
@@ -86,6 +89,8 @@ void main() {
 #elif SHADING == 3
   vec3 l = normalize(u_light_W - v_pW);  // on the table plane, normal +z
   gl_FragColor = vec4(u_ambient / max(u_ambient + u_diffuse * max(l.z, 0.0), 1e-3));
+#elif SHADING == 4
+  gl_FragColor = vec4(texture(u_tex, v_uv).r);
 #else
   vec3 l = normalize(u_light_W - v_pW);
   vec3 n = normalize(v_nW);
@@ -155,8 +160,8 @@ struct Renderer::Impl {
     GLint u_clip = -1, u_model = -1, u_flat = -1, u_tex = -1, u_tex_amount = -1, u_uv_scale = -1,
           u_light = -1, u_ambient = -1, u_diffuse = -1;
   };
-  enum Shading { kTextured = 0, kPlain = 1, kUnlit = 2, kShadow = 3 };
-  std::array<Program, 4> programs;
+  enum Shading { kTextured = 0, kPlain = 1, kUnlit = 2, kShadow = 3, kUnlitTextured = 4 };
+  std::array<Program, 5> programs;
   GLuint vao = 0;
   GLuint fbo_ms = 0, rb_color_ms = 0, rb_depth_ms = 0;  // the drawing target (MSAA or not)
   GLuint fbo_bg = 0, rb_color_bg = 0, rb_depth_bg = 0;  // the static background, drawn once
@@ -181,6 +186,10 @@ struct Renderer::Impl {
   MeshBuilder arm_mesh;
   GLuint vbo_markers = 0;
   Range markers;
+  GLuint vbo_board = 0;  // the chessboard in its frame B, rebuilt when the pattern changes
+  GLuint tex_board = 0;  // its pattern (bilinear, no mipmaps: chessboard_texels)
+  Range board_front, board_back;
+  std::optional<Chessboard> board_spec;  // what vbo_board holds (its X_WB: the current pose)
 
   core::Mat4 shadow_matrix = core::Mat4::Identity();
 
@@ -295,7 +304,7 @@ Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
 
   // Programs.
   const GLuint vs = compile(gl, GL_VERTEX_SHADER, kVertexShader);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 5; ++k) {
     Impl::Program& pr = r.programs[static_cast<std::size_t>(k)];
     const std::string fs_src =
         "#version 130\n#define SHADING " + std::to_string(k) + "\n" + kFragmentShader;
@@ -384,12 +393,13 @@ Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
   r.tex_train = upload_texture(gl, detail::train_texture(world.train.texture_seed));
   gl.GenVertexArrays(1, &r.vao);
   gl.BindVertexArray(r.vao);
-  GLuint vbos[4];
-  gl.GenBuffers(4, vbos);
+  GLuint vbos[5];
+  gl.GenBuffers(5, vbos);
   r.vbo_static = vbos[0];
   r.vbo_train = vbos[1];
   r.vbo_arm = vbos[2];
   r.vbo_markers = vbos[3];
+  r.vbo_board = vbos[4];
   {
     MeshBuilder all, rails;
     const auto mark = [&](Impl::Range& range, auto&& build) {
@@ -430,11 +440,11 @@ Renderer::~Renderer() {
   const detail::GlApi& gl = r.gl;
   if (gl.DeleteRenderbuffers == nullptr) return;  // the loader failed part-way
   for (const Impl::Program& pr : r.programs) gl.DeleteProgram(pr.id);
-  const GLuint vbos[4] = {r.vbo_static, r.vbo_train, r.vbo_arm, r.vbo_markers};
-  gl.DeleteBuffers(4, vbos);
+  const GLuint vbos[5] = {r.vbo_static, r.vbo_train, r.vbo_arm, r.vbo_markers, r.vbo_board};
+  gl.DeleteBuffers(5, vbos);
   gl.DeleteVertexArrays(1, &r.vao);
-  const GLuint tex[2] = {r.tex_table, r.tex_train};
-  gl.DeleteTextures(2, tex);
+  const GLuint tex[3] = {r.tex_table, r.tex_train, r.tex_board};
+  gl.DeleteTextures(r.tex_board != 0 ? 3 : 2, tex);
   const GLuint fbos[3] = {r.fbo_ms, r.fbo_bg, r.fbo_resolve};
   gl.DeleteFramebuffers(3, fbos);
   const GLuint rbs[5] = {r.rb_color_ms, r.rb_depth_ms, r.rb_color_bg, r.rb_depth_bg,
@@ -458,6 +468,48 @@ void Renderer::set_markers(std::span<const Marker> markers) {
   r.ctx->make_current();
   upload(r.gl, r.vbo_markers, m.vertices(), GL_DYNAMIC_DRAW);
   r.markers = {0, static_cast<GLsizei>(m.size())};
+}
+
+void Renderer::set_chessboard(const std::optional<Chessboard>& board) {
+  Impl& r = *impl_;
+  if (!board) {
+    r.board_spec.reset();
+    return;
+  }
+  const Chessboard& b = *board;
+  if (b.inner_cols < 2 || b.inner_rows < 2)
+    throw core::Error("render", "chessboard",
+                      "expected at least 2x2 inner corners, got " + std::to_string(b.inner_cols) +
+                          "x" + std::to_string(b.inner_rows));
+  if (!(std::isfinite(b.square_m) && b.square_m > 0))
+    throw core::Error("render", "chessboard", "expected a positive, finite square side");
+  if (!b.X_WB.matrix().allFinite())
+    throw core::Error("render", "chessboard", "expected a finite board pose X_WB");
+  const bool same_pattern =
+      r.board_spec && r.board_spec->inner_cols == b.inner_cols &&
+      r.board_spec->inner_rows == b.inner_rows && r.board_spec->square_m == b.square_m &&
+      r.board_spec->dark_grey == b.dark_grey && r.board_spec->light_grey == b.light_grey;
+  if (!same_pattern) {
+    MeshBuilder m;
+    detail::build_chessboard(m, b);
+    int tw = 0, th = 0;
+    const std::vector<std::uint8_t> texels = detail::chessboard_texels(b, tw, th);
+    r.ctx->make_current();
+    const detail::GlApi& gl = r.gl;
+    upload(gl, r.vbo_board, m.vertices(), GL_STATIC_DRAW);
+    r.board_front = {0, 6};
+    r.board_back = {6, static_cast<GLsizei>(m.size()) - 6};
+    if (r.tex_board == 0) gl.GenTextures(1, &r.tex_board);
+    gl.BindTexture(GL_TEXTURE_2D, r.tex_board);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, tw, th, 0, GL_RED, GL_UNSIGNED_BYTE, texels.data());
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  }
+  r.board_spec = b;
 }
 
 void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
@@ -642,6 +694,21 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
       gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(I).data());
       gl.Uniform1f(pr.u_flat, -1.0f);  // each marker's own grey
       gl.DrawArrays(GL_TRIANGLES, r.markers.first, r.markers.count);
+    }
+    if (L.chessboard && r.board_spec) {
+      // Unlit: its greys as given, flat or not. The front is one textured quad (bilinear
+      // texels a fraction of a square wide: the edges are ramps centred on the true square
+      // boundaries, perspective-correct), the back one mid-grey quad.
+      bind_vbo(r.vbo_board);
+      const auto model = to_gl(r.board_spec->X_WB.matrix());
+      const Impl::Program& pt = use(Impl::kUnlitTextured);
+      gl.BindTexture(GL_TEXTURE_2D, r.tex_board);
+      gl.UniformMatrix4fv(pt.u_model, 1, GL_FALSE, model.data());
+      gl.DrawArrays(GL_TRIANGLES, r.board_front.first, r.board_front.count);
+      const Impl::Program& pb = use(Impl::kUnlit);
+      gl.UniformMatrix4fv(pb.u_model, 1, GL_FALSE, model.data());
+      gl.Uniform1f(pb.u_flat, -1.0f);
+      gl.DrawArrays(GL_TRIANGLES, r.board_back.first, r.board_back.count);
     }
     // Shadows of the train and the arm on the receivers, once per pixel.
     if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) {

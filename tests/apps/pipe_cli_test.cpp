@@ -112,10 +112,12 @@ TEST(CliHelp, EveryCommandHasHelpWithAnExample) {
   const auto top = run_command({TRACKGRASP_CLI, "--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.out.find("pipe"), std::string::npos);
-  EXPECT_NE(top.out.find("bench"), std::string::npos);
+  for (const char* sub : {"bench", "render", "calibrate"})
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
   for (const std::vector<std::string>& cmd :
        {std::vector<std::string>{"pipe"}, std::vector<std::string>{"bench", "pipe"},
-        std::vector<std::string>{"calibrate"}}) {
+        std::vector<std::string>{"calibrate"}, std::vector<std::string>{"render"},
+        std::vector<std::string>{"bench", "render"}}) {
     std::vector<std::string> args = {TRACKGRASP_CLI};
     args.insert(args.end(), cmd.begin(), cmd.end());
     args.push_back("--help");

@@ -26,6 +26,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -47,8 +48,19 @@ struct SceneLayers {
   bool arm = true;      // pedestal and links 1..6
   bool gripper = true;  // flange, palm and the two fingers
   bool shadows = true;  // the train's and the arm's shadow on the table and track
-  /// Unlit and untextured: everything drawn is white (255) on black, markers keep their grey.
+  /// The chessboard of Renderer::set_chessboard, when one is set.
+  bool chessboard = true;
+  /// Unlit and untextured: everything drawn is white (255) on black, markers and the
+  /// chessboard keep their greys.
   bool flat = false;
+
+  /// The chessboard alone on black (calibration images), optionally on the table.
+  static SceneLayers chessboard_only(bool with_table = false) {
+    SceneLayers l;
+    l.floor = l.track = l.train = l.arm = l.gripper = l.shadows = false;
+    l.table = with_table;
+    return l;
+  }
 };
 
 /// A small bright sphere at a world point, drawn unlit in `grey` (tests, overlays).
@@ -56,6 +68,25 @@ struct Marker {
   core::Vec3 p_W = core::Vec3::Zero();
   double radius_m = 0.005;
   std::uint8_t grey = 255;
+};
+
+/// A planar calibration chessboard (calibration images, tests), drawn unlit: one quad textured
+/// bilinearly (no mipmaps, 16 texels a square), so each edge is a short ramp centred exactly
+/// on the square boundary, perspective-correct (render/README.md, "Chessboard").
+/// Its frame B is core::chessboard_points_B's: origin at inner corner 0, x along a row of
+/// `inner_cols` corners, y down the `inner_rows` rows, z = x × y; the pattern faces −z (the
+/// cameras look at it along +z, as cv::calibrateCamera's object frame does). Inner corner
+/// (row i, column j) sits at (j·square, i·square, 0); the square whose corners are inner
+/// corners 0, 1, cols, cols + 1 is dark (the order core::find_chessboard_corners returns).
+/// The pattern — (cols + 1) x (rows + 1) squares — is surrounded by a light margin one square
+/// wide (findChessboardCorners needs the quiet zone); the back (+z side) is mid grey.
+struct Chessboard {
+  core::Pose X_WB = core::Pose::Identity();
+  int inner_cols = 9;  // OpenCV's patternSize.width
+  int inner_rows = 6;
+  double square_m = 0.025;
+  std::uint8_t dark_grey = 16;  // grey levels of the squares as rendered (before the sensor)
+  std::uint8_t light_grey = 224;
 };
 
 /// How the cameras' images are made. Scenario keys in render/scenario.hpp.
@@ -100,6 +131,11 @@ class Renderer {
   const SceneLayers& layers() const { return layers_; }
   /// Markers drawn from the next frame on (replaces the previous set; empty: none).
   void set_markers(std::span<const Marker> markers);
+  /// The chessboard drawn from the next frame on (SceneLayers::chessboard), or none. Its mesh
+  /// (board frame) and texture are rebuilt only when the pattern changes, so moving the board from
+  /// frame to frame allocates nothing. Throws core::Error("render", "chessboard", ...) for fewer
+  /// than 2 inner corners a side, a square that is not positive and finite, or a non-finite pose.
+  void set_chessboard(const std::optional<Chessboard>& board);
 
   const GlInfo& gl_info() const;
   const core::StereoRig& rig() const { return rig_; }
