@@ -3,8 +3,8 @@
 #    `trackgrasp bench pipe` (the CLI links it).
 #  - pipe_bench (BUILD_BENCHMARKS): the same workloads under Google Benchmark, plus the
 #    allocs_per_cycle counter that shows the emulator's step() does not allocate.
-add_library(trackgrasp_bench_report STATIC opencv_peer.cpp pipe_report.cpp pipe_workloads.cpp
-                                           render_report.cpp)
+add_library(trackgrasp_bench_report STATIC machine_info.cpp opencv_peer.cpp pipe_report.cpp
+                                           pipe_workloads.cpp render_report.cpp)
 # Headers are included as "bench/<name>.hpp".
 target_include_directories(trackgrasp_bench_report PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(trackgrasp_bench_report

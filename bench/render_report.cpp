@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "bench/machine_info.hpp"
 #include "trackgrasp/control/puma560.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/core/image.hpp"
@@ -26,41 +27,6 @@ namespace trackgrasp::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) != 0) continue;
-    const auto colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string v = line.substr(colon + 1);
-    v.erase(0, v.find_first_not_of(" \t"));
-    return v;
-  }
-  return "unknown";
-}
-
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double v = -1.0;
-  return (in >> v) ? v : -1.0;
-}
-
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 // One configuration: a renderer and the frames it writes into.
 struct Workload {
@@ -123,11 +89,11 @@ Timing time_workload(Workload& w, int batches, double min_batch_ms) {
 RenderReport run_render_bench(const RenderBenchOptions& options, std::ostream* progress) {
   RenderReport r;
   r.trackgrasp_version = TRACKGRASP_VERSION;
-  r.date_utc = utc_now();
+  r.date_utc = utc_now_iso8601();
   r.cpu_model = cpu_model();
   r.logical_cpus = static_cast<int>(std::thread::hardware_concurrency());
   if (const char* lp = std::getenv("LP_NUM_THREADS")) r.lp_num_threads = lp;
-  r.load_average_start = load_average();
+  r.load_average_start = load_average_1min();
   r.quick = options.quick;
   r.batches = options.quick ? 3 : 9;
   r.min_batch_ms = options.quick ? 20.0 : 60.0;
@@ -184,7 +150,7 @@ RenderReport run_render_bench(const RenderBenchOptions& options, std::ostream* p
     t.met = t.measured_us && *t.measured_us <= kRenderTargetUs;
     r.targets.push_back(t);
   }
-  r.load_average_end = load_average();
+  r.load_average_end = load_average_1min();
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::core {
@@ -31,15 +32,7 @@ Mat3 random_rotation(std::mt19937& rng) {
 PinholeCamera random_camera(std::mt19937& rng, bool distorted) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PinholeCamera c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = 200 + 800 * u(rng);
-  c.fy = c.fx * (0.9 + 0.2 * u(rng));
-  c.cx = 300 + 40 * u(rng);
-  c.cy = 220 + 40 * u(rng);
-  if (distorted)
-    c.dist = {-0.3 + 0.6 * u(rng), -0.1 + 0.2 * u(rng), -0.005 + 0.01 * u(rng),
-              -0.005 + 0.01 * u(rng), -0.05 + 0.1 * u(rng)};
+  testing::randomize_intrinsics(rng, c, distorted, 200, 800);
   c.X_WC = make_pose(random_rotation(rng), Vec3(4 * u(rng) - 2, 4 * u(rng) - 2, 4 * u(rng) - 2));
   return c;
 }

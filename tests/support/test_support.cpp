@@ -12,6 +12,20 @@
 
 namespace trackgrasp::testing {
 
+void randomize_intrinsics(std::mt19937& rng, core::PinholeCamera& c, bool distorted, double fx_lo,
+                          double fx_span) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  c.width = 640;
+  c.height = 480;
+  c.fx = fx_lo + fx_span * u(rng);
+  c.fy = c.fx * (0.9 + 0.2 * u(rng));
+  c.cx = 300 + 40 * u(rng);
+  c.cy = 220 + 40 * u(rng);
+  if (distorted)
+    c.dist = {-0.3 + 0.6 * u(rng), -0.1 + 0.2 * u(rng), -0.005 + 0.01 * u(rng),
+              -0.005 + 0.01 * u(rng), -0.05 + 0.1 * u(rng)};
+}
+
 std::optional<std::filesystem::path> test_data_dir() {
   const char* v = std::getenv("TRACKGRASP_TEST_DATA");
   if (v == nullptr || *v == '\0') return std::nullopt;

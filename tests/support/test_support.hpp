@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/core/image.hpp"
 
 namespace trackgrasp::testing {
@@ -25,6 +26,12 @@ core::Plane<T> random_plane(int width, int height, std::uint32_t seed, int lo, i
     for (int x = 0; x < width; ++x) p.row(y)[x] = static_cast<T>(dist(rng));
   return p;
 }
+
+/// Random 640 x 480 intrinsics for `camera` (fx in [fx_lo, fx_lo + fx_span], fy within ±10 %,
+/// principal point within 20 px of the centre) and, when `distorted`, a moderate distortion
+/// that stays monotonic over normalised |x|, |y| < 0.6. The pose is left to the caller.
+void randomize_intrinsics(std::mt19937& rng, core::PinholeCamera& camera, bool distorted,
+                          double fx_lo, double fx_span);
 
 /// The folder named by TRACKGRASP_TEST_DATA, or nothing when the variable is unset.
 std::optional<std::filesystem::path> test_data_dir();

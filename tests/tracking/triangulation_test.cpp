@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::tracking {
@@ -48,15 +49,7 @@ PinholeCamera random_camera(std::mt19937& rng, const Vec3& eye_W, const Vec3& ta
                             bool distorted) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PinholeCamera c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = 300 + 900 * u(rng);
-  c.fy = c.fx * (0.9 + 0.2 * u(rng));
-  c.cx = 300 + 40 * u(rng);
-  c.cy = 220 + 40 * u(rng);
-  if (distorted)
-    c.dist = {-0.3 + 0.6 * u(rng), -0.1 + 0.2 * u(rng), -0.005 + 0.01 * u(rng),
-              -0.005 + 0.01 * u(rng), -0.05 + 0.1 * u(rng)};
+  testing::randomize_intrinsics(rng, c, distorted, 300, 900);
   const double roll = 2 * std::numbers::pi * u(rng);
   c.X_WC = core::look_at(eye_W, target_W) * Pose(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()));
   return c;
