@@ -8,5 +8,6 @@ void add_pipe_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
+void add_filter_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

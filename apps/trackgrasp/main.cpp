@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   trackgrasp::apps::add_bench_command(app);
   trackgrasp::apps::add_render_command(app);
   trackgrasp::apps::add_calibrate_command(app);
+  trackgrasp::apps::add_filter_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

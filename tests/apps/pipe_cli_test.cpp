@@ -117,7 +117,7 @@ TEST(CliHelp, EveryCommandHasHelpWithAnExample) {
   for (const std::vector<std::string>& cmd :
        {std::vector<std::string>{"pipe"}, std::vector<std::string>{"bench", "pipe"},
         std::vector<std::string>{"calibrate"}, std::vector<std::string>{"render"},
-        std::vector<std::string>{"bench", "render"}}) {
+        std::vector<std::string>{"bench", "render"}, std::vector<std::string>{"filter"}}) {
     std::vector<std::string> args = {TRACKGRASP_CLI};
     args.insert(args.end(), cmd.begin(), cmd.end());
     args.push_back("--help");

@@ -1,0 +1,258 @@
+// `imm`: interacting multiple models, constant velocity + coordinated turn, in the XY plane;
+// z by a 1-D constant-velocity Kalman filter (DESIGN §6, baselines).
+//
+// Common state space. Both models run on c = (x, y, vx, vy, ω) (Cartesian velocity, turn
+// rate), so that mixing is plain averaging: no angle to wrap and no singularity at v = 0
+// (which polar (v, ψ) has, and which a reversal crosses). The mapping to the `ctrv` state is
+// vx = v cos ψ, vy = v sin ψ (v = ±|v_xy|, ψ = atan2(vy, vx) for v ≥ 0); the CT model's motion
+// is exactly CTRV's (constant speed, constant turn rate); only its noise is put differently.
+//   CV:  x' = x + vx T, y' = y + vy T, (vx, vy)' = (vx, vy) + w, ω' = 0 (CV does not turn;
+//        the ω it hands to the mixing is 0 with σ² = q_w0 T), white acceleration of density
+//        q_cv (m²/s³) per axis, Q = q_cv [T³/3, T²/2; T²/2, T] per axis.
+//   CT:  (x, y)' = (x, y) + [S, −C; C, S] (vx, vy),  (vx, vy)' = R(ωT) (vx, vy),  ω' = ω + w_ω,
+//        S, C from ctrv_filter.hpp (series at small ωT), EKF Jacobian in closed form; white
+//        acceleration of density q_a per axis and white yaw acceleration of density q_w
+//        (Q_ωω = q_w T).
+//   Measurement (x, y) + N(0, r_m² I) for both.
+// Markov chain: each model stays with probability p_stay per 1/60 s cycle; for an interval T
+// the symmetric two-state chain with rate λ = (1 − p_stay)·60 /s switches with probability
+// (1 − e^{−2λT})/2 (0 at T = 0, 1 − p_stay at one cycle for p_stay near 1, ½ for long gaps).
+// Cycle: mix (Blom & Bar-Shalom 1988): c̄_j = Σ_i p_ij μ_i, μ_i|j = p_ij μ_i / c̄_j, mixed
+// mean and covariance (spread term included); each model predicts and updates; μ_j ∝ c̄_j L_j
+// with L_j the Gaussian likelihood of the innovation, computed in logs (a long gap cannot
+// underflow both) and floored at 10⁻⁹ (a model never dies out). Without a measurement only the
+// mixing and prediction run (μ_j = c̄_j).
+//
+// Output at t_future: each model's state propagated by τ (no further mixing), combined
+// Σ μ_j c_j; heading = atan2(vy, vx); curvature = ω̄ / |v_xy| with ω̄ = Σ μ_j ω_j (the CV
+// model's ω is 0), 0 below kMinSpeedMps.
+//
+// Delays compensated: the filter's own lag and every delay the caller adds to the horizon, by
+// propagating both models forward. Nothing implicitly.
+//
+// Start and gaps: the first measurement is held; the second (T > 0) sets v = Δp/T, ω = 0 in
+// both models, σ_v² = 2 r_m²/T² + (0.1 m/s)², σ_ω = 1 rad/s, μ = (½, ½). A gap longer than
+// kMaxCoastS restarts the filter.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+#include <numbers>
+
+#include "ctrv_filter.hpp"
+#include "filters_internal.hpp"
+#include "kalman_poly.hpp"
+
+namespace trackgrasp::tracking {
+namespace {
+
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Mat5 = Eigen::Matrix<double, 5, 5>;
+enum : int { kX = 0, kY, kVx, kVy, kW };
+enum : int { kCv = 0, kCt = 1 };
+
+struct ImmParams {
+  double q_cv = 0.05;
+  double q_a = 0.01;
+  double q_w = 0.5;
+  double q_z = 0.01;
+  double r_m = 0.003;
+  double p_stay = 0.98;
+};
+
+constexpr double kQw0 = 1e-6;  // CV model's ω diffusion (keeps its covariance regular)
+
+Vec5 propagate(int model, const Vec5& c, double T, Mat5* F) {
+  Vec5 out = c;
+  if (F) F->setIdentity();
+  if (model == kCv) {
+    out(kX) += c(kVx) * T;
+    out(kY) += c(kVy) * T;
+    out(kW) = 0.0;
+    if (F) {
+      (*F)(kX, kVx) = T;
+      (*F)(kY, kVy) = T;
+      (*F)(kW, kW) = 0.0;
+    }
+    return out;
+  }
+  const auto k = detail::turn_coefficients(c(kW), T);
+  const double vx = c(kVx), vy = c(kVy);
+  out(kX) += k.S * vx - k.C * vy;
+  out(kY) += k.C * vx + k.S * vy;
+  out(kVx) = k.cos_a * vx - k.sin_a * vy;
+  out(kVy) = k.sin_a * vx + k.cos_a * vy;
+  if (F) {
+    (*F)(kX, kVx) = k.S;
+    (*F)(kX, kVy) = -k.C;
+    (*F)(kY, kVx) = k.C;
+    (*F)(kY, kVy) = k.S;
+    (*F)(kVx, kVx) = k.cos_a;
+    (*F)(kVx, kVy) = -k.sin_a;
+    (*F)(kVy, kVx) = k.sin_a;
+    (*F)(kVy, kVy) = k.cos_a;
+    (*F)(kX, kW) = k.dS * vx - k.dC * vy;
+    (*F)(kY, kW) = k.dC * vx + k.dS * vy;
+    (*F)(kVx, kW) = T * (-k.sin_a * vx - k.cos_a * vy);
+    (*F)(kVy, kW) = T * (k.cos_a * vx - k.sin_a * vy);
+  }
+  return out;
+}
+
+class ImmFilter final : public TrackingFilter {
+ public:
+  explicit ImmFilter(const ImmParams& p)
+      : p_(p), z_(p.q_z, p.r_m), lambda_per_s_((1.0 - p.p_stay) * 60.0) {}
+
+  std::string_view name() const override { return "imm"; }
+
+  void reset() override { n_ = 0; }
+
+  void update(core::Ticks t, const std::optional<core::Vec3>& z) override {
+    detail::check_update(name(), t_last_, n_ > 0, t, z);
+    if (!z) return;
+    if (n_ > 0 && detail::seconds_between(t_last_, t) > detail::kMaxCoastS) n_ = 0;
+    const double T = n_ > 0 ? detail::seconds_between(t_last_, t) : 0.0;
+    const Eigen::Matrix<double, 1, 1> zz(z->z());
+    if (n_ == 0) {
+      first_ = z->head<2>();
+      z_.start(zz, Eigen::Vector2d(0.0, 0.5));
+      n_ = 1;
+      t_last_ = t;
+      return;
+    }
+    z_.advance(T);
+    z_.correct(zz);
+    const Eigen::Vector2d m = z->head<2>();
+    if (n_ == 1) {
+      if (T <= 0.0) {
+        first_ = 0.5 * (first_ + m);
+        return;
+      }
+      const Eigen::Vector2d v = (m - first_) / T;
+      const double r2 = p_.r_m * p_.r_m;
+      for (int j = 0; j < 2; ++j) {
+        c_[j] << m.x(), m.y(), v.x(), v.y(), 0.0;
+        P_[j].setZero();
+        P_[j](kX, kX) = P_[j](kY, kY) = r2;
+        P_[j](kVx, kVx) = P_[j](kVy, kVy) = 2.0 * r2 / (T * T) + 0.01;
+        P_[j](kW, kW) = 1.0;
+        mu_[j] = 0.5;
+      }
+      n_ = 2;
+      t_last_ = t;
+      return;
+    }
+    // Mixing.
+    const double s = 0.5 * (1.0 - std::exp(-2.0 * lambda_per_s_ * T));
+    const double pij[2][2] = {{1.0 - s, s}, {s, 1.0 - s}};
+    std::array<double, 2> cbar{};
+    for (int j = 0; j < 2; ++j) cbar[j] = pij[0][j] * mu_[0] + pij[1][j] * mu_[1];
+    std::array<Vec5, 2> c0;
+    std::array<Mat5, 2> P0;
+    for (int j = 0; j < 2; ++j) {
+      const double w0 = pij[0][j] * mu_[0] / cbar[j];
+      const double w1 = pij[1][j] * mu_[1] / cbar[j];
+      c0[j] = w0 * c_[0] + w1 * c_[1];
+      const Vec5 d0 = c_[0] - c0[j];
+      const Vec5 d1 = c_[1] - c0[j];
+      P0[j] = w0 * (P_[0] + d0 * d0.transpose()) + w1 * (P_[1] + d1 * d1.transpose());
+    }
+    // Per-model predict and update, log-likelihoods.
+    std::array<double, 2> log_l{};
+    const double r2 = p_.r_m * p_.r_m;
+    for (int j = 0; j < 2; ++j) {
+      Mat5 F;
+      c_[j] = propagate(j, c0[j], T, &F);
+      P_[j] = F * P0[j] * F.transpose() + process_noise(j, T);
+      const Eigen::Matrix2d S = P_[j].topLeftCorner<2, 2>() + r2 * Eigen::Matrix2d::Identity();
+      const Eigen::LLT<Eigen::Matrix2d> llt(S);
+      const Eigen::Vector2d nu = m - c_[j].head<2>();
+      const Eigen::Vector2d w = llt.matrixL().solve(nu);
+      const double log_det = 2.0 * std::log(llt.matrixL()(0, 0) * llt.matrixL()(1, 1));
+      log_l[j] = -0.5 * (w.squaredNorm() + log_det) - std::log(2.0 * std::numbers::pi);
+      const Eigen::Matrix<double, 5, 2> K =
+          P_[j].leftCols<2>() * llt.solve(Eigen::Matrix2d::Identity());
+      c_[j] += K * nu;
+      Mat5 A = Mat5::Identity();
+      A.leftCols<2>() -= K;
+      P_[j] = A * P_[j] * A.transpose() + r2 * K * K.transpose();
+      P_[j] = 0.5 * (P_[j] + P_[j].transpose()).eval();
+    }
+    const double lmax = std::max(log_l[0], log_l[1]);
+    double total = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      mu_[j] = cbar[j] * std::exp(log_l[j] - lmax);
+      total += mu_[j];
+    }
+    for (int j = 0; j < 2; ++j) mu_[j] = std::max(mu_[j] / total, kMuFloor);
+    total = mu_[0] + mu_[1];
+    for (int j = 0; j < 2; ++j) mu_[j] /= total;
+    t_last_ = t;
+  }
+
+  FilterOutput predict(core::Ticks t_future) const override {
+    FilterOutput out;
+    if (n_ == 0) return out;
+    const double tau = detail::seconds_between(t_last_, t_future);
+    out.initialised = true;
+    const auto zs = z_.extrapolated(tau);
+    if (n_ == 1) {
+      out.p_W << first_.x(), first_.y(), zs(0, 0);
+      return out;
+    }
+    Vec5 c = Vec5::Zero();
+    for (int j = 0; j < 2; ++j) c += mu_[j] * propagate(j, c_[j], tau, nullptr);
+    out.p_W << c(kX), c(kY), zs(0, 0);
+    out.v_W << c(kVx), c(kVy), zs(1, 0);
+    out.heading_rad = std::atan2(c(kVy), c(kVx));
+    const double speed = std::hypot(c(kVx), c(kVy));
+    out.curvature_1pm = speed < detail::kMinSpeedMps ? 0.0 : c(kW) / speed;
+    return out;
+  }
+
+  /// Model probabilities (CV, CT), for diagnosis.
+  std::array<double, 2> model_probabilities() const { return mu_; }
+
+ private:
+  static constexpr double kMuFloor = 1e-9;
+
+  Mat5 process_noise(int model, double T) const {
+    const double q = model == kCv ? p_.q_cv : p_.q_a;
+    const double T2 = T * T;
+    Mat5 Q = Mat5::Zero();
+    for (int a = 0; a < 2; ++a) {
+      Q(kX + a, kX + a) = q * T2 * T / 3.0;
+      Q(kX + a, kVx + a) = Q(kVx + a, kX + a) = q * T2 / 2.0;
+      Q(kVx + a, kVx + a) = q * T;
+    }
+    Q(kW, kW) = (model == kCv ? kQw0 : p_.q_w) * T;
+    return Q;
+  }
+
+  ImmParams p_;
+  detail::PolyKalman<2, 1> z_;
+  double lambda_per_s_;
+  int n_ = 0;
+  core::Ticks t_last_ = 0;
+  Eigen::Vector2d first_ = Eigen::Vector2d::Zero();
+  std::array<Vec5, 2> c_{Vec5::Zero(), Vec5::Zero()};
+  std::array<Mat5, 2> P_{Mat5::Zero(), Mat5::Zero()};
+  std::array<double, 2> mu_{0.5, 0.5};
+};
+
+}  // namespace
+
+std::unique_ptr<TrackingFilter> make_imm_filter(const FilterParams& params) {
+  detail::ParamReader r("imm", params);
+  ImmParams p;
+  p.q_cv = r.get("q_cv", p.q_cv, 0.0, 1e6, true);
+  p.q_a = r.get("q_a", p.q_a, 0.0, 1e6, true);
+  p.q_w = r.get("q_w", p.q_w, 0.0, 1e6, true);
+  p.q_z = r.get("q_z", p.q_z, 0.0, 1e6, true);
+  p.r_m = r.get("r_m", p.r_m, 0.0, 10.0, true);
+  p.p_stay = r.get("p_stay", p.p_stay, 0.5, 1.0, false, true);
+  r.finish();
+  return std::make_unique<ImmFilter>(p);
+}
+
+}  // namespace trackgrasp::tracking

@@ -1,0 +1,114 @@
+#include "trackgrasp/tracking/measurement_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::tracking {
+namespace {
+
+constexpr const char* kInputHeader = "t_s,x_m,y_m,z_m";
+constexpr const char* kOutputHeader =
+    "t_s,t_pred_s,x_m,y_m,z_m,vx_mps,vy_mps,heading_rad,curvature_1pm";
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+double parse_number(const std::string& text, const std::string& file, const std::string& where) {
+  double v = 0.0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
+    throw core::Error(file, where, "expected a number, got '" + text + "'");
+  if (!std::isfinite(v))
+    throw core::Error(file, where, "expected a finite number, got '" + text + "'");
+  return v;
+}
+
+void put(std::ostream& out, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.write(buf, r.ptr - buf);
+}
+
+}  // namespace
+
+std::vector<TimedMeasurement> read_measurement_csv(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in) throw core::Error(file, "", "cannot open (no such file or not readable)");
+  std::string line;
+  if (!std::getline(in, line))
+    throw core::Error(file, "line 1", "expected the header " + std::string(kInputHeader));
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != kInputHeader)
+    throw core::Error(file, "line 1", "expected the header " + std::string(kInputHeader));
+  static constexpr const char* kFields[4] = {"t_s", "x_m", "y_m", "z_m"};
+  std::vector<TimedMeasurement> rows;
+  for (int n = 2; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::string at = "line " + std::to_string(n);
+    const auto cells = split(line);
+    if (cells.size() != 4)
+      throw core::Error(file, at,
+                        "expected 4 columns t_s,x_m,y_m,z_m, got " + std::to_string(cells.size()));
+    TimedMeasurement m;
+    m.t_s = parse_number(cells[0], file, at + ", t_s");
+    if (std::abs(m.t_s) > 1e7) throw core::Error(file, at + ", t_s", "expected |t| ≤ 1e7 s");
+    m.t = std::llround(m.t_s * static_cast<double>(core::kTicksPerSecond));
+    if (!rows.empty() && m.t < rows.back().t)
+      throw core::Error(file, at + ", t_s", "time goes backwards (rows must be in time order)");
+    const int empty = static_cast<int>(cells[1].empty()) + static_cast<int>(cells[2].empty()) +
+                      static_cast<int>(cells[3].empty());
+    if (empty == 3) {
+      rows.push_back(m);
+      continue;
+    }
+    if (empty != 0) throw core::Error(file, at, "x_m, y_m, z_m must all be given or all be empty");
+    core::Vec3 p;
+    for (int k = 0; k < 3; ++k)
+      p[k] = parse_number(cells[static_cast<std::size_t>(k + 1)], file, at + ", " + kFields[k + 1]);
+    m.p_W = p;
+    rows.push_back(m);
+  }
+  return rows;
+}
+
+void run_filter_to_csv(TrackingFilter& filter, const std::vector<TimedMeasurement>& rows,
+                       double horizon_s, const std::filesystem::path& out_path) {
+  if (!std::isfinite(horizon_s) || horizon_s < 0.0 || horizon_s > 60.0)
+    throw core::Error("--horizon", std::to_string(horizon_s), "expected 0..60 s");
+  const core::Ticks horizon = std::llround(horizon_s * static_cast<double>(core::kTicksPerSecond));
+  core::AtomicFile out(out_path);
+  out.stream() << kOutputHeader << '\n';
+  for (const auto& m : rows) {
+    filter.update(m.t, m.p_W);
+    const FilterOutput p = filter.predict(m.t + horizon);
+    put(out.stream(), m.t_s);
+    out.stream() << ',';
+    put(out.stream(), m.t_s + horizon_s);
+    if (!p.initialised) {
+      out.stream() << ",,,,,,,\n";
+      continue;
+    }
+    for (const double v :
+         {p.p_W.x(), p.p_W.y(), p.p_W.z(), p.v_W.x(), p.v_W.y(), p.heading_rad, p.curvature_1pm}) {
+      out.stream() << ',';
+      put(out.stream(), v);
+    }
+    out.stream() << '\n';
+  }
+  out.commit();
+}
+
+}  // namespace trackgrasp::tracking
