@@ -15,7 +15,17 @@ target_compile_definitions(trackgrasp_bench_report PRIVATE TRACKGRASP_VERSION="$
 trackgrasp_warnings(trackgrasp_bench_report)
 
 if(BUILD_BENCHMARKS)
+  # Counting replacements of the global operator new, for the allocs_per_* counters.
+  add_library(trackgrasp_alloc_counter OBJECT alloc_counter.cpp)
+  target_include_directories(trackgrasp_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
+  trackgrasp_warnings(trackgrasp_alloc_counter)
   add_executable(pipe_bench pipe_bench.cpp)
-  target_link_libraries(pipe_bench PRIVATE trackgrasp_bench_report benchmark::benchmark)
+  target_link_libraries(pipe_bench PRIVATE trackgrasp_alloc_counter trackgrasp_bench_report
+                                           benchmark::benchmark)
   trackgrasp_warnings(pipe_bench)
+  # The tracking filters: one update + one predict per iteration (target ≤ 2 µs).
+  add_executable(filter_bench filter_bench.cpp)
+  target_link_libraries(filter_bench PRIVATE trackgrasp_alloc_counter trackgrasp::tracking
+                                             benchmark::benchmark)
+  trackgrasp_warnings(filter_bench)
 endif()

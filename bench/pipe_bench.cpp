@@ -6,9 +6,9 @@
 //   cycle (PipeEmulator::step)     scalar, simd (stage by stage), fused, fused_2t, opencv,
 //   opencv_2t
 // Every non-OpenCV benchmark reports `allocs_per_cycle`: global operator new calls per
-// iteration, counted by the replacement operators below. It must be 0 — the project's proof
-// that the hot path does not allocate (CONVENTIONS "Images"). OpenCV allocates through its own
-// allocator, which this counter does not see, so it is not reported for the peer.
+// iteration, counted by the replacement operators of bench/alloc_counter.cpp. It must be 0 — the
+// project's proof that the hot path does not allocate (CONVENTIONS "Images"). OpenCV allocates
+// through its own allocator, which this counter does not see, so it is not reported for the peer.
 //
 //     ./pipe_bench --benchmark_filter='pipe/cycle/.*/256'
 #include <benchmark/benchmark.h>
@@ -21,55 +21,9 @@
 #include <new>
 #include <string>
 
+#include "bench/alloc_counter.hpp"
 #include "bench/pipe_workloads.hpp"
 #include "trackgrasp/pipe_emu/params.hpp"
-
-namespace {
-// The binary's only global mutable state, and the reason it exists: counting allocations has
-// to see every operator new, wherever it is called from.
-std::atomic<std::int64_t> g_operator_new_calls{0};
-
-void* counted_alloc(std::size_t n, std::size_t align) {
-  g_operator_new_calls.fetch_add(1, std::memory_order_relaxed);
-  if (n == 0) n = 1;
-  if (align <= alignof(std::max_align_t)) return std::malloc(n);
-  return std::aligned_alloc(align, (n + align - 1) / align * align);
-}
-void* counted_alloc_or_throw(std::size_t n, std::size_t align) {
-  if (void* p = counted_alloc(n, align)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-// Replacements of every global allocation function (they forward to malloc / free).
-void* operator new(std::size_t n) { return counted_alloc_or_throw(n, 0); }
-void* operator new[](std::size_t n) { return counted_alloc_or_throw(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc_or_throw(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc_or_throw(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n, 0); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace {
 
@@ -125,9 +79,9 @@ std::string benchmark_name(const WorkloadSpec& s, int side) {
 void run_workload(benchmark::State& state, WorkloadCache& cache, int side, const WorkloadSpec& spec,
                   const std::string& key) {
   Workload& w = cache.get(side, spec, key);
-  const std::int64_t before = g_operator_new_calls.load(std::memory_order_relaxed);
+  const std::int64_t before = trackgrasp::bench::operator_new_calls();
   for (auto _ : state) w.run();
-  const std::int64_t news = g_operator_new_calls.load(std::memory_order_relaxed) - before;
+  const std::int64_t news = trackgrasp::bench::operator_new_calls() - before;
   if (spec.impl != Impl::kOpenCv) {
     state.counters["allocs_per_cycle"] =
         benchmark::Counter(static_cast<double>(news), benchmark::Counter::kAvgIterations);
