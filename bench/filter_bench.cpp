@@ -54,6 +54,7 @@ BENCHMARK_CAPTURE(BM_UpdatePredict, cv, "cv");
 BENCHMARK_CAPTURE(BM_UpdatePredict, ca, "ca");
 BENCHMARK_CAPTURE(BM_UpdatePredict, ctrv, "ctrv");
 BENCHMARK_CAPTURE(BM_UpdatePredict, imm, "imm");
+BENCHMARK_CAPTURE(BM_UpdatePredict, paper, "paper");
 
 }  // namespace
 }  // namespace trackgrasp::tracking

@@ -75,7 +75,7 @@ TEST_F(FilterCli, WritesOnePredictionRowPerInputRowAtTheHorizon) {
 
 TEST_F(FilterCli, EveryFilterRunsOnTheSameInput) {
   const auto in = write("meas.csv", "t_s,x_m,y_m,z_m\n0,0,0,0\n0.1,0.02,0,0\n0.2,0.04,0.001,0\n");
-  for (const char* name : {"abg", "cv", "ca", "ctrv", "imm"}) {
+  for (const char* name : {"abg", "cv", "ca", "ctrv", "imm", "paper"}) {
     const auto r =
         run_command({TRACKGRASP_CLI, "filter", "--in", in, "--filter", name, "--out", pred()});
     EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;

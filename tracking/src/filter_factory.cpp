@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "filters_internal.hpp"
+#include "paper_filter.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::tracking {
@@ -20,7 +21,7 @@ struct FactoryEntry {
 constexpr std::array kFactories = {
     FactoryEntry{"abg", &make_abg_filter}, FactoryEntry{"cv", &make_cv_filter},
     FactoryEntry{"ca", &make_ca_filter},   FactoryEntry{"ctrv", &make_ctrv_filter},
-    FactoryEntry{"imm", &make_imm_filter},
+    FactoryEntry{"imm", &make_imm_filter}, FactoryEntry{"paper", &make_paper_filter},
 };
 
 std::string joined_names() {
