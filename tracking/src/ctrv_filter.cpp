@@ -36,6 +36,7 @@
 
 #include "filters_internal.hpp"
 #include "kalman_poly.hpp"
+#include "planar_start.hpp"
 
 namespace trackgrasp::tracking {
 namespace {
@@ -78,43 +79,31 @@ Vec5 ctrv_propagate(const Vec5& s, double T, Mat5* F) {
 
 class CtrvFilter final : public TrackingFilter {
  public:
-  explicit CtrvFilter(const CtrvParams& p) : p_(p), z_(p.q_z, p.r_m) {}
+  explicit CtrvFilter(const CtrvParams& p) : p_(p), start_(p.q_z, p.r_m) {}
 
   std::string_view name() const override { return "ctrv"; }
 
-  void reset() override { n_ = 0; }
+  void reset() override { start_.reset(); }
 
   void update(core::Ticks t, const std::optional<core::Vec3>& z) override {
-    detail::check_update(name(), t_last_, n_ > 0, t, z);
-    if (!z) return;
-    if (n_ > 0 && detail::seconds_between(t_last_, t) > detail::kMaxCoastS) n_ = 0;
-    const double T = n_ > 0 ? detail::seconds_between(t_last_, t) : 0.0;
-    const Eigen::Matrix<double, 1, 1> zz(z->z());
-    if (n_ == 0) {
-      first_ = z->head<2>();
-      z_.start(zz, Eigen::Vector2d(0.0, 0.5));
-      n_ = 1;
-      t_last_ = t;
-      return;
-    }
-    z_.advance(T);
-    z_.correct(zz);
-    if (n_ == 1) {
-      if (T <= 0.0) {
-        first_ = 0.5 * (first_ + z->head<2>());
+    double T = 0.0;
+    switch (start_.begin(name(), t, z, T)) {
+      case detail::PlanarStart::Step::kSkip:
+        return;
+      case detail::PlanarStart::Step::kInitialise: {
+        const Eigen::Vector2d d = z->head<2>() - start_.first();
+        const double r2 = p_.r_m * p_.r_m;
+        s_ << z->x(), z->y(), d.norm() / T, std::atan2(d.y(), d.x()), 0.0;
+        P_.setZero();
+        P_(kX, kX) = P_(kY, kY) = r2;
+        P_(kV, kV) = 2.0 * r2 / (T * T) + 0.01;
+        P_(kPsi, kPsi) = 0.25 * std::numbers::pi * std::numbers::pi;
+        P_(kW, kW) = 1.0;
+        start_.running(t);
         return;
       }
-      const Eigen::Vector2d d = z->head<2>() - first_;
-      const double r2 = p_.r_m * p_.r_m;
-      s_ << z->x(), z->y(), d.norm() / T, std::atan2(d.y(), d.x()), 0.0;
-      P_.setZero();
-      P_(kX, kX) = P_(kY, kY) = r2;
-      P_(kV, kV) = 2.0 * r2 / (T * T) + 0.01;
-      P_(kPsi, kPsi) = 0.25 * std::numbers::pi * std::numbers::pi;
-      P_(kW, kW) = 1.0;
-      n_ = 2;
-      t_last_ = t;
-      return;
+      case detail::PlanarStart::Step::kRun:
+        break;
     }
     if (T > 0.0) {
       Mat5 F;
@@ -132,22 +121,22 @@ class CtrvFilter final : public TrackingFilter {
     A.leftCols<2>() -= K;
     P_ = A * P_ * A.transpose() + (p_.r_m * p_.r_m) * K * K.transpose();
     P_ = 0.5 * (P_ + P_.transpose()).eval();
-    t_last_ = t;
+    start_.running(t);
   }
 
   FilterOutput predict(core::Ticks t_future) const override {
     FilterOutput out;
-    if (n_ == 0) return out;
-    const double tau = detail::seconds_between(t_last_, t_future);
+    if (start_.stage() == 0) return out;
+    const double tau = detail::seconds_between(start_.t_last(), t_future);
     out.initialised = true;
-    const auto zs = z_.extrapolated(tau);
-    if (n_ == 1) {
-      out.p_W << first_.x(), first_.y(), zs(0, 0);
+    const Eigen::Vector2d zs = start_.altitude(tau);
+    if (start_.stage() == 1) {
+      out.p_W << start_.first().x(), start_.first().y(), zs(0);
       return out;
     }
     const Vec5 s = ctrv_propagate(s_, tau, nullptr);
-    out.p_W << s(kX), s(kY), zs(0, 0);
-    out.v_W << s(kV) * std::cos(s(kPsi)), s(kV) * std::sin(s(kPsi)), zs(1, 0);
+    out.p_W << s(kX), s(kY), zs(0);
+    out.v_W << s(kV) * std::cos(s(kPsi)), s(kV) * std::sin(s(kPsi)), zs(1);
     out.heading_rad = std::atan2(out.v_W.y(), out.v_W.x());
     const double speed = std::abs(s(kV));
     out.curvature_1pm = speed < detail::kMinSpeedMps ? 0.0 : s(kW) / speed;
@@ -171,10 +160,7 @@ class CtrvFilter final : public TrackingFilter {
   }
 
   CtrvParams p_;
-  detail::PolyKalman<2, 1> z_;
-  int n_ = 0;  // 0: nothing, 1: one measurement held, 2: running
-  core::Ticks t_last_ = 0;
-  Eigen::Vector2d first_ = Eigen::Vector2d::Zero();
+  detail::PlanarStart start_;  // cold start, altitude filter, time of the last measurement
   Vec5 s_ = Vec5::Zero();
   Mat5 P_ = Mat5::Zero();
 };

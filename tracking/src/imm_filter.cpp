@@ -41,6 +41,7 @@
 #include "ctrv_filter.hpp"
 #include "filters_internal.hpp"
 #include "kalman_poly.hpp"
+#include "planar_start.hpp"
 
 namespace trackgrasp::tracking {
 namespace {
@@ -101,47 +102,36 @@ Vec5 propagate(int model, const Vec5& c, double T, Mat5* F) {
 class ImmFilter final : public TrackingFilter {
  public:
   explicit ImmFilter(const ImmParams& p)
-      : p_(p), z_(p.q_z, p.r_m), lambda_per_s_((1.0 - p.p_stay) * 60.0) {}
+      : p_(p), start_(p.q_z, p.r_m), lambda_per_s_((1.0 - p.p_stay) * 60.0) {}
 
   std::string_view name() const override { return "imm"; }
 
-  void reset() override { n_ = 0; }
+  void reset() override { start_.reset(); }
 
   void update(core::Ticks t, const std::optional<core::Vec3>& z) override {
-    detail::check_update(name(), t_last_, n_ > 0, t, z);
-    if (!z) return;
-    if (n_ > 0 && detail::seconds_between(t_last_, t) > detail::kMaxCoastS) n_ = 0;
-    const double T = n_ > 0 ? detail::seconds_between(t_last_, t) : 0.0;
-    const Eigen::Matrix<double, 1, 1> zz(z->z());
-    if (n_ == 0) {
-      first_ = z->head<2>();
-      z_.start(zz, Eigen::Vector2d(0.0, 0.5));
-      n_ = 1;
-      t_last_ = t;
-      return;
-    }
-    z_.advance(T);
-    z_.correct(zz);
-    const Eigen::Vector2d m = z->head<2>();
-    if (n_ == 1) {
-      if (T <= 0.0) {
-        first_ = 0.5 * (first_ + m);
+    double T = 0.0;
+    switch (start_.begin(name(), t, z, T)) {
+      case detail::PlanarStart::Step::kSkip:
+        return;
+      case detail::PlanarStart::Step::kInitialise: {
+        const Eigen::Vector2d m = z->head<2>();
+        const Eigen::Vector2d v = (m - start_.first()) / T;
+        const double r2 = p_.r_m * p_.r_m;
+        for (int j = 0; j < 2; ++j) {
+          c_[j] << m.x(), m.y(), v.x(), v.y(), 0.0;
+          P_[j].setZero();
+          P_[j](kX, kX) = P_[j](kY, kY) = r2;
+          P_[j](kVx, kVx) = P_[j](kVy, kVy) = 2.0 * r2 / (T * T) + 0.01;
+          P_[j](kW, kW) = 1.0;
+          mu_[j] = 0.5;
+        }
+        start_.running(t);
         return;
       }
-      const Eigen::Vector2d v = (m - first_) / T;
-      const double r2 = p_.r_m * p_.r_m;
-      for (int j = 0; j < 2; ++j) {
-        c_[j] << m.x(), m.y(), v.x(), v.y(), 0.0;
-        P_[j].setZero();
-        P_[j](kX, kX) = P_[j](kY, kY) = r2;
-        P_[j](kVx, kVx) = P_[j](kVy, kVy) = 2.0 * r2 / (T * T) + 0.01;
-        P_[j](kW, kW) = 1.0;
-        mu_[j] = 0.5;
-      }
-      n_ = 2;
-      t_last_ = t;
-      return;
+      case detail::PlanarStart::Step::kRun:
+        break;
     }
+    const Eigen::Vector2d m = z->head<2>();
     // Mixing.
     const double s = 0.5 * (1.0 - std::exp(-2.0 * lambda_per_s_ * T));
     const double pij[2][2] = {{1.0 - s, s}, {s, 1.0 - s}};
@@ -187,23 +177,23 @@ class ImmFilter final : public TrackingFilter {
     for (int j = 0; j < 2; ++j) mu_[j] = std::max(mu_[j] / total, kMuFloor);
     total = mu_[0] + mu_[1];
     for (int j = 0; j < 2; ++j) mu_[j] /= total;
-    t_last_ = t;
+    start_.running(t);
   }
 
   FilterOutput predict(core::Ticks t_future) const override {
     FilterOutput out;
-    if (n_ == 0) return out;
-    const double tau = detail::seconds_between(t_last_, t_future);
+    if (start_.stage() == 0) return out;
+    const double tau = detail::seconds_between(start_.t_last(), t_future);
     out.initialised = true;
-    const auto zs = z_.extrapolated(tau);
-    if (n_ == 1) {
-      out.p_W << first_.x(), first_.y(), zs(0, 0);
+    const Eigen::Vector2d zs = start_.altitude(tau);
+    if (start_.stage() == 1) {
+      out.p_W << start_.first().x(), start_.first().y(), zs(0);
       return out;
     }
     Vec5 c = Vec5::Zero();
     for (int j = 0; j < 2; ++j) c += mu_[j] * propagate(j, c_[j], tau, nullptr);
-    out.p_W << c(kX), c(kY), zs(0, 0);
-    out.v_W << c(kVx), c(kVy), zs(1, 0);
+    out.p_W << c(kX), c(kY), zs(0);
+    out.v_W << c(kVx), c(kVy), zs(1);
     out.heading_rad = std::atan2(c(kVy), c(kVx));
     const double speed = std::hypot(c(kVx), c(kVy));
     out.curvature_1pm = speed < detail::kMinSpeedMps ? 0.0 : c(kW) / speed;
@@ -230,11 +220,8 @@ class ImmFilter final : public TrackingFilter {
   }
 
   ImmParams p_;
-  detail::PolyKalman<2, 1> z_;
+  detail::PlanarStart start_;  // cold start, altitude filter, time of the last measurement
   double lambda_per_s_;
-  int n_ = 0;
-  core::Ticks t_last_ = 0;
-  Eigen::Vector2d first_ = Eigen::Vector2d::Zero();
   std::array<Vec5, 2> c_{Vec5::Zero(), Vec5::Zero()};
   std::array<Mat5, 2> P_{Mat5::Zero(), Mat5::Zero()};
   std::array<double, 2> mu_{0.5, 0.5};

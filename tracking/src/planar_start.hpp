@@ -1,0 +1,82 @@
+#pragma once
+// Private: the cold start and bookkeeping shared by the filters that estimate a heading in the
+// XY plane (ctrv, imm). One point gives a position but no heading, so:
+//   stage 0 → the first measurement is held (and starts the altitude filter);
+//   stage 1 → a second measurement at a later time lets the caller initialise its model from
+//             the two points (a repeat at the same time is averaged into the first);
+//   stage 2 → running.
+// A gap longer than kMaxCoastS restarts at stage 0. Altitude z runs its own 1-D
+// constant-velocity filter throughout, so predictions have z from the first point on.
+//
+//     double T = 0.0;
+//     switch (start_.begin(name(), t, z, T)) {
+//       case PlanarStart::Step::kSkip: return;
+//       case PlanarStart::Step::kInitialise: init_from(start_.first(), z->head<2>(), T);
+//                                            start_.running(t); return;
+//       case PlanarStart::Step::kRun: break;
+//     }
+//     ... predict by T, correct with z ...;  start_.running(t);
+#include <optional>
+#include <string_view>
+
+#include "filters_internal.hpp"
+#include "kalman_poly.hpp"
+
+namespace trackgrasp::tracking::detail {
+
+class PlanarStart {
+ public:
+  enum class Step { kSkip, kInitialise, kRun };
+
+  PlanarStart(double q_z, double r_m) : z_(q_z, r_m) {}
+
+  void reset() { stage_ = 0; }
+
+  /// Checks the input (check_update), restarts after a long gap, runs the altitude filter and
+  /// says what the caller does with `z`; `T` is the time since the last accepted measurement.
+  Step begin(std::string_view filter, core::Ticks t, const std::optional<core::Vec3>& z,
+             double& T) {
+    check_update(filter, t_last_, stage_ > 0, t, z);
+    if (!z) return Step::kSkip;
+    if (stage_ > 0 && seconds_between(t_last_, t) > kMaxCoastS) stage_ = 0;
+    T = stage_ > 0 ? seconds_between(t_last_, t) : 0.0;
+    const Eigen::Matrix<double, 1, 1> zz(z->z());
+    if (stage_ == 0) {
+      first_ = z->head<2>();
+      z_.start(zz, Eigen::Vector2d(0.0, 0.5));
+      stage_ = 1;
+      t_last_ = t;
+      return Step::kSkip;
+    }
+    z_.advance(T);
+    z_.correct(zz);
+    if (stage_ == 1) {
+      if (T <= 0.0) {
+        first_ = 0.5 * (first_ + z->head<2>());
+        return Step::kSkip;
+      }
+      return Step::kInitialise;
+    }
+    return Step::kRun;
+  }
+
+  /// The model is (now) running and has taken the measurement of time t.
+  void running(core::Ticks t) {
+    stage_ = 2;
+    t_last_ = t;
+  }
+
+  int stage() const { return stage_; }
+  core::Ticks t_last() const { return t_last_; }
+  const Eigen::Vector2d& first() const { return first_; }
+  /// Altitude and its rate, extrapolated τ seconds past the last measurement.
+  Eigen::Vector2d altitude(double tau) const { return z_.extrapolated(tau); }
+
+ private:
+  PolyKalman<2, 1> z_;
+  int stage_ = 0;
+  core::Ticks t_last_ = 0;
+  Eigen::Vector2d first_ = Eigen::Vector2d::Zero();
+};
+
+}  // namespace trackgrasp::tracking::detail
