@@ -126,14 +126,9 @@ class CtrvFilter final : public TrackingFilter {
 
   FilterOutput predict(core::Ticks t_future) const override {
     FilterOutput out;
-    if (start_.stage() == 0) return out;
-    const double tau = detail::seconds_between(start_.t_last(), t_future);
-    out.initialised = true;
-    const Eigen::Vector2d zs = start_.altitude(tau);
-    if (start_.stage() == 1) {
-      out.p_W << start_.first().x(), start_.first().y(), zs(0);
-      return out;
-    }
+    double tau = 0.0;
+    Eigen::Vector2d zs;
+    if (!start_.begin_predict(t_future, out, tau, zs)) return out;
     const Vec5 s = ctrv_propagate(s_, tau, nullptr);
     out.p_W << s(kX), s(kY), zs(0);
     out.v_W << s(kV) * std::cos(s(kPsi)), s(kV) * std::sin(s(kPsi)), zs(1);

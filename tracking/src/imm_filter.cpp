@@ -182,14 +182,9 @@ class ImmFilter final : public TrackingFilter {
 
   FilterOutput predict(core::Ticks t_future) const override {
     FilterOutput out;
-    if (start_.stage() == 0) return out;
-    const double tau = detail::seconds_between(start_.t_last(), t_future);
-    out.initialised = true;
-    const Eigen::Vector2d zs = start_.altitude(tau);
-    if (start_.stage() == 1) {
-      out.p_W << start_.first().x(), start_.first().y(), zs(0);
-      return out;
-    }
+    double tau = 0.0;
+    Eigen::Vector2d zs;
+    if (!start_.begin_predict(t_future, out, tau, zs)) return out;
     Vec5 c = Vec5::Zero();
     for (int j = 0; j < 2; ++j) c += mu_[j] * propagate(j, c_[j], tau, nullptr);
     out.p_W << c(kX), c(kY), zs(0);

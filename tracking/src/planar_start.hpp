@@ -66,11 +66,24 @@ class PlanarStart {
     t_last_ = t;
   }
 
-  int stage() const { return stage_; }
-  core::Ticks t_last() const { return t_last_; }
+  /// The part of predict() that does not depend on the model: nothing before the first point,
+  /// the held point (with predicted altitude) before the second. Returns true when the caller's
+  /// model must fill out.p_W.xy and the velocity; `tau` is the time past the last measurement
+  /// and `z` the altitude and its rate there.
+  bool begin_predict(core::Ticks t_future, FilterOutput& out, double& tau,
+                     Eigen::Vector2d& z) const {
+    if (stage_ == 0) return false;
+    tau = seconds_between(t_last_, t_future);
+    out.initialised = true;
+    z = z_.extrapolated(tau);
+    if (stage_ == 1) {
+      out.p_W << first_.x(), first_.y(), z(0);
+      return false;
+    }
+    return true;
+  }
+
   const Eigen::Vector2d& first() const { return first_; }
-  /// Altitude and its rate, extrapolated τ seconds past the last measurement.
-  Eigen::Vector2d altitude(double tau) const { return z_.extrapolated(tau); }
 
  private:
   PolyKalman<2, 1> z_;
