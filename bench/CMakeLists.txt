@@ -14,11 +14,13 @@ target_link_libraries(trackgrasp_bench_report
 target_compile_definitions(trackgrasp_bench_report PRIVATE TRACKGRASP_VERSION="${PROJECT_VERSION}")
 trackgrasp_warnings(trackgrasp_bench_report)
 
+# Counting replacements of the global operator new, for the allocs_per_* counters and for the
+# tests that show a hot path does not allocate (tests/CMakeLists.txt links it there too).
+add_library(trackgrasp_alloc_counter OBJECT alloc_counter.cpp)
+target_include_directories(trackgrasp_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
+trackgrasp_warnings(trackgrasp_alloc_counter)
+
 if(BUILD_BENCHMARKS)
-  # Counting replacements of the global operator new, for the allocs_per_* counters.
-  add_library(trackgrasp_alloc_counter OBJECT alloc_counter.cpp)
-  target_include_directories(trackgrasp_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
-  trackgrasp_warnings(trackgrasp_alloc_counter)
   add_executable(pipe_bench pipe_bench.cpp)
   target_link_libraries(pipe_bench PRIVATE trackgrasp_alloc_counter trackgrasp_bench_report
                                            benchmark::benchmark)
@@ -28,4 +30,9 @@ if(BUILD_BENCHMARKS)
   target_link_libraries(filter_bench PRIVATE trackgrasp_alloc_counter trackgrasp::tracking
                                              benchmark::benchmark)
   trackgrasp_warnings(filter_bench)
+  # The arm's trajectory tick: transform equation + IK + nearest choice (target ≤ 5 µs).
+  add_executable(control_bench control_bench.cpp)
+  target_link_libraries(control_bench PRIVATE trackgrasp_alloc_counter trackgrasp::control
+                                              benchmark::benchmark)
+  trackgrasp_warnings(control_bench)
 endif()

@@ -15,6 +15,8 @@
 namespace trackgrasp::tracking {
 namespace {
 
+// 5655 samples are ten laps of the circle to 0.13 samples, so that wrapping round the array
+// does not make a jump that `best`, which learns the closed path, would see as a new path.
 std::vector<core::Vec3> trajectory(int n) {
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.005);
@@ -28,7 +30,7 @@ std::vector<core::Vec3> trajectory(int n) {
 }
 
 void BM_UpdatePredict(benchmark::State& state, const char* name) {
-  const auto points = trajectory(4096);
+  const auto points = trajectory(5655);
   auto filter = make_filter(name);
   const core::Ticks horizon = 35 * core::kTicksPerSecond / 100;
   core::Ticks t = 0;
@@ -55,6 +57,7 @@ BENCHMARK_CAPTURE(BM_UpdatePredict, ca, "ca");
 BENCHMARK_CAPTURE(BM_UpdatePredict, ctrv, "ctrv");
 BENCHMARK_CAPTURE(BM_UpdatePredict, imm, "imm");
 BENCHMARK_CAPTURE(BM_UpdatePredict, paper, "paper");
+BENCHMARK_CAPTURE(BM_UpdatePredict, best, "best");
 
 }  // namespace
 }  // namespace trackgrasp::tracking

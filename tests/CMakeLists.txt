@@ -37,12 +37,12 @@ endfunction()
 trackgrasp_module_tests(core DEPS trackgrasp::core opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 # pipe_emu tests may reach the private backend headers (src/) to test schedules directly.
 trackgrasp_module_tests(pipe_emu DEPS trackgrasp::pipe_emu hwy::hwy TBB::tbb ${OpenCV_LIBS}
-                        INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)
+                        trackgrasp_alloc_counter INCLUDES ${CMAKE_SOURCE_DIR}/pipe_emu/src)
 trackgrasp_module_tests(bench DEPS trackgrasp_bench_report)
-foreach(m world control tracking render)
+foreach(m world control tracking render sim)
   if(TARGET trackgrasp_${m})
     trackgrasp_module_tests(${m} DEPS trackgrasp::${m} trackgrasp::world trackgrasp::control ${OpenCV_LIBS}
-                            INCLUDES ${CMAKE_SOURCE_DIR}/${m}/src)
+                            trackgrasp_alloc_counter INCLUDES ${CMAKE_SOURCE_DIR}/${m}/src)
   endif()
 endforeach()
 

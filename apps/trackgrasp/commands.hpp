@@ -9,5 +9,7 @@ void add_bench_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_filter_command(CLI::App& app);
+void add_kin_command(CLI::App& app);
+void add_filter_eval_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

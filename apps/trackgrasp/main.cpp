@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   trackgrasp::apps::add_render_command(app);
   trackgrasp::apps::add_calibrate_command(app);
   trackgrasp::apps::add_filter_command(app);
+  trackgrasp::apps::add_kin_command(app);
+  trackgrasp::apps::add_filter_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,40 +5,22 @@
 #include <fstream>
 #include <sstream>
 
-#include "support/test_support.hpp"
+#include "support/cli_fixture.hpp"
 
 namespace trackgrasp {
 namespace {
 
 using testing::run_command;
 
-class FilterCli : public ::testing::Test {
+class FilterCli : public testing::CliFileTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::make_scratch_dir("filter_cli");
-    out_ = (dir_ / "out").string();
-    std::filesystem::create_directories(out_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const auto p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
+  FilterCli() : CliFileTest("filter_cli") {}
   std::string pred() const { return out_ + "/pred.csv"; }
-  // One line naming `culprit`, exit ≠ 0, no output file.
   void expect_clean_failure(const std::vector<std::string>& extra, const std::string& culprit) {
     std::vector<std::string> args = {TRACKGRASP_CLI, "filter", "--out", pred()};
     args.insert(args.end(), extra.begin(), extra.end());
-    const auto r = run_command(args);
-    SCOPED_TRACE(r.err);
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
-    EXPECT_NE(r.err.find(culprit), std::string::npos) << "the error should name " << culprit;
-    EXPECT_TRUE(std::filesystem::is_empty(out_)) << "a failed run left output behind";
+    expect_clean_failure_of(args, culprit);
   }
-  std::filesystem::path dir_;
-  std::string out_;
 };
 
 TEST_F(FilterCli, WritesOnePredictionRowPerInputRowAtTheHorizon) {

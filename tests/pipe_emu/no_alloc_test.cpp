@@ -1,29 +1,10 @@
-// "Hot paths do not allocate per cycle": counts global operator new calls around step().
-// The replacement operators below count every allocation in this test binary; they only
-// forward to malloc/free, so other tests are unaffected.
+// "Hot paths do not allocate per cycle": counts global operator new calls around step()
+// (bench/alloc_counter.hpp: this binary links the counting replacements).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "bench/alloc_counter.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/synthetic_scene.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace trackgrasp::pipe_emu {
 namespace {
@@ -40,14 +21,14 @@ TEST(PipeEmulatorHotPath, StepAllocatesNothingAfterConstruction) {
             s1(default_synthetic_scene(256, 256, 1));
         core::Plane<std::uint8_t> f0(256, 256), f1(256, 256);
         const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {f0.cview(), f1.cview()};
-        long during = 0;
+        std::int64_t during = 0;
         int outputs = 0;
         for (int n = 0; n < 24; ++n) {
           s0.render(n, f0.view());
           s1.render(n, f1.view());
-          const long before = g_allocations.load();
+          const auto before = bench::operator_new_calls();
           outputs += static_cast<int>(pipe.step(frames).size());
-          during += g_allocations.load() - before;
+          during += bench::operator_new_calls() - before;
         }
         EXPECT_EQ(outputs, 2 * (24 - 15));  // the loop really ran the pipe
         EXPECT_EQ(during, 0) << "allocations inside step()";

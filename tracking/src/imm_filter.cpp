@@ -14,13 +14,9 @@
 //        acceleration of density q_a per axis and white yaw acceleration of density q_w
 //        (Q_ωω = q_w T).
 //   Measurement (x, y) + N(0, r_m² I) for both.
-// Markov chain: each model stays with probability p_stay per 1/60 s cycle; for an interval T
-// the symmetric two-state chain with rate λ = (1 − p_stay)·60 /s switches with probability
-// (1 − e^{−2λT})/2 (0 at T = 0, 1 − p_stay at one cycle for p_stay near 1, ½ for long gaps).
-// Cycle: mix (Blom & Bar-Shalom 1988): c̄_j = Σ_i p_ij μ_i, μ_i|j = p_ij μ_i / c̄_j, mixed
-// mean and covariance (spread term included); each model predicts and updates; μ_j ∝ c̄_j L_j
-// with L_j the Gaussian likelihood of the innovation, computed in logs (a long gap cannot
-// underflow both) and floored at 10⁻⁹ (a model never dies out). Without a measurement only the
+// Markov chain, mixing and posterior: imm_mixing.hpp (p_stay per 1/60 s cycle). Cycle: mix;
+// each model predicts and updates; μ_j ∝ c̄_j L_j with L_j the Gaussian likelihood of the
+// innovation. Without a measurement only the
 // mixing and prediction run (μ_j = c̄_j).
 //
 // Output at t_future: each model's state propagated by τ (no further mixing), combined
@@ -40,6 +36,7 @@
 
 #include "ctrv_filter.hpp"
 #include "filters_internal.hpp"
+#include "imm_mixing.hpp"
 #include "kalman_poly.hpp"
 #include "planar_start.hpp"
 
@@ -102,7 +99,7 @@ Vec5 propagate(int model, const Vec5& c, double T, Mat5* F) {
 class ImmFilter final : public TrackingFilter {
  public:
   explicit ImmFilter(const ImmParams& p)
-      : p_(p), start_(p.q_z, p.r_m), lambda_per_s_((1.0 - p.p_stay) * 60.0) {}
+      : p_(p), start_(p.q_z, p.r_m), rate_per_s_(detail::imm_rate_per_s(p.p_stay)) {}
 
   std::string_view name() const override { return "imm"; }
 
@@ -133,20 +130,9 @@ class ImmFilter final : public TrackingFilter {
     }
     const Eigen::Vector2d m = z->head<2>();
     // Mixing.
-    const double s = 0.5 * (1.0 - std::exp(-2.0 * lambda_per_s_ * T));
-    const double pij[2][2] = {{1.0 - s, s}, {s, 1.0 - s}};
-    std::array<double, 2> cbar{};
-    for (int j = 0; j < 2; ++j) cbar[j] = pij[0][j] * mu_[0] + pij[1][j] * mu_[1];
-    std::array<Vec5, 2> c0;
-    std::array<Mat5, 2> P0;
-    for (int j = 0; j < 2; ++j) {
-      const double w0 = pij[0][j] * mu_[0] / cbar[j];
-      const double w1 = pij[1][j] * mu_[1] / cbar[j];
-      c0[j] = w0 * c_[0] + w1 * c_[1];
-      const Vec5 d0 = c_[0] - c0[j];
-      const Vec5 d1 = c_[1] - c0[j];
-      P0[j] = w0 * (P_[0] + d0 * d0.transpose()) + w1 * (P_[1] + d1 * d1.transpose());
-    }
+    const auto mix = detail::mix_two_models(c_, P_, mu_, rate_per_s_, T);
+    const auto& c0 = mix.x0;
+    const auto& P0 = mix.P0;
     // Per-model predict and update, log-likelihoods.
     std::array<double, 2> log_l{};
     const double r2 = p_.r_m * p_.r_m;
@@ -168,15 +154,7 @@ class ImmFilter final : public TrackingFilter {
       P_[j] = A * P_[j] * A.transpose() + r2 * K * K.transpose();
       P_[j] = 0.5 * (P_[j] + P_[j].transpose()).eval();
     }
-    const double lmax = std::max(log_l[0], log_l[1]);
-    double total = 0.0;
-    for (int j = 0; j < 2; ++j) {
-      mu_[j] = cbar[j] * std::exp(log_l[j] - lmax);
-      total += mu_[j];
-    }
-    for (int j = 0; j < 2; ++j) mu_[j] = std::max(mu_[j] / total, kMuFloor);
-    total = mu_[0] + mu_[1];
-    for (int j = 0; j < 2; ++j) mu_[j] /= total;
+    mu_ = detail::posterior_two_models(mix.cbar, log_l);
     start_.running(t);
   }
 
@@ -199,8 +177,6 @@ class ImmFilter final : public TrackingFilter {
   std::array<double, 2> model_probabilities() const { return mu_; }
 
  private:
-  static constexpr double kMuFloor = 1e-9;
-
   Mat5 process_noise(int model, double T) const {
     const double q = model == kCv ? p_.q_cv : p_.q_a;
     const double T2 = T * T;
@@ -216,7 +192,7 @@ class ImmFilter final : public TrackingFilter {
 
   ImmParams p_;
   detail::PlanarStart start_;  // cold start, altitude filter, time of the last measurement
-  double lambda_per_s_;
+  double rate_per_s_;
   std::array<Vec5, 2> c_{Vec5::Zero(), Vec5::Zero()};
   std::array<Mat5, 2> P_{Mat5::Zero(), Mat5::Zero()};
   std::array<double, 2> mu_{0.5, 0.5};

@@ -68,17 +68,29 @@ class PolyKalman {
     P_ = F * P_ * F.transpose() + process_noise(T);
   }
 
-  /// Measurement update (Joseph form, symmetrised: stays positive semi-definite).
-  void correct(const Meas& z) {
+  /// Measurement update (Joseph form, symmetrised: stays positive semi-definite). Returns the
+  /// log-likelihood of the innovation, Σ_axes log N(ν; 0, S) (for model probabilities).
+  double correct(const Meas& z) {
     const double S = P_(0, 0) + r2_;
     const Eigen::Matrix<double, N, 1> K = P_.col(0) / S;
     const Meas innovation = z - x_.row(0);
+    constexpr double kLog2Pi = 1.8378770664093453;
+    const double log_l = -0.5 * (innovation.squaredNorm() / S + D * (kLog2Pi + std::log(S)));
     x_ += K * innovation;
     Cov A = Cov::Identity();
     A.col(0) -= K;
     P_ = A * P_ * A.transpose() + (r2_ * K) * K.transpose();
     P_ = 0.5 * (P_ + P_.transpose()).eval();
+    return log_l;
   }
+
+  /// Replaces state and covariance (IMM mixing).
+  void set(const State& x, const Cov& P) {
+    x_ = x;
+    P_ = P;
+  }
+  /// Changes the measurement noise (a filter that estimates its own noise level).
+  void set_measurement_sigma(double r_m) { r2_ = r_m * r_m; }
 
   /// The state extrapolated by τ seconds (any sign), without changing the filter.
   State extrapolated(double tau) const { return transition(tau) * x_; }

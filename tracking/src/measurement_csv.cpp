@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::tracking {
@@ -14,31 +15,6 @@ namespace {
 constexpr const char* kInputHeader = "t_s,x_m,y_m,z_m";
 constexpr const char* kOutputHeader =
     "t_s,t_pred_s,x_m,y_m,z_m,vx_mps,vy_mps,heading_rad,curvature_1pm";
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-double parse_number(const std::string& text, const std::string& file, const std::string& where) {
-  double v = 0.0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
-    throw core::Error(file, where, "expected a number, got '" + text + "'");
-  if (!std::isfinite(v))
-    throw core::Error(file, where, "expected a finite number, got '" + text + "'");
-  return v;
-}
-
-void put(std::ostream& out, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.write(buf, r.ptr - buf);
-}
 
 }  // namespace
 
@@ -58,14 +34,14 @@ std::vector<TimedMeasurement> read_measurement_csv(const std::filesystem::path& 
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     const std::string at = "line " + std::to_string(n);
-    const auto cells = split(line);
+    const auto cells = core::split_csv_line(line);
     if (cells.size() != 4)
       throw core::Error(file, at,
                         "expected 4 columns t_s,x_m,y_m,z_m, got " + std::to_string(cells.size()));
     TimedMeasurement m;
-    m.t_s = parse_number(cells[0], file, at + ", t_s");
+    m.t_s = core::parse_csv_number(cells[0], file, at + ", t_s");
     if (std::abs(m.t_s) > 1e7) throw core::Error(file, at + ", t_s", "expected |t| ≤ 1e7 s");
-    m.t = std::llround(m.t_s * static_cast<double>(core::kTicksPerSecond));
+    m.t = core::seconds_to_ticks(m.t_s);
     if (!rows.empty() && m.t < rows.back().t)
       throw core::Error(file, at + ", t_s", "time goes backwards (rows must be in time order)");
     const int empty = static_cast<int>(cells[1].empty()) + static_cast<int>(cells[2].empty()) +
@@ -77,7 +53,8 @@ std::vector<TimedMeasurement> read_measurement_csv(const std::filesystem::path& 
     if (empty != 0) throw core::Error(file, at, "x_m, y_m, z_m must all be given or all be empty");
     core::Vec3 p;
     for (int k = 0; k < 3; ++k)
-      p[k] = parse_number(cells[static_cast<std::size_t>(k + 1)], file, at + ", " + kFields[k + 1]);
+      p[k] = core::parse_csv_number(cells[static_cast<std::size_t>(k + 1)], file,
+                                    at + ", " + kFields[k + 1]);
     m.p_W = p;
     rows.push_back(m);
   }
@@ -88,15 +65,15 @@ void run_filter_to_csv(TrackingFilter& filter, const std::vector<TimedMeasuremen
                        double horizon_s, const std::filesystem::path& out_path) {
   if (!std::isfinite(horizon_s) || horizon_s < 0.0 || horizon_s > 60.0)
     throw core::Error("--horizon", std::to_string(horizon_s), "expected 0..60 s");
-  const core::Ticks horizon = std::llround(horizon_s * static_cast<double>(core::kTicksPerSecond));
+  const core::Ticks horizon = core::seconds_to_ticks(horizon_s);
   core::AtomicFile out(out_path);
   out.stream() << kOutputHeader << '\n';
   for (const auto& m : rows) {
     filter.update(m.t, m.p_W);
     const FilterOutput p = filter.predict(m.t + horizon);
-    put(out.stream(), m.t_s);
+    core::write_shortest(out.stream(), m.t_s);
     out.stream() << ',';
-    put(out.stream(), m.t_s + horizon_s);
+    core::write_shortest(out.stream(), m.t_s + horizon_s);
     if (!p.initialised) {
       out.stream() << ",,,,,,,\n";
       continue;
@@ -104,7 +81,7 @@ void run_filter_to_csv(TrackingFilter& filter, const std::vector<TimedMeasuremen
     for (const double v :
          {p.p_W.x(), p.p_W.y(), p.p_W.z(), p.v_W.x(), p.v_W.y(), p.heading_rad, p.curvature_1pm}) {
       out.stream() << ',';
-      put(out.stream(), v);
+      core::write_shortest(out.stream(), v);
     }
     out.stream() << '\n';
   }

@@ -1,4 +1,4 @@
-#include "paper_filter.hpp"
+#include "trackgrasp/tracking/paper_filter.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -216,7 +216,7 @@ void read_speed(const Reader& r, const Fields& f, const std::string& sec, SpeedP
     if (t_s < 0.0 || t_s > kMaxKnotTimeS)
       r.fail(ik + ".t_s", "expected a time in seconds in [0, 1e6], got " + describe(kf.at("t_s")));
     SpeedKnot k;
-    k.t = static_cast<core::Ticks>(std::llround(t_s * static_cast<double>(core::kTicksPerSecond)));
+    k.t = core::seconds_to_ticks(t_s);
     k.v_mps = r.number(kf.at("v_mps"), ik + ".v_mps");
     if (!knots.empty() && k.t <= knots.back().t)
       r.fail(ik + ".t_s",

@@ -4,6 +4,7 @@
 // One tick is 1/6,000,000 s: a base that divides the 1/60 s vision cycle (100,000 ticks),
 // 1 ms (6,000 ticks) and 1 µs (6 ticks) exactly. Seconds exist only at the edges (files,
 // plots): convert with `ticks_to_seconds` when writing, never accumulate floating time.
+#include <cmath>
 #include <cstdint>
 
 namespace trackgrasp::core {
@@ -23,5 +24,9 @@ constexpr double ticks_to_seconds(Ticks t) {
   return static_cast<double>(t) / static_cast<double>(kTicksPerSecond);
 }
 constexpr double cycles_to_seconds(Cycles c) { return ticks_to_seconds(cycles_to_ticks(c)); }
+/// Seconds (from a file or a flag) to the nearest tick. The caller checks that s is finite.
+inline Ticks seconds_to_ticks(double s) {
+  return static_cast<Ticks>(std::llround(s * static_cast<double>(kTicksPerSecond)));
+}
 
 }  // namespace trackgrasp::core

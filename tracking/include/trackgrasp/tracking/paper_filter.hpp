@@ -1,6 +1,7 @@
 #pragma once
-// Private: the paper's arc-length/bending filter (DESIGN §6, issue 4 item 1), behind
-// TrackingFilter. make_filter("paper", ...) reaches it through make_paper_filter().
+// The paper's arc-length/bending filter (DESIGN §6, issue 4 item 1), behind TrackingFilter:
+// make_filter("paper", ...) builds one. Construct PaperFilter directly to read its
+// diagnostics (the recovered arc length and Rice fit that filter-eval plots, Figs. 7, 9, 13).
 //
 // Per measurement Q(k+1) (XY plane of motion; z separately):
 //   s(k)  = ‖Q(k+1) − P(k)‖                         arc length of one step (Rice(s0, σ'))

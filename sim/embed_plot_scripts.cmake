@@ -1,0 +1,16 @@
+# cmake -DOUT=file.cpp -DDIR=sim/plots -P embed_plot_scripts.cmake
+# Writes the table plot_scripts.hpp declares: {name without .gp, text} per script.
+file(GLOB SCRIPTS ${DIR}/*.gp)
+list(SORT SCRIPTS)
+set(body "// Generated from sim/plots/*.gp by embed_plot_scripts.cmake. Do not edit.\n")
+string(APPEND body "#include \"plot_scripts.hpp\"\n\nnamespace trackgrasp::sim::detail {\n")
+string(APPEND body "const std::vector<PlotScript>& plot_scripts() {\n")
+string(APPEND body "  static const std::vector<PlotScript> kScripts = {\n")
+foreach(f ${SCRIPTS})
+  get_filename_component(name ${f} NAME_WE)
+  file(READ ${f} text)
+  string(APPEND body "      {\"${name}\", R\"gnuplot(${text})gnuplot\"},\n")
+endforeach()
+string(APPEND body "  };\n  return kScripts;\n}\n}  // namespace trackgrasp::sim::detail\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(RENAME ${OUT}.tmp ${OUT})

@@ -1,0 +1,201 @@
+// `best` (tracking/src/best_filter.cpp): identical to its inner ctrv until the lap closes,
+// then far better on a closed path; reversal, gaps, a moved path; no allocation; determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "bench/alloc_counter.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/tracking/filter.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::tracking {
+namespace {
+
+using core::Ticks;
+using core::Vec3;
+
+constexpr Ticks kHorizon = 35 * core::kTicksPerSecond / 100;
+
+/// The oval (straights 0.5 m, radius 0.3 m), flat; s(t) given by `distance`.
+struct Oval {
+  world::OvalTrack track{[] {
+    world::TrackParams p;
+    p.straight_m = 0.5;
+    p.radius_m = 0.3;
+    p.centre_W = Vec3(0.58, 0.0, 0.01);
+    return p;
+  }()};
+  Vec3 offset = Vec3::Zero();
+  Vec3 at(double s) const { return track.at(s).p_W + offset; }
+};
+
+const FilterParams kInnerCtrv = {{"q_a", 1e-5}, {"q_w", 0.3}, {"r_m", 0.005}};
+
+TEST(BestFilter, UntilTheLapClosesItIsExactlyItsInnerCtrv) {
+  const Oval oval;
+  auto best = make_filter("best");
+  auto ctrv = make_filter("ctrv", kInnerCtrv);
+  // 0.3 m/s: one lap of 2.885 m takes 9.6 s; compare over the first 8 s.
+  for (core::Cycles k = 0; k < 8 * 60; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    const Vec3 z = oval.at(0.3 * core::ticks_to_seconds(t));
+    best->update(t, z);
+    ctrv->update(t, z);
+    const FilterOutput a = best->predict(t + kHorizon), b = ctrv->predict(t + kHorizon);
+    ASSERT_EQ(a.p_W, b.p_W) << "cycle " << k;
+    ASSERT_EQ(a.v_W, b.v_W) << "cycle " << k;
+  }
+}
+
+struct Score {
+  double rms_early_m = 0.0;  // first lap
+  double rms_late_m = 0.0;   // after two laps
+  bool finite = true;
+};
+
+Score run(const std::string& name, const FilterParams& params, double speed, double sigma,
+          double duration_s, unsigned seed) {
+  const Oval oval;
+  auto f = make_filter(name, params);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, sigma);
+  const double lap_s = oval.track.length_m() / speed;
+  double e2_early = 0, e2_late = 0;
+  int n_early = 0, n_late = 0;
+  Score s;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < duration_s; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    const double ts = core::ticks_to_seconds(t);
+    f->update(t, oval.at(speed * ts) + Vec3(n(rng), n(rng), 0.0));
+    const FilterOutput o = f->predict(t + kHorizon);
+    s.finite = s.finite && o.p_W.allFinite() && o.v_W.allFinite() &&
+               std::isfinite(o.curvature_1pm) && std::isfinite(o.heading_rad);
+    const double e2 = (o.p_W - oval.at(speed * core::ticks_to_seconds(t + kHorizon))).squaredNorm();
+    if (ts > 2.0 && ts < lap_s) e2_early += e2, ++n_early;
+    if (ts > 2.0 * lap_s) e2_late += e2, ++n_late;
+  }
+  s.rms_early_m = std::sqrt(e2_early / std::max(n_early, 1));
+  s.rms_late_m = std::sqrt(e2_late / std::max(n_late, 1));
+  return s;
+}
+
+TEST(BestFilter, NoiseFreeOvalIsPredictedToASubmillimetreOnceThePathIsLearned) {
+  const Score s = run("best", {}, 0.3, 0.0, 35.0, 1);
+  EXPECT_TRUE(s.finite);
+  EXPECT_LT(s.rms_late_m, 1e-3);
+  EXPECT_GT(s.rms_early_m, 3.0 * s.rms_late_m);  // the first lap is the inner ctrv's
+}
+
+TEST(BestFilter, NoisyOvalBeatsATunedCtrvByFarAfterTwoLaps) {
+  for (const unsigned seed : {1u, 2u}) {
+    const Score best = run("best", {}, 0.3, 0.005, 40.0, seed);
+    const Score ctrv =
+        run("ctrv", {{"q_a", 1e-6}, {"q_w", 0.3}, {"r_m", 0.005}}, 0.3, 0.005, 40.0, seed);
+    EXPECT_TRUE(best.finite);
+    EXPECT_LT(best.rms_late_m, 0.6 * ctrv.rms_late_m)
+        << "seed " << seed << ": best " << best.rms_late_m << " ctrv " << ctrv.rms_late_m;
+  }
+}
+
+TEST(BestFilter, FollowsAReversalOnTheLearnedPath) {
+  const Oval oval;
+  auto f = make_filter("best");
+  // 0.3 m/s for 25 s (2.6 laps), then a 1 s ramp to −0.3 m/s; s(t) integrated exactly.
+  world::SpeedProfile v;
+  v.knots = {{0, 0.3}, {25 * core::kTicksPerSecond, 0.3}, {26 * core::kTicksPerSecond, -0.3}};
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 0.002);
+  double e2 = 0.0;
+  int count = 0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 40.0; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    f->update(t, oval.at(v.distance_at(t)) + Vec3(n(rng), n(rng), 0.0));
+    const FilterOutput o = f->predict(t + kHorizon);
+    ASSERT_TRUE(o.p_W.allFinite());
+    if (core::ticks_to_seconds(t) > 29.0) {
+      e2 += (o.p_W - oval.at(v.distance_at(t + kHorizon))).squaredNorm();
+      ++count;
+      const double h = oval.track.at(v.distance_at(t)).heading_rad;
+      EXPECT_LT(o.v_W.dot(Vec3(std::cos(h), std::sin(h), 0.0)), -0.2);  // running backwards
+    }
+  }
+  EXPECT_LT(std::sqrt(e2 / count), 0.01);
+}
+
+TEST(BestFilter, CoastsThroughAGapAndReacquiresAfterALongOne) {
+  const Oval oval;
+  auto f = make_filter("best");
+  double worst_after = 0.0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 45.0; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    const double ts = core::ticks_to_seconds(t);
+    const bool gap = (ts > 22.0 && ts < 22.5) || (ts > 30.0 && ts < 33.0);  // 0.5 s, 3 s
+    f->update(t, gap ? std::nullopt : std::optional<Vec3>(oval.at(0.3 * ts)));
+    const FilterOutput o = f->predict(t + kHorizon);
+    ASSERT_TRUE(o.p_W.allFinite()) << ts;
+    if (ts > 36.0)
+      worst_after = std::max(worst_after,
+                             (o.p_W - oval.at(0.3 * core::ticks_to_seconds(t + kHorizon))).norm());
+  }
+  EXPECT_LT(worst_after, 0.005);
+}
+
+TEST(BestFilter, DropsALearnedPathThatTheTrainNoLongerFollowsAndLearnsTheNewOne) {
+  Oval oval;
+  auto f = make_filter("best");
+  double worst_late = 0.0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 60.0; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    const double ts = core::ticks_to_seconds(t);
+    oval.offset = ts < 25.0 ? Vec3::Zero() : Vec3(0.0, 0.15, 0.0);  // the track is moved
+    f->update(t, oval.at(0.3 * ts));
+    const FilterOutput o = f->predict(t + kHorizon);
+    ASSERT_TRUE(o.p_W.allFinite());
+    if (ts > 50.0)
+      worst_late = std::max(worst_late,
+                            (o.p_W - oval.at(0.3 * core::ticks_to_seconds(t + kHorizon))).norm());
+  }
+  EXPECT_LT(worst_late, 0.005);
+}
+
+TEST(BestFilter, UpdateAndPredictDoNotAllocate) {
+  const Oval oval;
+  auto f = make_filter("best");
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 0.005);
+  std::int64_t worst = 0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 30.0; ++k) {  // learning and tracking
+    const Ticks t = core::cycles_to_ticks(k);
+    const Vec3 z = oval.at(0.3 * core::ticks_to_seconds(t)) + Vec3(n(rng), n(rng), 0.0);
+    const auto before = bench::operator_new_calls();
+    f->update(t, k % 17 == 0 ? std::nullopt : std::optional<Vec3>(z));
+    const FilterOutput o = f->predict(t + kHorizon);
+    worst = std::max(worst, bench::operator_new_calls() - before);
+    ASSERT_TRUE(o.initialised || k == 0);
+  }
+  EXPECT_EQ(worst, 0);
+}
+
+TEST(BestFilter, SameInputGivesTheSameBits) {
+  const Score a = run("best", {}, 0.2, 0.005, 30.0, 9);
+  const Score b = run("best", {}, 0.2, 0.005, 30.0, 9);
+  EXPECT_EQ(a.rms_late_m, b.rms_late_m);
+  EXPECT_EQ(a.rms_early_m, b.rms_early_m);
+}
+
+TEST(BestFilter, BadParametersAreErrorsNamingThem) {
+  EXPECT_THROW(make_filter("best", {{"kernel", 0.02}}), core::Error);
+  try {
+    make_filter("best", {{"min_lap_m", 0.3}, {"gate_m", 0.2}});
+    FAIL();
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.field(), "min_lap_m");
+  }
+  EXPECT_THROW(make_filter("best", {{"node_m", 0.0}}), core::Error);
+  EXPECT_NO_THROW(make_filter("best", {{"node_m", 0.01}, {"q_steady", 1e-4}}));
+}
+
+}  // namespace
+}  // namespace trackgrasp::tracking

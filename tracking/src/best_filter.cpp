@@ -1,0 +1,574 @@
+// `best`: a path-learning arc-length tracker — our own design (issue 4, filter 6).
+//
+// Idea. The train runs round the same closed path again and again. The paper's filter models
+// motion locally by arc length and bending; we keep its state variables (distance along the
+// path, speed, curvature) but learn the path itself on line, so that the prediction no longer
+// extrapolates a local model across a straight/curve junction — the largest error of every
+// local filter — but walks along the path the train has been seen to follow. No prior
+// knowledge of the track is used (the 1993 system had none).
+//
+// Phases.
+//  1. Learning. An inner `ctrv` filter tracks and predicts. Its filtered positions, spaced at
+//     least `node_m` apart in travelled distance, form a trail. When the newest trail point
+//     comes back within `gate_m` of a trail point at least `min_lap_m` of trail earlier, with
+//     the direction of motion agreeing, the lap is closed: the trail between the two points,
+//     resampled to N = round(L/node_m) nodes at equal arc spacing h = L/N, becomes the path (a
+//     closed polyline, periodic in the arc coordinate u with period L). A reversal during
+//     learning restarts the trail (a folded trail is not a path), and so does a measurement
+//     far from the inner filter's estimate, five in a row (it is still settling). The closure scan
+//     skips trail points that the triangle inequality rules out (|p_i − p_k| ≥ |p_i − p_j| − |d_j −
+//     d_k|), so it costs about L/gate distance tests per new trail point.
+//  2. Tracking. u (unwrapped arc coordinate) and u̇ run in a 1-D two-model IMM (imm_mixing.hpp)
+//     of constant-velocity Kalman filters: a steady model (q_steady) for constant speed and a
+//     manoeuvre model (q_manoeuvre) for speed changes and reversals. Each measurement is
+//     projected onto the path in a window around the predicted u (never onto the other side of
+//     the oval): the foot of the perpendicular gives u_m, the measurement of u; the residual
+//     perpendicular to the path refines the path: every node within 3·kernel_m of u_m moves by
+//     g·w·r⊥, w the Gaussian kernel weight, g = w/(W + w) the running-mean gain of the node's
+//     accumulated weight W (capped at kMaxNodeWeight so that the path can still adapt). The
+//     same residuals estimate the measurement noise σ̂ (exponential average of |r⊥|²), which
+//     is the 1-D filter's measurement noise: `best` needs no noise setting per cell.
+//  3. Prediction walks the path: u(t) from the IMM, position = path(u) (3-D: the path carries
+//     the height, so a tilted track is no special case), velocity = u̇ · tangent, curvature from
+//     the path's heading change over ±kCurvatureBaseM, signed along the motion.
+//  Self-scoring. The path walk is not trusted blindly: a path learned from one noisy lap at
+//  low speed can predict worse than the inner ctrv, whose short-horizon extrapolation is good
+//  there. Every measurement scores the predictions both made kScoreHorizonS earlier for its
+//  instant (exponential averages of the squared errors, mse_path and mse_inner, less the
+//  measurement noise both contain) and the output is the inverse-MSE blend
+//  w·path + (1 − w)·inner with w = mse_inner / (mse_inner + mse_path) — optimal for
+//  independent errors, and never far from the better of the two. w = 0 until the path walk
+//  has kMinScores scores.
+//  Losing the path. A measurement more than max(gate_m, 5 σ̂) off the path is not used; after
+//  kOffPathLimit such measurements in a row the path is dropped and learning starts again
+//  (the inner ctrv is tracking all the time, so the output never stalls). After a gap longer
+//  than kMaxCoastS the arc filter re-acquires u by projecting onto the whole path.
+//
+// Allocation: the trail and path buffers are reserved at construction (max_path_m / node_m
+// points); update() and predict() allocate nothing. A path longer than max_path_m never
+// closes, and `best` stays the inner ctrv.
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "ctrv_filter.hpp"
+#include "filters_internal.hpp"
+#include "imm_mixing.hpp"
+#include "kalman_poly.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::tracking {
+namespace {
+
+using core::Vec3;
+
+struct BestParams {
+  double node_m = 0.005;       // path node spacing
+  double gate_m = 0.02;        // lap-closure distance and minimum off-path gate
+  double min_lap_m = 1.0;      // shortest lap that may close
+  double kernel_m = 0.03;      // σ of the path-refinement kernel
+  double q_steady = 1e-5;      // m²/s³, the arc filter's steady model
+  double q_manoeuvre = 0.002;  // m²/s³, its manoeuvre model
+  double p_stay = 0.995;       // per cycle
+  double r_m = 0.005;          // initial measurement noise guess (σ̂ takes over)
+  double max_path_m = 40.0;    // longest learnable lap
+  // The inner ctrv (learning phase and fallback).
+  double ctrv_q_a = 1e-5, ctrv_q_w = 0.3;
+};
+
+constexpr double kMaxNodeWeight = 200.0;
+constexpr double kSigmaAverage = 0.01;  // weight of a new residual in σ̂²
+constexpr double kSigmaFloorM = 5e-4;
+constexpr int kOffPathLimit = 30;
+constexpr int kSettleOutliers = 5;
+constexpr double kCurvatureBaseM = 0.02;
+constexpr double kProjectWindowM = 0.06;  // half-width of the projection search (minimum)
+constexpr int kReparametriseEvery = 60;   // measurements (1 s at 60 Hz)
+constexpr double kScoreHorizonS = 0.35;   // self-scoring look-ahead: the system's (issue 4)
+constexpr double kScoreAverage = 0.01;    // weight of a new squared error (~1.7 s memory)
+constexpr int kMinScores = 60;            // path predictions scored before it is trusted
+
+class BestFilter final : public TrackingFilter {
+ public:
+  explicit BestFilter(const BestParams& p)
+      : p_(p),
+        inner_(make_ctrv_filter({{"q_a", p.ctrv_q_a}, {"q_w", p.ctrv_q_w}, {"r_m", p.r_m}})),
+        models_{detail::PolyKalman<2, 1>(p.q_steady, p.r_m),
+                detail::PolyKalman<2, 1>(p.q_manoeuvre, p.r_m)},
+        rate_per_s_(detail::imm_rate_per_s(p.p_stay)) {
+    const auto capacity = static_cast<std::size_t>(std::ceil(p.max_path_m / p.node_m)) + 2;
+    trail_p_.reserve(capacity);
+    trail_d_.reserve(capacity);
+    nodes_.reserve(capacity);
+    weight_.reserve(capacity);
+    scratch_nodes_.reserve(capacity);
+    scratch_weight_.reserve(capacity);
+    cum_.reserve(capacity + 1);
+    reset();
+  }
+
+  std::string_view name() const override { return "best"; }
+
+  void reset() override {
+    inner_->reset();
+    has_last_ = false;
+    trail_p_.clear();
+    trail_d_.clear();
+    nodes_.clear();
+    weight_.clear();
+    arc_running_ = false;
+    sigma2_ = p_.r_m * p_.r_m;
+    off_path_ = 0;
+    learn_outliers_ = 0;
+    pending_head_ = pending_count_ = 0;
+    mse_inner_ = mse_path_ = p_.r_m * p_.r_m;
+    forget_path_scores();
+  }
+
+  void update(core::Ticks t, const std::optional<Vec3>& z) override {
+    detail::check_update(name(), t_last_, has_last_, t, z);
+    inner_->update(t, z);
+    has_last_ = true;
+    t_last_ = t;
+    if (!z) return;
+    if (has_meas_ && detail::seconds_between(t_meas_, t) > detail::kMaxCoastS) {
+      trail_p_.clear();
+      trail_d_.clear();
+      arc_running_ = false;
+    }
+    has_meas_ = true;
+    t_meas_ = t;
+    if (nodes_.empty()) {
+      learn(t, *z);
+    } else {
+      track(t, *z);
+    }
+    score(t, *z);
+  }
+
+  FilterOutput predict(core::Ticks t_future) const override {
+    const FilterOutput inner = inner_->predict(t_future);
+    const double w = path_weight();
+    if (w <= 0.0) return inner;
+    const FilterOutput path = path_predict(t_future);
+    FilterOutput out;
+    out.initialised = true;
+    out.p_W = w * path.p_W + (1.0 - w) * inner.p_W;
+    out.v_W = w * path.v_W + (1.0 - w) * inner.v_W;
+    out.heading_rad = std::atan2(out.v_W.y(), out.v_W.x());
+    out.curvature_1pm = w * path.curvature_1pm + (1.0 - w) * inner.curvature_1pm;
+    return out;
+  }
+
+ private:
+  /// The weight of the path walk in the output: inverse-MSE weighting of the two predictors'
+  /// self-scored errors (see "Self-scoring" above); 0 until the path predictor has a record.
+  double path_weight() const {
+    if (nodes_.empty() || !arc_running_ || path_scores_ < kMinScores) return 0.0;
+    // The scores compare with measurements, so both include the measurement noise, about
+    // 2σ̂² (along + across; σ̂ is the across-track residual); take it out, or the weights
+    // drift towards ½ as the noise grows. Kept below the smaller score so both stay positive.
+    const double noise = std::min(2.0 * sigma2_, 0.9 * std::min(mse_inner_, mse_path_));
+    const double e_inner = mse_inner_ - noise, e_path = mse_path_ - noise;
+    return e_inner / (e_inner + e_path);
+  }
+
+  /// The path walk alone.
+  FilterOutput path_predict(core::Ticks t_future) const {
+    const double tau = detail::seconds_between(t_arc_, t_future);
+    double u = 0.0, v = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      const auto x = models_[j].extrapolated(tau);
+      u += mu_[j] * x(0, 0);
+      v += mu_[j] * x(1, 0);
+    }
+    FilterOutput out;
+    out.initialised = true;
+    out.p_W = path_at(u);
+    const Vec3 tangent = tangent_at(u);
+    out.v_W = v * tangent;
+    out.heading_rad = std::atan2(out.v_W.y(), out.v_W.x());
+    if (std::abs(v) >= detail::kMinSpeedMps) {
+      const Vec3 a = tangent_at(u - kCurvatureBaseM), b = tangent_at(u + kCurvatureBaseM);
+      const double turn = detail::wrap_angle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()));
+      out.curvature_1pm = turn / (2.0 * kCurvatureBaseM);  // along +u; same sign backwards
+    }
+    return out;
+  }
+
+  // --- self-scoring ---
+  /// Scores the predictions that were made for this instant against the measurement z, then
+  /// records both predictors' predictions for t + kScoreHorizonS.
+  void score(core::Ticks t, const Vec3& z) {
+    const core::Ticks half_cycle = core::kTicksPerCycle / 2;
+    while (pending_count_ > 0) {
+      const Pending& p = pending_[pending_head_];
+      if (p.t_target > t + half_cycle) break;
+      if (p.t_target >= t - half_cycle) {
+        mse_inner_ =
+            (1.0 - kScoreAverage) * mse_inner_ + kScoreAverage * (p.inner - z).squaredNorm();
+        if (p.has_path) {
+          mse_path_ =
+              (1.0 - kScoreAverage) * mse_path_ + kScoreAverage * (p.path - z).squaredNorm();
+          ++path_scores_;
+        }
+      }
+      pending_head_ = (pending_head_ + 1) % pending_.size();
+      --pending_count_;
+    }
+    if (pending_count_ == pending_.size()) {  // full (measurements much faster than 60 Hz)
+      pending_head_ = (pending_head_ + 1) % pending_.size();
+      --pending_count_;
+    }
+    const core::Ticks target = t + core::seconds_to_ticks(kScoreHorizonS);
+    Pending& slot = pending_[(pending_head_ + pending_count_) % pending_.size()];
+    ++pending_count_;
+    slot.t_target = target;
+    slot.inner = inner_->predict(target).p_W;
+    slot.has_path = !nodes_.empty() && arc_running_;
+    if (slot.has_path) slot.path = path_predict(target).p_W;
+  }
+
+  void forget_path_scores() {
+    path_scores_ = 0;
+    mse_path_ = mse_inner_;
+    for (auto& p : pending_) p.has_path = false;
+  }
+
+  // --- learning ---
+  void learn(core::Ticks t, const Vec3& z) {
+    const FilterOutput est = inner_->predict(t);
+    if (!est.initialised) return;
+    if (est.v_W.head<2>().norm() < 0.01) return;  // (nearly) standing: no direction to learn
+    const Vec3& p = est.p_W;
+    // The inner filter is still settling (after its cold start, or after the train jumped to
+    // another path): a trail of its transient would be a wrong path. Start again.
+    // kSettleOutliers in a row: one alone is the noise's tail (at σ = 10 mm, 4% of residuals
+    // exceed 25 mm), five are not.
+    if ((z - p).norm() > std::max(p_.gate_m, 5.0 * std::sqrt(sigma2_))) {
+      if (++learn_outliers_ >= kSettleOutliers) {
+        trail_p_.clear();
+        trail_d_.clear();
+      }
+      return;
+    }
+    learn_outliers_ = 0;
+    if (trail_p_.empty()) {
+      push_trail(p, 0.0);
+      return;
+    }
+    const Vec3 step = p - trail_p_.back();
+    const double dist = step.norm();
+    if (dist < p_.node_m) return;
+    if (trail_p_.size() >= 2 && step.dot(trail_p_.back() - trail_p_[trail_p_.size() - 2]) < 0.0) {
+      trail_p_.clear();  // reversed: start the trail again
+      trail_d_.clear();
+      push_trail(p, 0.0);
+      return;
+    }
+    if (trail_p_.size() == trail_p_.capacity()) {  // longer than max_path_m: start again
+      trail_p_.clear();
+      trail_d_.clear();
+      push_trail(p, 0.0);
+      return;
+    }
+    push_trail(p, trail_d_.back() + dist);
+    try_close(est);
+  }
+
+  void push_trail(const Vec3& p, double d) {
+    trail_p_.push_back(p);
+    trail_d_.push_back(d);
+  }
+
+  void try_close(const FilterOutput& est) {
+    const std::size_t i = trail_p_.size() - 1;
+    const Vec3& pi = trail_p_[i];
+    const Vec3 dir_i = pi - trail_p_[i - 1];
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_j = 0;
+    std::size_t j = 0;
+    while (j + 1 < i && trail_d_[i] - trail_d_[j] >= p_.min_lap_m) {
+      const double dist = (pi - trail_p_[j]).norm();
+      if (dist < best && dir_i.dot(trail_p_[j + 1] - trail_p_[j]) > 0.0) {
+        best = dist;
+        best_j = j;
+      }
+      // No trail point within (dist − gate) of travelled distance can be inside the gate.
+      const double skip = dist - p_.gate_m;
+      std::size_t k = j + 1;
+      while (skip > 0.0 && k + 1 < i && trail_d_[k] - trail_d_[j] < skip) ++k;
+      j = k;
+    }
+    if (best > p_.gate_m) return;
+    close_lap(best_j, i, est);
+  }
+
+  void close_lap(std::size_t j, std::size_t i, const FilterOutput& est) {
+    const double L = trail_d_[i] - trail_d_[j];
+    const auto n = static_cast<std::size_t>(std::max(16.0, std::round(L / p_.node_m)));
+    h_ = L / static_cast<double>(n);
+    length_ = L;
+    since_reparametrise_ = 0;
+    nodes_.clear();
+    weight_.clear();
+    std::size_t k = j;
+    for (std::size_t m = 0; m < n; ++m) {
+      const double d = trail_d_[j] + static_cast<double>(m) * h_;
+      while (k + 1 < i && trail_d_[k + 1] < d) ++k;
+      const double span = trail_d_[k + 1] - trail_d_[k];
+      const double f = span > 0.0 ? (d - trail_d_[k]) / span : 0.0;
+      nodes_.push_back((1.0 - f) * trail_p_[k] + f * trail_p_[k + 1]);
+      weight_.push_back(1.0);
+    }
+    trail_p_.clear();
+    trail_d_.clear();
+    // The train is at the end of the trail: u = L (≡ 0), moving forward at the inner speed.
+    start_arc(t_meas_, L, est.v_W.head<2>().norm());
+    forget_path_scores();
+  }
+
+  // --- tracking ---
+  void start_arc(core::Ticks t, double u, double v) {
+    Eigen::Matrix<double, 2, 1> x(u, v);
+    Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
+    P(0, 0) = sigma2_ + 1e-4;
+    P(1, 1) = 0.05 * 0.05;
+    for (auto& m : models_) m.set(x, P);
+    mu_ = {0.5, 0.5};
+    t_arc_ = t;
+    arc_running_ = true;
+  }
+
+  void track(core::Ticks t, const Vec3& z) {
+    if (!arc_running_) {  // after a long gap: find u on the whole path
+      const double u = project(z, 0.0, 0.5 * length_ + h_).u;
+      start_arc(t, u, 0.0);
+      return;
+    }
+    const double T = detail::seconds_between(t_arc_, t);
+    const auto mix = detail::mix_two_models(state_array(), cov_array(), mu_, rate_per_s_, T);
+    for (int j = 0; j < 2; ++j) {
+      models_[j].set(mix.x0[j], mix.P0[j]);
+      models_[j].advance(T);
+    }
+    t_arc_ = t;
+    double u_pred = 0.0, var_pred = 0.0;
+    for (int j = 0; j < 2; ++j) u_pred += mix.cbar[j] * models_[j].state()(0, 0);
+    for (int j = 0; j < 2; ++j) var_pred = std::max(var_pred, models_[j].covariance()(0, 0));
+    const Projection pr = project(z, u_pred, std::max(kProjectWindowM, 4.0 * std::sqrt(var_pred)));
+    const double off = pr.residual.norm();
+    if (off > std::max(p_.gate_m, 5.0 * std::sqrt(sigma2_))) {
+      if (++off_path_ > kOffPathLimit) drop_path();
+      return;  // an outlier (or the path is wrong): coast
+    }
+    off_path_ = 0;
+    sigma2_ = std::max((1.0 - kSigmaAverage) * sigma2_ + kSigmaAverage * off * off,
+                       kSigmaFloorM * kSigmaFloorM);
+    const double r = std::sqrt(sigma2_);
+    std::array<double, 2> log_l{};
+    const Eigen::Matrix<double, 1, 1> zu(pr.u);
+    for (int j = 0; j < 2; ++j) {
+      models_[j].set_measurement_sigma(r);
+      log_l[j] = models_[j].correct(zu);
+    }
+    mu_ = detail::posterior_two_models(mix.cbar, log_l);
+    refine(pr);
+    if (++since_reparametrise_ >= kReparametriseEvery) reparametrise();
+  }
+
+  /// Re-spaces the nodes at equal arc length of the path as it now is, and maps the arc
+  /// filter's u (and u̇, and their covariances) onto the new spacing. Without this the node
+  /// spacing keeps the unevenness of the learning trail (the inner filter cuts the bends, so
+  /// its trail is short there) and refinement, which moves nodes only across the path, never
+  /// evens it out: a constant true speed then looks like a varying u̇ and the prediction lands
+  /// ahead of or behind the train.
+  void reparametrise() {
+    since_reparametrise_ = 0;
+    const std::size_t n = nodes_.size();
+    cum_.resize(n + 1);
+    cum_[0] = 0.0;
+    for (std::size_t k = 0; k < n; ++k)
+      cum_[k + 1] = cum_[k] + (nodes_[(k + 1) % n] - nodes_[k]).norm();
+    const double L = cum_[n];
+    if (!(L > 0.0)) return;
+    const double h_new = L / static_cast<double>(n);
+    scratch_nodes_.resize(n);
+    scratch_weight_.resize(n);
+    std::size_t k = 0;
+    for (std::size_t m = 0; m < n; ++m) {
+      const double c = static_cast<double>(m) * h_new;
+      while (k + 1 < n && cum_[k + 1] < c) ++k;
+      const double seg = cum_[k + 1] - cum_[k];
+      const double f = seg > 0.0 ? (c - cum_[k]) / seg : 0.0;
+      scratch_nodes_[m] = (1.0 - f) * nodes_[k] + f * nodes_[(k + 1) % n];
+      scratch_weight_[m] = weight_[f < 0.5 ? k : (k + 1) % n];
+    }
+    // Map each model's u: q whole laps plus the arc length at the remainder. u̇ and the
+    // covariances scale with the whole path's stretch L/length_, not the local segment's: a
+    // single 5 mm segment's length is as noisy as the nodes, and the speed is a property of
+    // the whole lap.
+    const double stretch = L / length_;
+    for (auto& model : models_) {
+      auto x = model.state();
+      auto P = model.covariance();
+      const double u = x(0, 0);
+      const double laps = std::floor(u / length_);
+      const double r = (u - laps * length_) / h_;
+      const auto seg = std::min(static_cast<std::size_t>(r), n - 1);
+      const double f = r - static_cast<double>(seg);
+      x(0, 0) = laps * L + cum_[seg] + f * (cum_[seg + 1] - cum_[seg]);
+      x(1, 0) *= stretch;
+      P *= stretch * stretch;
+      model.set(x, P);
+    }
+    nodes_.swap(scratch_nodes_);
+    weight_.swap(scratch_weight_);
+    h_ = h_new;
+    length_ = L;
+  }
+
+  struct Projection {
+    double u = 0.0;  // arc coordinate of the foot of the perpendicular (unwrapped near u0)
+    Vec3 residual;   // z − path(u)
+    Vec3 tangent;    // of the segment
+  };
+
+  /// The nearest point of the path to z among segments within ±half_window of u0.
+  Projection project(const Vec3& z, double u0, double half_window) const {
+    const auto n = static_cast<long>(nodes_.size());
+    const long k0 = static_cast<long>(std::floor(u0 / h_));
+    const long K = std::min<long>(static_cast<long>(std::ceil(half_window / h_)), n / 2);
+    Projection best;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (long k = k0 - K; k <= k0 + K; ++k) {
+      const Vec3& a = nodes_[wrap_index(k)];
+      const Vec3& b = nodes_[wrap_index(k + 1)];
+      const Vec3 ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double f = len2 > 0.0 ? std::clamp((z - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const Vec3 foot = a + f * ab;
+      const double d2 = (z - foot).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best.u = (static_cast<double>(k) + f) * h_;
+        best.residual = z - foot;
+        best.tangent = len2 > 0.0 ? Vec3(ab / std::sqrt(len2)) : Vec3(Vec3::UnitX());
+      }
+    }
+    return best;
+  }
+
+  void refine(const Projection& pr) {
+    const Vec3 r_perp = pr.residual - pr.residual.dot(pr.tangent) * pr.tangent;
+    const long kc = static_cast<long>(std::floor(pr.u / h_));
+    const long K = static_cast<long>(std::ceil(3.0 * p_.kernel_m / h_));
+    const double inv2s2 = 0.5 / (p_.kernel_m * p_.kernel_m);
+    for (long k = kc - K; k <= kc + K + 1; ++k) {
+      const double du = static_cast<double>(k) * h_ - pr.u;
+      const double w = std::exp(-du * du * inv2s2);
+      const std::size_t i = wrap_index(k);
+      const double g = w / (weight_[i] + w);
+      nodes_[i] += g * r_perp;
+      weight_[i] = std::min(weight_[i] + w, kMaxNodeWeight);
+    }
+  }
+
+  void drop_path() {
+    forget_path_scores();
+    nodes_.clear();
+    weight_.clear();
+    arc_running_ = false;
+    off_path_ = 0;
+  }
+
+  std::size_t wrap_index(long k) const {
+    const auto n = static_cast<long>(nodes_.size());
+    return static_cast<std::size_t>(((k % n) + n) % n);
+  }
+
+  Vec3 path_at(double u) const {
+    const double x = u / h_;
+    const double fl = std::floor(x);
+    const auto k = static_cast<long>(fl);
+    const double f = x - fl;
+    return (1.0 - f) * nodes_[wrap_index(k)] + f * nodes_[wrap_index(k + 1)];
+  }
+
+  Vec3 tangent_at(double u) const {
+    const Vec3 d = path_at(u + 0.5 * kCurvatureBaseM) - path_at(u - 0.5 * kCurvatureBaseM);
+    const double len = d.norm();
+    return len > 0.0 ? Vec3(d / len) : Vec3(Vec3::UnitX());
+  }
+
+  std::array<Eigen::Matrix<double, 2, 1>, 2> state_array() const {
+    return {models_[0].state(), models_[1].state()};
+  }
+  std::array<Eigen::Matrix2d, 2> cov_array() const {
+    return {models_[0].covariance(), models_[1].covariance()};
+  }
+
+  BestParams p_;
+  std::unique_ptr<TrackingFilter> inner_;
+  bool has_last_ = false;
+  core::Ticks t_last_ = 0;
+  bool has_meas_ = false;
+  core::Ticks t_meas_ = 0;
+
+  std::vector<Vec3> trail_p_;    // learning: filtered positions ...
+  std::vector<double> trail_d_;  // ... and the travelled distance at each
+
+  std::vector<Vec3> nodes_;     // the learned closed path (empty: not learned)
+  std::vector<double> weight_;  // accumulated kernel weight per node
+  double h_ = 0.0, length_ = 0.0;
+  int since_reparametrise_ = 0;
+  std::vector<Vec3> scratch_nodes_;  // reparametrise(): the new nodes, swapped in
+  std::vector<double> scratch_weight_;
+  std::vector<double> cum_;  // reparametrise(): arc length at each node
+
+  std::array<detail::PolyKalman<2, 1>, 2> models_;  // steady, manoeuvre: (u, u̇)
+  std::array<double, 2> mu_{0.5, 0.5};
+  double rate_per_s_;
+  bool arc_running_ = false;
+  core::Ticks t_arc_ = 0;
+  double sigma2_ = 0.0;
+  int off_path_ = 0;
+  int learn_outliers_ = 0;  // consecutive measurements far from the inner filter (learning)
+
+  struct Pending {  // a prediction waiting for the measurement of its target time
+    core::Ticks t_target = 0;
+    Vec3 inner = Vec3::Zero();
+    Vec3 path = Vec3::Zero();
+    bool has_path = false;
+  };
+  std::array<Pending, 64> pending_{};  // ring: > kScoreHorizonS at 60 Hz
+  std::size_t pending_head_ = 0, pending_count_ = 0;
+  double mse_inner_ = 0.0, mse_path_ = 0.0;  // exponential averages of squared errors
+  int path_scores_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<TrackingFilter> make_best_filter(const FilterParams& params) {
+  detail::ParamReader r("best", params);
+  BestParams p;
+  p.node_m = r.get("node_m", p.node_m, 0.001, 0.05);
+  p.gate_m = r.get("gate_m", p.gate_m, 0.001, 0.5);
+  p.min_lap_m = r.get("min_lap_m", p.min_lap_m, 0.1, 100.0);
+  p.kernel_m = r.get("kernel_m", p.kernel_m, 0.001, 0.2);
+  p.q_steady = r.get("q_steady", p.q_steady, 0.0, 1e3, true);
+  p.q_manoeuvre = r.get("q_manoeuvre", p.q_manoeuvre, 0.0, 1e3, true);
+  p.p_stay = r.get("p_stay", p.p_stay, 0.5, 1.0, false, true);
+  p.r_m = r.get("r_m", p.r_m, 0.0, 1.0, true);
+  p.max_path_m = r.get("max_path_m", p.max_path_m, 0.5, 1000.0);
+  p.ctrv_q_a = r.get("ctrv_q_a", p.ctrv_q_a, 0.0, 1e6, true);
+  p.ctrv_q_w = r.get("ctrv_q_w", p.ctrv_q_w, 0.0, 1e6, true);
+  r.finish();
+  if (p.min_lap_m <= 2.0 * p.gate_m)
+    throw core::Error("--param", "min_lap_m", "a shortest lap longer than twice gate_m");
+  return std::make_unique<BestFilter>(p);
+}
+
+}  // namespace trackgrasp::tracking
