@@ -57,4 +57,6 @@ std::string fmt(const char* format, double v) {
   return buf;
 }
 
+std::string trackgrasp_version() { return TRACKGRASP_VERSION; }
+
 }  // namespace trackgrasp::bench

@@ -12,6 +12,8 @@ std::string cpu_model();
 double load_average_1min();
 /// Now, UTC, as 2026-12-15T04:29:52Z.
 std::string utc_now_iso8601();
+/// The project version the report was built from (CMake's PROJECT_VERSION).
+std::string trackgrasp_version();
 /// printf-style formatting of one number.
 std::string fmt(const char* format, double v);
 

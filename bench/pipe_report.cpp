@@ -20,10 +20,6 @@
 #include "trackgrasp/pipe_emu/params.hpp"
 #include "trackgrasp/pipe_emu/simd_targets.hpp"
 
-#ifndef TRACKGRASP_VERSION
-#define TRACKGRASP_VERSION "unknown"
-#endif
-
 namespace trackgrasp::bench {
 namespace {
 
@@ -277,7 +273,7 @@ const PipeRecord* PipeReport::find(std::string_view stage, std::string_view impl
 
 PipeReport run_pipe_bench(const PipeBenchOptions& options, std::ostream* progress) {
   PipeReport report;
-  report.trackgrasp_version = TRACKGRASP_VERSION;
+  report.trackgrasp_version = trackgrasp_version();
   report.date_utc = utc_now_iso8601();
   report.cpu_model = cpu_model();
   report.logical_cpus = static_cast<int>(std::thread::hardware_concurrency());

@@ -19,10 +19,6 @@
 #include "trackgrasp/render/renderer.hpp"
 #include "trackgrasp/world/world.hpp"
 
-#ifndef TRACKGRASP_VERSION
-#define TRACKGRASP_VERSION "unknown"
-#endif
-
 namespace trackgrasp::bench {
 namespace {
 
@@ -88,7 +84,7 @@ Timing time_workload(Workload& w, int batches, double min_batch_ms) {
 
 RenderReport run_render_bench(const RenderBenchOptions& options, std::ostream* progress) {
   RenderReport r;
-  r.trackgrasp_version = TRACKGRASP_VERSION;
+  r.trackgrasp_version = trackgrasp_version();
   r.date_utc = utc_now_iso8601();
   r.cpu_model = cpu_model();
   r.logical_cpus = static_cast<int>(std::thread::hardware_concurrency());

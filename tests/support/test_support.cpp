@@ -75,4 +75,9 @@ std::filesystem::path make_scratch_dir(const std::string& name) {
   return dir;
 }
 
+std::string missing_test_data_reason(const std::string& file) {
+  return "TRACKGRASP_TEST_DATA is not set: this test needs the sample data (" + file +
+         "); CI sets it to ../shared/data";
+}
+
 }  // namespace trackgrasp::testing

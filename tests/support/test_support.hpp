@@ -36,6 +36,9 @@ void randomize_intrinsics(std::mt19937& rng, core::PinholeCamera& camera, bool d
 /// The folder named by TRACKGRASP_TEST_DATA, or nothing when the variable is unset.
 std::optional<std::filesystem::path> test_data_dir();
 
+/// Why a test that needs `file` from the sample data skips when TRACKGRASP_TEST_DATA is unset.
+std::string missing_test_data_reason(const std::string& file);
+
 /// What a command printed and how it ended.
 struct CommandResult {
   int exit_code = -1;
@@ -54,10 +57,8 @@ std::filesystem::path make_scratch_dir(const std::string& name);
 
 /// Skips (with a clear reason) when TRACKGRASP_TEST_DATA is unset; fails when it is set but
 /// `file` is not in it. Binds `var` to the file's full path.
-#define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                                                  \
-  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                                 \
-  if (!var##_dir)                                                                                \
-    GTEST_SKIP() << "TRACKGRASP_TEST_DATA is not set: this test needs the sample data (" << file \
-                 << "); CI sets it to ../shared/data";                                           \
-  const std::filesystem::path var = *var##_dir / (file);                                         \
+#define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                                          \
+  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                         \
+  if (!var##_dir) GTEST_SKIP() << ::trackgrasp::testing::missing_test_data_reason(file); \
+  const std::filesystem::path var = *var##_dir / (file);                                 \
   ASSERT_TRUE(std::filesystem::exists(var)) << var << " is missing from TRACKGRASP_TEST_DATA"

@@ -310,7 +310,6 @@ class BestFilter final : public TrackingFilter {
     const double L = trail_d_[i] - trail_d_[j];
     const auto n = static_cast<std::size_t>(std::max(16.0, std::round(L / p_.node_m)));
     h_ = L / static_cast<double>(n);
-    length_ = L;
     since_reparametrise_ = 0;
     nodes_.clear();
     weight_.clear();
@@ -344,7 +343,7 @@ class BestFilter final : public TrackingFilter {
 
   void track(core::Ticks t, const Vec3& z) {
     if (!arc_running_) {  // after a long gap: find u on the whole path
-      const double u = project(z, 0.0, 0.5 * length_ + h_).u;
+      const double u = project(z, 0.0, 0.5 * path_length() + h_).u;
       start_arc(t, u, 0.0);
       return;
     }
@@ -407,16 +406,17 @@ class BestFilter final : public TrackingFilter {
       scratch_weight_[m] = weight_[f < 0.5 ? k : (k + 1) % n];
     }
     // Map each model's u: q whole laps plus the arc length at the remainder. u̇ and the
-    // covariances scale with the whole path's stretch L/length_, not the local segment's: a
+    // covariances scale with the whole path's stretch L/L_old, not the local segment's: a
     // single 5 mm segment's length is as noisy as the nodes, and the speed is a property of
     // the whole lap.
-    const double stretch = L / length_;
+    const double L_old = path_length();
+    const double stretch = L / L_old;
     for (auto& model : models_) {
       auto x = model.state();
       auto P = model.covariance();
       const double u = x(0, 0);
-      const double laps = std::floor(u / length_);
-      const double r = (u - laps * length_) / h_;
+      const double laps = std::floor(u / L_old);
+      const double r = (u - laps * L_old) / h_;
       const auto seg = std::min(static_cast<std::size_t>(r), n - 1);
       const double f = r - static_cast<double>(seg);
       x(0, 0) = laps * L + cum_[seg] + f * (cum_[seg + 1] - cum_[seg]);
@@ -427,7 +427,6 @@ class BestFilter final : public TrackingFilter {
     nodes_.swap(scratch_nodes_);
     weight_.swap(scratch_weight_);
     h_ = h_new;
-    length_ = L;
   }
 
   struct Projection {
@@ -484,6 +483,8 @@ class BestFilter final : public TrackingFilter {
     off_path_ = 0;
   }
 
+  double path_length() const { return h_ * static_cast<double>(nodes_.size()); }
+
   std::size_t wrap_index(long k) const {
     const auto n = static_cast<long>(nodes_.size());
     return static_cast<std::size_t>(((k % n) + n) % n);
@@ -522,7 +523,7 @@ class BestFilter final : public TrackingFilter {
 
   std::vector<Vec3> nodes_;     // the learned closed path (empty: not learned)
   std::vector<double> weight_;  // accumulated kernel weight per node
-  double h_ = 0.0, length_ = 0.0;
+  double h_ = 0.0;              // node spacing; the path's length is h_ · nodes_.size()
   int since_reparametrise_ = 0;
   std::vector<Vec3> scratch_nodes_;  // reparametrise(): the new nodes, swapped in
   std::vector<double> scratch_weight_;

@@ -91,12 +91,11 @@ class CtrvFilter final : public TrackingFilter {
       case detail::PlanarStart::Step::kSkip:
         return;
       case detail::PlanarStart::Step::kInitialise: {
-        const Eigen::Vector2d d = z->head<2>() - start_.first();
-        const double r2 = p_.r_m * p_.r_m;
-        s_ << z->x(), z->y(), d.norm() / T, std::atan2(d.y(), d.x()), 0.0;
+        const auto s0 = start_.two_point_start(z->head<2>(), T, p_.r_m);
+        s_ << s0.p.x(), s0.p.y(), s0.v.norm(), std::atan2(s0.v.y(), s0.v.x()), 0.0;
         P_.setZero();
-        P_(kX, kX) = P_(kY, kY) = r2;
-        P_(kV, kV) = 2.0 * r2 / (T * T) + 0.01;
+        P_(kX, kX) = P_(kY, kY) = s0.var_p;
+        P_(kV, kV) = s0.var_v;
         P_(kPsi, kPsi) = 0.25 * std::numbers::pi * std::numbers::pi;
         P_(kW, kW) = 1.0;
         start_.running(t);

@@ -111,14 +111,12 @@ class ImmFilter final : public TrackingFilter {
       case detail::PlanarStart::Step::kSkip:
         return;
       case detail::PlanarStart::Step::kInitialise: {
-        const Eigen::Vector2d m = z->head<2>();
-        const Eigen::Vector2d v = (m - start_.first()) / T;
-        const double r2 = p_.r_m * p_.r_m;
+        const auto s0 = start_.two_point_start(z->head<2>(), T, p_.r_m);
         for (int j = 0; j < 2; ++j) {
-          c_[j] << m.x(), m.y(), v.x(), v.y(), 0.0;
+          c_[j] << s0.p.x(), s0.p.y(), s0.v.x(), s0.v.y(), 0.0;
           P_[j].setZero();
-          P_[j](kX, kX) = P_[j](kY, kY) = r2;
-          P_[j](kVx, kVx) = P_[j](kVy, kVy) = 2.0 * r2 / (T * T) + 0.01;
+          P_[j](kX, kX) = P_[j](kY, kY) = s0.var_p;
+          P_[j](kVx, kVx) = P_[j](kVy, kVy) = s0.var_v;
           P_[j](kW, kW) = 1.0;
           mu_[j] = 0.5;
         }

@@ -85,6 +85,18 @@ class PlanarStart {
 
   const Eigen::Vector2d& first() const { return first_; }
 
+  /// What the two points of the start (first(), then m after T > 0 s) say, with the
+  /// variances both planar filters start from: position r², each velocity component
+  /// 2 r²/T² (a difference of two noisy points) + (0.1 m/s)² (the motion may not be straight).
+  struct TwoPointStart {
+    Eigen::Vector2d p, v;
+    double var_p, var_v;
+  };
+  TwoPointStart two_point_start(const Eigen::Vector2d& m, double T, double r_m) const {
+    const double r2 = r_m * r_m;
+    return {m, (m - first_) / T, r2, 2.0 * r2 / (T * T) + 0.01};
+  }
+
  private:
   PolyKalman<2, 1> z_;
   int stage_ = 0;
