@@ -5,6 +5,13 @@ project(trackgrasp VERSION 0.1.0 LANGUAGES CXX)
 option(BUILD_TESTING "Build the GoogleTest suites" ON)
 option(BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(TRACKGRASP_WERROR "Warnings as errors on project targets" ON)
+# A sanitizer for every target of this build (e.g. thread: .ci/run builds the trajectory
+# generator's tests with it in build-tsan). Empty: none.
+set(TRACKGRASP_SANITIZE "" CACHE STRING "Sanitizer for all targets: thread, address, undefined or empty")
+if(TRACKGRASP_SANITIZE)
+  add_compile_options(-fsanitize=${TRACKGRASP_SANITIZE} -g -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${TRACKGRASP_SANITIZE})
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

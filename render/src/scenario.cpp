@@ -1,151 +1,35 @@
 // The `render:` and `cameras:` sections of a scenario file (scenario.hpp).
 //
-// Strict, like the `world:` reader: a typo in a scenario stops the run with the file and the
+// Strict (core/yaml_reader.hpp): a typo in a scenario stops the run with the file and the
 // dotted key, rather than silently falling back to a default.
 #include "trackgrasp/render/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/yaml_reader.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 
 namespace trackgrasp::render {
 namespace {
 
-std::string describe(const YAML::Node& n) {
-  if (n.IsNull()) return "nothing";
-  if (n.IsSequence()) return "a list";
-  if (n.IsMap()) return "a mapping";
-  if (n.IsScalar()) return "\"" + n.Scalar() + "\"";
-  return "an undefined node";
-}
-
-bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str"; }
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
-    throw core::Error(file_, key, expected);
-  }
-
-  /// Checks that `node` (at `key`) is a mapping whose keys are all in `known`.
-  void check_mapping(const YAML::Node& node, const std::string& key,
-                     const std::vector<std::string>& known) const {
-    if (!node.IsMap()) fail(key, "expected a mapping, got " + describe(node));
-    std::vector<std::string> seen;
-    for (const auto& kv : node) {
-      const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        fail(key + "." + name, "unknown key (expected one of: " + list + ")");
-      }
-      if (std::find(seen.begin(), seen.end(), name) != seen.end())
-        fail(key + "." + name, "duplicate key");
-      seen.push_back(name);
-    }
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar() || quoted(n)) fail(key, "expected a number, got " + describe(n));
-    std::string text = n.Scalar();
-    if (!text.empty() && text.front() == '+') text.erase(0, 1);
-    double v = 0.0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
-      fail(key, "expected a finite number, got " + describe(n));
-    return v;
-  }
-  double number_in(const YAML::Node& n, const std::string& key, double lo, double hi) const {
-    const double v = number(n, key);
-    if (v < lo || v > hi)
-      fail(key, "expected a number in " + fmt(lo) + ".." + fmt(hi) + ", got " + describe(n));
-    return v;
-  }
-  std::int64_t integer(const YAML::Node& n, const std::string& key, std::int64_t lo,
-                       std::int64_t hi) const {
-    const std::string expected =
-        "expected a whole number in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got ";
-    if (!n.IsScalar() || quoted(n)) fail(key, expected + describe(n));
-    const std::string& text = n.Scalar();
-    std::int64_t v = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v, 10);
-    if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi)
-      fail(key, expected + describe(n));
-    return v;
-  }
-  bool boolean(const YAML::Node& n, const std::string& key) const {
-    if (n.IsScalar() && !quoted(n)) {
-      const std::string& t = n.Scalar();
-      if (t == "true" || t == "True" || t == "TRUE") return true;
-      if (t == "false" || t == "False" || t == "FALSE") return false;
-    }
-    fail(key, "expected true or false, got " + describe(n));
-  }
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar() || n.Scalar().empty()) fail(key, "expected a string, got " + describe(n));
-    return n.Scalar();
-  }
-  std::vector<double> numbers(const YAML::Node& n, const std::string& key, std::size_t count,
-                              const std::string& shape) const {
-    if (!n.IsSequence() || n.size() != count)
-      fail(key, "expected a list of " + std::to_string(count) + " numbers " + shape + ", got " +
-                    describe(n) + (n.IsSequence() ? " of " + std::to_string(n.size()) : ""));
-    std::vector<double> v;
-    for (std::size_t i = 0; i < count; ++i)
-      v.push_back(number(n[i], key + "[" + std::to_string(i) + "]"));
-    return v;
-  }
-  core::Vec3 vec3(const YAML::Node& n, const std::string& key) const {
-    const auto v = numbers(n, key, 3, "[x, y, z]");
-    return {v[0], v[1], v[2]};
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  static std::string fmt(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-  }
-  std::string file_;
-};
-
-YAML::Node load_file(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw core::Error(file.string(), "", "cannot read the scenario (no such file)");
-  try {
-    return YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw core::Error(
-        file.string(), "",
-        "not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
-  }
-}
+using Reader = core::YamlReader;
 
 }  // namespace
 
 RenderParams load_render_params(const std::filesystem::path& scenario_file) {
-  const Reader rd(scenario_file.string());
-  const YAML::Node root = load_file(scenario_file);
+  const Reader rd(scenario_file);
   RenderParams p;
-  if (!root.IsDefined() || root.IsNull()) return p;
-  if (!root.IsMap()) rd.fail("", "expected a mapping of sections (world:, render:, ...)");
-  const YAML::Node r = root["render"];
+  const YAML::Node r = rd.section(rd.load(), "render");
   if (!r.IsDefined() || r.IsNull()) return p;
-  rd.check_mapping(r, "render",
-                   {"width_px", "height_px", "gl", "msaa_samples", "distort", "near_m", "far_m",
-                    "noise_sigma_grey", "gain_flicker", "seed", "arm_q_rad", "jaw_opening_m"});
+  rd.mapping(r, "render",
+             {"width_px", "height_px", "gl", "msaa_samples", "distort", "near_m", "far_m",
+              "noise_sigma_grey", "gain_flicker", "seed", "arm_q_rad", "jaw_opening_m"});
   const auto key = [](const char* k) { return std::string("render.") + k; };
   if (r["width_px"])
     p.width = static_cast<int>(rd.integer(r["width_px"], key("width_px"), 8, 4096));
@@ -185,12 +69,10 @@ RenderParams load_render_params(const std::filesystem::path& scenario_file) {
 
 core::StereoRig load_rig(const std::filesystem::path& scenario_file,
                          const world::WorldParams& world, const RenderParams& params) {
-  const Reader rd(scenario_file.string());
-  const YAML::Node root = load_file(scenario_file);
-  if (!root.IsMap() || !root["cameras"] || root["cameras"].IsNull())
-    return default_rig(world, params.width, params.height);
-  const YAML::Node c = root["cameras"];
-  rd.check_mapping(c, "cameras", {"rig_file", "camera0", "camera1"});
+  const Reader rd(scenario_file);
+  const YAML::Node c = rd.section(rd.load(), "cameras");
+  if (!c.IsDefined() || c.IsNull()) return default_rig(world, params.width, params.height);
+  rd.mapping(c, "cameras", {"rig_file", "camera0", "camera1"});
   if (c["rig_file"]) {
     if (c["camera0"] || c["camera1"])
       rd.fail("cameras", "give rig_file or camera0/camera1, not both");
@@ -207,7 +89,8 @@ core::StereoRig load_rig(const std::filesystem::path& scenario_file,
   for (int i = 0; i < 2; ++i) {
     const std::string key = "cameras.camera" + std::to_string(i);
     const YAML::Node n = c["camera" + std::to_string(i)];
-    rd.check_mapping(n, key, {"K", "D", "eye_W", "target_W", "up_W"});
+    if (!n.IsMap()) rd.fail(key, "expected a mapping, got " + core::describe_yaml(n));
+    rd.mapping(n, key, {"K", "D", "eye_W", "target_W", "up_W"});
     core::PinholeCamera& cam = rig.cameras[static_cast<std::size_t>(i)];
     if (!n["K"] || !n["eye_W"] || !n["target_W"])
       rd.fail(key, "expected K, eye_W and target_W (D and up_W are optional)");

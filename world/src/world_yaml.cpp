@@ -1,8 +1,7 @@
 // The `world:` section of a scenario file: reading (strict) and writing (every field).
 //
-// Strict because a typo in a scenario should stop the run, not silently fall back to a
-// default: every key must be known, every value of the right type, finite and in range, and
-// the error names the file and the dotted key (world.track.radius_m) so a CLI prints one line.
+// Strict (core/yaml_reader.hpp): every key known, every value of the right type, finite and
+// in range; errors name the file and the dotted key (world.track.radius_m).
 // The dotted keys are the struct paths of WorldParams, except where the file uses other units
 // than the struct (knot times: seconds in the file, ticks in memory — DESIGN §3: seconds live at
 // the edges only) or another representation (X_WS: position + roll-pitch-yaw).
@@ -22,6 +21,7 @@
 #include <vector>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/yaml_reader.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::world {
@@ -30,137 +30,9 @@ namespace {
 // Knot times beyond this are surely a unit mistake, and stay far from Ticks overflow.
 constexpr double kMaxKnotTimeS = 1.0e6;
 
-using Fields = std::map<std::string, YAML::Node>;
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    case YAML::NodeType::Scalar:
-      return "\"" + n.Scalar() + "\"";
-    default:
-      return "an undefined node";
-  }
-}
-
-// A quoted scalar ('0.3') or an explicit !!str is a string, whatever it looks like.
-bool is_string_typed(const YAML::Node& n) {
-  return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str";
-}
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
-    throw core::Error(file_, key, expected);
-  }
-
-  /// The entries of mapping `node` at `key`, each checked against `known`. An absent or empty
-  /// section gives no entries (all defaults).
-  Fields mapping(const YAML::Node& node, const std::string& key,
-                 const std::vector<std::string>& known) const {
-    Fields out;
-    if (!node.IsDefined() || node.IsNull()) return out;
-    if (!node.IsMap()) fail(key, "expected a mapping, got " + describe(node));
-    for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) fail(key, "expected plain keys, got " + describe(kv.first));
-      const std::string name = kv.first.Scalar();
-      const std::string full = key + "." + name;
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        fail(full, "unknown key (expected one of: " + list + ")");
-      }
-      if (!out.emplace(name, kv.second).second) fail(full, "duplicate key");
-    }
-    return out;
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar() || is_string_typed(n))
-      fail(key, std::string("expected a number, got ") + (n.IsScalar() ? "the string " : "") +
-                    describe(n));
-    std::string text = n.Scalar();
-    if (!text.empty() && text.front() == '+') text.erase(0, 1);
-    // YAML's own spellings of the non-finite floats (1.2 core schema), which from_chars lacks.
-    for (const char* special :
-         {".nan", ".NaN", ".NAN", ".inf", ".Inf", ".INF", "-.inf", "-.Inf", "-.INF"})
-      if (text == special) fail(key, "expected a finite number, got " + describe(n));
-    double v = 0.0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
-      fail(key, "expected a number, got " + describe(n));
-    if (!std::isfinite(v)) fail(key, "expected a finite number, got " + describe(n));
-    return v;
-  }
-
-  std::int64_t integer(const YAML::Node& n, const std::string& key, std::int64_t lo,
-                       std::int64_t hi) const {
-    const std::string range =
-        "expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got ";
-    if (!n.IsScalar() || is_string_typed(n)) fail(key, range + describe(n));
-    const std::string& text = n.Scalar();
-    std::int64_t v = 0;
-    // Base 10 only: yaml-cpp's own conversion would read 010 as octal.
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v, 10);
-    if (ec != std::errc() || end != text.data() + text.size() || text.empty() || v < lo || v > hi)
-      fail(key, range + describe(n));
-    return v;
-  }
-
-  Vec3 vec3(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence() || n.size() != 3)
-      fail(key, "expected a list of 3 numbers [x, y, z], got " + describe(n));
-    Vec3 v;
-    for (std::size_t i = 0; i < 3; ++i) v[i] = number(n[i], key + "[" + std::to_string(i) + "]");
-    return v;
-  }
-
-  // Field readers: leave `out` at its default when the key is absent.
-  void any(const Fields& f, const std::string& sec, const char* name, double& out) const {
-    if (const auto it = f.find(name); it != f.end()) out = number(it->second, sec + "." + name);
-  }
-  void positive(const Fields& f, const std::string& sec, const char* name, double& out) const {
-    if (const auto it = f.find(name); it != f.end()) {
-      const std::string key = sec + "." + name;
-      out = number(it->second, key);
-      if (!(out > 0.0)) fail(key, "expected a positive number, got " + describe(it->second));
-    }
-  }
-  void non_negative(const Fields& f, const std::string& sec, const char* name, double& out) const {
-    if (const auto it = f.find(name); it != f.end()) {
-      const std::string key = sec + "." + name;
-      out = number(it->second, key);
-      if (!(out >= 0.0)) fail(key, "expected a number >= 0, got " + describe(it->second));
-    }
-  }
-  void fraction(const Fields& f, const std::string& sec, const char* name, double& out) const {
-    if (const auto it = f.find(name); it != f.end()) {
-      const std::string key = sec + "." + name;
-      out = number(it->second, key);
-      if (!(out >= 0.0 && out <= 1.0))
-        fail(key, "expected a number in [0, 1], got " + describe(it->second));
-    }
-  }
-  void point(const Fields& f, const std::string& sec, const char* name, Vec3& out) const {
-    if (const auto it = f.find(name); it != f.end()) out = vec3(it->second, sec + "." + name);
-  }
-  void seed(const Fields& f, const std::string& sec, const char* name, std::uint32_t& out) const {
-    if (const auto it = f.find(name); it != f.end())
-      out = static_cast<std::uint32_t>(
-          integer(it->second, sec + "." + name, 0, std::numeric_limits<std::uint32_t>::max()));
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
+using Fields = core::YamlFields;
+using Reader = core::YamlReader;
+using core::describe_yaml;
 
 Pose pose_from_rpy(const Vec3& p, const Vec3& rpy) {
   // R = Rz(yaw) · Ry(pitch) · Rx(roll): roll, pitch, yaw about the fixed axes x, y, z.
@@ -204,17 +76,18 @@ void read_speed(const Reader& r, const Fields& f, const std::string& sec, SpeedP
   const YAML::Node& list = kit->second;
   // An empty list is allowed and means what it means in memory: no knots, the train stands.
   if (!list.IsSequence())
-    r.fail(kkey, "expected a list of {t_s, v_mps} knots, got " + describe(list));
+    r.fail(kkey, "expected a list of {t_s, v_mps} knots, got " + describe_yaml(list));
   std::vector<SpeedKnot> knots;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string ik = kkey + "[" + std::to_string(i) + "]";
     const Fields kf = r.mapping(list[i], ik, {"t_s", "v_mps"});
     if (!list[i].IsMap() || kf.count("t_s") == 0 || kf.count("v_mps") == 0)
-      r.fail(ik,
-             "expected a knot {t_s: seconds, v_mps: metres per second}, got " + describe(list[i]));
+      r.fail(ik, "expected a knot {t_s: seconds, v_mps: metres per second}, got " +
+                     describe_yaml(list[i]));
     const double t_s = r.number(kf.at("t_s"), ik + ".t_s");
     if (t_s < 0.0 || t_s > kMaxKnotTimeS)
-      r.fail(ik + ".t_s", "expected a time in seconds in [0, 1e6], got " + describe(kf.at("t_s")));
+      r.fail(ik + ".t_s",
+             "expected a time in seconds in [0, 1e6], got " + describe_yaml(kf.at("t_s")));
     SpeedKnot k;
     k.t = core::seconds_to_ticks(t_s);
     k.v_mps = r.number(kf.at("v_mps"), ik + ".v_mps");
@@ -222,7 +95,7 @@ void read_speed(const Reader& r, const Fields& f, const std::string& sec, SpeedP
       r.fail(ik + ".t_s",
              "expected knot times that increase strictly (rounded to ticks of 1/6,000,000 s), "
              "got " +
-                 describe(kf.at("t_s")) + " after the previous knot");
+                 describe_yaml(kf.at("t_s")) + " after the previous knot");
     knots.push_back(k);
   }
   out.knots = std::move(knots);
@@ -301,32 +174,8 @@ std::string vec(const Vec3& v) {
 }  // namespace
 
 WorldParams load_world_params(const std::filesystem::path& scenario_file) {
-  const std::string file = scenario_file.string();
-  std::ifstream in(scenario_file);
-  if (!in || std::filesystem::is_directory(scenario_file))
-    throw core::Error(file, "", "cannot open the file (expected a scenario YAML file)");
-  YAML::Node root;
-  try {
-    root = YAML::Load(in);
-  } catch (const YAML::Exception& e) {
-    throw core::Error(file, "",
-                      "not valid YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
-                          std::to_string(e.mark.column + 1) + ": " + e.msg);
-  }
-  const Reader r(file);
-  if (!root.IsDefined() || root.IsNull()) return default_world_params();  // an empty file
-  if (!root.IsMap())
-    r.fail("", "expected a mapping of sections (world:, cameras:, ...) at the top");
-  // Other sections belong to other readers; only `world` is looked at (and must be unique).
-  YAML::Node world;
-  int count = 0;
-  for (const auto& kv : root)
-    if (kv.first.IsScalar() && kv.first.Scalar() == "world") {
-      world = kv.second;
-      ++count;
-    }
-  if (count > 1) r.fail("world", "duplicate key");
-  return read_world(r, world);
+  const Reader r(scenario_file);
+  return read_world(r, r.section(r.load(), "world"));
 }
 
 std::string world_params_to_yaml(const WorldParams& p) {

@@ -1,0 +1,193 @@
+#pragma once
+// The trajectory generator — a separate component, as in 1993 (DESIGN §7, issue 5): two tasks
+// sharing the latest setpoint under mutual exclusion.
+//
+//   reader (low priority)   SetpointReader::poll(now): takes the packets the serial line has
+//                           delivered, decodes and validates them (PacketReceiver) and posts
+//                           the newest to the SetpointMailbox.
+//   trajectory (high prio.) TrajectoryTask::step(t), every period (20 ms; 30 ms option): takes
+//                           the newest setpoint, feeds a fixed-gain α-β-γ filter with it, and
+//                           extrapolates the object to t + lead over late or missing packets;
+//                           asks the ToolPlanner (the grasp schema, or a hover) for the tool
+//                           pose; solves the transform equation and the IK (nearest the last
+//                           command) and publishes the joint command.
+//
+// The same two task bodies run in two modes:
+//   - deterministic: the simulator calls link.send / reader.poll / task.step at its ticks, in
+//     a fixed order, on one thread (bit-identical runs);
+//   - threaded: ThreadedTrajectoryGenerator runs each body on its own std::thread against a
+//     steady clock (tested under ThreadSanitizer: `TRACKGRASP_SANITIZE=thread`, .ci/run).
+//
+// Time. A packet's position is the host's prediction for capture_tick + host_horizon (the
+// vision latency plus the look-ahead the host already added, 0.35 s by default): the α-β-γ
+// filter takes it as a measurement of the object at that instant. At a trajectory tick t the
+// object is wanted at t + lead (default 0: the host's look-ahead already leads the servo lag);
+// the filter extrapolates from its last packet instant to there, which is a short step when
+// packets are on time and a longer one over a gap. After max_extrapolation_s without a packet
+// the estimate is marked stale and the planner holds (ObjectEstimate::stale).
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "trackgrasp/control/ik.hpp"
+#include "trackgrasp/control/serial_link.hpp"
+#include "trackgrasp/control/transform_equation.hpp"
+#include "trackgrasp/core/geometry.hpp"
+#include "trackgrasp/core/ticks.hpp"
+#include "trackgrasp/tracking/filter.hpp"
+
+namespace trackgrasp::control {
+
+struct TrajectoryGeneratorParams {
+  double period_s = 0.020;           // 20 ms; 30 ms option (any whole number of ms in [5, 100])
+  double host_horizon_s = 0.35;      // a packet's position is for capture + this
+  double lead_s = 0.0;               // the object is wanted at t + lead
+  double abg_theta = 0.5;            // fading-memory parameter of the α-β-γ extrapolator
+  double max_extrapolation_s = 0.5;  // beyond this without a packet: stale
+  /// Throws core::Error("trajectory", field, expected).
+  void validate() const;
+  core::Ticks period_ticks() const;
+};
+
+/// The newest setpoint, shared by the two tasks under a mutex. post() keeps only the newest
+/// (the reader has already rejected older sequence numbers); take() hands it out once.
+class SetpointMailbox {
+ public:
+  void post(const SetpointPacket& p);
+  /// True and the packet when one was posted since the last take().
+  bool take(SetpointPacket& out);
+  std::uint64_t posted() const;
+
+ private:
+  mutable std::mutex mutex_;
+  SetpointPacket latest_;
+  bool fresh_ = false;
+  std::uint64_t posted_ = 0;
+};
+
+/// The serial line as both ends share it: the host's send() and the reader's poll() may run
+/// on different threads, so the line model sits behind a mutex here.
+class SharedLink {
+ public:
+  explicit SharedLink(const SerialLinkParams& params) : link_(params) {}
+  void send(core::Ticks t, const PacketBytes& bytes);
+  template <class Sink>
+  void deliver_until(core::Ticks t, Sink&& sink) {
+    std::lock_guard lock(mutex_);
+    link_.deliver_until(t, sink);
+  }
+  SerialLink& unsafe_link() { return link_; }  // counters, after the threads have stopped
+
+ private:
+  std::mutex mutex_;
+  SerialLink link_;
+};
+
+/// The low-priority task's body.
+class SetpointReader {
+ public:
+  SetpointReader(SharedLink& link, SetpointMailbox& mailbox) : link_(link), mailbox_(mailbox) {}
+  /// Every packet the line delivered by `now`: decoded, validated, the accepted ones posted.
+  void poll(core::Ticks now);
+  const PacketReceiver& receiver() const { return receiver_; }
+
+ private:
+  SharedLink& link_;
+  SetpointMailbox& mailbox_;
+  PacketReceiver receiver_;
+};
+
+/// What the trajectory task believes about the object at the tick it plans for.
+struct ObjectEstimate {
+  bool valid = false;  // at least one setpoint arrived
+  bool stale = false;  // the newest is older than max_extrapolation_s
+  core::Ticks t = 0;   // the instant this estimate is for (tick + lead)
+  core::Vec3 p_W = core::Vec3::Zero();
+  core::Vec3 v_W = core::Vec3::Zero();
+  double heading_rad = 0.0;  // the newest packet's, turned by curvature × distance since
+  double curvature_1pm = 0.0;
+  double extrapolated_s = 0.0;  // how far past the newest packet's instant
+  std::uint16_t seq = 0;        // of the newest packet used
+};
+
+/// Where the tool should be for an object estimate (the grasp schema implements it; a hover
+/// planner for tests and the arm demo).
+class ToolPlanner {
+ public:
+  virtual ~ToolPlanner() = default;
+  /// The tool pose in W at tick t. Called once per trajectory period.
+  virtual core::Pose tool_target(core::Ticks t, const ObjectEstimate& object) = 0;
+};
+
+/// One trajectory period's result.
+struct JointCommand {
+  core::Ticks t = 0;
+  JointVector q = {0, 0, 0, 0, 0, 0};
+  IkStatus status = IkStatus::kOk;
+  ObjectEstimate object;
+  core::Pose X_WT = core::Pose::Identity();  // the planner's target
+};
+
+/// The high-priority task's body.
+class TrajectoryTask {
+ public:
+  /// `q_start`: the arm's joints when the task starts (the first IK's "nearest" reference).
+  TrajectoryTask(const TrajectoryGeneratorParams& params, const TransformEquation& equation,
+                 SetpointMailbox& mailbox, ToolPlanner& planner, const JointVector& q_start);
+  /// One period at tick t (t increasing). Allocates nothing.
+  const JointCommand& step(core::Ticks t);
+  const JointCommand& last() const { return last_; }
+  /// The object estimate at tick t from the setpoints taken so far (no side effect).
+  ObjectEstimate estimate_at(core::Ticks t) const;
+  std::uint64_t setpoints_used() const { return used_; }
+  const TrajectoryGeneratorParams& params() const { return p_; }
+  std::uint64_t ik_failures() const { return ik_failures_; }
+
+ private:
+  TrajectoryGeneratorParams p_;
+  TransformEquation eq_;
+  SetpointMailbox& mailbox_;
+  ToolPlanner& planner_;
+  std::unique_ptr<tracking::TrackingFilter> abg_;  // over packet positions at their instants
+  bool has_packet_ = false;
+  SetpointPacket newest_;
+  core::Ticks newest_t_ = 0;  // capture + host horizon
+  JointCommand last_;
+  std::uint64_t used_ = 0, ik_failures_ = 0;
+};
+
+/// The threaded mode: the two bodies on their own threads, ticks from a steady clock that
+/// starts at 0 when start() is called. The reader polls every `reader_poll_ms`; the trajectory
+/// thread wakes at every period (sleep_until, so periods do not drift). Real-time priorities
+/// are requested (SCHED_FIFO) and used where the process may (CAP_SYS_NICE); otherwise both
+/// run at normal priority — rt_priority_granted() says which.
+class ThreadedTrajectoryGenerator {
+ public:
+  ThreadedTrajectoryGenerator(SetpointReader& reader, TrajectoryTask& task, int reader_poll_ms = 1);
+  ~ThreadedTrajectoryGenerator();
+  void start();
+  void stop();
+  /// The clock both threads use, in ticks since start().
+  core::Ticks now() const;
+  /// The newest command, copied under the lock the trajectory thread publishes it with.
+  JointCommand latest_command() const;
+  std::uint64_t periods() const { return periods_.load(); }
+  bool rt_priority_granted() const { return rt_granted_.load(); }
+
+ private:
+  SetpointReader& reader_;
+  TrajectoryTask& task_;
+  int poll_ms_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> rt_granted_{false};
+  std::atomic<std::uint64_t> periods_{0};
+  std::chrono::steady_clock::time_point t0_;
+  mutable std::mutex command_mutex_;
+  JointCommand command_;
+  std::thread reader_thread_, trajectory_thread_;
+};
+
+}  // namespace trackgrasp::control

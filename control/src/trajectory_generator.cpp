@@ -1,0 +1,193 @@
+// The trajectory generator's two tasks and its threaded mode (trajectory_generator.hpp).
+#include "trackgrasp/control/trajectory_generator.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::control {
+
+void TrajectoryGeneratorParams::validate() const {
+  const double ms = period_s * 1000.0;
+  if (!(ms >= 5.0 && ms <= 100.0) || std::abs(ms - std::round(ms)) > 1e-9)
+    throw core::Error("trajectory", "period_s", "a whole number of milliseconds in [5, 100] ms");
+  if (!(host_horizon_s >= 0.0 && host_horizon_s <= 5.0))
+    throw core::Error("trajectory", "host_horizon_s", "a horizon in [0, 5] s");
+  if (!(lead_s >= 0.0 && lead_s <= 1.0))
+    throw core::Error("trajectory", "lead_s", "a lead in [0, 1] s");
+  if (!(abg_theta > 0.0 && abg_theta < 1.0))
+    throw core::Error("trajectory", "abg_theta", "a fading-memory parameter in (0, 1)");
+  if (!(max_extrapolation_s > 0.0 && max_extrapolation_s <= 10.0))
+    throw core::Error("trajectory", "max_extrapolation_s", "a time in (0, 10] s");
+}
+
+core::Ticks TrajectoryGeneratorParams::period_ticks() const {
+  return core::seconds_to_ticks(period_s);
+}
+
+// --- mailbox, link, reader ---
+
+void SetpointMailbox::post(const SetpointPacket& p) {
+  std::lock_guard lock(mutex_);
+  latest_ = p;
+  fresh_ = true;
+  ++posted_;
+}
+
+bool SetpointMailbox::take(SetpointPacket& out) {
+  std::lock_guard lock(mutex_);
+  if (!fresh_) return false;
+  out = latest_;
+  fresh_ = false;
+  return true;
+}
+
+std::uint64_t SetpointMailbox::posted() const {
+  std::lock_guard lock(mutex_);
+  return posted_;
+}
+
+void SharedLink::send(core::Ticks t, const PacketBytes& bytes) {
+  std::lock_guard lock(mutex_);
+  link_.send(t, bytes);
+}
+
+void SetpointReader::poll(core::Ticks now) {
+  link_.deliver_until(now, [this](const PacketBytes& bytes) {
+    if (receiver_.accept(bytes)) mailbox_.post(receiver_.latest());
+  });
+}
+
+// --- trajectory task ---
+
+TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
+                               const TransformEquation& equation, SetpointMailbox& mailbox,
+                               ToolPlanner& planner, const JointVector& q_start)
+    : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner) {
+  p_.validate();
+  // The α-β-γ of the paper's trajectory generator is the tracking module's `abg` (the same
+  // fixed-gain filter the host's baseline uses), here over packet positions.
+  abg_ = tracking::make_filter("abg", {{"theta", p_.abg_theta}});
+  last_.q = q_start;
+}
+
+ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
+  ObjectEstimate e;
+  e.t = t + core::seconds_to_ticks(p_.lead_s);
+  if (!has_packet_) return e;
+  const tracking::FilterOutput out = abg_->predict(e.t);
+  e.valid = true;
+  e.p_W = out.p_W;
+  e.v_W = out.v_W;
+  e.extrapolated_s = core::ticks_to_seconds(e.t - newest_t_);
+  e.stale = e.extrapolated_s > p_.max_extrapolation_s;
+  // Heading: the packet's, turned by its curvature over the distance run since its instant.
+  const double speed = newest_.v_W.head<2>().norm();
+  e.heading_rad = newest_.heading_rad + newest_.curvature_1pm * speed * e.extrapolated_s;
+  e.curvature_1pm = newest_.curvature_1pm;
+  e.seq = newest_.seq;
+  return e;
+}
+
+const JointCommand& TrajectoryTask::step(core::Ticks t) {
+  SetpointPacket p;
+  if (mailbox_.take(p)) {
+    const core::Ticks t_ref = p.capture_tick + core::seconds_to_ticks(p_.host_horizon_s);
+    if (!has_packet_ || t_ref > newest_t_) {  // an instant the filter has not passed yet
+      abg_->update(t_ref, p.p_W);
+      newest_ = p;
+      newest_t_ = t_ref;
+      has_packet_ = true;
+      ++used_;
+    }
+  }
+  last_.t = t;
+  last_.object = estimate_at(t);
+  last_.X_WT = planner_.tool_target(t, last_.object);
+  const IkChoice c = ik_for_tool(eq_, last_.X_WT, last_.q);
+  last_.status = c.status;
+  if (ik_status_has_joints(c.status)) {
+    last_.q = c.q;
+  } else {
+    ++ik_failures_;  // hold the last command: the arm stops rather than jumps
+  }
+  return last_;
+}
+
+// --- threaded mode ---
+
+namespace {
+
+bool request_fifo_priority(std::thread& t, int priority) {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  return pthread_setschedparam(t.native_handle(), SCHED_FIFO, &sp) == 0;
+}
+
+}  // namespace
+
+ThreadedTrajectoryGenerator::ThreadedTrajectoryGenerator(SetpointReader& reader,
+                                                         TrajectoryTask& task, int reader_poll_ms)
+    : reader_(reader), task_(task), poll_ms_(reader_poll_ms) {
+  if (reader_poll_ms < 1 || reader_poll_ms > 100)
+    throw core::Error("trajectory", "reader_poll_ms", "1 to 100 ms");
+}
+
+ThreadedTrajectoryGenerator::~ThreadedTrajectoryGenerator() { stop(); }
+
+core::Ticks ThreadedTrajectoryGenerator::now() const {
+  const auto dt = std::chrono::steady_clock::now() - t0_;
+  return std::chrono::duration_cast<std::chrono::microseconds>(dt).count() *
+         core::kTicksPerMicrosecond;
+}
+
+void ThreadedTrajectoryGenerator::start() {
+  if (running_.exchange(true)) return;
+  t0_ = std::chrono::steady_clock::now();
+  reader_thread_ = std::thread([this] {
+    while (running_.load()) {
+      reader_.poll(now());
+      std::this_thread::sleep_for(std::chrono::milliseconds(poll_ms_));
+    }
+  });
+  trajectory_thread_ = std::thread([this] {
+    const core::Ticks period = task_.params().period_ticks();
+    const auto step = std::chrono::microseconds(period / core::kTicksPerMicrosecond);
+    auto next = t0_;
+    core::Ticks tick = 0;
+    while (running_.load()) {
+      std::this_thread::sleep_until(next);
+      if (!running_.load()) break;
+      // The scheduled tick, not the wake-up time: the commands' ticks stay on the period grid.
+      const JointCommand& c = task_.step(tick);
+      {
+        std::lock_guard lock(command_mutex_);
+        command_ = c;
+      }
+      periods_.fetch_add(1);
+      next += step;
+      tick += period;
+    }
+  });
+  // Trajectory above reader, as in 1993; both stay at normal priority where not permitted.
+  const bool a = request_fifo_priority(trajectory_thread_, 20);
+  const bool b = request_fifo_priority(reader_thread_, 10);
+  rt_granted_.store(a && b);
+}
+
+void ThreadedTrajectoryGenerator::stop() {
+  if (!running_.exchange(false)) return;
+  if (reader_thread_.joinable()) reader_thread_.join();
+  if (trajectory_thread_.joinable()) trajectory_thread_.join();
+}
+
+JointCommand ThreadedTrajectoryGenerator::latest_command() const {
+  std::lock_guard lock(command_mutex_);
+  return command_;
+}
+
+}  // namespace trackgrasp::control

@@ -1,0 +1,261 @@
+// The trajectory generator (control/trajectory_generator.hpp): the α-β-γ extrapolation over
+// gaps, the newest-setpoint mailbox, staleness, IK failure holding, no allocation per period,
+// determinism, and the threaded mode (run under ThreadSanitizer by .ci/run).
+#include "trackgrasp/control/trajectory_generator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include "bench/alloc_counter.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::control {
+namespace {
+
+using core::Ticks;
+using core::Vec3;
+
+/// Hovers the tool `height` above the object, pointing down, x_T along the heading.
+class HoverPlanner final : public ToolPlanner {
+ public:
+  explicit HoverPlanner(double height) : height_(height) {}
+  core::Pose tool_target(Ticks, const ObjectEstimate& o) override {
+    const Vec3 x(std::cos(o.heading_rad), std::sin(o.heading_rad), 0.0);
+    const Vec3 z(0.0, 0.0, -1.0);
+    core::Mat3 R;
+    R << x, z.cross(x), z;
+    const Vec3 p = o.valid ? Vec3(o.p_W + Vec3(0, 0, height_)) : Vec3(0.58, 0.0, 0.2);
+    return core::make_pose(R, p);
+  }
+  double height_;
+};
+
+/// The object: 0.2 m/s on a circle of radius 0.15 m about the track centre.
+struct Circle {
+  Vec3 centre = Vec3(0.58, 0.0, 0.01);
+  double r = 0.15, v = 0.2;
+  Vec3 at(Ticks t) const {
+    const double a = v / r * core::ticks_to_seconds(t);
+    return centre + r * Vec3(std::cos(a), std::sin(a), 0.0);
+  }
+  SetpointPacket packet(std::uint16_t seq, Ticks capture, double horizon_s) const {
+    const Ticks t = capture + core::seconds_to_ticks(horizon_s);
+    const double a = v / r * core::ticks_to_seconds(t);
+    SetpointPacket p;
+    p.seq = seq;
+    p.capture_tick = capture;
+    p.p_W = at(t);
+    p.v_W = v * Vec3(-std::sin(a), std::cos(a), 0.0);
+    p.heading_rad = a + std::numbers::pi / 2;
+    p.curvature_1pm = 1.0 / r;
+    return p;
+  }
+};
+
+const JointVector kQStart = {0.0, -0.6, 2.6, 0.0, 1.1, 0.0};
+
+struct Rig {
+  TrajectoryGeneratorParams params;
+  world::WorldParams w = world::default_world_params();
+  TransformEquation eq = TransformEquation::with_gripper(w.X_WS, w.gripper_length_m);
+  SharedLink link{SerialLinkParams{}};
+  SetpointMailbox mailbox;
+  HoverPlanner planner{0.08};
+  SetpointReader reader{link, mailbox};
+  TrajectoryTask task{params, eq, mailbox, planner, kQStart};
+};
+
+/// Deterministic mode: the host sends one packet per vision cycle (until `stop_sending`),
+/// the reader polls and the task steps every period, in that order, up to `until`.
+template <class OnStep>
+void run(Rig& rig, const Circle& obj, Ticks until, Ticks stop_sending, OnStep on_step) {
+  const Ticks period = rig.params.period_ticks();
+  std::uint16_t seq = 0;
+  Ticks next_packet = 0;
+  for (Ticks t = 0; t <= until; t += period) {
+    while (next_packet <= t && next_packet < stop_sending) {
+      // Captured 0.25 s before it is sent (the vision latency).
+      rig.link.send(next_packet,
+                    encode_packet(obj.packet(seq++, next_packet - 15 * core::kTicksPerCycle,
+                                             rig.params.host_horizon_s)));
+      next_packet += core::kTicksPerCycle;
+    }
+    rig.reader.poll(t);
+    on_step(rig.task.step(t));
+  }
+}
+
+TEST(TrajectoryGenerator, TracksTheObjectAndCommandsReachableJoints) {
+  Rig rig;
+  const Circle obj;
+  double worst = 0.0;
+  run(rig, obj, 10 * core::kTicksPerSecond, 1LL << 60, [&](const JointCommand& c) {
+    if (c.t < 2 * core::kTicksPerSecond) return;
+    ASSERT_TRUE(c.object.valid);
+    ASSERT_FALSE(c.object.stale);
+    ASSERT_EQ(c.status, IkStatus::kOk);
+    worst = std::max(worst, (c.object.p_W - obj.at(c.t)).norm());
+    // The joints put the tool where the planner asked.
+    EXPECT_LT((rig.eq.X_WT(puma560_fk(c.q)).translation() - c.X_WT.translation()).norm(), 1e-9);
+  });
+  // A packet is the host's prediction for capture + 0.35 s, i.e. ~0.1 s ahead of its arrival;
+  // the α-β-γ carries it to each period's tick. On the circle the centripetal acceleration
+  // turns (jerk v³/r² = 0.36 m/s³), which a type-3 loop follows with a small lag only.
+  EXPECT_LT(worst, 0.002);
+  EXPECT_GT(rig.task.setpoints_used(), 400u);
+}
+
+TEST(TrajectoryGenerator, AlphaBetaGammaExtrapolationOverAGapFollowsConstantAcceleration) {
+  Rig rig;
+  struct Parabola : Circle {
+    Vec3 at(Ticks t) const {
+      const double s = core::ticks_to_seconds(t);
+      return Vec3(0.5, -0.1, 0.01) + s * Vec3(0.05, 0.02, 0.0) +
+             0.5 * s * s * Vec3(0.01, -0.004, 0.0);
+    }
+  };
+  const Parabola para;
+  const Ticks period = rig.params.period_ticks();
+  std::uint16_t seq = 0;
+  double worst_gap = 0.0;
+  for (Ticks t = 0; t <= 6 * core::kTicksPerSecond; t += period) {
+    if (t < 5 * core::kTicksPerSecond) {  // then a gap: no packet for 1 s
+      SetpointPacket p;
+      p.seq = seq++;
+      p.capture_tick = t - core::seconds_to_ticks(rig.params.host_horizon_s);
+      p.p_W = para.at(t);
+      rig.mailbox.post(p);
+    }
+    const JointCommand& c = rig.task.step(t);
+    if (t > 5 * core::kTicksPerSecond && c.object.extrapolated_s <= rig.params.max_extrapolation_s)
+      worst_gap = std::max(worst_gap, (c.object.p_W - para.at(t)).norm());
+  }
+  EXPECT_LT(worst_gap, 1e-9);
+}
+
+TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheCommand) {
+  Rig rig;
+  const Circle obj;
+  bool saw_stale = false;
+  run(rig, obj, 4 * core::kTicksPerSecond, core::kTicksPerSecond, [&](const JointCommand& c) {
+    if (c.object.extrapolated_s > rig.params.max_extrapolation_s + 1e-9) {
+      EXPECT_TRUE(c.object.stale);
+      saw_stale = true;
+    }
+  });
+  EXPECT_TRUE(saw_stale);
+
+  // A target beyond the stretched arm: the command holds, the failure is counted.
+  struct FarPlanner final : ToolPlanner {
+    core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+      return core::make_pose(core::Mat3::Identity(), Vec3(3.0, 0.0, 0.3));
+    }
+  } far;
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, far, kQStart);
+  const JointCommand& c = task.step(0);
+  EXPECT_EQ(c.q, kQStart);
+  EXPECT_EQ(c.status, IkStatus::kOutOfReachBeyondStretchedArm);
+  EXPECT_EQ(task.ik_failures(), 1u);
+}
+
+TEST(TrajectoryGenerator, MailboxKeepsTheNewestAndTheReaderRejectsOldPackets) {
+  SetpointMailbox box;
+  SetpointPacket a, b, out;
+  a.seq = 1;
+  b.seq = 2;
+  EXPECT_FALSE(box.take(out));
+  box.post(a);
+  box.post(b);
+  ASSERT_TRUE(box.take(out));
+  EXPECT_EQ(out.seq, 2);
+  EXPECT_FALSE(box.take(out));  // handed out once
+
+  SharedLink link{SerialLinkParams{}};
+  SetpointReader reader(link, box);
+  link.send(0, encode_packet(b));
+  link.send(0, encode_packet(a));  // older: rejected
+  reader.poll(core::kTicksPerSecond);
+  EXPECT_EQ(reader.receiver().accepted(), 1u);
+  EXPECT_EQ(reader.receiver().rejected_out_of_order(), 1u);
+}
+
+TEST(TrajectoryGenerator, PeriodsAllocateNothingAndRunsRepeatBitForBit) {
+  auto once = [](std::int64_t* allocs) {
+    Rig rig;
+    const Circle obj;
+    std::vector<JointVector> q;
+    q.reserve(1000);
+    std::int64_t during = 0;
+    const Ticks period = rig.params.period_ticks();
+    std::uint16_t seq = 0;
+    for (Ticks t = 0; t <= 5 * core::kTicksPerSecond; t += period) {
+      rig.link.send(t, encode_packet(obj.packet(seq++, t - 15 * core::kTicksPerCycle, 0.35)));
+      rig.reader.poll(t);
+      const auto before = bench::operator_new_calls();
+      const JointCommand& c = rig.task.step(t);
+      if (t > period) during += bench::operator_new_calls() - before;
+      q.push_back(c.q);
+    }
+    *allocs = during;
+    return q;
+  };
+  std::int64_t a1 = 0, a2 = 0;
+  const auto q1 = once(&a1), q2 = once(&a2);
+  EXPECT_EQ(a1, 0);
+  EXPECT_EQ(q1, q2);
+}
+
+TEST(TrajectoryGenerator, ThreadedModeRunsBothTasksAgainstAClock) {
+  Rig rig;
+  const Circle obj;
+  ThreadedTrajectoryGenerator tg(rig.reader, rig.task);
+  tg.start();
+  std::uint16_t seq = 0;
+  // The host: one packet per 1/60 s for 0.6 s, from this thread.
+  const auto t_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+  while (std::chrono::steady_clock::now() < t_end) {
+    const Ticks now = tg.now();
+    rig.link.send(now, encode_packet(obj.packet(seq++, now - 15 * core::kTicksPerCycle, 0.35)));
+    const JointCommand c = tg.latest_command();  // read while the threads run
+    EXPECT_TRUE(c.q[0] == c.q[0]);
+    std::this_thread::sleep_for(std::chrono::microseconds(16667));
+  }
+  tg.stop();
+  // 600 ms at 20 ms: about 30 periods (generous bounds: a loaded machine or TSan slows us).
+  EXPECT_GE(tg.periods(), 10u);
+  EXPECT_LE(tg.periods(), 32u);
+  EXPECT_GT(rig.reader.receiver().accepted(), 5u);
+  const JointCommand last = tg.latest_command();
+  EXPECT_TRUE(last.object.valid);
+  EXPECT_EQ(last.t % rig.params.period_ticks(), 0);  // ticks on the period grid
+}
+
+TEST(TrajectoryGenerator, BadParametersNameTheField) {
+  auto field_of = [](TrajectoryGeneratorParams p) {
+    try {
+      p.validate();
+    } catch (const core::Error& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  TrajectoryGeneratorParams p;
+  EXPECT_EQ(field_of(p), "no error");
+  p.period_s = 0.0205;
+  EXPECT_EQ(field_of(p), "period_s");
+  p = {};
+  p.period_s = 0.03;
+  EXPECT_EQ(field_of(p), "no error");
+  p.abg_theta = 1.0;
+  EXPECT_EQ(field_of(p), "abg_theta");
+  p = {};
+  p.max_extrapolation_s = 0.0;
+  EXPECT_EQ(field_of(p), "max_extrapolation_s");
+}
+
+}  // namespace
+}  // namespace trackgrasp::control
