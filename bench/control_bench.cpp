@@ -142,3 +142,43 @@ BENCHMARK(BM_ForwardKinematics);
 }  // namespace trackgrasp::control
 
 BENCHMARK_MAIN();
+
+// --- Appended: the joint servos (control/servo.hpp) --------------------------------------------
+// Over one trajectory period (issue 5, Performance: ≤ 20 µs): one command (the lap's IK joints,
+// rate-limited, with their velocity fed forward) and 20 steps of the 1 kHz servo. The commands
+// are pre-generated so only the servo is timed; `allocs_per_period` must be 0.
+#include "trackgrasp/control/servo.hpp"
+
+namespace trackgrasp::control {
+namespace {
+
+void BM_ServoPeriod(benchmark::State& state) {
+  constexpr core::Ticks kPeriod = 20 * core::kTicksPerMillisecond;
+  const auto X_WO = train_poses(157);
+  const JointVector q0 = start_q(X_WO[0]);
+  std::vector<RateLimitedCommand> cmds;
+  CommandRateLimiter shaper(q0);
+  for (const Pose& X : X_WO)
+    cmds.push_back(
+        shaper.shape(ik_for_grasp(scene(), X, hover_X_OG(), shaper.previous()).q, kPeriod));
+  JointServo servo({}, q0);
+  std::size_t k = 0;
+  std::int64_t allocs = 0;
+  for (auto _ : state) {
+    const std::int64_t before = bench::operator_new_calls();
+    servo.set_command(cmds[k].q, cmds[k].qd_radps);
+    servo.advance_to(servo.now() + kPeriod);
+    allocs += bench::operator_new_calls() - before;
+    benchmark::DoNotOptimize(servo.q());
+    if (++k == cmds.size()) {
+      k = 0;
+      servo.reset(q0, servo.now());  // the lap again from the start, as BM_TrajectoryTick
+    }
+  }
+  state.counters["allocs_per_period"] =
+      benchmark::Counter(static_cast<double>(allocs) / static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_ServoPeriod);
+
+}  // namespace
+}  // namespace trackgrasp::control

@@ -74,3 +74,40 @@ render:
 #   cameras:
 #     rig_file: rig.yml
 # or each camera: camera0/camera1: {K: [fx,fy,cx,cy], D: [...], eye_W: [...], target_W: [...], up_W: [...]}
+
+# The arm side (control/control_config.hpp; every value here is the default).
+control:
+  link:                        # host → trajectory generator serial line, 8N1
+    baud: 38400                # a 46-byte packet takes 11.98 ms
+    latency_s: 0.0
+    jitter_s: 0.0
+    drop_probability: 0.0
+    corrupt_probability: 0.0
+    seed: 1
+  trajectory:                  # the trajectory generator's task
+    period_s: 0.02             # 20 ms; 0.03 is the other 1993 option
+    host_horizon_s: 0.35       # a packet's position is for capture + this
+    lead_s: 0.0                # aim this far ahead of the object
+    abg_theta: 0.5             # α-β-γ fading memory, over packet positions
+    max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
+  servo:                       # PD per joint with the speed/acceleration limits
+    step_us: 1000              # 1 kHz
+    natural_frequency_radps: 25
+    damping_ratio: 1.0
+    braking_fraction: 0.8
+    max_extrapolation_s: 0.1
+  gripper:
+    open_width_m: 0.09
+    closing_time_s: 0.15       # also the schema's GRASP duration
+  grasp:                       # the motor programs (docs/grasp_schema.md)
+    safety_height_m: 0.08
+    grasp_height_m: 0.03
+    stable_residual_m: 0.005
+    stable_steps: 25
+    settle_tolerance_m: 0.01
+    abort_residual_m: 0.015
+    intercept_s: 0.6
+    profile: quintic
+    abort_retreat_s: 0.2
+    lift_height_m: 0.1
+    lift_s: 0.5

@@ -1,6 +1,8 @@
-# sim/: the headless simulations (filter-eval now; the closed loop of DESIGN §3 later).
+# sim/: the headless simulations: filter-eval, the arm loop (`trackgrasp arm`); the full
+# closed loop of DESIGN §3 next.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
-                  PRIVATE_DEPS TBB::tbb)
+                  trackgrasp::control trackgrasp::render
+                  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
 
 # The gnuplot scripts in plots/ are part of the project: compiled into the library (so the
 # binary needs no install tree to find them) and written beside the data they plot.

@@ -90,6 +90,7 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   e.heading_rad = newest_.heading_rad + newest_.curvature_1pm * speed * e.extrapolated_s;
   e.curvature_1pm = newest_.curvature_1pm;
   e.seq = newest_.seq;
+  e.residual_m = residual_m_;
   return e;
 }
 
@@ -98,6 +99,11 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   if (mailbox_.take(p)) {
     const core::Ticks t_ref = p.capture_tick + core::seconds_to_ticks(p_.host_horizon_s);
     if (!has_packet_ || t_ref > newest_t_) {  // an instant the filter has not passed yet
+      if (has_packet_) {
+        const core::Vec3 miss = p.p_W - abg_->predict(t_ref).p_W;
+        const core::Vec3 across(-std::sin(p.heading_rad), std::cos(p.heading_rad), 0.0);
+        residual_m_ = std::abs(miss.dot(across));
+      }
       abg_->update(t_ref, p.p_W);
       newest_ = p;
       newest_t_ = t_ref;

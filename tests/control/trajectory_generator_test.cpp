@@ -99,6 +99,7 @@ TEST(TrajectoryGenerator, TracksTheObjectAndCommandsReachableJoints) {
     ASSERT_FALSE(c.object.stale);
     ASSERT_EQ(c.status, IkStatus::kOk);
     worst = std::max(worst, (c.object.p_W - obj.at(c.t)).norm());
+    EXPECT_LT(c.object.residual_m, 0.001);  // smooth motion: the α-β-γ predicted each packet
     // The joints put the tool where the planner asked.
     EXPECT_LT((rig.eq.X_WT(puma560_fk(c.q)).translation() - c.X_WT.translation()).norm(), 1e-9);
   });
@@ -160,6 +161,27 @@ TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheComm
   EXPECT_EQ(c.q, kQStart);
   EXPECT_EQ(c.status, IkStatus::kOutOfReachBeyondStretchedArm);
   EXPECT_EQ(task.ik_failures(), 1u);
+}
+
+TEST(TrajectoryGenerator, ResidualIsTheCrossTrackMissOfTheNewestPacket) {
+  Rig rig;
+  const Ticks period = rig.params.period_ticks();
+  std::uint16_t seq = 0;
+  double last_residual = -1.0;
+  for (Ticks t = 0; t <= 3 * core::kTicksPerSecond; t += period) {
+    SetpointPacket p;  // straight along +x at 0.2 m/s, heading 0
+    p.seq = seq++;
+    p.capture_tick = t - core::seconds_to_ticks(rig.params.host_horizon_s);
+    p.p_W = Vec3(0.4 + 0.2 * core::ticks_to_seconds(t), 0.0, 0.01);
+    if (t == 3 * core::kTicksPerSecond) p.p_W.y() += 0.02;  // jumps 2 cm sideways
+    p.v_W = Vec3(0.2, 0, 0);
+    rig.mailbox.post(p);
+    last_residual = rig.task.step(t).object.residual_m;
+    if (t > core::kTicksPerSecond && t < 3 * core::kTicksPerSecond) {
+      EXPECT_LT(last_residual, 1e-9);
+    }
+  }
+  EXPECT_NEAR(last_residual, 0.02, 1e-9);
 }
 
 TEST(TrajectoryGenerator, MailboxKeepsTheNewestAndTheReaderRejectsOldPackets) {

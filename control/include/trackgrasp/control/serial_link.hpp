@@ -70,6 +70,8 @@ class SerialLink {
   std::size_t sent() const { return sent_; }
   std::size_t dropped() const { return dropped_; }
   std::size_t corrupted() const { return corrupted_; }
+  /// Sent, not dropped, not yet delivered.
+  std::size_t in_flight() const { return in_flight_.size(); }
 
  private:
   struct InFlight {

@@ -110,7 +110,11 @@ struct ObjectEstimate {
   double heading_rad = 0.0;  // the newest packet's, turned by curvature × distance since
   double curvature_1pm = 0.0;
   double extrapolated_s = 0.0;  // how far past the newest packet's instant
-  std::uint16_t seq = 0;        // of the newest packet used
+  /// Cross-track prediction residual (m): how far, across the heading in the table plane, the
+  /// newest packet's position fell from where the α-β-γ had predicted it before taking it;
+  /// held until the next packet. The grasp schema's measure of stable tracking.
+  double residual_m = 0.0;
+  std::uint16_t seq = 0;  // of the newest packet used
 };
 
 /// Where the tool should be for an object estimate (the grasp schema implements it; a hover
@@ -155,6 +159,7 @@ class TrajectoryTask {
   bool has_packet_ = false;
   SetpointPacket newest_;
   core::Ticks newest_t_ = 0;  // capture + host horizon
+  double residual_m_ = 0.0;
   JointCommand last_;
   std::uint64_t used_ = 0, ik_failures_ = 0;
 };

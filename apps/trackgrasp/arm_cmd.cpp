@@ -1,0 +1,80 @@
+// `trackgrasp arm`: the arm side of the loop with perfect vision (sim/arm_run.hpp).
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::apps {
+namespace {
+
+struct ArmFlags {
+  std::string out, scenario;
+  double duration_s = 15.0;
+  double noise_m = 0.0;
+  std::uint64_t seed = 1;
+};
+
+void run(const ArmFlags& f) {
+  sim::ArmRunConfig c;
+  if (!f.scenario.empty()) {
+    c.world = world::load_world_params(f.scenario);
+    c.control = control::load_control_params(f.scenario);
+  }
+  c.duration_s = f.duration_s;
+  c.host_noise_m = f.noise_m;
+  c.seed = f.seed;
+  c.validate();  // before any output
+  const sim::ArmRunResult r = sim::run_arm(c);
+  sim::write_arm_run(r, f.out);
+  const sim::ArmSummary& s = r.summary;
+  std::printf("arm: %.1f s simulated (%.0fx real time), %zu periods, %zu transitions\n",
+              c.duration_s, s.sim_over_wall, r.rows.size(), r.transitions.size());
+  for (const auto& tr : r.transitions)
+    std::printf("  %7.3f s  %-9s -> %-9s  %s\n", tr.t_s, tr.from.c_str(), tr.to.c_str(),
+                tr.reason.c_str());
+  std::printf("TRACK: cross-track RMS %.2f mm (max %.2f), along-track RMS %.2f mm\n",
+              s.track_cross_rms_mm, s.track_cross_max_mm, s.track_along_rms_mm);
+  if (s.closed)
+    std::printf(
+        "closure at %.3f s: cross %.2f mm, along %.2f mm, vertical %.2f mm, jaws %.2f deg\n",
+        s.time_of_closure_s, s.closure_cross_mm, s.closure_along_mm, s.closure_vertical_mm,
+        s.closure_jaw_error_deg);
+  std::printf("%s; packets sent %llu, dropped %llu, corrupted %llu, rejected %llu; wrote %s\n",
+              s.lifted ? "lifted" : (s.closed ? "closed, not lifted" : "no grasp"),
+              static_cast<unsigned long long>(s.packets_sent),
+              static_cast<unsigned long long>(s.packets_dropped),
+              static_cast<unsigned long long>(s.packets_corrupted),
+              static_cast<unsigned long long>(s.packets_rejected), f.out.c_str());
+}
+
+}  // namespace
+
+void add_arm_command(CLI::App& app) {
+  auto f = std::make_shared<ArmFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "arm",
+      "The arm side of the loop with perfect vision: the train's true position, delayed by\n"
+      "the vision latency, over the serial link to the trajectory generator (grasp schema,\n"
+      "transform equation, IK), the joint servos and the gripper.");
+  cmd->footer(
+      "Outputs: arm_timeseries.csv, transitions.csv, summary.json in --out.\n"
+      "Examples:\n"
+      "  trackgrasp arm --out arm/\n"
+      "  trackgrasp arm --scenario scenarios/default.yml --noise 0.002 --seed 3 --out arm/");
+  cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
+  cmd->add_option("--scenario", f->scenario, "Scenario YAML (world: and control: sections)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--duration", f->duration_s, "Simulated seconds")->capture_default_str();
+  cmd->add_option("--noise", f->noise_m, "σ (m) per axis on the host's predictions")
+      ->capture_default_str();
+  cmd->add_option("--seed", f->seed, "Seed of the noise")->capture_default_str();
+  cmd->callback([f] { run(*f); });
+}
+
+}  // namespace trackgrasp::apps

@@ -1,0 +1,201 @@
+#pragma once
+// The grasp schema — the paper's motor programs (DESIGN §7, issue 5 "Grasp schema";
+// docs/grasp_schema.md has the state diagram and every choice made where the paper was silent).
+//
+// A deterministic state machine that the trajectory generator steps once per trajectory period.
+// It turns the host's latest prediction of the train into the commanded tool pose and the
+// gripper command; it does not run the transform equation, the IK or the servos (the caller
+// does, with the frames it hands out: X_WT = X_WF · X_FT, F the motion's reference frame).
+//
+//     GraspSchema schema(GraspSchemaParams{}, X_WT_start);       // throws core::Error("grasp", …)
+//     for (core::Ticks t = 0;; t += period_ticks) {                // one trajectory tick
+//       GraspSchemaInput in{.t = t, .residual_m = host_residual};
+//       if (have_setpoint) in.prediction = setpoint_at(t);        // p, v, heading, curvature
+//       const GraspSchemaOutput out = schema.step(in);            // allocates only on a change
+//       const IkChoice pick = ik_for_grasp(eq, out.X_WF, out.X_FT, q_now);
+//       gripper.command(out.gripper);
+//     }
+//     for (const GraspTransition& tr : schema.log()) … // {tick, from, to, reason}
+//
+// States (transitions happen at the first step whose tick t reaches the condition; a step's
+// output is that of the state it ends in, and a state entered in a step runs in that step):
+//
+//   ACQUIRE   holds X_WT_start, jaws open, until the first valid prediction      → TRACK
+//   TRACK     hovers X_OH = Tz(grasp_height + safety_height)·R_down above the predicted object,
+//             x_T along the predicted heading, z_T down; counts consecutive "stable" steps
+//             (residual < stable_residual_m, and the measured tool within settle_tolerance_m
+//             of the command when the caller supplies it); the step that makes the count
+//             reach stable_steps                                                  → INTERCEPT
+//   INTERCEPT at its first step t0: contact tick t_c = t0 + intercept_s and the prediction P0
+//             of t0 frozen (open loop). X_WT(t) = X_WO_P0(t) · X_OH · D(r(t)), the Drive from
+//             the hover to X_OG in the object frame as P0 extrapolates it along its circle to t,
+//             r(t) = profile((t − t0)/(t_c − t0)). From the step after t0: residual >
+//             abort_residual_m (checked first, the contact step included)          → ABORT;
+//             else t ≥ t_c (the commanded pose is then the grasp pose predicted for t)
+//                                                                                  → GRASP
+//   ABORT     a Drive back to the hover in the *latest* prediction's frame, over abort_retreat_s,
+//             from the pose INTERCEPT would have commanded at the abort tick       → TRACK
+//             (stable count restarted)
+//   GRASP     jaws commanded closed; X_WT = X_WO_P0(t) · X_OG (still the open-loop frame, so the
+//             pose is continuous at contact) for close_s                          → LIFT
+//   LIFT      a Drive in W straight up by lift_height_m over lift_s from the last GRASP pose
+//             (the train is in the hand and no longer a moving frame)             → DONE
+//   DONE      terminal: holds the lifted pose, jaws closed.
+//
+// The object frame O (the train as predicted): origin at the prediction's p_W (the Train frame's
+// origin: on the rail top under the train's centre), x_O along the predicted heading, z_O = z_W.
+// The grasp frame G on it: X_OG = Tz(grasp_height_m) · R_down, R_down = diag(1, −1, −1) (x_T =
+// x_O, z_T down, so the jaws close along ±y_T across the heading).
+//
+// Extrapolation (extrapolate_prediction): from the prediction's tick to t the object runs along
+// the circle of its curvature κ (a straight line for κ = 0) at the signed speed u = v_xy ·
+// (cos ψ, sin ψ); the heading turns by κ·u·τ; z moves with v_z.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "trackgrasp/control/drive.hpp"
+#include "trackgrasp/control/jaw_alignment.hpp"  // R_O_tool_down
+#include "trackgrasp/core/geometry.hpp"
+#include "trackgrasp/core/ticks.hpp"
+
+namespace trackgrasp::control {
+
+/// r(s) of a Drive for s = elapsed fraction in [0, 1]. Both start and end at rest relative to
+/// the motion's frame (zero dr/ds at s = 0 and 1).
+enum class DriveProfile {
+  kQuintic,  ///< r = 10s³ − 15s⁴ + 6s⁵: zero velocity and acceleration at both ends (default)
+  kCosine,   ///< r = (1 − cos πs)/2: zero velocity at both ends
+};
+/// The profile's r at fraction s (clamped into [0, 1]; a non-finite s reads as 0).
+double drive_profile_r(DriveProfile profile, double s);
+
+/// Every threshold, duration and height of the schema, with its default, in one place.
+struct GraspSchemaParams {
+  double safety_height_m = 0.08;     // TRACK hovers this high above the grasp point; (0, 0.5]
+  double grasp_height_m = 0.03;      // G above the rail top: half the 0.06 m train; [0, 0.2]
+  double stable_residual_m = 0.005;  // a step is stable when residual < this; (0, 0.1]
+  int stable_steps = 25;             // consecutive stable steps before INTERCEPT (25·20 ms =
+                                     // 0.5 s); [1, 100000]
+  double settle_tolerance_m = 0.01;  // measured vs commanded tool distance for a step to be
+                                     // stable, when the caller supplies it; (0, 0.5]
+  double abort_residual_m = 0.015;   // INTERCEPT aborts when residual > this;
+                                     // [stable_residual_m, 0.5]
+  // t_c − t0, the open-loop Drive's duration; (0, 10]. 0.6 s, not less: `trackgrasp arm`
+  // measured the 8 cm descent in 0.4 s (peak 2.9 m/s²) beyond what the joints' 4 rad/s²
+  // allow, and the tool overshot 22 mm below the grasp point; at 0.6 s, 1 mm.
+  double intercept_s = 0.6;
+  DriveProfile profile = DriveProfile::kQuintic;  // r(t) of every Drive (INTERCEPT, ABORT, LIFT)
+  double abort_retreat_s = 0.2;                   // ABORT's Drive back to the hover; (0, 10]
+  double close_s = 0.15;       // the gripper's closing time: GRASP's duration; (0, 5]
+  double lift_height_m = 0.1;  // LIFT raises the tool this much; (0, 0.5]
+  double lift_s = 0.5;         // LIFT's duration; (0, 10]
+
+  /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
+  /// ranges above); a duration must also be at least one tick.
+  void validate() const;
+};
+
+/// The host's prediction of the train, valid at tick t (serial_link.hpp's SetpointPacket).
+struct ObjectPrediction {
+  core::Ticks t = 0;
+  core::Vec3 p_W = core::Vec3::Zero();  // the Train frame's origin (rail top), m
+  core::Vec3 v_W = core::Vec3::Zero();  // m/s
+  double heading_rad = 0.0;             // direction of motion in the table plane, atan2 in W
+  double curvature_1pm = 0.0;           // signed: > 0 turning left (counter-clockwise)
+};
+
+/// The prediction carried from its tick to `t` along its circle (t may be earlier).
+ObjectPrediction extrapolate_prediction(const ObjectPrediction& p, core::Ticks t);
+/// The object frame O of a prediction: origin p_W, x along the heading, z = z_W.
+core::Pose X_WO_of(const ObjectPrediction& p);
+/// The grasp frame on the object: Tz(grasp_height_m) · R_down.
+core::Pose X_OG_of(const GraspSchemaParams& params);
+/// The hover frame: Tz(grasp_height_m + safety_height_m) · R_down.
+core::Pose X_OH_of(const GraspSchemaParams& params);
+
+enum class GraspState { kAcquire, kTrack, kIntercept, kGrasp, kLift, kAbort, kDone };
+/// "ACQUIRE", "TRACK", … (static strings).
+const char* to_string(GraspState s);
+
+enum class GripperCommand { kOpen, kClose };
+
+struct GraspSchemaInput {
+  core::Ticks t = 0;  // the step's tick; non-decreasing from step to step
+  /// The latest prediction; absent (or with a non-finite value) = none this step: the last one
+  /// received is extrapolated to t instead. ACQUIRE ends with the first valid one.
+  std::optional<ObjectPrediction> prediction;
+  /// The host's cross-track prediction residual (m): how far the latest measurement fell from
+  /// the path predicted earlier. The caller holds the last value between measurements. A
+  /// non-finite value reads as +∞ (unstable; aborts an INTERCEPT).
+  double residual_m = 0.0;
+  /// Optional: the measured tool pose (FK of the actual joints). When given, a TRACK step is
+  /// stable only if the tool is within settle_tolerance_m of the hover command.
+  std::optional<core::Pose> X_WT_measured;
+};
+
+struct GraspSchemaOutput {
+  core::Ticks t = 0;
+  GraspState state = GraspState::kAcquire;   // the state the step ended in
+  core::Pose X_WT = core::Pose::Identity();  // the commanded tool pose
+  /// X_WT = X_WF · X_FT: F is the motion's reference frame — the predicted object O in TRACK,
+  /// INTERCEPT, ABORT and GRASP, the world (identity) in ACQUIRE, LIFT and DONE. For the
+  /// transform equation: eq.solve_X_ST6(X_WF, X_FT).
+  core::Pose X_WF = core::Pose::Identity();
+  core::Pose X_FT = core::Pose::Identity();
+  GripperCommand gripper = GripperCommand::kOpen;
+  double r = 0.0;        // the current Drive's r (INTERCEPT, ABORT, LIFT); 0 otherwise
+  int stable_count = 0;  // consecutive stable TRACK steps so far
+};
+
+struct GraspTransition {
+  core::Ticks tick = 0;
+  GraspState from = GraspState::kAcquire;
+  GraspState to = GraspState::kAcquire;
+  std::string reason;
+};
+
+class GraspSchema {
+ public:
+  /// Throws core::Error("grasp", field, …) from params.validate(), or naming "X_WT_start" when
+  /// that pose is not finite.
+  GraspSchema(const GraspSchemaParams& params, const core::Pose& X_WT_start);
+
+  /// One trajectory period. Allocates only when the state changes (the log entry). Throws
+  /// core::Error("grasp", "t", …) when t is earlier than the previous step's.
+  GraspSchemaOutput step(const GraspSchemaInput& in);
+
+  GraspState state() const { return state_; }
+  /// Every transition so far, in order.
+  const std::vector<GraspTransition>& log() const { return log_; }
+  /// The contact tick of the current (or last) INTERCEPT; nullopt before the first.
+  std::optional<core::Ticks> contact_tick() const;
+  const GraspSchemaParams& params() const { return params_; }
+
+ private:
+  void transition(core::Ticks t, GraspState to, std::string reason);
+  void intercept_frames(core::Ticks t, GraspSchemaOutput& out) const;  // r, X_WF, X_FT
+
+  GraspSchemaParams params_;
+  core::Pose X_OG_, X_OH_;
+  core::Ticks intercept_ticks_, retreat_ticks_, close_ticks_, lift_ticks_;
+
+  GraspState state_ = GraspState::kAcquire;
+  std::vector<GraspTransition> log_;
+  bool stepped_ = false;
+  core::Ticks last_t_ = 0;
+  bool has_prediction_ = false;
+  ObjectPrediction latest_;  // the last valid prediction received
+  int stable_count_ = 0;
+
+  // The motion of the current state.
+  core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks
+  bool has_contact_ = false;
+  core::Ticks contact_tick_ = 0;
+  ObjectPrediction frozen_;           // INTERCEPT/GRASP: the prediction at t0 (open loop)
+  std::optional<DriveMotion> drive_;  // INTERCEPT, ABORT (in O), LIFT (in W)
+  core::Pose X_WT_hold_;              // ACQUIRE's (X_WT_start) and DONE's pose
+};
+
+}  // namespace trackgrasp::control

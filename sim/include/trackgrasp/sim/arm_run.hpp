@@ -1,0 +1,76 @@
+#pragma once
+// `trackgrasp arm`: the arm side of the 1993 loop without vision — the host sends, every
+// vision cycle, the train's true position for capture + host horizon (optionally with noise)
+// after the vision latency; the serial link carries it; the trajectory generator (reader +
+// trajectory task, deterministic mode) runs the grasp schema, the transform equation and the
+// IK; the commands are rate-limited and followed by the joint servos at 1 kHz; the gripper
+// closes when the schema says so. It exercises every piece of control/ end to end and is the
+// closed loop of `trackgrasp sim` with perfect vision.
+//
+// Event order at each servo tick t (1 ms grid): (1) on a vision-cycle tick the host sends its
+// packet; (2) the reader polls the link; (3) on a trajectory tick the task steps (schema → TE →
+// IK), the command is rate-limited and handed to the servo, the gripper is commanded, a row is
+// logged; (4) servo and gripper advance to the next tick.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::sim {
+
+struct ArmRunConfig {
+  world::WorldParams world = world::default_world_params();
+  control::ControlParams control = control::default_control_params();
+  double duration_s = 15.0;
+  int latency_cycles = 15;    // the PIPE's 0.25 s
+  double host_noise_m = 0.0;  // σ per axis on the packets' positions
+  std::uint64_t seed = 1;
+  /// Throws core::Error("arm", field, expected).
+  void validate() const;
+};
+
+struct ArmRow {
+  double t_s = 0.0;
+  std::string state;
+  core::Vec3 train_W, predicted_W, commanded_tool_W, actual_tool_W;
+  double residual_m = 0.0;
+  double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
+  double jaw_error_deg = 0.0;  // tool x against the train's tangent, modulo 180°
+  double jaw_opening_m = 0.0;
+  control::JointVector q_actual{};
+};
+
+struct ArmTransition {
+  double t_s = 0.0;
+  std::string from, to, reason;
+};
+
+struct ArmSummary {
+  bool intercepted = false, closed = false, lifted = false;
+  double time_to_intercept_s = -1.0, time_of_closure_s = -1.0;
+  double closure_cross_mm = 0.0, closure_along_mm = 0.0, closure_vertical_mm = 0.0;
+  double closure_jaw_error_deg = 0.0;
+  // During TRACK once settled (the schema counting stable steps): tool vs the true grasp point.
+  double track_cross_rms_mm = 0.0, track_along_rms_mm = 0.0, track_cross_max_mm = 0.0;
+  std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
+  std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
+  std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
+  double sim_over_wall = 0.0;
+};
+
+struct ArmRunResult {
+  std::vector<ArmRow> rows;  // one per trajectory period
+  std::vector<ArmTransition> transitions;
+  ArmSummary summary;
+};
+
+ArmRunResult run_arm(const ArmRunConfig& config);
+
+/// Writes arm_timeseries.csv, transitions.csv and summary.json into out_dir (created),
+/// each atomically.
+void write_arm_run(const ArmRunResult& result, const std::filesystem::path& out_dir);
+
+}  // namespace trackgrasp::sim

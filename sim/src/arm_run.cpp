@@ -1,0 +1,253 @@
+// `trackgrasp arm` (arm_run.hpp): host → link → trajectory generator → servos → gripper.
+#include "trackgrasp/sim/arm_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <random>
+
+#include "trackgrasp/control/jaw_alignment.hpp"
+#include "trackgrasp/control/schema_planner.hpp"
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/csv.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/render/default_rig.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+using core::Ticks;
+using core::Vec3;
+
+double rms(double sum2, std::size_t n) {
+  return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;
+}
+
+/// The host's packet for vision cycle k: the truth at capture + horizon, capture = now − latency.
+control::SetpointPacket host_packet(const ArmRunConfig& c, const world::OvalTrack& track, Ticks now,
+                                    std::uint16_t seq, std::mt19937_64& rng) {
+  const Ticks capture = now - c.latency_cycles * core::kTicksPerCycle;
+  const Ticks target = capture + core::seconds_to_ticks(c.control.trajectory.host_horizon_s);
+  const world::WorldState w = world::world_state_at(c.world, track, target, world::ArmState{});
+  const world::TrackPoint& tp = w.train.track_point;
+  std::normal_distribution<double> n(0.0, 1.0);
+  control::SetpointPacket p;
+  p.seq = seq;
+  p.capture_tick = capture;
+  p.p_W = w.train.X_WTrain.translation();
+  if (c.host_noise_m > 0.0) p.p_W += c.host_noise_m * Vec3(n(rng), n(rng), 0.0);
+  p.v_W = w.train.speed_mps * Vec3(std::cos(tp.heading_rad), std::sin(tp.heading_rad), 0.0);
+  // Heading is the direction of motion: a train backing up moves along −tangent.
+  p.heading_rad = w.train.speed_mps >= 0.0 ? tp.heading_rad : tp.heading_rad + std::numbers::pi;
+  p.curvature_1pm = w.train.speed_mps >= 0.0 ? tp.curvature_1pm : -tp.curvature_1pm;
+  return p;
+}
+
+}  // namespace
+
+void ArmRunConfig::validate() const {
+  control.validate();
+  if (!(duration_s > 0.0 && duration_s <= 3600.0))
+    throw core::Error("arm", "duration_s", "a duration in (0, 3600] s");
+  if (latency_cycles < 0 || latency_cycles > 600)
+    throw core::Error("arm", "latency_cycles", "0 to 600 vision cycles");
+  if (!(host_noise_m >= 0.0 && host_noise_m <= 0.1))
+    throw core::Error("arm", "host_noise_m", "a noise σ in [0, 0.1] m");
+}
+
+ArmRunResult run_arm(const ArmRunConfig& c) {
+  c.validate();
+  const auto wall0 = std::chrono::steady_clock::now();
+  const world::OvalTrack track(c.world.track);
+  const control::TransformEquation eq =
+      control::TransformEquation::with_gripper(c.world.X_WS, c.world.gripper_length_m);
+
+  // Start: the open gripper hovering above the train's start, jaws across the track.
+  const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
+  const core::Pose X_WT_start = core::make_pose(
+      control::R_WT_down_jaws_across(w0.train.track_point.heading_rad),
+      w0.train.X_WTrain.translation() +
+          Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m));
+  control::JointVector seed{};
+  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), seed.begin());
+  const control::IkChoice start = control::ik_for_tool(eq, X_WT_start, seed);
+  if (start.status != control::IkStatus::kOk)
+    throw core::Error("arm", "start",
+                      "a reachable hover pose above the train's start (IK: " +
+                          std::string(control::to_string(start.status)) + ")");
+
+  control::SharedLink link(c.control.link);
+  control::SetpointMailbox mailbox;
+  control::SetpointReader reader(link, mailbox);
+  control::GraspSchemaPlanner planner(c.control.grasp, X_WT_start);
+  control::TrajectoryTask task(c.control.trajectory, eq, mailbox, planner, start.q);
+  control::JointServo servo(c.control.servo, start.q, 0);
+  control::CommandRateLimiter limiter(start.q);
+  control::Gripper gripper(c.control.gripper, 0);
+  std::mt19937_64 rng(c.seed);
+
+  ArmRunResult out;
+  ArmSummary& sum = out.summary;
+  const Ticks period = c.control.trajectory.period_ticks();
+  const Ticks step = servo.step_ticks();
+  const Ticks end = core::seconds_to_ticks(c.duration_s);
+  std::uint16_t seq = 0;
+  std::size_t logged = 0;
+  double tc2 = 0, ta2 = 0;
+  std::size_t n_track = 0;
+  bool was_closed = false;
+  for (Ticks t = 0; t <= end; t += step) {
+    if (t % core::kTicksPerCycle == 0 && t >= c.latency_cycles * core::kTicksPerCycle)
+      link.send(t, control::encode_packet(host_packet(c, track, t, seq++, rng)));
+    reader.poll(t);
+    if (t % period == 0) {
+      const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
+      planner.set_measured_tool(X_WT_actual);
+      const control::JointCommand& cmd = task.step(t);
+      const control::RateLimitedCommand& shaped = limiter.shape(cmd.q, period);
+      servo.set_command(shaped.q, shaped.qd_radps);
+      const control::GraspSchemaOutput& so = planner.last();
+      const bool closing = gripper.state() == control::GripperState::kClosing ||
+                           gripper.state() == control::GripperState::kClosed;
+      if (so.gripper == control::GripperCommand::kClose && !closing)
+        gripper.command_close(t, c.world.train.width_m);
+      if (so.gripper == control::GripperCommand::kOpen && closing) gripper.command_open(t);
+      gripper.advance_to(t);
+
+      // The row: where the actual tool is against the true grasp point.
+      const world::WorldState w = world::world_state_at(c.world, track, t, world::ArmState{});
+      const core::Pose& X_WTrain = w.train.X_WTrain;
+      const Vec3 grasp = X_WTrain * Vec3(0, 0, c.control.grasp.grasp_height_m);
+      const Vec3 d = X_WT_actual.translation() - grasp;
+      ArmRow row;
+      row.t_s = core::ticks_to_seconds(t);
+      row.state = control::to_string(so.state);
+      row.train_W = X_WTrain.translation();
+      row.predicted_W = cmd.object.p_W;
+      row.commanded_tool_W = cmd.X_WT.translation();
+      row.actual_tool_W = X_WT_actual.translation();
+      row.residual_m = cmd.object.residual_m;
+      row.along_mm = 1e3 * d.dot(X_WTrain.linear().col(0));
+      row.cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
+      row.vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
+      const Vec3 xt = X_WT_actual.linear().col(0), xo = X_WTrain.linear().col(0);
+      const double cosang = std::abs(xt.head<2>().normalized().dot(xo.head<2>().normalized()));
+      row.jaw_error_deg = std::acos(std::min(1.0, cosang)) * 180.0 / std::numbers::pi;
+      row.jaw_opening_m = gripper.opening_m();
+      row.q_actual = servo.q();
+      // TRACK once the arm has settled on the hover (the schema's stable count runs): the
+      // approach from the start pose is not tracking.
+      if (so.state == control::GraspState::kTrack && so.stable_count > 0) {
+        tc2 += row.cross_mm * row.cross_mm;
+        ta2 += row.along_mm * row.along_mm;
+        sum.track_cross_max_mm = std::max(sum.track_cross_max_mm, std::abs(row.cross_mm));
+        ++n_track;
+      }
+      const bool closed_now = gripper.state() == control::GripperState::kClosed;
+      if (closed_now && !was_closed && !sum.closed) {
+        sum.closed = true;
+        sum.time_of_closure_s = row.t_s;
+        sum.closure_cross_mm = row.cross_mm;
+        sum.closure_along_mm = row.along_mm;
+        sum.closure_vertical_mm = row.vertical_mm;
+        sum.closure_jaw_error_deg = row.jaw_error_deg;
+      }
+      was_closed = closed_now;
+      out.rows.push_back(row);
+      const auto& log = planner.schema().log();
+      for (; logged < log.size(); ++logged) {
+        const control::GraspTransition& tr = log[logged];
+        out.transitions.push_back({core::ticks_to_seconds(tr.tick), control::to_string(tr.from),
+                                   control::to_string(tr.to), tr.reason});
+        if (tr.to == control::GraspState::kIntercept && !sum.intercepted) {
+          sum.intercepted = true;
+          sum.time_to_intercept_s = core::ticks_to_seconds(tr.tick);
+        }
+        if (tr.to == control::GraspState::kDone) sum.lifted = true;
+      }
+    }
+    servo.advance_to(t + step);
+  }
+  sum.track_cross_rms_mm = rms(tc2, n_track);
+  sum.track_along_rms_mm = rms(ta2, n_track);
+  const control::SerialLink& l = link.unsafe_link();
+  sum.packets_sent = l.sent();
+  sum.packets_dropped = l.dropped();
+  sum.packets_corrupted = l.corrupted();
+  sum.packets_in_flight = l.in_flight();
+  sum.packets_accepted = reader.receiver().accepted();
+  sum.packets_rejected =
+      reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
+  sum.ik_failures = task.ik_failures();
+  sum.servo_clipped = static_cast<std::uint64_t>(servo.clipped_commands());
+  sum.rate_limited = static_cast<std::uint64_t>(limiter.limited_commands());
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  sum.sim_over_wall = wall > 0.0 ? c.duration_s / wall : 0.0;
+  return out;
+}
+
+void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw core::Error(dir.string(), "--out", "a directory that can be created");
+  using core::shortest_text;
+  {
+    core::AtomicFile f(dir / "arm_timeseries.csv");
+    auto& os = f.stream();
+    os << "t_s,state,train_x_m,train_y_m,train_z_m,pred_x_m,pred_y_m,pred_z_m,residual_m,"
+          "cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,vertical_mm,"
+          "jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6\n";
+    for (const ArmRow& row : r.rows) {
+      os << shortest_text(row.t_s) << ',' << row.state;
+      for (const Vec3* v : {&row.train_W, &row.predicted_W})
+        for (int i = 0; i < 3; ++i) os << ',' << shortest_text((*v)[i]);
+      os << ',' << shortest_text(row.residual_m);
+      for (const Vec3* v : {&row.commanded_tool_W, &row.actual_tool_W})
+        for (int i = 0; i < 3; ++i) os << ',' << shortest_text((*v)[i]);
+      for (const double v :
+           {row.cross_mm, row.along_mm, row.vertical_mm, row.jaw_error_deg, row.jaw_opening_m})
+        os << ',' << shortest_text(v);
+      for (const double q : row.q_actual) os << ',' << shortest_text(q);
+      os << '\n';
+    }
+    f.commit();
+  }
+  {
+    core::AtomicFile f(dir / "transitions.csv");
+    f.stream() << "t_s,from,to,reason\n";
+    for (const auto& tr : r.transitions)
+      f.stream() << shortest_text(tr.t_s) << ',' << tr.from << ',' << tr.to << ",\"" << tr.reason
+                 << "\"\n";
+    f.commit();
+  }
+  {
+    const ArmSummary& s = r.summary;
+    nlohmann::ordered_json j;
+    j["intercepted"] = s.intercepted;
+    j["closed"] = s.closed;
+    j["lifted"] = s.lifted;
+    j["time_to_intercept_s"] = s.time_to_intercept_s;
+    j["time_of_closure_s"] = s.time_of_closure_s;
+    j["closure_cross_mm"] = s.closure_cross_mm;
+    j["closure_along_mm"] = s.closure_along_mm;
+    j["closure_vertical_mm"] = s.closure_vertical_mm;
+    j["closure_jaw_error_deg"] = s.closure_jaw_error_deg;
+    j["track_cross_rms_mm"] = s.track_cross_rms_mm;
+    j["track_cross_max_mm"] = s.track_cross_max_mm;
+    j["track_along_rms_mm"] = s.track_along_rms_mm;
+    j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
+                    {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
+                    {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};
+    j["ik_failures"] = s.ik_failures;
+    j["servo_clipped_commands"] = s.servo_clipped;
+    j["rate_limited_commands"] = s.rate_limited;
+    core::AtomicFile f(dir / "summary.json");
+    f.stream() << j.dump(2) << '\n';
+    f.commit();
+  }
+}
+
+}  // namespace trackgrasp::sim

@@ -1,0 +1,641 @@
+// The grasp schema (grasp_schema.hpp): every transition with a scripted object — a point on a
+// circle of radius 0.3 m at 0.2 m/s with exact predictions — and scripted residual sequences.
+#include "trackgrasp/control/grasp_schema.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "bench/alloc_counter.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::control {
+namespace {
+
+/// The defaults, with the 0.4 s intercept these timelines were written for (the default is
+/// 0.6 s since `trackgrasp arm` measured 0.4 s beyond the joints' acceleration limits).
+GraspSchemaParams test_params() {
+  GraspSchemaParams p;
+  p.intercept_s = 0.4;
+  return p;
+}
+
+using core::Mat3;
+using core::Pose;
+using core::Ticks;
+using core::Vec3;
+
+constexpr Ticks kPeriod = 20 * core::kTicksPerMillisecond;  // the default trajectory period
+// Exact predictions: what is left is rounding in a few dozen products and trig calls on
+// sub-metre values (~1e-15); 1e-9 m leaves room and is still 6 orders below the 1 mm the brief
+// asks of the contact pose.
+constexpr double kTol = 1e-9;
+constexpr double kQuiet = 0.001;  // a residual well below the 0.005 m stable threshold
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// With the defaults and predictions from step 0 on a quiet residual (see NominalRunTimeline):
+constexpr int kInterceptStep = 24;  // the 25th stable TRACK step (step 0 is the first)
+constexpr int kContactStep = 44;    // + 0.4 s = 20 periods
+constexpr int kLiftStep = 52;       // first step ≥ contact + 0.15 s (7.5 periods)
+constexpr int kDoneStep = 77;       // + 0.5 s = 25 periods
+
+/// A point running counter-clockwise round a circle at constant speed: the "train".
+struct CircleObject {
+  Vec3 centre = Vec3(0.58, 0.0, 0.01);
+  double radius_m = 0.3;
+  double speed_mps = 0.2;
+  double angle0_rad = -0.5 * std::numbers::pi;
+
+  double angle(Ticks t) const {
+    return angle0_rad + speed_mps / radius_m * core::ticks_to_seconds(t);
+  }
+  ObjectPrediction at(Ticks t) const {
+    const double a = angle(t);
+    ObjectPrediction p;
+    p.t = t;
+    p.p_W = centre + radius_m * Vec3(std::cos(a), std::sin(a), 0.0);
+    p.v_W = speed_mps * Vec3(-std::sin(a), std::cos(a), 0.0);
+    p.heading_rad = std::remainder(a + 0.5 * std::numbers::pi, 2.0 * std::numbers::pi);
+    p.curvature_1pm = 1.0 / radius_m;
+    return p;
+  }
+  /// The true grasp (or, with the safety height, hover) pose at t.
+  Pose X_WT_true(Ticks t, const GraspSchemaParams& params, double above_grasp_m = 0.0) const {
+    Pose X = X_WO_of(at(t)) * X_OG_of(params);
+    X.translation().z() += above_grasp_m;
+    return X;
+  }
+};
+
+double pose_error(const Pose& A, const Pose& B) {
+  return (A.matrix() - B.matrix()).topRows<3>().cwiseAbs().maxCoeff();
+}
+
+Pose start_pose() { return core::make_pose(R_O_tool_down(), Vec3(0.45, -0.1, 0.35)); }
+
+/// What the host sends at step k.
+struct Script {
+  CircleObject object;
+  std::function<bool(int)> has_prediction = [](int) { return true; };
+  std::function<double(int)> residual = [](int) { return kQuiet; };
+  std::function<Vec3(int)> prediction_offset = [](int) { return Vec3::Zero(); };
+  std::function<std::optional<Pose>(int)> measured = [](int) { return std::nullopt; };
+
+  GraspSchemaInput input(int k) const {
+    GraspSchemaInput in;
+    in.t = k * kPeriod;
+    if (has_prediction(k)) {
+      ObjectPrediction p = object.at(in.t);
+      p.p_W += prediction_offset(k);
+      in.prediction = p;
+    }
+    in.residual_m = residual(k);
+    in.X_WT_measured = measured(k);
+    return in;
+  }
+};
+
+std::vector<GraspSchemaOutput> run(GraspSchema& schema, const Script& script, int steps) {
+  std::vector<GraspSchemaOutput> out;
+  out.reserve(steps);
+  for (int k = 0; k < steps; ++k) out.push_back(schema.step(script.input(k)));
+  return out;
+}
+
+int first_step_in(const std::vector<GraspSchemaOutput>& outs, GraspState s) {
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    if (outs[k].state == s) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(GraspSchema, NominalRunTimeline) {
+  GraspSchema schema(test_params(), start_pose());
+  const auto outs = run(schema, Script{}, 90);
+  for (int k = 0; k < 90; ++k) {
+    SCOPED_TRACE(k);
+    const GraspState want = k < kInterceptStep ? GraspState::kTrack
+                            : k < kContactStep ? GraspState::kIntercept
+                            : k < kLiftStep    ? GraspState::kGrasp
+                            : k < kDoneStep    ? GraspState::kLift
+                                               : GraspState::kDone;
+    EXPECT_EQ(outs[k].state, want);
+    EXPECT_EQ(outs[k].gripper, k < kContactStep ? GripperCommand::kOpen : GripperCommand::kClose);
+    EXPECT_LT(pose_error(outs[k].X_WT, outs[k].X_WF * outs[k].X_FT), 1e-15);
+  }
+  ASSERT_TRUE(schema.contact_tick().has_value());
+  EXPECT_EQ(*schema.contact_tick(), kContactStep * kPeriod);
+}
+
+TEST(GraspSchema, AcquireHoldsTheStartPoseUntilTheFirstValidPrediction) {
+  Script script;
+  script.has_prediction = [](int k) { return k >= 3; };
+  GraspSchema schema(test_params(), start_pose());
+  for (int k = 0; k < 3; ++k) {
+    GraspSchemaInput in = script.input(k);
+    if (k == 1) {  // a prediction with a non-finite field is no prediction
+      in.prediction = script.object.at(in.t);
+      in.prediction->heading_rad = kNaN;
+    }
+    const GraspSchemaOutput o = schema.step(in);
+    EXPECT_EQ(o.state, GraspState::kAcquire) << k;
+    EXPECT_EQ(o.gripper, GripperCommand::kOpen);
+    EXPECT_LT(pose_error(o.X_WT, start_pose()), 1e-15);
+  }
+  EXPECT_TRUE(schema.log().empty());
+  EXPECT_FALSE(schema.contact_tick().has_value());
+  const GraspSchemaOutput o = schema.step(script.input(3));
+  EXPECT_EQ(o.state, GraspState::kTrack);
+  ASSERT_EQ(schema.log().size(), 1u);
+  EXPECT_EQ(schema.log()[0].tick, 3 * kPeriod);
+  EXPECT_EQ(schema.log()[0].from, GraspState::kAcquire);
+  EXPECT_EQ(schema.log()[0].to, GraspState::kTrack);
+  EXPECT_EQ(schema.log()[0].reason, "first valid prediction");
+}
+
+TEST(GraspSchema, TrackHoversSafetyHeightAboveThePredictedGraspPointJawsAcrossTheHeading) {
+  const GraspSchemaParams params = test_params();
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, kInterceptStep);
+  for (int k = 0; k < kInterceptStep; ++k) {
+    SCOPED_TRACE(k);
+    const GraspSchemaOutput& o = outs[k];
+    ASSERT_EQ(o.state, GraspState::kTrack);
+    const ObjectPrediction p = script.object.at(k * kPeriod);
+    // The grasp point G: the train's origin on the rail top raised by the grasp height.
+    const Vec3 p_WG = p.p_W + Vec3(0, 0, params.grasp_height_m);
+    EXPECT_LT((o.X_WT.translation() - (p_WG + Vec3(0, 0, 0.08))).norm(), kTol);
+    const Mat3 R = o.X_WT.linear();
+    EXPECT_LT((R.col(0) - Vec3(std::cos(p.heading_rad), std::sin(p.heading_rad), 0)).norm(), kTol)
+        << "x_T along the heading";
+    EXPECT_LT((R.col(2) - Vec3(0, 0, -1)).norm(), kTol) << "z_T down";
+    EXPECT_LT(std::abs(R.col(1).dot(p.v_W.normalized())), kTol) << "jaws close across it";
+    EXPECT_LT((R.transpose() * R - Mat3::Identity()).norm(), kTol);
+    EXPECT_NEAR(R.determinant(), 1.0, kTol);
+    EXPECT_EQ(o.gripper, GripperCommand::kOpen);
+    EXPECT_EQ(o.stable_count, k + 1);
+  }
+}
+
+TEST(GraspSchema, InterceptStartsExactlyAtTheNthConsecutiveStableStep) {
+  {
+    GraspSchema schema(test_params(), start_pose());
+    const auto outs = run(schema, Script{}, kContactStep);
+    EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), kInterceptStep);
+    EXPECT_EQ(outs[kInterceptStep - 1].state, GraspState::kTrack);
+  }
+  {
+    GraspSchemaParams params = test_params();
+    params.stable_steps = 7;
+    Script script;
+    script.has_prediction = [](int k) { return k >= 5; };
+    GraspSchema schema(params, start_pose());
+    const auto outs = run(schema, script, 30);
+    EXPECT_EQ(first_step_in(outs, GraspState::kTrack), 5);
+    EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 5 + 7 - 1);
+  }
+  {  // N = 1: the first prediction's own step is stable, so it tracks and intercepts at once.
+    GraspSchemaParams params = test_params();
+    params.stable_steps = 1;
+    GraspSchema schema(params, start_pose());
+    const auto outs = run(schema, Script{}, 2);
+    EXPECT_EQ(outs[0].state, GraspState::kIntercept);
+    ASSERT_EQ(schema.log().size(), 2u);
+    EXPECT_EQ(schema.log()[1].tick, 0);
+  }
+}
+
+TEST(GraspSchema, AFlickeringResidualNeverStartsTheIntercept) {
+  Script script;
+  // Unstable on every 25th step: never 25 stable in a row. The threshold itself is unstable
+  // (strictly below counts), as is a missing (non-finite) residual.
+  script.residual = [](int k) {
+    if (k >= 200) return kQuiet;
+    if (k % 25 == 24) return k % 50 == 24 ? 0.005 : 0.006;
+    if (k == 110) return kNaN;
+    return kQuiet;
+  };
+  GraspSchema schema(test_params(), start_pose());
+  const auto outs = run(schema, script, 260);
+  // Last unstable step 199: the 25th stable one after it is step 224.
+  EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 224);
+  for (int k = 0; k < 224; ++k) ASSERT_EQ(outs[k].state, GraspState::kTrack) << k;
+  EXPECT_EQ(outs[110].stable_count, 0);
+  EXPECT_EQ(outs[111].stable_count, 1);
+}
+
+TEST(GraspSchema, AResidualSpikeDuringInterceptAbortsAndReturnsToTrack) {
+  Script script;
+  script.residual = [](int k) {
+    if (k >= 26 && k <= 29) return 0.012;  // above the stable threshold, below the abort one
+    if (k == 30) return 0.02;
+    return kQuiet;
+  };
+  // The host's corrected predictions (the reason for the spike) sit 3 mm off from step 30 on.
+  const Vec3 kShift(0.002, 0.002, 0.001);
+  script.prediction_offset = [&](int k) { return k >= 30 ? kShift : Vec3::Zero(); };
+  GraspSchema schema(test_params(), start_pose());
+  const auto outs = run(schema, script, 120);
+  for (int k = kInterceptStep; k < 30; ++k) EXPECT_EQ(outs[k].state, GraspState::kIntercept) << k;
+  // Retreat 0.2 s = 10 periods, then TRACK with the count restarted at its entry step.
+  for (int k = 30; k < 40; ++k) {
+    EXPECT_EQ(outs[k].state, GraspState::kAbort) << k;
+    EXPECT_EQ(outs[k].gripper, GripperCommand::kOpen);
+  }
+  EXPECT_EQ(outs[40].state, GraspState::kTrack);
+  EXPECT_EQ(outs[40].stable_count, 1);
+  EXPECT_EQ(first_step_in(outs, GraspState::kGrasp), 40 + 24 + 20);
+  for (int k = 40; k < 64; ++k) EXPECT_EQ(outs[k].state, GraspState::kTrack) << k;
+  EXPECT_EQ(outs[64].state, GraspState::kIntercept);
+
+  // The retreat starts where the open-loop intercept would have been and ends at the hover
+  // above the latest prediction.
+  GraspSchema quiet(test_params(), start_pose());
+  const auto ref = run(quiet, Script{}, 31);
+  EXPECT_LT(pose_error(outs[30].X_WT, ref[30].X_WT), kTol);
+  const GraspSchemaParams params = test_params();
+  Pose X_WH = script.object.X_WT_true(40 * kPeriod, params, 0.08);
+  X_WH.translation() += kShift;
+  EXPECT_LT(pose_error(outs[40].X_WT, X_WH), kTol);
+  // Step 39 is 9/10 of the retreat: 1 − r(0.9) ≈ 0.0086 of the ~1.4 cm left at the abort.
+  EXPECT_LT(pose_error(outs[39].X_WT, outs[39].X_WF * X_OH_of(params)), 2e-4);
+  for (int k = 31; k < 40; ++k) {  // going up in the object's frame, towards the hover
+    const double z_prev = (outs[k - 1].X_WF.inverse() * outs[k - 1].X_WT).translation().z();
+    const double z = (outs[k].X_WF.inverse() * outs[k].X_WT).translation().z();
+    EXPECT_GT(z, z_prev) << k;
+  }
+}
+
+TEST(GraspSchema, ContactPoseIsTheObjectsTruePoseAtContactTime) {
+  const GraspSchemaParams params = test_params();
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, kContactStep + 1);
+  const Ticks t_c = kContactStep * kPeriod;
+  ASSERT_EQ(outs[kContactStep - 1].state, GraspState::kIntercept);
+  ASSERT_EQ(outs[kContactStep].state, GraspState::kGrasp);
+  EXPECT_EQ(outs[kContactStep].gripper, GripperCommand::kClose);
+  EXPECT_LT(outs[kContactStep - 1].r, 1.0);
+  // The brief asks < 1 mm; exact predictions on the circle give rounding only.
+  EXPECT_LT(pose_error(outs[kContactStep].X_WT, script.object.X_WT_true(t_c, params)), kTol);
+  // The last INTERCEPT step already is nearly there (quintic: 1 − r ≈ 1e-3 of 8 cm).
+  EXPECT_LT((outs[kContactStep - 1].X_WT.translation() -
+             script.object.X_WT_true(kContactStep * kPeriod - kPeriod, params).translation())
+                .norm(),
+            1e-3);
+
+  // The test can fail: a straight-line extrapolation of the intercept's start prediction
+  // misses the contact point by the sagitta, (0.08 m)²/(2·0.3 m) ≈ 1 cm.
+  ObjectPrediction straight = script.object.at(kInterceptStep * kPeriod);
+  straight.curvature_1pm = 0.0;
+  const Vec3 miss = extrapolate_prediction(straight, t_c).p_W - script.object.at(t_c).p_W;
+  EXPECT_GT(miss.norm(), 0.01);
+}
+
+TEST(GraspSchema, ContactBetweenPeriodsIsTheFirstStepAfterItOnTheObject) {
+  GraspSchemaParams params = test_params();
+  params.intercept_s = 0.41;  // 20.5 periods: contact at step 24 + 20.5
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, 50);
+  EXPECT_EQ(*schema.contact_tick(), kInterceptStep * kPeriod + core::seconds_to_ticks(0.41));
+  EXPECT_EQ(first_step_in(outs, GraspState::kGrasp), 45);
+  EXPECT_LT(pose_error(outs[45].X_WT, script.object.X_WT_true(45 * kPeriod, params)), kTol);
+}
+
+TEST(GraspSchema, InterceptIsAStraightLineInThePredictedObjectFrame) {
+  for (const DriveProfile profile : {DriveProfile::kQuintic, DriveProfile::kCosine}) {
+    SCOPED_TRACE(static_cast<int>(profile));
+    GraspSchemaParams params = test_params();
+    params.profile = profile;
+    GraspSchema schema(params, start_pose());
+    const Script script;
+    const auto outs = run(schema, script, kContactStep + 1);
+    const double z_hover = params.grasp_height_m + params.safety_height_m;
+    double z_prev = z_hover;
+    for (int k = kInterceptStep; k <= kContactStep; ++k) {
+      SCOPED_TRACE(k);
+      const Ticks t = k * kPeriod;
+      const Pose X_OT = X_WO_of(script.object.at(t)).inverse() * outs[k].X_WT;
+      const double s = static_cast<double>(k - kInterceptStep) / (kContactStep - kInterceptStep);
+      const double r = drive_profile_r(profile, s);
+      if (k < kContactStep) {
+        EXPECT_NEAR(outs[k].r, r, 1e-15);
+      }
+      // On the segment from the hover down to G, at the fraction r of it; orientation fixed.
+      EXPECT_LT(std::abs(X_OT.translation().x()), kTol);
+      EXPECT_LT(std::abs(X_OT.translation().y()), kTol);
+      EXPECT_NEAR(X_OT.translation().z(), z_hover - r * params.safety_height_m, kTol);
+      EXPECT_LT((X_OT.linear() - R_O_tool_down()).norm(), kTol);
+      EXPECT_LE(X_OT.translation().z(), z_prev + kTol);
+      z_prev = X_OT.translation().z();
+      EXPECT_EQ(outs[k].gripper, k < kContactStep ? GripperCommand::kOpen : GripperCommand::kClose)
+          << "fingers spread during the move";
+    }
+    // Continuous at the start: the first INTERCEPT command is TRACK's hover of that tick.
+    EXPECT_LT(pose_error(outs[kInterceptStep].X_WT,
+                         script.object.X_WT_true(kInterceptStep * kPeriod, params, 0.08)),
+              kTol);
+  }
+  EXPECT_DOUBLE_EQ(drive_profile_r(DriveProfile::kQuintic, 0.5), 0.5);
+  EXPECT_DOUBLE_EQ(drive_profile_r(DriveProfile::kCosine, 0.5), 0.5);
+  EXPECT_EQ(drive_profile_r(DriveProfile::kQuintic, kNaN), 0.0);
+  EXPECT_EQ(drive_profile_r(DriveProfile::kQuintic, 2.0), 1.0);
+  EXPECT_EQ(drive_profile_r(DriveProfile::kCosine, -1.0), 0.0);
+}
+
+TEST(GraspSchema, InterceptIsOpenLoopNewPredictionsDoNotMoveIt) {
+  Script moved;
+  // From the step after the intercept starts, the host's predictions shift by 4 mm (the
+  // residual stays below the abort threshold): the open-loop move must not follow them.
+  moved.prediction_offset = [](int k) {
+    return k > kInterceptStep ? Vec3(0.004, -0.003, 0.0) : Vec3::Zero();
+  };
+  GraspSchema a({}, start_pose()), b({}, start_pose());
+  const auto ref = run(a, Script{}, kLiftStep);
+  const auto outs = run(b, moved, kLiftStep);
+  for (int k = 0; k < kLiftStep; ++k) {
+    EXPECT_EQ(outs[k].state, ref[k].state) << k;
+    EXPECT_TRUE(outs[k].X_WT.matrix() == ref[k].X_WT.matrix()) << k;
+  }
+}
+
+TEST(GraspSchema, GraspClosesWhileFollowingTheObjectThenLifts) {
+  const GraspSchemaParams params = test_params();
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, kLiftStep + 1);
+  // 0.15 s = 7.5 periods: GRASP holds for 8 steps, LIFT at the first step past the closing time.
+  for (int k = kContactStep; k < kLiftStep; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(outs[k].state, GraspState::kGrasp);
+    EXPECT_EQ(outs[k].gripper, GripperCommand::kClose);
+    EXPECT_LT(pose_error(outs[k].X_WT, script.object.X_WT_true(k * kPeriod, params)), kTol);
+  }
+  EXPECT_EQ(outs[kLiftStep].state, GraspState::kLift);
+  EXPECT_GE(kLiftStep * kPeriod - kContactStep * kPeriod, core::seconds_to_ticks(params.close_s));
+  EXPECT_LT((kLiftStep - 1) * kPeriod - kContactStep * kPeriod,
+            core::seconds_to_ticks(params.close_s));
+}
+
+TEST(GraspSchema, LiftRaisesTheToolByTheLiftHeightThenHolds) {
+  GraspSchemaParams params = test_params();
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, kDoneStep + 10);
+  const Pose X_W0 = script.object.X_WT_true(kLiftStep * kPeriod, params);
+  EXPECT_LT(pose_error(outs[kLiftStep].X_WT, X_W0), kTol) << "continuous with GRASP";
+  double z_prev = X_W0.translation().z();
+  for (int k = kLiftStep; k < kDoneStep + 10; ++k) {
+    SCOPED_TRACE(k);
+    const Pose& X = outs[k].X_WT;
+    EXPECT_EQ(outs[k].state, k < kDoneStep ? GraspState::kLift : GraspState::kDone);
+    EXPECT_EQ(outs[k].gripper, GripperCommand::kClose);
+    EXPECT_LT((X.translation().head<2>() - X_W0.translation().head<2>()).norm(), kTol);
+    EXPECT_LT((X.linear() - X_W0.linear()).norm(), kTol);
+    EXPECT_GE(X.translation().z(), z_prev - kTol);
+    z_prev = X.translation().z();
+  }
+  EXPECT_NEAR(outs[kDoneStep].X_WT.translation().z(), X_W0.translation().z() + 0.1, kTol);
+  EXPECT_NEAR(outs[kDoneStep + 9].X_WT.translation().z(), X_W0.translation().z() + 0.1, kTol);
+
+  params.lift_height_m = 0.05;
+  GraspSchema lower(params, start_pose());
+  const auto low = run(lower, script, kDoneStep + 1);
+  EXPECT_NEAR(low[kDoneStep].X_WT.translation().z(), X_W0.translation().z() + 0.05, kTol);
+}
+
+TEST(GraspSchema, TheLogListsEveryTransitionWithItsTickAndReason) {
+  Script script;
+  script.has_prediction = [](int k) { return k >= 2; };
+  script.residual = [](int k) { return k == 30 ? 0.02 : kQuiet; };
+  GraspSchema schema(test_params(), start_pose());
+  run(schema, script, 130);
+  struct Want {
+    int step;
+    GraspState from, to;
+    std::string reason_has;
+  };
+  // First prediction at step 2 → intercept at 26; spike at 30; back at 40; intercept at 64,
+  // contact at 84, closed at 92, lifted at 117.
+  const std::vector<Want> want = {
+      {2, GraspState::kAcquire, GraspState::kTrack, "first valid prediction"},
+      {26, GraspState::kTrack, GraspState::kIntercept, "for 25 consecutive steps; contact at tick"},
+      {30, GraspState::kIntercept, GraspState::kAbort, "residual 0.02 m > abort threshold 0.015"},
+      {40, GraspState::kAbort, GraspState::kTrack, "retreat"},
+      {64, GraspState::kTrack, GraspState::kIntercept, "contact at tick 10080000"},
+      {84, GraspState::kIntercept, GraspState::kGrasp, "contact time reached (tick 10080000)"},
+      {92, GraspState::kGrasp, GraspState::kLift, "jaws closed after 0.15 s"},
+      {117, GraspState::kLift, GraspState::kDone, "lifted 0.1 m"},
+  };
+  const auto& log = schema.log();
+  ASSERT_EQ(log.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(log[i].tick, want[i].step * kPeriod);
+    EXPECT_STREQ(to_string(log[i].from), to_string(want[i].from));
+    EXPECT_STREQ(to_string(log[i].to), to_string(want[i].to));
+    EXPECT_NE(log[i].reason.find(want[i].reason_has), std::string::npos) << log[i].reason;
+  }
+  EXPECT_EQ(*schema.contact_tick(), 84 * kPeriod);
+}
+
+TEST(GraspSchema, IsDeterministic) {
+  Script script;
+  script.has_prediction = [](int k) { return k % 4 != 1; };
+  script.residual = [](int k) { return k == 33 ? 0.03 : 0.0001 * (k % 7); };
+  GraspSchema a({}, start_pose()), b({}, start_pose());
+  const auto oa = run(a, script, 150), ob = run(b, script, 150);
+  for (int k = 0; k < 150; ++k) {
+    ASSERT_EQ(oa[k].state, ob[k].state) << k;
+    ASSERT_TRUE(oa[k].X_WT.matrix() == ob[k].X_WT.matrix()) << k;
+    ASSERT_EQ(oa[k].gripper, ob[k].gripper) << k;
+  }
+  ASSERT_EQ(a.log().size(), b.log().size());
+  EXPECT_EQ(a.log().size(), 8u);  // the run aborts once and completes
+  for (std::size_t i = 0; i < a.log().size(); ++i) {
+    EXPECT_EQ(a.log()[i].tick, b.log()[i].tick);
+    EXPECT_EQ(a.log()[i].reason, b.log()[i].reason);
+  }
+}
+
+TEST(GraspSchema, MissingPredictionsAreExtrapolatedAlongTheCircle) {
+  const GraspSchemaParams params = test_params();
+  Script script;
+  script.has_prediction = [](int k) { return k % 5 == 0; };
+  GraspSchema schema(params, start_pose());
+  const auto outs = run(schema, script, kDoneStep);
+  for (int k = 0; k < kInterceptStep; ++k) {
+    EXPECT_LT(pose_error(outs[k].X_WT, script.object.X_WT_true(k * kPeriod, params, 0.08)), kTol)
+        << k;
+  }
+  EXPECT_LT(
+      pose_error(outs[kContactStep].X_WT, script.object.X_WT_true(kContactStep * kPeriod, params)),
+      kTol);
+}
+
+TEST(GraspSchema, ExtrapolationFollowsTheCircleBothWaysAndTheLineWhenStraight) {
+  const CircleObject ccw;
+  for (const Ticks dt :
+       {Ticks{0}, kPeriod, 20 * kPeriod, -7 * kPeriod, 6 * core::kTicksPerSecond}) {
+    SCOPED_TRACE(dt);
+    const Ticks t0 = 3 * kPeriod;
+    const ObjectPrediction e = extrapolate_prediction(ccw.at(t0), t0 + dt);
+    const ObjectPrediction want = ccw.at(t0 + dt);
+    EXPECT_EQ(e.t, t0 + dt);
+    EXPECT_LT((e.p_W - want.p_W).norm(), kTol);
+    EXPECT_LT((e.v_W - want.v_W).norm(), kTol);
+    EXPECT_NEAR(std::remainder(e.heading_rad - want.heading_rad, 2 * std::numbers::pi), 0, kTol);
+    EXPECT_LE(std::abs(e.heading_rad), std::numbers::pi);
+
+    ObjectPrediction p = ccw.at(t0);  // run backwards along the same circle: κ flips sign
+    p.v_W = -p.v_W;
+    p.heading_rad += std::numbers::pi;
+    p.curvature_1pm = -p.curvature_1pm;
+    const ObjectPrediction back = extrapolate_prediction(p, t0 + dt);
+    EXPECT_LT((back.p_W - ccw.at(t0 - dt).p_W).norm(), kTol);
+  }
+  ObjectPrediction line;
+  line.p_W = Vec3(0.1, 0.2, 0.3);
+  line.v_W = Vec3(0.3, -0.4, 0.01);
+  line.heading_rad = std::atan2(-0.4, 0.3);
+  const ObjectPrediction l = extrapolate_prediction(line, 2 * core::kTicksPerSecond);
+  EXPECT_LT((l.p_W - (line.p_W + 2.0 * line.v_W)).norm(), 1e-12);
+  EXPECT_LT((l.v_W - line.v_W).norm(), 1e-15);
+  line.curvature_1pm = 1e-300;  // δ underflows: still the line, no NaN
+  EXPECT_LT((extrapolate_prediction(line, 2 * core::kTicksPerSecond).p_W - l.p_W).norm(), 1e-12);
+}
+
+TEST(GraspSchema, ArmSettlingGatesTheStableCountWhenTheToolIsMeasured) {
+  const GraspSchemaParams params = test_params();
+  Script script;
+  script.measured = [&](int k) -> std::optional<Pose> {
+    Pose X = script.object.X_WT_true(k * kPeriod, params, 0.08);  // at the hover command
+    if (k < 40) X.translation().x() += 0.05;                      // still on its way
+    if (k == 41) X.translation().y() += 0.009;                    // within 1 cm: settled
+    return X;
+  };
+  GraspSchema schema(params, start_pose());
+  const auto outs = run(schema, script, 70);
+  EXPECT_EQ(outs[39].stable_count, 0);
+  EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 40 + 24);
+}
+
+TEST(GraspSchema, ANonFiniteResidualDuringInterceptAborts) {
+  Script script;
+  script.residual = [](int k) {
+    return k == 30 ? std::numeric_limits<double>::infinity() : kQuiet;
+  };
+  GraspSchema schema(test_params(), start_pose());
+  const auto outs = run(schema, script, 32);
+  EXPECT_EQ(outs[29].state, GraspState::kIntercept);
+  EXPECT_EQ(outs[30].state, GraspState::kAbort);
+}
+
+TEST(GraspSchema, TimeGoingBackwardsIsAnError) {
+  GraspSchema schema(test_params(), start_pose());
+  const Script script;
+  schema.step(script.input(5));
+  schema.step(script.input(5));  // the same tick again is fine
+  try {
+    schema.step(script.input(4));
+    FAIL() << "expected core::Error";
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.source(), "grasp");
+    EXPECT_EQ(e.field(), "t");
+  }
+}
+
+TEST(GraspSchema, BadParamsNameTheField) {
+  struct Case {
+    std::string field;
+    std::function<void(GraspSchemaParams&)> set;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<Case> cases = {
+      {"safety_height_m", [](auto& p) { p.safety_height_m = 0.0; }},
+      {"safety_height_m", [](auto& p) { p.safety_height_m = kNaN; }},
+      {"grasp_height_m", [](auto& p) { p.grasp_height_m = -0.01; }},
+      {"grasp_height_m", [&](auto& p) { p.grasp_height_m = inf; }},
+      {"stable_residual_m", [](auto& p) { p.stable_residual_m = 0.0; }},
+      {"stable_residual_m", [](auto& p) { p.stable_residual_m = kNaN; }},
+      {"stable_steps", [](auto& p) { p.stable_steps = 0; }},
+      {"stable_steps", [](auto& p) { p.stable_steps = -3; }},
+      {"settle_tolerance_m", [](auto& p) { p.settle_tolerance_m = -1.0; }},
+      {"abort_residual_m", [](auto& p) { p.abort_residual_m = 0.004; }},  // < stable threshold
+      {"abort_residual_m", [](auto& p) { p.abort_residual_m = kNaN; }},
+      {"intercept_s", [](auto& p) { p.intercept_s = 0.0; }},
+      {"intercept_s", [](auto& p) { p.intercept_s = 1e-9; }},  // under one tick
+      {"intercept_s", [&](auto& p) { p.intercept_s = inf; }},
+      {"profile", [](auto& p) { p.profile = static_cast<DriveProfile>(7); }},
+      {"abort_retreat_s", [](auto& p) { p.abort_retreat_s = -0.1; }},
+      {"close_s", [](auto& p) { p.close_s = kNaN; }},
+      {"close_s", [](auto& p) { p.close_s = 6.0; }},
+      {"lift_height_m", [](auto& p) { p.lift_height_m = 0.0; }},
+      {"lift_height_m", [](auto& p) { p.lift_height_m = 0.6; }},
+      {"lift_s", [](auto& p) { p.lift_s = kNaN; }},
+  };
+  EXPECT_NO_THROW(GraspSchemaParams{}.validate());
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.field);
+    GraspSchemaParams p;
+    c.set(p);
+    try {
+      GraspSchema schema(p, start_pose());
+      ADD_FAILURE() << "expected core::Error";
+    } catch (const core::Error& e) {
+      EXPECT_EQ(e.source(), "grasp");
+      EXPECT_EQ(e.field(), c.field);
+      EXPECT_FALSE(e.expected().empty());
+    }
+  }
+  Pose bad = start_pose();
+  bad.translation().x() = kNaN;
+  try {
+    GraspSchema schema({}, bad);
+    ADD_FAILURE() << "expected core::Error";
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.field(), "X_WT_start");
+  }
+}
+
+TEST(GraspSchema, StepsWithoutATransitionDoNotAllocate) {
+  Script script;
+  script.has_prediction = [](int k) { return k >= 2 && k % 3 != 0; };
+  script.residual = [](int k) { return k == 30 ? 0.02 : kQuiet; };
+  script.measured = [&](int k) -> std::optional<Pose> {
+    return script.object.X_WT_true(k * kPeriod, test_params(), 0.08);
+  };
+  GraspSchema schema(test_params(), start_pose());
+  std::int64_t steady_allocs = 0, transition_allocs = 0;
+  int steady_steps = 0;
+  for (int k = 0; k < 140; ++k) {
+    const GraspSchemaInput in = script.input(k);
+    const std::size_t log_before = schema.log().size();
+    const auto before = bench::operator_new_calls();
+    const GraspSchemaOutput o = schema.step(in);
+    const auto allocs = bench::operator_new_calls() - before;
+    if (schema.log().size() == log_before) {
+      steady_allocs += allocs;
+      ++steady_steps;
+    } else {
+      transition_allocs += allocs;
+    }
+    ASSERT_TRUE(o.X_WT.matrix().allFinite());
+  }
+  EXPECT_EQ(schema.state(), GraspState::kDone);
+  EXPECT_GT(steady_steps, 120);
+  EXPECT_EQ(steady_allocs, 0);
+  EXPECT_GT(transition_allocs, 0) << "the counter is live: a log entry allocates its reason";
+}
+
+}  // namespace
+}  // namespace trackgrasp::control

@@ -1,0 +1,109 @@
+// `trackgrasp arm` (sim/arm_run.hpp): the whole arm side — link, trajectory generator, grasp
+// schema, IK, servos, gripper — on the default world and on a start in the bend.
+#include "trackgrasp/sim/arm_run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
+  const ArmRunResult r = run_arm(ArmRunConfig{});
+  const std::vector<std::string> want = {"ACQUIRE", "TRACK", "INTERCEPT", "GRASP", "LIFT", "DONE"};
+  ASSERT_EQ(r.transitions.size(), want.size() - 1);
+  for (std::size_t i = 0; i + 1 < want.size(); ++i) {
+    EXPECT_EQ(r.transitions[i].from, want[i]);
+    EXPECT_EQ(r.transitions[i].to, want[i + 1]);
+  }
+  const ArmSummary& s = r.summary;
+  EXPECT_TRUE(s.intercepted && s.closed && s.lifted);
+  // The intercept spans the straight-to-bend junction: the open-loop move (the paper's) lands
+  // a few mm across — under the 10 mm goal — and below the grasp point by at most 5 mm.
+  EXPECT_LT(std::abs(s.closure_cross_mm), 10.0);
+  EXPECT_LT(std::abs(s.closure_vertical_mm), 5.0);
+  EXPECT_LT(s.track_cross_rms_mm, 2.0);
+  EXPECT_EQ(s.ik_failures, 0u);
+  EXPECT_EQ(s.packets_accepted + s.packets_in_flight, s.packets_sent);  // nothing lost
+  // Lifted: the tool ends 0.1 m above where the jaws closed.
+  EXPECT_NEAR(r.rows.back().actual_tool_W.z(), 0.04 + 0.1, 0.005);
+}
+
+TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
+  ArmRunConfig c;
+  c.world.train.s0_m = c.world.track.straight_m;  // the start of the first half circle
+  const ArmSummary s = run_arm(c).summary;
+  ASSERT_TRUE(s.lifted);
+  EXPECT_LT(std::abs(s.closure_cross_mm), 2.0);
+  EXPECT_LT(std::abs(s.closure_along_mm), 2.0);
+  EXPECT_LT(std::abs(s.closure_vertical_mm), 2.0);
+  EXPECT_LT(s.closure_jaw_error_deg, 1.0);
+}
+
+TEST(ArmRun, LossyLinkIsCountedAndTheGraspStillHappens) {
+  ArmRunConfig c;
+  c.world.train.s0_m = c.world.track.straight_m;
+  c.control.link.drop_probability = 0.2;
+  c.control.link.corrupt_probability = 0.05;
+  c.control.link.jitter_s = 0.004;
+  c.host_noise_m = 0.001;
+  const ArmSummary s = run_arm(c).summary;
+  EXPECT_NEAR(static_cast<double>(s.packets_dropped) / s.packets_sent, 0.2, 0.06);
+  EXPECT_GT(s.packets_corrupted, 0u);
+  EXPECT_GE(s.packets_rejected, s.packets_corrupted);  // corrupt ones, and late ones
+  EXPECT_EQ(s.packets_accepted + s.packets_rejected + s.packets_in_flight,
+            s.packets_sent - s.packets_dropped);
+  EXPECT_TRUE(s.lifted);
+  EXPECT_LT(std::abs(s.closure_cross_mm), 10.0);
+}
+
+TEST(ArmRun, SameConfigSameBitsAndFilesAreWritten) {
+  ArmRunConfig c;
+  c.duration_s = 4.0;
+  c.host_noise_m = 0.002;
+  const ArmRunResult a = run_arm(c), b = run_arm(c);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_EQ(a.rows[i].actual_tool_W, b.rows[i].actual_tool_W);
+    EXPECT_EQ(a.rows[i].q_actual, b.rows[i].q_actual);
+  }
+  const auto dir = testing::make_scratch_dir("arm_run") / "out";
+  write_arm_run(a, dir);
+  std::ifstream ts(dir / "arm_timeseries.csv");
+  std::string line;
+  int lines = 0;
+  while (std::getline(ts, line)) ++lines;
+  EXPECT_EQ(lines, static_cast<int>(a.rows.size()) + 1);
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
+  EXPECT_EQ(j["lifted"].get<bool>(), a.summary.lifted);
+  EXPECT_EQ(j["packets"]["sent"].get<std::uint64_t>(), a.summary.packets_sent);
+  std::filesystem::remove_all(dir.parent_path());
+}
+
+TEST(ArmRun, BadConfigurationsNameTheField) {
+  auto field_of = [](ArmRunConfig c) {
+    try {
+      run_arm(c);
+    } catch (const core::Error& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  ArmRunConfig c;
+  c.duration_s = 0.0;
+  EXPECT_EQ(field_of(c), "duration_s");
+  c = {};
+  c.host_noise_m = -1.0;
+  EXPECT_EQ(field_of(c), "host_noise_m");
+  c = {};
+  c.control.gripper.closing_time_s = 0.3;  // the schema's close_s must match
+  EXPECT_EQ(field_of(c), "close_s");
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
