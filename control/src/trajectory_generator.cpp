@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "trackgrasp/control/jaw_alignment.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::control {
@@ -114,10 +115,24 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   last_.t = t;
   last_.object = estimate_at(t);
   last_.X_WT = planner_.tool_target(t, last_.object);
-  const IkChoice c = ik_for_tool(eq_, last_.X_WT, last_.q);
+  // The IK is seeded with the joints of the pose it solves (q6 without the jaws' half turn
+  // taken below), so that its branch choice is not swayed by that half turn.
+  const double previous_q6 = last_.q[5];
+  JointVector seed = last_.q;
+  seed[5] -= jaw_half_turns_;
+  const IkChoice c = ik_for_tool(eq_, last_.X_WT, seed);
   last_.status = c.status;
   if (ik_status_has_joints(c.status)) {
     last_.q = c.q;
+    // The parallel jaws are symmetric under a half turn about z_T: of q6 and q6 ± π, take the
+    // one nearest the current command inside the limits (the IK only knows q6 ± 2π), so the
+    // wrist never spins half a turn to reach a pose the gripper already has.
+    const core::Mat3& R = last_.X_WT.linear();
+    const JawAlignment jaw = jaw_q6_from_tool(std::atan2(R(1, 0), R(0, 0)), R, c.q[5], previous_q6);
+    if (jaw.status == JawAlignStatus::kOk) {
+      last_.q[5] = jaw.q6_rad;
+      jaw_half_turns_ = jaw.q6_rad - c.q[5];  // a multiple of π
+    }
   } else {
     ++ik_failures_;  // hold the last command: the arm stops rather than jumps
   }

@@ -63,15 +63,31 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(c.world.X_WS, c.world.gripper_length_m);
 
-  // Start: the open gripper hovering above the train's start, jaws across the track.
+  // Start: the open gripper hovering above the train's start, jaws across the track — of the
+  // two tool orientations that do that (x_T along or against the heading: the jaws are
+  // symmetric), the one whose q6 lies nearest the middle of its range, so that following the
+  // train does not soon run q6 into a limit (which forces a half turn of the wrist).
   const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
-  const core::Pose X_WT_start = core::make_pose(
-      control::R_WT_down_jaws_across(w0.train.track_point.heading_rad),
-      w0.train.X_WTrain.translation() +
-          Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m));
+  const Vec3 p_start = w0.train.X_WTrain.translation() +
+                       Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m);
   control::JointVector seed{};
   std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), seed.begin());
-  const control::IkChoice start = control::ik_for_tool(eq, X_WT_start, seed);
+  core::Pose X_WT_start = core::Pose::Identity();
+  control::IkChoice start;
+  start.status = control::IkStatus::kNoSolutionWithinLimits;
+  for (const double turn : {0.0, std::numbers::pi}) {
+    const core::Pose X = core::make_pose(
+        control::R_WT_down_jaws_across(w0.train.track_point.heading_rad + turn), p_start);
+    const control::IkChoice pick = control::ik_for_tool(eq, X, seed);
+    if (pick.status != control::IkStatus::kOk) continue;
+    const double mid =
+        0.5 * (control::kPuma560Joints[5].min_rad + control::kPuma560Joints[5].max_rad);
+    if (start.status != control::IkStatus::kOk ||
+        std::abs(pick.q[5] - mid) < std::abs(start.q[5] - mid)) {
+      start = pick;
+      X_WT_start = X;
+    }
+  }
   if (start.status != control::IkStatus::kOk)
     throw core::Error("arm", "start",
                       "a reachable hover pose above the train's start (IK: " +

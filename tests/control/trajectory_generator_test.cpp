@@ -184,6 +184,31 @@ TEST(TrajectoryGenerator, ResidualIsTheCrossTrackMissOfTheNewestPacket) {
   EXPECT_NEAR(last_residual, 0.02, 1e-9);
 }
 
+TEST(TrajectoryGenerator, AJawPoseTurnedByHalfATurnKeepsTheJointsTheJawsAreSymmetric) {
+  Rig rig;
+  struct TurningPlanner final : ToolPlanner {
+    double turn = 0.0;
+    core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+      const Vec3 x(std::cos(0.3 + turn), std::sin(0.3 + turn), 0.0), z(0, 0, -1);
+      core::Mat3 R;
+      R << x, z.cross(x), z;
+      return core::make_pose(R, Vec3(0.55, 0.05, 0.15));
+    }
+  } planner;
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, planner, kQStart);
+  const Ticks period = rig.params.period_ticks();
+  JointVector before{};
+  for (int k = 0; k < 5; ++k) before = task.step(k * period).q;
+  planner.turn = std::numbers::pi;  // the same gripper posture: x_T reversed, jaws the same
+  const JointCommand& after = task.step(5 * period);
+  ASSERT_EQ(after.status, IkStatus::kOk);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(after.q[i], before[i], 1e-9) << "joint " << i + 1;
+  // And back: still no wrist motion, and no branch change.
+  planner.turn = 0.0;
+  const JointCommand& back = task.step(6 * period);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(back.q[i], before[i], 1e-9) << "joint " << i + 1;
+}
+
 TEST(TrajectoryGenerator, MailboxKeepsTheNewestAndTheReaderRejectsOldPackets) {
   SetpointMailbox box;
   SetpointPacket a, b, out;

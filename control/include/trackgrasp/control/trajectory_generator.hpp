@@ -160,6 +160,7 @@ class TrajectoryTask {
   SetpointPacket newest_;
   core::Ticks newest_t_ = 0;  // capture + host horizon
   double residual_m_ = 0.0;
+  double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
   std::uint64_t used_ = 0, ik_failures_ = 0;
 };
