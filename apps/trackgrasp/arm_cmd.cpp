@@ -3,7 +3,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -18,6 +20,9 @@ struct ArmFlags {
   double duration_s = 15.0;
   double noise_m = 0.0;
   std::uint64_t seed = 1;
+  std::string vision = "perfect", filter = "best";
+  double pixel_noise_px = 0.5;
+  std::vector<std::string> params;
 };
 
 void run(const ArmFlags& f) {
@@ -29,6 +34,14 @@ void run(const ArmFlags& f) {
   c.duration_s = f.duration_s;
   c.host_noise_m = f.noise_m;
   c.seed = f.seed;
+  if (f.vision == "model") {
+    c.vision = sim::HostVision::kModel;
+  } else if (f.vision != "perfect") {
+    throw core::Error("--vision", f.vision, "perfect or model");
+  }
+  c.filter = f.filter;
+  c.filter_params = parse_filter_params(f.params);
+  c.pixel_noise_px = f.pixel_noise_px;
   c.validate();  // before any output
   const sim::ArmRunResult r = sim::run_arm(c);
   sim::write_arm_run(r, f.out);
@@ -66,7 +79,8 @@ void add_arm_command(CLI::App& app) {
       "Outputs: arm_timeseries.csv, transitions.csv, summary.json in --out.\n"
       "Examples:\n"
       "  trackgrasp arm --out arm/\n"
-      "  trackgrasp arm --scenario scenarios/default.yml --noise 0.002 --seed 3 --out arm/");
+      "  trackgrasp arm --scenario scenarios/default.yml --noise 0.002 --seed 3 --out arm/\n"
+      "  trackgrasp arm --vision model --filter best --pixel-noise 0.5 --duration 30 --out arm/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_option("--scenario", f->scenario, "Scenario YAML (world: and control: sections)")
       ->check(CLI::ExistingFile);
@@ -74,6 +88,15 @@ void add_arm_command(CLI::App& app) {
   cmd->add_option("--noise", f->noise_m, "σ (m) per axis on the host's predictions")
       ->capture_default_str();
   cmd->add_option("--seed", f->seed, "Seed of the noise")->capture_default_str();
+  cmd->add_option("--vision", f->vision,
+                  "perfect: the truth after the latency; model: projected into the default rig "
+                  "with pixel noise, triangulated and filtered")
+      ->capture_default_str();
+  cmd->add_option("--filter", f->filter, "--vision model: the host's tracking filter")
+      ->capture_default_str();
+  cmd->add_option("--param", f->params, "--vision model: filter parameter NAME=VALUE");
+  cmd->add_option("--pixel-noise", f->pixel_noise_px, "--vision model: σ per image axis, px")
+      ->capture_default_str();
   cmd->callback([f] { run(*f); });
 }
 

@@ -39,4 +39,24 @@ int parse_int(const std::string& text, const std::string& flag) {
   return v;
 }
 
+tracking::FilterParams parse_filter_params(const std::vector<std::string>& items) {
+  tracking::FilterParams p;
+  for (const auto& kv : items) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw core::Error("--param", kv, "expected NAME=VALUE");
+    const std::string value = kv.substr(eq + 1);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != value.size())
+      throw core::Error("--param", kv, "expected a number after '='");
+    p[kv.substr(0, eq)] = v;
+  }
+  return p;
+}
+
 }  // namespace trackgrasp::apps

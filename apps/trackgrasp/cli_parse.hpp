@@ -2,6 +2,9 @@
 // Small, strict parsers for flag values; each throws core::Error naming the flag.
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "trackgrasp/tracking/filter.hpp"
 
 namespace trackgrasp::apps {
 
@@ -20,5 +23,7 @@ Size parse_size(const std::string& text, const std::string& flag);
 Range parse_range(const std::string& text, const std::string& flag);
 /// A whole decimal number, nothing else.
 int parse_int(const std::string& text, const std::string& flag);
+/// --param NAME=VALUE items as filter parameters; throws core::Error("--param", item, ...).
+tracking::FilterParams parse_filter_params(const std::vector<std::string>& items);
 
 }  // namespace trackgrasp::apps

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/tracking/filter.hpp"
@@ -18,29 +19,9 @@ struct FilterFlags {
   std::vector<std::string> params;
 };
 
-tracking::FilterParams parse_params(const std::vector<std::string>& items) {
-  tracking::FilterParams p;
-  for (const auto& kv : items) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) throw core::Error("--param", kv, "expected NAME=VALUE");
-    const std::string value = kv.substr(eq + 1);
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != value.size())
-      throw core::Error("--param", kv, "expected a number after '='");
-    p[kv.substr(0, eq)] = v;
-  }
-  return p;
-}
-
 void run(const FilterFlags& f) {
   // Everything is checked before the output is opened: a bad run writes nothing.
-  auto filter = tracking::make_filter(f.filter, parse_params(f.params));
+  auto filter = tracking::make_filter(f.filter, parse_filter_params(f.params));
   const auto rows = tracking::read_measurement_csv(f.in);
   tracking::run_filter_to_csv(*filter, rows, f.horizon_s, f.out);
   std::size_t valid = 0;

@@ -1,10 +1,13 @@
 // `trackgrasp arm` (arm_run.hpp): host → link → trajectory generator → servos → gripper.
 #include "trackgrasp/sim/arm_run.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "trackgrasp/control/jaw_alignment.hpp"
@@ -13,6 +16,7 @@
 #include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
+#include "trackgrasp/tracking/triangulation.hpp"
 
 namespace trackgrasp::sim {
 namespace {
@@ -44,6 +48,74 @@ control::SetpointPacket host_packet(const ArmRunConfig& c, const world::OvalTrac
   return p;
 }
 
+/// The host in the vision-model mode: see HostVision::kModel.
+class ModelVisionHost {
+ public:
+  ModelVisionHost(const ArmRunConfig& c, const world::OvalTrack& track)
+      : c_(c),
+        track_(track),
+        rig_(render::default_rig(c.world)),
+        filter_(tracking::make_filter(c.filter, c.filter_params)),
+        delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
+        rng_(c.seed ^ 0x9e3779b97f4a7c15ULL) {}
+
+  /// Vision cycle at tick t: capture now, deliver the measurement captured latency ago to
+  /// the filter, and return the packet of its prediction (none until the filter has one).
+  std::optional<control::SetpointPacket> cycle(Ticks t, std::uint16_t seq) {
+    const world::WorldState w = world::world_state_at(c_.world, track_, t, world::ArmState{});
+    Capture cap;
+    cap.t = t;
+    const Vec3 centre = w.train.X_WTrain * Vec3(0, 0, 0.5 * c_.world.train.height_m);
+    std::normal_distribution<double> n(0.0, c_.pixel_noise_px);
+    for (int i = 0; i < 2; ++i) {
+      const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(i)];
+      core::Vec2 uv;
+      if (cam.project(centre, uv, true)) {
+        uv += core::Vec2(n(rng_), n(rng_));
+        if (uv.x() >= 0 && uv.y() >= 0 && uv.x() < cam.width && uv.y() < cam.height)
+          cap.uv[static_cast<std::size_t>(i)] = uv;
+      }
+    }
+    delay_[static_cast<std::size_t>(count_ % delay_.size())] = cap;
+    ++count_;
+    if (count_ < delay_.size()) return std::nullopt;  // the first result is still in the pipe
+    const Capture& old = delay_[static_cast<std::size_t>(count_ % delay_.size())];
+    const tracking::Triangulation tri =
+        tracking::triangulate(rig_, old.uv[0], old.uv[1], tracking::TriangulationMethod::kMidpoint);
+    std::optional<Vec3> m;
+    // The centroid sits at the train's centre; the schema wants the rail top under it.
+    if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+    filter_->update(old.t, m);
+    last_measurement_ = m;
+    const tracking::FilterOutput out =
+        filter_->predict(old.t + core::seconds_to_ticks(c_.control.trajectory.host_horizon_s));
+    if (!out.initialised) return std::nullopt;
+    control::SetpointPacket p;
+    p.seq = seq;
+    p.capture_tick = old.t;
+    p.p_W = out.p_W;
+    p.v_W = out.v_W;
+    p.heading_rad = out.heading_rad;
+    p.curvature_1pm = out.curvature_1pm;
+    return p;
+  }
+  const std::optional<Vec3>& last_measurement() const { return last_measurement_; }
+
+ private:
+  struct Capture {
+    Ticks t = 0;
+    std::array<std::optional<core::Vec2>, 2> uv;
+  };
+  const ArmRunConfig& c_;
+  const world::OvalTrack& track_;
+  core::StereoRig rig_;
+  std::unique_ptr<tracking::TrackingFilter> filter_;
+  std::vector<Capture> delay_;  // ring of latency + 1 captures
+  std::uint64_t count_ = 0;
+  std::mt19937_64 rng_;
+  std::optional<Vec3> last_measurement_;
+};
+
 }  // namespace
 
 void ArmRunConfig::validate() const {
@@ -54,6 +126,9 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "latency_cycles", "0 to 600 vision cycles");
   if (!(host_noise_m >= 0.0 && host_noise_m <= 0.1))
     throw core::Error("arm", "host_noise_m", "a noise σ in [0, 0.1] m");
+  if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
+    throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
+  tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter
 }
 
 ArmRunResult run_arm(const ArmRunConfig& c) {
@@ -102,22 +177,39 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::CommandRateLimiter limiter(start.q);
   control::Gripper gripper(c.control.gripper, 0);
   std::mt19937_64 rng(c.seed);
+  std::optional<ModelVisionHost> vision;
+  if (c.vision == HostVision::kModel) vision.emplace(c, track);
 
   ArmRunResult out;
   ArmSummary& sum = out.summary;
   const Ticks period = c.control.trajectory.period_ticks();
-  const Ticks step = servo.step_ticks();
   const Ticks end = core::seconds_to_ticks(c.duration_s);
   std::uint16_t seq = 0;
   std::size_t logged = 0;
   double tc2 = 0, ta2 = 0;
   std::size_t n_track = 0;
   bool was_closed = false;
-  for (Ticks t = 0; t <= end; t += step) {
-    if (t % core::kTicksPerCycle == 0 && t >= c.latency_cycles * core::kTicksPerCycle)
-      link.send(t, control::encode_packet(host_packet(c, track, t, seq++, rng)));
+  // Two event streams on integer ticks — vision cycles (1/60 s) and trajectory periods
+  // (20 ms) — which meet only every 0.1 s; the servo is integrated up to each event first.
+  Ticks next_vision = 0, next_period = 0;
+  while (true) {
+    const Ticks t = std::min(next_vision, next_period);
+    if (t > end) break;
+    servo.advance_to(t);
+    if (t == next_vision) {
+      next_vision += core::kTicksPerCycle;
+      if (vision) {
+        if (const auto p = vision->cycle(t, seq)) {
+          link.send(t, control::encode_packet(*p));
+          ++seq;
+        }
+      } else if (t >= c.latency_cycles * core::kTicksPerCycle) {
+        link.send(t, control::encode_packet(host_packet(c, track, t, seq++, rng)));
+      }
+    }
     reader.poll(t);
-    if (t % period == 0) {
+    if (t == next_period) {
+      next_period += period;
       const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
       planner.set_measured_tool(X_WT_actual);
       const control::JointCommand& cmd = task.step(t);
@@ -144,6 +236,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.commanded_tool_W = cmd.X_WT.translation();
       row.actual_tool_W = X_WT_actual.translation();
       row.residual_m = cmd.object.residual_m;
+      if (vision && vision->last_measurement()) {
+        row.measured = true;
+        row.measured_W = *vision->last_measurement();
+      }
       row.along_mm = 1e3 * d.dot(X_WTrain.linear().col(0));
       row.cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
       row.vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
@@ -183,7 +279,6 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         if (tr.to == control::GraspState::kDone) sum.lifted = true;
       }
     }
-    servo.advance_to(t + step);
   }
   sum.track_cross_rms_mm = rms(tc2, n_track);
   sum.track_along_rms_mm = rms(ta2, n_track);
@@ -213,13 +308,16 @@ void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
   {
     core::AtomicFile f(dir / "arm_timeseries.csv");
     auto& os = f.stream();
-    os << "t_s,state,train_x_m,train_y_m,train_z_m,pred_x_m,pred_y_m,pred_z_m,residual_m,"
+    os << "t_s,state,train_x_m,train_y_m,train_z_m,meas_x_m,meas_y_m,meas_z_m,pred_x_m,pred_y_m,"
+          "pred_z_m,residual_m,"
           "cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,vertical_mm,"
           "jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6\n";
     for (const ArmRow& row : r.rows) {
       os << shortest_text(row.t_s) << ',' << row.state;
-      for (const Vec3* v : {&row.train_W, &row.predicted_W})
-        for (int i = 0; i < 3; ++i) os << ',' << shortest_text((*v)[i]);
+      for (int i = 0; i < 3; ++i) os << ',' << shortest_text(row.train_W[i]);
+      for (int i = 0; i < 3; ++i)
+        os << ',' << (row.measured ? shortest_text(row.measured_W[i]) : "");
+      for (int i = 0; i < 3; ++i) os << ',' << shortest_text(row.predicted_W[i]);
       os << ',' << shortest_text(row.residual_m);
       for (const Vec3* v : {&row.commanded_tool_W, &row.actual_tool_W})
         for (int i = 0; i < 3; ++i) os << ',' << shortest_text((*v)[i]);

@@ -9,6 +9,7 @@
 
 #include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::sim {
 namespace {
@@ -103,6 +104,47 @@ TEST(ArmRun, BadConfigurationsNameTheField) {
   c = {};
   c.control.gripper.closing_time_s = 0.3;  // the schema's close_s must match
   EXPECT_EQ(field_of(c), "close_s");
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
+
+namespace trackgrasp::sim {
+namespace {
+
+TEST(ArmRunModelVision, MeasurementsAreTheTrainTriangulatedAfterTheLatencyAndRunsRepeat) {
+  ArmRunConfig c;
+  c.vision = HostVision::kModel;
+  c.duration_s = 6.0;
+  c.pixel_noise_px = 0.0;
+  const ArmRunResult a = run_arm(c);
+  // Without pixel noise the measurement is the train's rail-top point of 15 cycles ago (the
+  // newest vision cycle at or before the row), to the triangulation's rounding.
+  const world::OvalTrack track(c.world.track);
+  int checked = 0;
+  for (const ArmRow& row : a.rows) {
+    if (!row.measured) continue;
+    const auto t = core::seconds_to_ticks(row.t_s);
+    const auto vision_tick = t - t % core::kTicksPerCycle;
+    const auto capture = vision_tick - 15 * core::kTicksPerCycle;
+    const auto w = world::world_state_at(c.world, track, capture, world::ArmState{});
+    EXPECT_LT((row.measured_W - w.train.X_WTrain.translation()).norm(), 1e-6) << row.t_s;
+    ++checked;
+  }
+  EXPECT_GT(checked, 200);
+  EXPECT_GT(a.summary.packets_sent, 5u * 60u - 20u);  // one per vision cycle after the latency
+  c.pixel_noise_px = 0.5;
+  const ArmRunResult b1 = run_arm(c), b2 = run_arm(c);
+  ASSERT_EQ(b1.rows.size(), b2.rows.size());
+  for (std::size_t i = 0; i < b1.rows.size(); ++i)
+    EXPECT_EQ(b1.rows[i].actual_tool_W, b2.rows[i].actual_tool_W);
+}
+
+TEST(ArmRunModelVision, AnUnknownFilterIsAnError) {
+  ArmRunConfig c;
+  c.vision = HostVision::kModel;
+  c.filter = "kalmann";
+  EXPECT_THROW(run_arm(c), core::Error);
 }
 
 }  // namespace

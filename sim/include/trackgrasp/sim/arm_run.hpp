@@ -7,27 +7,42 @@
 // closes when the schema says so. It exercises every piece of control/ end to end and is the
 // closed loop of `trackgrasp sim` with perfect vision.
 //
-// Event order at each servo tick t (1 ms grid): (1) on a vision-cycle tick the host sends its
-// packet; (2) the reader polls the link; (3) on a trajectory tick the task steps (schema → TE →
-// IK), the command is rate-limited and handed to the servo, the gripper is commanded, a row is
-// logged; (4) servo and gripper advance to the next tick.
+// Events on integer ticks: vision cycles every 1/60 s (100000 ticks) and trajectory periods
+// every 20 ms (120000 ticks), which coincide every 0.1 s. At each event tick t, in this order:
+// (1) the servos are integrated up to t (whole 1 ms steps, servo.hpp's timing contract);
+// (2) on a vision cycle the host sends its packet; (3) the reader polls the link; (4) on a
+// trajectory period the task steps (schema → TE → IK), the command is rate-limited and handed
+// to the servos, the gripper is commanded and advanced, a row is logged.
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::sim {
+
+/// What the host knows of the train.
+enum class HostVision {
+  kPerfect,  // the truth at capture + host horizon (+ host_noise_m): the arm alone
+  kModel,    // vision model: the train's centre projected into both cameras of the default
+             // rig, pixel noise, the vision latency, midpoint triangulation, a tracking filter
+             // predicting capture + host horizon (issue 6's `model` mode)
+};
 
 struct ArmRunConfig {
   world::WorldParams world = world::default_world_params();
   control::ControlParams control = control::default_control_params();
   double duration_s = 15.0;
   int latency_cycles = 15;    // the PIPE's 0.25 s
-  double host_noise_m = 0.0;  // σ per axis on the packets' positions
+  double host_noise_m = 0.0;  // kPerfect: σ per axis on the packets' positions
   std::uint64_t seed = 1;
+  HostVision vision = HostVision::kPerfect;
+  double pixel_noise_px = 0.5;  // kModel: σ per image axis of each centroid
+  std::string filter = "best";  // kModel: tracking filter (tracking/filter.hpp)
+  tracking::FilterParams filter_params;
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
@@ -37,6 +52,8 @@ struct ArmRow {
   std::string state;
   core::Vec3 train_W, predicted_W, commanded_tool_W, actual_tool_W;
   double residual_m = 0.0;
+  bool measured = false;  // kModel: a triangulated measurement arrived this period's cycle
+  core::Vec3 measured_W;  // kModel: the newest (latency-delayed) measurement
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;  // tool x against the train's tangent, modulo 180°
   double jaw_opening_m = 0.0;
