@@ -51,6 +51,8 @@ void run(const ArmFlags& f) {
   for (const auto& tr : r.transitions)
     std::printf("  %7.3f s  %-9s -> %-9s  %s\n", tr.t_s, tr.from.c_str(), tr.to.c_str(),
                 tr.reason.c_str());
+  std::printf("host predictions (capture + horizon): RMS %.2f mm, cross-track %.2f mm\n",
+              s.host_prediction_rms_mm, s.host_prediction_cross_rms_mm);
   std::printf("TRACK: cross-track RMS %.2f mm (max %.2f), along-track RMS %.2f mm\n",
               s.track_cross_rms_mm, s.track_cross_max_mm, s.track_along_rms_mm);
   if (s.closed)

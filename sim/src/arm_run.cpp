@@ -192,19 +192,33 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   // Two event streams on integer ticks — vision cycles (1/60 s) and trajectory periods
   // (20 ms) — which meet only every 0.1 s; the servo is integrated up to each event first.
   Ticks next_vision = 0, next_period = 0;
+  const Ticks horizon = core::seconds_to_ticks(c.control.trajectory.host_horizon_s);
+  double hp2 = 0.0, hc2 = 0.0;
+  std::size_t n_hp = 0;
   while (true) {
     const Ticks t = std::min(next_vision, next_period);
     if (t > end) break;
     servo.advance_to(t);
     if (t == next_vision) {
       next_vision += core::kTicksPerCycle;
+      std::optional<control::SetpointPacket> packet;
       if (vision) {
-        if (const auto p = vision->cycle(t, seq)) {
-          link.send(t, control::encode_packet(*p));
-          ++seq;
-        }
+        packet = vision->cycle(t, seq);
       } else if (t >= c.latency_cycles * core::kTicksPerCycle) {
-        link.send(t, control::encode_packet(host_packet(c, track, t, seq++, rng)));
+        packet = host_packet(c, track, t, seq, rng);
+      }
+      if (packet) {
+        link.send(t, control::encode_packet(*packet));
+        ++seq;
+        const Ticks target = packet->capture_tick + horizon;
+        if (target >= 2 * core::kTicksPerSecond) {
+          const core::Pose X =
+              world::world_state_at(c.world, track, target, world::ArmState{}).train.X_WTrain;
+          const Vec3 e = packet->p_W - X.translation();
+          hp2 += e.squaredNorm();
+          hc2 += std::pow(e.dot(X.linear().col(1)), 2);
+          ++n_hp;
+        }
       }
     }
     reader.poll(t);
@@ -280,6 +294,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       }
     }
   }
+  sum.host_prediction_rms_mm = 1e3 * rms(hp2, n_hp);
+  sum.host_prediction_cross_rms_mm = 1e3 * rms(hc2, n_hp);
   sum.track_cross_rms_mm = rms(tc2, n_track);
   sum.track_along_rms_mm = rms(ta2, n_track);
   const control::SerialLink& l = link.unsafe_link();
@@ -349,6 +365,8 @@ void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
     j["closure_along_mm"] = s.closure_along_mm;
     j["closure_vertical_mm"] = s.closure_vertical_mm;
     j["closure_jaw_error_deg"] = s.closure_jaw_error_deg;
+    j["host_prediction_rms_mm"] = s.host_prediction_rms_mm;
+    j["host_prediction_cross_rms_mm"] = s.host_prediction_cross_rms_mm;
     j["track_cross_rms_mm"] = s.track_cross_rms_mm;
     j["track_cross_max_mm"] = s.track_cross_max_mm;
     j["track_along_rms_mm"] = s.track_along_rms_mm;

@@ -75,6 +75,9 @@ struct ArmSummary {
   std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
+  // The host's packets against the truth at their instant (capture + host horizon), after the
+  // first 2 s: the tracking filter's quality in the loop.
+  double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
   double sim_over_wall = 0.0;
 };
 
