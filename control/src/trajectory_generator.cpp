@@ -4,6 +4,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 
@@ -83,12 +84,17 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   const tracking::FilterOutput out = abg_->predict(e.t);
   e.valid = true;
   e.p_W = out.p_W;
-  e.v_W = out.v_W;
   e.extrapolated_s = core::ticks_to_seconds(e.t - newest_t_);
   e.stale = e.extrapolated_s > p_.max_extrapolation_s;
   // Heading: the packet's, turned by its curvature over the distance run since its instant.
   const double speed = newest_.v_W.head<2>().norm();
   e.heading_rad = newest_.heading_rad + newest_.curvature_1pm * speed * e.extrapolated_s;
+  // Velocity: the host's (its filter's, consistent with the heading and curvature it sent),
+  // turned with the heading. The α-β-γ's own velocity is a difference of noisy packet
+  // positions and carried that noise, the vertical included, into the open-loop intercept
+  // (`trackgrasp arm --vision model`: the intercept frame drifted by centimetres in z).
+  const double turn = e.heading_rad - newest_.heading_rad;
+  e.v_W = Eigen::AngleAxisd(turn, core::Vec3::UnitZ()) * newest_.v_W;
   e.curvature_1pm = newest_.curvature_1pm;
   e.seq = newest_.seq;
   e.residual_m = residual_m_;

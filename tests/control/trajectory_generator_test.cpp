@@ -100,6 +100,9 @@ TEST(TrajectoryGenerator, TracksTheObjectAndCommandsReachableJoints) {
     ASSERT_EQ(c.status, IkStatus::kOk);
     worst = std::max(worst, (c.object.p_W - obj.at(c.t)).norm());
     EXPECT_LT(c.object.residual_m, 0.001);  // smooth motion: the α-β-γ predicted each packet
+    // The velocity is the packet's turned along the circle: the truth's, tangent at c.t.
+    const double a = obj.v / obj.r * core::ticks_to_seconds(c.t);
+    EXPECT_LT((c.object.v_W - obj.v * Vec3(-std::sin(a), std::cos(a), 0.0)).norm(), 1e-6);  // f32
     // The joints put the tool where the planner asked.
     EXPECT_LT((rig.eq.X_WT(puma560_fk(c.q)).translation() - c.X_WT.translation()).norm(), 1e-9);
   });

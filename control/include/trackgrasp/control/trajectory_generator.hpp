@@ -102,11 +102,11 @@ class SetpointReader {
 
 /// What the trajectory task believes about the object at the tick it plans for.
 struct ObjectEstimate {
-  bool valid = false;  // at least one setpoint arrived
-  bool stale = false;  // the newest is older than max_extrapolation_s
-  core::Ticks t = 0;   // the instant this estimate is for (tick + lead)
-  core::Vec3 p_W = core::Vec3::Zero();
-  core::Vec3 v_W = core::Vec3::Zero();
+  bool valid = false;                   // at least one setpoint arrived
+  bool stale = false;                   // the newest is older than max_extrapolation_s
+  core::Ticks t = 0;                    // the instant this estimate is for (tick + lead)
+  core::Vec3 p_W = core::Vec3::Zero();  // the α-β-γ over packet positions, at t
+  core::Vec3 v_W = core::Vec3::Zero();  // the newest packet's velocity, turned with the heading
   double heading_rad = 0.0;  // the newest packet's, turned by curvature × distance since
   double curvature_1pm = 0.0;
   double extrapolated_s = 0.0;  // how far past the newest packet's instant
