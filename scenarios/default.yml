@@ -111,3 +111,4 @@ control:
     abort_retreat_s: 0.2
     lift_height_m: 0.1
     lift_s: 0.5
+    closed_loop_intercept: false  # true: INTERCEPT follows the latest prediction (ours)

@@ -183,9 +183,10 @@ void GraspSchema::transition(Ticks t, GraspState to, std::string reason) {
 }
 
 void GraspSchema::intercept_frames(Ticks t, GraspSchemaOutput& out) const {
-  // Open loop: the frame is the intercept's start prediction carried to t, never a newer one.
+  // Open loop (the paper's): the frame is the intercept's start prediction carried to t,
+  // never a newer one; closed loop: the latest prediction.
   out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
-  out.X_WF = X_WO_of(extrapolate_prediction(frozen_, t));
+  out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), t));
   out.X_FT = drive_->X_FT(out.r);
 }
 
@@ -258,7 +259,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     }
   }
   if (state_ == GraspState::kGrasp && t >= motion_t1_) {
-    const Pose X_WA = X_WO_of(extrapolate_prediction(frozen_, t)) * X_OG_;
+    const Pose X_WA = X_WO_of(extrapolate_prediction(motion_prediction(), t)) * X_OG_;
     Pose X_WB = X_WA;
     X_WB.translation().z() += params_.lift_height_m;
     drive_.emplace(X_WA, X_WB);
@@ -294,7 +295,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       out.X_FT = drive_->X_FT(out.r);
       break;
     case GraspState::kGrasp:
-      out.X_WF = X_WO_of(extrapolate_prediction(frozen_, t));
+      out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), t));
       out.X_FT = X_OG_;
       break;
     case GraspState::kLift:

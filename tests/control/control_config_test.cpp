@@ -57,6 +57,7 @@ TEST_F(ControlConfig, EveryPartIsRead) {
   EXPECT_EQ(p.grasp.safety_height_m, 0.06);
   EXPECT_EQ(p.grasp.stable_steps, 10);
   EXPECT_EQ(p.grasp.profile, DriveProfile::kCosine);
+  EXPECT_TRUE(p.grasp.closed_loop_intercept);
   EXPECT_NO_THROW(p.validate());
 }
 
@@ -73,6 +74,8 @@ TEST_F(ControlConfig, BadValuesNameFileAndDottedKey) {
       {"control: {gripper: {closing_time_s: 0}}", "control.gripper.closing_time_s"},
       {"control: {grasp: {profile: linear}}", "control.grasp.profile"},
       {"control: {grasp: {stable_steps: 2.5}}", "control.grasp.stable_steps"},
+      {"control: {grasp: {closed_loop_intercept: yes please}}",
+       "control.grasp.closed_loop_intercept"},
       {"control: {grasp: {safty_height_m: 0.1}}", "control.grasp.safty_height_m"},
       {"control: []", "control"},
   };

@@ -639,3 +639,41 @@ TEST(GraspSchema, StepsWithoutATransitionDoNotAllocate) {
 
 }  // namespace
 }  // namespace trackgrasp::control
+
+namespace trackgrasp::control {
+namespace {
+
+// Open loop (the paper's) ignores a prediction that changes during INTERCEPT; closed loop
+// follows it. A straight run along +x at 0.2 m/s; from the 5th intercept step on the host's
+// prediction moves 2 cm across (residual kept below the abort threshold).
+TEST(GraspSchema, ClosedLoopInterceptFollowsAChangedPredictionOpenLoopDoesNot) {
+  auto contact_y = [](bool closed) {
+    GraspSchemaParams p;
+    p.closed_loop_intercept = closed;
+    GraspSchema schema(p, core::make_pose(R_O_tool_down(), core::Vec3(0.5, 0.0, 0.2)));
+    const core::Ticks period = 20 * core::kTicksPerMillisecond;
+    int intercept_steps = 0;
+    double y = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const core::Ticks t = k * period;
+      GraspSchemaInput in;
+      in.t = t;
+      const double shift = intercept_steps >= 5 ? 0.02 : 0.0;
+      in.prediction =
+          ObjectPrediction{t, core::Vec3(0.4 + 0.2 * core::ticks_to_seconds(t), shift, 0.01),
+                           core::Vec3(0.2, 0, 0), 0.0, 0.0};
+      const GraspSchemaOutput out = schema.step(in);
+      if (out.state == GraspState::kIntercept) ++intercept_steps;
+      if (out.state == GraspState::kGrasp) {
+        y = out.X_WT.translation().y();
+        break;
+      }
+    }
+    return y;
+  };
+  EXPECT_NEAR(contact_y(false), 0.0, 1e-9);
+  EXPECT_NEAR(contact_y(true), 0.02, 1e-9);
+}
+
+}  // namespace
+}  // namespace trackgrasp::control

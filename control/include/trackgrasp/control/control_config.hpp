@@ -15,7 +15,7 @@
 //       grasp:      {safety_height_m: 0.08, grasp_height_m: 0.03, stable_residual_m: 0.005,
 //                    stable_steps: 25, settle_tolerance_m: 0.01, abort_residual_m: 0.015,
 //                    intercept_s: 0.6, profile: quintic, abort_retreat_s: 0.2,
-//                    lift_height_m: 0.1, lift_s: 0.5}
+//                    lift_height_m: 0.1, lift_s: 0.5, closed_loop_intercept: false}
 //
 // The schema's closing time is the gripper's (one value, gripper.closing_time_s). Errors are
 // core::Error(file, dotted key, expected) — unknown keys name the nearest valid one — and the

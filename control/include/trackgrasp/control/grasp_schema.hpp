@@ -91,6 +91,11 @@ struct GraspSchemaParams {
   double close_s = 0.15;       // the gripper's closing time: GRASP's duration; (0, 5]
   double lift_height_m = 0.1;  // LIFT raises the tool this much; (0, 0.5]
   double lift_s = 0.5;         // LIFT's duration; (0, 10]
+  /// false (the paper's schema): INTERCEPT and GRASP move in the object frame predicted at the
+  /// intercept's start, with no visual correction. true (ours, past the paper): they move in
+  /// the latest prediction's frame, so a prediction that improves during the 0.6 s move (the
+  /// train entering a bend the start prediction could not know) corrects it.
+  bool closed_loop_intercept = false;
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.
@@ -176,6 +181,10 @@ class GraspSchema {
  private:
   void transition(core::Ticks t, GraspState to, std::string reason);
   void intercept_frames(core::Ticks t, GraspSchemaOutput& out) const;  // r, X_WF, X_FT
+  /// The prediction INTERCEPT and GRASP move with: frozen_ (open loop) or latest_.
+  const ObjectPrediction& motion_prediction() const {
+    return params_.closed_loop_intercept ? latest_ : frozen_;
+  }
 
   GraspSchemaParams params_;
   core::Pose X_OG_, X_OH_;
