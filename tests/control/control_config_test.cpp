@@ -43,7 +43,7 @@ TEST_F(ControlConfig, EveryPartIsRead) {
             "  servo: {step_us: 500, natural_frequency_radps: 30, damping_ratio: 1.2}\n"
             "  gripper: {open_width_m: 0.1, closing_time_s: 0.2}\n"
             "  grasp: {safety_height_m: 0.06, stable_steps: 10, profile: cosine, lift_height_m: "
-            "0.12}\n"));
+            "0.12, closed_loop_intercept: true}\n"));
   EXPECT_EQ(p.link.baud, 9600);
   EXPECT_EQ(p.link.seed, 7u);
   EXPECT_EQ(p.link.drop_probability, 0.05);
