@@ -60,8 +60,10 @@ void run(const ArmFlags& f) {
         "closure at %.3f s: cross %.2f mm, along %.2f mm, vertical %.2f mm, jaws %.2f deg\n",
         s.time_of_closure_s, s.closure_cross_mm, s.closure_along_mm, s.closure_vertical_mm,
         s.closure_jaw_error_deg);
+  std::printf("%s%s\n", s.success ? "SUCCESS: grasped and lifted" : "FAILURE: ",
+              s.success ? "" : s.failure_reason.c_str());
   std::printf("%s; packets sent %llu, dropped %llu, corrupted %llu, rejected %llu; wrote %s\n",
-              s.lifted ? "lifted" : (s.closed ? "closed, not lifted" : "no grasp"),
+              s.schema_done ? "schema done" : (s.closed ? "jaws closed" : "no closure"),
               static_cast<unsigned long long>(s.packets_sent),
               static_cast<unsigned long long>(s.packets_dropped),
               static_cast<unsigned long long>(s.packets_corrupted),

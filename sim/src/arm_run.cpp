@@ -16,6 +16,7 @@
 #include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
+#include "trackgrasp/sim/grasp_contact.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
 
 namespace trackgrasp::sim {
@@ -180,6 +181,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   std::optional<ModelVisionHost> vision;
   if (c.vision == HostVision::kModel) vision.emplace(c, track);
 
+  using core::shortest_text;
   ArmRunResult out;
   ArmSummary& sum = out.summary;
   const Ticks period = c.control.trajectory.period_ticks();
@@ -189,6 +191,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   double tc2 = 0, ta2 = 0;
   std::size_t n_track = 0;
   bool was_closed = false;
+  bool held = false;  // the jaws closed on the train (check_closure passed)
+  double closure_z = 0.0;
+  constexpr double kLiftCheckM = 0.05;  // DESIGN §8: lifted when it rose this much
+  const double table_z = c.world.table.centre_W.z();
   // Two event streams on integer ticks — vision cycles (1/60 s) and trajectory periods
   // (20 ms) — which meet only every 0.1 s; the servo is integrated up to each event first.
   Ticks next_vision = 0, next_period = 0;
@@ -257,9 +263,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.along_mm = 1e3 * d.dot(X_WTrain.linear().col(0));
       row.cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
       row.vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
-      const Vec3 xt = X_WT_actual.linear().col(0), xo = X_WTrain.linear().col(0);
-      const double cosang = std::abs(xt.head<2>().normalized().dot(xo.head<2>().normalized()));
-      row.jaw_error_deg = std::acos(std::min(1.0, cosang)) * 180.0 / std::numbers::pi;
+      row.jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
       row.jaw_opening_m = gripper.opening_m();
       row.q_actual = servo.q();
       // TRACK once the arm has settled on the hover (the schema's stable count runs): the
@@ -270,9 +274,32 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         sum.track_cross_max_mm = std::max(sum.track_cross_max_mm, std::abs(row.cross_mm));
         ++n_track;
       }
+      // Contact (DESIGN §8): a finger touching the train while the jaws are still open knocks
+      // it off; the tips must never go below the table.
+      if (sum.failure_reason.empty()) {
+        if (gripper.state() == control::GripperState::kOpen &&
+            fingers_touch_train(X_WT_actual, gripper.opening_m(), X_WTrain, c.world.train)) {
+          sum.failure_reason =
+              "a finger hit the train before the jaws closed (t = " + shortest_text(row.t_s) +
+              " s)";
+        } else if (X_WT_actual.translation().z() < table_z) {
+          sum.failure_reason = "tool into the table (t = " + shortest_text(row.t_s) + " s)";
+        }
+      }
+      if (held && !sum.lifted && X_WT_actual.translation().z() >= closure_z + kLiftCheckM)
+        sum.lifted = true;
       const bool closed_now = gripper.state() == control::GripperState::kClosed;
       if (closed_now && !was_closed && !sum.closed) {
         sum.closed = true;
+        closure_z = X_WT_actual.translation().z();
+        const ClosureCheck check = check_closure(X_WT_actual, X_WTrain, c.world.train,
+                                                 c.control.gripper.open_width_m, table_z);
+        if (sum.failure_reason.empty()) {
+          if (check.ok)
+            held = true;
+          else
+            sum.failure_reason = check.reason;
+        }
         sum.time_of_closure_s = row.t_s;
         sum.closure_cross_mm = row.cross_mm;
         sum.closure_along_mm = row.along_mm;
@@ -290,10 +317,15 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
           sum.intercepted = true;
           sum.time_to_intercept_s = core::ticks_to_seconds(tr.tick);
         }
-        if (tr.to == control::GraspState::kDone) sum.lifted = true;
+        if (tr.to == control::GraspState::kDone) sum.schema_done = true;
       }
     }
   }
+  sum.success = sum.failure_reason.empty() && held && sum.lifted;
+  if (sum.failure_reason.empty() && !sum.success)
+    sum.failure_reason = !sum.intercepted ? "tracking never became stable"
+                         : !sum.closed    ? "the jaws never closed"
+                                          : "not lifted 0.05 m before the run ended";
   sum.host_prediction_rms_mm = 1e3 * rms(hp2, n_hp);
   sum.host_prediction_cross_rms_mm = 1e3 * rms(hc2, n_hp);
   sum.track_cross_rms_mm = rms(tc2, n_track);
@@ -356,6 +388,9 @@ void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
   {
     const ArmSummary& s = r.summary;
     nlohmann::ordered_json j;
+    j["success"] = s.success;
+    j["failure_reason"] = s.failure_reason;
+    j["schema_done"] = s.schema_done;
     j["intercepted"] = s.intercepted;
     j["closed"] = s.closed;
     j["lifted"] = s.lifted;

@@ -16,7 +16,8 @@ TEST(ArmCli, RunsTheMotorProgramsAndWritesItsFiles) {
   const auto r = run_command({TRACKGRASP_CLI, "arm", "--out", out.string(), "--duration", "4"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("LIFT      -> DONE"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("lifted;"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("schema done;"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAILURE: jaws"), std::string::npos) << r.out;  // open loop at the junction
   for (const char* f : {"arm_timeseries.csv", "transitions.csv", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   std::filesystem::remove_all(dir);

@@ -23,9 +23,13 @@ TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
     EXPECT_EQ(r.transitions[i].to, want[i + 1]);
   }
   const ArmSummary& s = r.summary;
-  EXPECT_TRUE(s.intercepted && s.closed && s.lifted);
+  EXPECT_TRUE(s.intercepted && s.closed && s.schema_done);
   // The intercept spans the straight-to-bend junction: the open-loop move (the paper's) lands
-  // a few mm across — under the 10 mm goal — and below the grasp point by at most 5 mm.
+  // a few mm across — under the 10 mm goal — but the jaws close turned against the train,
+  // which DESIGN §8 counts as a failed grasp.
+  EXPECT_FALSE(s.success);
+  EXPECT_NE(s.failure_reason.find("deg off the train's axis"), std::string::npos)
+      << s.failure_reason;
   EXPECT_LT(std::abs(s.closure_cross_mm), 10.0);
   EXPECT_LT(std::abs(s.closure_vertical_mm), 5.0);
   EXPECT_LT(s.track_cross_rms_mm, 2.0);
@@ -39,11 +43,21 @@ TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
   ArmRunConfig c;
   c.world.train.s0_m = c.world.track.straight_m;  // the start of the first half circle
   const ArmSummary s = run_arm(c).summary;
-  ASSERT_TRUE(s.lifted);
+  ASSERT_TRUE(s.success) << s.failure_reason;
+  EXPECT_TRUE(s.lifted);
   EXPECT_LT(std::abs(s.closure_cross_mm), 2.0);
   EXPECT_LT(std::abs(s.closure_along_mm), 2.0);
   EXPECT_LT(std::abs(s.closure_vertical_mm), 2.0);
   EXPECT_LT(s.closure_jaw_error_deg, 1.0);
+}
+
+TEST(ArmRun, TheClosedLoopInterceptGraspsWhereTheOpenLoopOneMisses) {
+  ArmRunConfig c;
+  c.control.grasp.closed_loop_intercept = true;
+  const ArmSummary s = run_arm(c).summary;
+  EXPECT_TRUE(s.success) << s.failure_reason;
+  EXPECT_LT(std::abs(s.closure_cross_mm), 2.0);
+  EXPECT_LT(s.closure_jaw_error_deg, 5.0);
 }
 
 TEST(ArmRun, LossyLinkIsCountedAndTheGraspStillHappens) {
@@ -59,7 +73,7 @@ TEST(ArmRun, LossyLinkIsCountedAndTheGraspStillHappens) {
   EXPECT_GE(s.packets_rejected, s.packets_corrupted);  // corrupt ones, and late ones
   EXPECT_EQ(s.packets_accepted + s.packets_rejected + s.packets_in_flight,
             s.packets_sent - s.packets_dropped);
-  EXPECT_TRUE(s.lifted);
+  EXPECT_TRUE(s.success) << s.failure_reason;
   EXPECT_LT(std::abs(s.closure_cross_mm), 10.0);
 }
 

@@ -66,7 +66,13 @@ struct ArmTransition {
 };
 
 struct ArmSummary {
+  /// DESIGN §8 (sim/grasp_contact.hpp): success = at jaw closure the train lay between the
+  /// jaws, aligned within 5°, tips below its top and above the table, no finger touched it
+  /// before, and it then rose 0.05 m with the gripper (`lifted`). failure_reason says why not.
+  bool success = false;
+  std::string failure_reason;
   bool intercepted = false, closed = false, lifted = false;
+  bool schema_done = false;  // the schema reached DONE (it does not know whether it holds a train)
   double time_to_intercept_s = -1.0, time_of_closure_s = -1.0;
   double closure_cross_mm = 0.0, closure_along_mm = 0.0, closure_vertical_mm = 0.0;
   double closure_jaw_error_deg = 0.0;
