@@ -175,7 +175,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::GraspSchemaPlanner planner(c.control.grasp, X_WT_start);
   control::TrajectoryTask task(c.control.trajectory, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
-  control::CommandRateLimiter limiter(start.q);
+  // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)
+  // must not slow the other joints: scaling all of them (kScaleAll) made the tool lag and
+  // swing 9 cm across during TRACK in --vision model runs, and a finger hit the train.
+  control::CommandRateLimiter limiter(start.q, control::RateLimitMode::kPerJoint);
   control::Gripper gripper(c.control.gripper, 0);
   std::mt19937_64 rng(c.seed);
   std::optional<ModelVisionHost> vision;

@@ -154,6 +154,21 @@ TEST(ArmRunModelVision, MeasurementsAreTheTrainTriangulatedAfterTheLatencyAndRun
     EXPECT_EQ(b1.rows[i].actual_tool_W, b2.rows[i].actual_tool_W);
 }
 
+TEST(ArmRunModelVision, ClosedLoopWithTheBestFilterGraspsSeedsTheOpenLoopMisses) {
+  // Seed 2 once failed by a knock-off during TRACK: a forced half turn of q6 slowed every
+  // joint (the command was rate-limited as a whole) and the tool swung 9 cm across.
+  for (const std::uint64_t seed : {2u, 4u, 10u}) {
+    ArmRunConfig c;
+    c.vision = HostVision::kModel;
+    c.duration_s = 30.0;
+    c.seed = seed;
+    c.control.grasp.closed_loop_intercept = true;
+    const ArmSummary s = run_arm(c).summary;
+    EXPECT_TRUE(s.success) << "seed " << seed << ": " << s.failure_reason;
+    EXPECT_LT(s.host_prediction_rms_mm, 12.0) << seed;
+  }
+}
+
 TEST(ArmRunModelVision, AnUnknownFilterIsAnError) {
   ArmRunConfig c;
   c.vision = HostVision::kModel;
