@@ -44,7 +44,7 @@ void run(const ArmFlags& f) {
   c.pixel_noise_px = f.pixel_noise_px;
   c.validate();  // before any output
   const sim::ArmRunResult r = sim::run_arm(c);
-  sim::write_arm_run(r, f.out);
+  const auto pngs = sim::write_arm_run(r, f.out);
   const sim::ArmSummary& s = r.summary;
   std::printf("arm: %.1f s simulated (%.0fx real time), %zu periods, %zu transitions\n",
               c.duration_s, s.sim_over_wall, r.rows.size(), r.transitions.size());
@@ -68,6 +68,10 @@ void run(const ArmFlags& f) {
               static_cast<unsigned long long>(s.packets_dropped),
               static_cast<unsigned long long>(s.packets_corrupted),
               static_cast<unsigned long long>(s.packets_rejected), f.out.c_str());
+  if (pngs.empty())
+    std::fprintf(stderr, "arm: gnuplot not found or failed: scripts written, PNGs not\n");
+  else
+    std::printf("plots: arm_setpoints_xyz.png, arm_xy.png\n");
 }
 
 }  // namespace

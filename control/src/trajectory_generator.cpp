@@ -25,6 +25,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "abg_theta", "a fading-memory parameter in (0, 1)");
   if (!(max_extrapolation_s > 0.0 && max_extrapolation_s <= 10.0))
     throw core::Error("trajectory", "max_extrapolation_s", "a time in (0, 10] s");
+  if (!std::isfinite(min_tool_z_m))
+    throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
 }
 
 core::Ticks TrajectoryGeneratorParams::period_ticks() const {
@@ -121,6 +123,10 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   last_.t = t;
   last_.object = estimate_at(t);
   last_.X_WT = planner_.tool_target(t, last_.object);
+  if (last_.X_WT.translation().z() < p_.min_tool_z_m) {  // never into the table
+    last_.X_WT.translation().z() = p_.min_tool_z_m;
+    ++floor_clamps_;
+  }
   // The IK is seeded with the joints of the pose it solves (q6 without the jaws' half turn
   // taken below), so that its branch choice is not swayed by that half turn.
   const double previous_q6 = last_.q[5];

@@ -10,6 +10,7 @@
 #include <optional>
 #include <random>
 
+#include "plot_scripts.hpp"
 #include "trackgrasp/control/jaw_alignment.hpp"
 #include "trackgrasp/control/schema_planner.hpp"
 #include "trackgrasp/core/atomic_file.hpp"
@@ -24,6 +25,12 @@ namespace {
 
 using core::Ticks;
 using core::Vec3;
+
+constexpr double kToolFloorMarginM = 0.005;  // the tips stay this far above the table
+// The vision host sends nothing until its filter has this many measurements: a filter's first
+// predictions 0.35 s ahead come from a two-point velocity and put the set point metres off
+// (measured: 0.3 m under the table at t = 0.3 s).
+constexpr int kHostWarmupMeasurements = 30;
 
 double rms(double sum2, std::size_t n) {
   return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;
@@ -88,6 +95,8 @@ class ModelVisionHost {
     if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
     filter_->update(old.t, m);
     last_measurement_ = m;
+    if (m) ++measurements_;
+    if (measurements_ < kHostWarmupMeasurements) return std::nullopt;
     const tracking::FilterOutput out =
         filter_->predict(old.t + core::seconds_to_ticks(c_.control.trajectory.host_horizon_s));
     if (!out.initialised) return std::nullopt;
@@ -115,6 +124,7 @@ class ModelVisionHost {
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::optional<Vec3> last_measurement_;
+  int measurements_ = 0;
 };
 
 }  // namespace
@@ -173,7 +183,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::SetpointMailbox mailbox;
   control::SetpointReader reader(link, mailbox);
   control::GraspSchemaPlanner planner(c.control.grasp, X_WT_start);
-  control::TrajectoryTask task(c.control.trajectory, eq, mailbox, planner, start.q);
+  control::TrajectoryGeneratorParams tg = c.control.trajectory;
+  tg.min_tool_z_m = c.world.table.centre_W.z() + kToolFloorMarginM;  // never into the table
+  control::TrajectoryTask task(tg, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
   // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)
   // must not slow the other joints: scaling all of them (kScaleAll) made the tool lag and
@@ -342,6 +354,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.packets_rejected =
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
+  sum.floor_clamps = task.floor_clamps();
   sum.servo_clipped = static_cast<std::uint64_t>(servo.clipped_commands());
   sum.rate_limited = static_cast<std::uint64_t>(limiter.limited_commands());
   const double wall =
@@ -350,7 +363,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   return out;
 }
 
-void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
+std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
+                                                 const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
@@ -412,12 +426,19 @@ void write_arm_run(const ArmRunResult& r, const std::filesystem::path& dir) {
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};
     j["ik_failures"] = s.ik_failures;
+    j["floor_clamps"] = s.floor_clamps;
     j["servo_clipped_commands"] = s.servo_clipped;
     j["rate_limited_commands"] = s.rate_limited;
     core::AtomicFile f(dir / "summary.json");
     f.stream() << j.dump(2) << '\n';
     f.commit();
   }
+  std::vector<std::filesystem::path> pngs;
+  for (const char* plot : {"arm_setpoints_xyz", "arm_xy"}) {
+    const std::filesystem::path png = dir / (std::string(plot) + ".png");
+    if (detail::run_plot(plot, dir, "datafile='arm_timeseries.csv'", png)) pngs.push_back(png);
+  }
+  return pngs;
 }
 
 }  // namespace trackgrasp::sim

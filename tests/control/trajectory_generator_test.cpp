@@ -212,6 +212,23 @@ TEST(TrajectoryGenerator, AJawPoseTurnedByHalfATurnKeepsTheJointsTheJawsAreSymme
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(back.q[i], before[i], 1e-9) << "joint " << i + 1;
 }
 
+TEST(TrajectoryGenerator, TargetsBelowTheSafetyFloorAreRaisedAndCounted) {
+  Rig rig;
+  rig.params.min_tool_z_m = 0.005;
+  HoverPlanner under(-0.1);  // 0.1 m below the object: into the table
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, under, kQStart);
+  SetpointPacket p;
+  p.p_W = Vec3(0.58, 0.0, 0.01);
+  rig.mailbox.post(p);
+  const JointCommand& c = task.step(0);
+  EXPECT_DOUBLE_EQ(c.X_WT.translation().z(), 0.005);
+  EXPECT_EQ(task.floor_clamps(), 1u);
+  HoverPlanner above(0.08);
+  TrajectoryTask fine(rig.params, rig.eq, rig.mailbox, above, kQStart);
+  fine.step(0);
+  EXPECT_EQ(fine.floor_clamps(), 0u);
+}
+
 TEST(TrajectoryGenerator, MailboxKeepsTheNewestAndTheReaderRejectsOldPackets) {
   SetpointMailbox box;
   SetpointPacket a, b, out;

@@ -47,6 +47,10 @@ struct TrajectoryGeneratorParams {
   double lead_s = 0.0;               // the object is wanted at t + lead
   double abg_theta = 0.5;            // fading-memory parameter of the α-β-γ extrapolator
   double max_extrapolation_s = 0.5;  // beyond this without a packet: stale
+  /// Safety floor: a planner target below this height (W z of the tool, the jaw tips) is
+  /// raised to it and counted (TrajectoryTask::floor_clamps). The arm loop sets it to the table
+  /// top plus a margin; the default leaves targets alone.
+  double min_tool_z_m = -1e9;
   /// Throws core::Error("trajectory", field, expected).
   void validate() const;
   core::Ticks period_ticks() const;
@@ -149,6 +153,7 @@ class TrajectoryTask {
   std::uint64_t setpoints_used() const { return used_; }
   const TrajectoryGeneratorParams& params() const { return p_; }
   std::uint64_t ik_failures() const { return ik_failures_; }
+  std::uint64_t floor_clamps() const { return floor_clamps_; }
 
  private:
   TrajectoryGeneratorParams p_;
@@ -162,7 +167,7 @@ class TrajectoryTask {
   double residual_m_ = 0.0;
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
-  std::uint64_t used_ = 0, ik_failures_ = 0;
+  std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0;
 };
 
 /// The threaded mode: the two bodies on their own threads, ticks from a steady clock that

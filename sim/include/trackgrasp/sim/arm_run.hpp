@@ -81,6 +81,7 @@ struct ArmSummary {
   std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
+  std::uint64_t floor_clamps = 0;  // set points raised to the table floor
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
@@ -95,8 +96,11 @@ struct ArmRunResult {
 
 ArmRunResult run_arm(const ArmRunConfig& config);
 
-/// Writes arm_timeseries.csv, transitions.csv and summary.json into out_dir (created),
-/// each atomically.
-void write_arm_run(const ArmRunResult& result, const std::filesystem::path& out_dir);
+/// Writes arm_timeseries.csv, transitions.csv and summary.json into out_dir (created), each
+/// atomically, and with gnuplot on the PATH arm_setpoints_xyz.png (x, y, z of the set points
+/// against time: the paper's Figs. 15–17) and arm_xy.png (set points over the train's path:
+/// Fig. 18), their scripts beside them. Returns the PNGs written.
+std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& result,
+                                                 const std::filesystem::path& out_dir);
 
 }  // namespace trackgrasp::sim
