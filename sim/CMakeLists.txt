@@ -1,5 +1,5 @@
-# sim/: the headless simulations: filter-eval, the arm loop (`trackgrasp arm`); the full
-# closed loop of DESIGN §3 next.
+# sim/: the headless simulations: filter-eval, the closed loop (`trackgrasp sim`, `trackgrasp arm`),
+# sweeps.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
                   trackgrasp::control trackgrasp::render
                   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
@@ -15,3 +15,15 @@ add_custom_command(
   DEPENDS ${plot_scripts} ${CMAKE_CURRENT_SOURCE_DIR}/embed_plot_scripts.cmake
   COMMENT "Embedding gnuplot scripts")
 target_sources(trackgrasp_sim PRIVATE ${embedded})
+
+# The built-in default scenario (`--scenario default`) is scenarios/default.yaml, compiled in so
+# that the file in the repository and the default the binary runs cannot drift apart.
+set(default_scenario ${PROJECT_SOURCE_DIR}/scenarios/default.yaml)
+set(embedded_scenario ${CMAKE_CURRENT_BINARY_DIR}/default_scenario_embedded.cpp)
+add_custom_command(
+  OUTPUT ${embedded_scenario}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_scenario} -DIN=${default_scenario}
+          -DSYMBOL=kDefaultScenarioYaml -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${default_scenario} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding scenarios/default.yaml")
+target_sources(trackgrasp_sim PRIVATE ${embedded_scenario})

@@ -45,33 +45,12 @@ void run(const ArmFlags& f) {
   c.validate();  // before any output
   const sim::ArmRunResult r = sim::run_arm(c);
   const auto pngs = sim::write_arm_run(r, f.out);
-  const sim::ArmSummary& s = r.summary;
-  std::printf("arm: %.1f s simulated (%.0fx real time), %zu periods, %zu transitions\n",
-              c.duration_s, s.sim_over_wall, r.rows.size(), r.transitions.size());
-  for (const auto& tr : r.transitions)
-    std::printf("  %7.3f s  %-9s -> %-9s  %s\n", tr.t_s, tr.from.c_str(), tr.to.c_str(),
-                tr.reason.c_str());
-  std::printf("host predictions (capture + horizon): RMS %.2f mm, cross-track %.2f mm\n",
-              s.host_prediction_rms_mm, s.host_prediction_cross_rms_mm);
-  std::printf("TRACK: cross-track RMS %.2f mm (max %.2f), along-track RMS %.2f mm\n",
-              s.track_cross_rms_mm, s.track_cross_max_mm, s.track_along_rms_mm);
-  if (s.closed)
-    std::printf(
-        "closure at %.3f s: cross %.2f mm, along %.2f mm, vertical %.2f mm, jaws %.2f deg\n",
-        s.time_of_closure_s, s.closure_cross_mm, s.closure_along_mm, s.closure_vertical_mm,
-        s.closure_jaw_error_deg);
-  std::printf("%s%s\n", s.success ? "SUCCESS: grasped and lifted" : "FAILURE: ",
-              s.success ? "" : s.failure_reason.c_str());
-  std::printf("%s; packets sent %llu, dropped %llu, corrupted %llu, rejected %llu; wrote %s\n",
-              s.schema_done ? "schema done" : (s.closed ? "jaws closed" : "no closure"),
-              static_cast<unsigned long long>(s.packets_sent),
-              static_cast<unsigned long long>(s.packets_dropped),
-              static_cast<unsigned long long>(s.packets_corrupted),
-              static_cast<unsigned long long>(s.packets_rejected), f.out.c_str());
+  std::fputs(sim::run_report(r, c.duration_s).c_str(), stdout);
+  std::printf("wrote %s\n", f.out.c_str());
   if (pngs.empty())
     std::fprintf(stderr, "arm: gnuplot not found or failed: scripts written, PNGs not\n");
   else
-    std::printf("plots: arm_setpoints_xyz.png, arm_xy.png\n");
+    std::printf("plots: arc_length.png, setpoints_xyz.png, track_xy.png\n");
 }
 
 }  // namespace
@@ -84,10 +63,11 @@ void add_arm_command(CLI::App& app) {
       "the vision latency, over the serial link to the trajectory generator (grasp schema,\n"
       "transform equation, IK), the joint servos and the gripper.");
   cmd->footer(
-      "Outputs: arm_timeseries.csv, transitions.csv, summary.json in --out.\n"
+      "Outputs: timeseries.csv (one row per vision cycle), transitions.csv, summary.json in "
+      "--out.\n"
       "Examples:\n"
       "  trackgrasp arm --out arm/\n"
-      "  trackgrasp arm --scenario scenarios/default.yml --noise 0.002 --seed 3 --out arm/\n"
+      "  trackgrasp arm --scenario scenarios/default.yaml --noise 0.002 --seed 3 --out arm/\n"
       "  trackgrasp arm --vision model --filter best --pixel-noise 0.5 --duration 30 --out arm/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_option("--scenario", f->scenario, "Scenario YAML (world: and control: sections)")

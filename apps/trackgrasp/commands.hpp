@@ -12,5 +12,6 @@ void add_filter_command(CLI::App& app);
 void add_kin_command(CLI::App& app);
 void add_filter_eval_command(CLI::App& app);
 void add_arm_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

@@ -92,7 +92,7 @@ void add_render_command(CLI::App& app) {
   cmd->footer(
       "Examples:\n"
       "  trackgrasp render --cycles 60 --out frames\n"
-      "  trackgrasp render --scenario scenarios/default.yml --cycles 600 --out run --video\n"
+      "  trackgrasp render --scenario scenarios/default.yaml --cycles 600 --out run --video\n"
       "  trackgrasp render --cycles 10 --out left --camera 0 --gl egl --distort\n"
       "Writes camN_CCCCCC.png per camera per cycle (or camN.avi with --video, MJPG at 60 fps),\n"
       "ground_truth.csv "

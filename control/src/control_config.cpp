@@ -123,7 +123,10 @@ void ControlParams::validate() const {
 ControlParams default_control_params() { return ControlParams{}; }
 
 ControlParams load_control_params(const std::filesystem::path& scenario_file) {
-  const YamlReader r(scenario_file);
+  return load_control_params(YamlReader(scenario_file));
+}
+
+ControlParams load_control_params(const core::YamlReader& r) {
   ControlParams p = default_control_params();
   const YAML::Node c = r.section(r.load(), "control");
   const YamlFields f = r.mapping(c, "control", {"link", "trajectory", "servo", "gripper", "grasp"});

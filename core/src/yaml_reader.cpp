@@ -69,7 +69,14 @@ std::string nearest_key(const std::string& name, const std::vector<std::string>&
 YamlReader::YamlReader(std::filesystem::path file)
     : file_(std::move(file)), file_string_(file_.string()) {}
 
+YamlReader::YamlReader(std::filesystem::path file, YAML::Node document)
+    : file_(std::move(file)),
+      file_string_(file_.string()),
+      document_(YAML::Clone(document)),
+      in_memory_(true) {}
+
 YAML::Node YamlReader::load() const {
+  if (in_memory_) return YAML::Clone(document_);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file_, ec))
     fail("", "cannot open the file (expected a scenario YAML file)");

@@ -23,7 +23,10 @@ using Reader = core::YamlReader;
 }  // namespace
 
 RenderParams load_render_params(const std::filesystem::path& scenario_file) {
-  const Reader rd(scenario_file);
+  return load_render_params(Reader(scenario_file));
+}
+
+RenderParams load_render_params(const core::YamlReader& rd) {
   RenderParams p;
   const YAML::Node r = rd.section(rd.load(), "render");
   if (!r.IsDefined() || r.IsNull()) return p;
@@ -69,7 +72,12 @@ RenderParams load_render_params(const std::filesystem::path& scenario_file) {
 
 core::StereoRig load_rig(const std::filesystem::path& scenario_file,
                          const world::WorldParams& world, const RenderParams& params) {
-  const Reader rd(scenario_file);
+  return load_rig(Reader(scenario_file), world, params);
+}
+
+core::StereoRig load_rig(const core::YamlReader& rd, const world::WorldParams& world,
+                         const RenderParams& params) {
+  const std::filesystem::path& scenario_file = rd.path();
   const YAML::Node c = rd.section(rd.load(), "cameras");
   if (!c.IsDefined() || c.IsNull()) return default_rig(world, params.width, params.height);
   rd.mapping(c, "cameras", {"rig_file", "camera0", "camera1"});

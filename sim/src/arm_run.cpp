@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -19,6 +20,7 @@
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/sim/grasp_contact.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
+#include "vision_host.hpp"
 
 namespace trackgrasp::sim {
 namespace {
@@ -27,10 +29,15 @@ using core::Ticks;
 using core::Vec3;
 
 constexpr double kToolFloorMarginM = 0.005;  // the tips stay this far above the table
-// The vision host sends nothing until its filter has this many measurements: a filter's first
-// predictions 0.35 s ahead come from a two-point velocity and put the set point metres off
-// (measured: 0.3 m under the table at t = 0.3 s).
-constexpr int kHostWarmupMeasurements = 30;
+
+/// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
+/// every random source of a run (vision noise, the link) and components stay independent.
+std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
+  std::uint64_t z = component + 0x9e3779b97f4a7c15ULL * (run + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
 
 double rms(double sum2, std::size_t n) {
   return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;
@@ -56,77 +63,6 @@ control::SetpointPacket host_packet(const ArmRunConfig& c, const world::OvalTrac
   return p;
 }
 
-/// The host in the vision-model mode: see HostVision::kModel.
-class ModelVisionHost {
- public:
-  ModelVisionHost(const ArmRunConfig& c, const world::OvalTrack& track)
-      : c_(c),
-        track_(track),
-        rig_(render::default_rig(c.world)),
-        filter_(tracking::make_filter(c.filter, c.filter_params)),
-        delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
-        rng_(c.seed ^ 0x9e3779b97f4a7c15ULL) {}
-
-  /// Vision cycle at tick t: capture now, deliver the measurement captured latency ago to
-  /// the filter, and return the packet of its prediction (none until the filter has one).
-  std::optional<control::SetpointPacket> cycle(Ticks t, std::uint16_t seq) {
-    const world::WorldState w = world::world_state_at(c_.world, track_, t, world::ArmState{});
-    Capture cap;
-    cap.t = t;
-    const Vec3 centre = w.train.X_WTrain * Vec3(0, 0, 0.5 * c_.world.train.height_m);
-    std::normal_distribution<double> n(0.0, c_.pixel_noise_px);
-    for (int i = 0; i < 2; ++i) {
-      const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(i)];
-      core::Vec2 uv;
-      if (cam.project(centre, uv, true)) {
-        uv += core::Vec2(n(rng_), n(rng_));
-        if (uv.x() >= 0 && uv.y() >= 0 && uv.x() < cam.width && uv.y() < cam.height)
-          cap.uv[static_cast<std::size_t>(i)] = uv;
-      }
-    }
-    delay_[static_cast<std::size_t>(count_ % delay_.size())] = cap;
-    ++count_;
-    if (count_ < delay_.size()) return std::nullopt;  // the first result is still in the pipe
-    const Capture& old = delay_[static_cast<std::size_t>(count_ % delay_.size())];
-    const tracking::Triangulation tri =
-        tracking::triangulate(rig_, old.uv[0], old.uv[1], tracking::TriangulationMethod::kMidpoint);
-    std::optional<Vec3> m;
-    // The centroid sits at the train's centre; the schema wants the rail top under it.
-    if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
-    filter_->update(old.t, m);
-    last_measurement_ = m;
-    if (m) ++measurements_;
-    if (measurements_ < kHostWarmupMeasurements) return std::nullopt;
-    const tracking::FilterOutput out =
-        filter_->predict(old.t + core::seconds_to_ticks(c_.control.trajectory.host_horizon_s));
-    if (!out.initialised) return std::nullopt;
-    control::SetpointPacket p;
-    p.seq = seq;
-    p.capture_tick = old.t;
-    p.p_W = out.p_W;
-    p.v_W = out.v_W;
-    p.heading_rad = out.heading_rad;
-    p.curvature_1pm = out.curvature_1pm;
-    return p;
-  }
-  const std::optional<Vec3>& last_measurement() const { return last_measurement_; }
-
- private:
-  struct Capture {
-    Ticks t = 0;
-    std::array<std::optional<core::Vec2>, 2> uv;
-  };
-  const ArmRunConfig& c_;
-  const world::OvalTrack& track_;
-  core::StereoRig rig_;
-  std::unique_ptr<tracking::TrackingFilter> filter_;
-  std::vector<Capture> delay_;  // ring of latency + 1 captures
-  std::uint64_t count_ = 0;
-  std::mt19937_64 rng_;
-  std::optional<Vec3> last_measurement_;
-  int measurements_ = 0;
-};
-
 }  // namespace
 
 void ArmRunConfig::validate() const {
@@ -140,6 +76,16 @@ void ArmRunConfig::validate() const {
   if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
     throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
   tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter
+  for (std::size_t i = 0; i < dropouts.size(); ++i) {
+    const Dropout& d = dropouts[i];
+    const std::string key = "dropouts[" + std::to_string(i) + "]";
+    if (!(std::isfinite(d.start_s) && d.start_s >= 0.0))
+      throw core::Error("arm", key + ".start_s", "a start time ≥ 0 s");
+    if (!(d.duration_s > 0.0 && d.duration_s <= 3600.0))
+      throw core::Error("arm", key + ".duration_s", "a duration in (0, 3600] s");
+    if (d.camera < -1 || d.camera > 1)
+      throw core::Error("arm", key + ".camera", "0, 1 or both (−1)");
+  }
 }
 
 ArmRunResult run_arm(const ArmRunConfig& c) {
@@ -179,7 +125,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
                       "a reachable hover pose above the train's start (IK: " +
                           std::string(control::to_string(start.status)) + ")");
 
-  control::SharedLink link(c.control.link);
+  control::SerialLinkParams link_params = c.control.link;
+  link_params.seed = mix_seed(link_params.seed, c.seed);
+  control::SharedLink link(link_params);
   control::SetpointMailbox mailbox;
   control::SetpointReader reader(link, mailbox);
   control::GraspSchemaPlanner planner(c.control.grasp, X_WT_start);
@@ -193,7 +141,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::CommandRateLimiter limiter(start.q, control::RateLimitMode::kPerJoint);
   control::Gripper gripper(c.control.gripper, 0);
   std::mt19937_64 rng(c.seed);
-  std::optional<ModelVisionHost> vision;
+  std::optional<detail::VisionHost> vision;
   if (c.vision == HostVision::kModel) vision.emplace(c, track);
 
   using core::shortest_text;
@@ -201,9 +149,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   ArmSummary& sum = out.summary;
   const Ticks period = c.control.trajectory.period_ticks();
   const Ticks end = core::seconds_to_ticks(c.duration_s);
+  out.rows.reserve(static_cast<std::size_t>(end / core::kTicksPerCycle) + 1);
   std::uint16_t seq = 0;
   std::size_t logged = 0;
-  double tc2 = 0, ta2 = 0;
+  double tc2 = 0, ta2 = 0, t32 = 0;
   std::size_t n_track = 0;
   bool was_closed = false;
   bool held = false;  // the jaws closed on the train (check_closure passed)
@@ -216,15 +165,26 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   const Ticks horizon = core::seconds_to_ticks(c.control.trajectory.host_horizon_s);
   double hp2 = 0.0, hc2 = 0.0;
   std::size_t n_hp = 0;
+  const auto train_at = [&](Ticks tick) {
+    return world::world_state_at(c.world, track, tick, world::ArmState{}).train.X_WTrain;
+  };
+  control::JointCommand last_cmd;  // held between trajectory periods (for the rows)
+  last_cmd.q = start.q;
+  last_cmd.X_WT = X_WT_start;
   while (true) {
     const Ticks t = std::min(next_vision, next_period);
     if (t > end) break;
+    const bool vision_tick = t == next_vision;
     servo.advance_to(t);
-    if (t == next_vision) {
+    const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
+    const core::Pose X_WTrain = train_at(t);
+    if (vision_tick) {
       next_vision += core::kTicksPerCycle;
       std::optional<control::SetpointPacket> packet;
       if (vision) {
-        packet = vision->cycle(t, seq);
+        world::WorldState now;
+        now.train.X_WTrain = X_WTrain;
+        packet = vision->cycle(t, now, seq);
       } else if (t >= c.latency_cycles * core::kTicksPerCycle) {
         packet = host_packet(c, track, t, seq, rng);
       }
@@ -233,8 +193,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         ++seq;
         const Ticks target = packet->capture_tick + horizon;
         if (target >= 2 * core::kTicksPerSecond) {
-          const core::Pose X =
-              world::world_state_at(c.world, track, target, world::ArmState{}).train.X_WTrain;
+          const core::Pose X = train_at(target);
           const Vec3 e = packet->p_W - X.translation();
           hp2 += e.squaredNorm();
           hc2 += std::pow(e.dot(X.linear().col(1)), 2);
@@ -245,10 +204,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     reader.poll(t);
     if (t == next_period) {
       next_period += period;
-      const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
       planner.set_measured_tool(X_WT_actual);
-      const control::JointCommand& cmd = task.step(t);
-      const control::RateLimitedCommand& shaped = limiter.shape(cmd.q, period);
+      last_cmd = task.step(t);
+      const control::RateLimitedCommand& shaped = limiter.shape(last_cmd.q, period);
       servo.set_command(shaped.q, shaped.qd_radps);
       const control::GraspSchemaOutput& so = planner.last();
       const bool closing = gripper.state() == control::GripperState::kClosing ||
@@ -256,85 +214,113 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       if (so.gripper == control::GripperCommand::kClose && !closing)
         gripper.command_close(t, c.world.train.width_m);
       if (so.gripper == control::GripperCommand::kOpen && closing) gripper.command_open(t);
-      gripper.advance_to(t);
+    }
+    gripper.advance_to(t);
 
-      // The row: where the actual tool is against the true grasp point.
-      const world::WorldState w = world::world_state_at(c.world, track, t, world::ArmState{});
-      const core::Pose& X_WTrain = w.train.X_WTrain;
-      const Vec3 grasp = X_WTrain * Vec3(0, 0, c.control.grasp.grasp_height_m);
-      const Vec3 d = X_WT_actual.translation() - grasp;
-      ArmRow row;
-      row.t_s = core::ticks_to_seconds(t);
-      row.state = control::to_string(so.state);
-      row.train_W = X_WTrain.translation();
-      row.predicted_W = cmd.object.p_W;
-      row.commanded_tool_W = cmd.X_WT.translation();
-      row.actual_tool_W = X_WT_actual.translation();
-      row.residual_m = cmd.object.residual_m;
-      if (vision && vision->last_measurement()) {
-        row.measured = true;
-        row.measured_W = *vision->last_measurement();
-      }
-      row.along_mm = 1e3 * d.dot(X_WTrain.linear().col(0));
-      row.cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
-      row.vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
-      row.jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
-      row.jaw_opening_m = gripper.opening_m();
-      row.q_actual = servo.q();
-      // TRACK once the arm has settled on the hover (the schema's stable count runs): the
-      // approach from the start pose is not tracking.
-      if (so.state == control::GraspState::kTrack && so.stable_count > 0) {
-        tc2 += row.cross_mm * row.cross_mm;
-        ta2 += row.along_mm * row.along_mm;
-        sum.track_cross_max_mm = std::max(sum.track_cross_max_mm, std::abs(row.cross_mm));
-        ++n_track;
-      }
-      // Contact (DESIGN §8): a finger touching the train while the jaws are still open knocks
-      // it off; the tips must never go below the table.
-      if (sum.failure_reason.empty()) {
-        if (gripper.state() == control::GripperState::kOpen &&
-            fingers_touch_train(X_WT_actual, gripper.opening_m(), X_WTrain, c.world.train)) {
-          sum.failure_reason =
-              "a finger hit the train before the jaws closed (t = " + shortest_text(row.t_s) +
-              " s)";
-        } else if (X_WT_actual.translation().z() < table_z) {
-          sum.failure_reason = "tool into the table (t = " + shortest_text(row.t_s) + " s)";
-        }
-      }
-      if (held && !sum.lifted && X_WT_actual.translation().z() >= closure_z + kLiftCheckM)
-        sum.lifted = true;
-      const bool closed_now = gripper.state() == control::GripperState::kClosed;
-      if (closed_now && !was_closed && !sum.closed) {
-        sum.closed = true;
-        closure_z = X_WT_actual.translation().z();
-        const ClosureCheck check = check_closure(X_WT_actual, X_WTrain, c.world.train,
-                                                 c.control.gripper.open_width_m, table_z);
-        if (sum.failure_reason.empty()) {
-          if (check.ok)
-            held = true;
-          else
-            sum.failure_reason = check.reason;
-        }
-        sum.time_of_closure_s = row.t_s;
-        sum.closure_cross_mm = row.cross_mm;
-        sum.closure_along_mm = row.along_mm;
-        sum.closure_vertical_mm = row.vertical_mm;
-        sum.closure_jaw_error_deg = row.jaw_error_deg;
-      }
-      was_closed = closed_now;
-      out.rows.push_back(row);
-      const auto& log = planner.schema().log();
-      for (; logged < log.size(); ++logged) {
-        const control::GraspTransition& tr = log[logged];
-        out.transitions.push_back({core::ticks_to_seconds(tr.tick), control::to_string(tr.from),
-                                   control::to_string(tr.to), tr.reason});
-        if (tr.to == control::GraspState::kIntercept && !sum.intercepted) {
-          sum.intercepted = true;
-          sum.time_to_intercept_s = core::ticks_to_seconds(tr.tick);
-        }
-        if (tr.to == control::GraspState::kDone) sum.schema_done = true;
+    // Where the actual tool is against the true grasp point.
+    const Vec3 grasp = X_WTrain * Vec3(0, 0, c.control.grasp.grasp_height_m);
+    const Vec3 d = X_WT_actual.translation() - grasp;
+    const double along_mm = 1e3 * d.dot(X_WTrain.linear().col(0));
+    const double cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
+    const double vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
+    const double t_s = core::ticks_to_seconds(t);
+    // Contact (DESIGN §8), at every event: a finger touching the train while the jaws are
+    // still open knocks it off; the tips must never go below the table.
+    if (sum.failure_reason.empty()) {
+      if (gripper.state() == control::GripperState::kOpen &&
+          fingers_touch_train(X_WT_actual, gripper.opening_m(), X_WTrain, c.world.train)) {
+        sum.failure_reason =
+            "a finger hit the train before the jaws closed (t = " + shortest_text(t_s) + " s)";
+      } else if (X_WT_actual.translation().z() < table_z) {
+        sum.failure_reason = "tool into the table (t = " + shortest_text(t_s) + " s)";
       }
     }
+    if (held && !sum.lifted && X_WT_actual.translation().z() >= closure_z + kLiftCheckM)
+      sum.lifted = true;
+    const bool closed_now = gripper.state() == control::GripperState::kClosed;
+    if (closed_now && !was_closed && !sum.closed) {
+      sum.closed = true;
+      closure_z = X_WT_actual.translation().z();
+      const ClosureCheck check = check_closure(X_WT_actual, X_WTrain, c.world.train,
+                                               c.control.gripper.open_width_m, table_z);
+      if (sum.failure_reason.empty()) {
+        if (check.ok)
+          held = true;
+        else
+          sum.failure_reason = check.reason;
+      }
+      sum.time_of_closure_s = t_s;
+      sum.closure_cross_mm = cross_mm;
+      sum.closure_along_mm = along_mm;
+      sum.closure_vertical_mm = vertical_mm;
+      sum.closure_3d_mm = 1e3 * d.norm();
+      sum.closure_jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
+    }
+    was_closed = closed_now;
+
+    const control::GraspSchemaOutput& so = planner.last();
+    const auto& log = planner.schema().log();
+    for (; logged < log.size(); ++logged) {
+      const control::GraspTransition& tr = log[logged];
+      out.transitions.push_back({core::ticks_to_seconds(tr.tick), control::to_string(tr.from),
+                                 control::to_string(tr.to), tr.reason});
+      if (tr.to == control::GraspState::kIntercept && !sum.intercepted) {
+        sum.intercepted = true;
+        sum.time_to_intercept_s = core::ticks_to_seconds(tr.tick);
+      }
+      if (tr.to == control::GraspState::kDone) sum.schema_done = true;
+    }
+    if (!vision_tick) continue;
+
+    // The row of this vision cycle (reads state only).
+    ArmRow row;
+    row.t_s = t_s;
+    row.state = control::to_string(so.state);
+    row.train_W = X_WTrain.translation();
+    row.predicted_W = last_cmd.object.p_W;
+    row.commanded_tool_W = last_cmd.X_WT.translation();
+    row.actual_tool_W = X_WT_actual.translation();
+    row.residual_m = last_cmd.object.residual_m;
+    if (vision && vision->last().readout) {
+      const detail::HostCycleLog& h = vision->last();
+      row.capture_t_s = core::ticks_to_seconds(h.capture_tick);
+      for (int i = 0; i < 2; ++i)
+        if (h.uv[static_cast<std::size_t>(i)]) {
+          row.uv_px[static_cast<std::size_t>(2 * i)] = h.uv[static_cast<std::size_t>(i)]->x();
+          row.uv_px[static_cast<std::size_t>(2 * i + 1)] = h.uv[static_cast<std::size_t>(i)]->y();
+        }
+      row.truth_at_capture_W = train_at(h.capture_tick).translation();
+      if (h.measurement_W) {
+        row.measured = true;
+        row.measured_W = *h.measurement_W;
+      }
+      row.estimate_valid = h.estimate_valid;
+      row.estimate_W = h.estimate_p_W;
+      row.estimate_v_W = h.estimate_v_W;
+      row.sent = h.sent;
+      row.host_prediction_W = h.predicted_W;
+    }
+    row.along_mm = along_mm;
+    row.cross_mm = cross_mm;
+    row.vertical_mm = vertical_mm;
+    row.jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
+    row.jaw_opening_m = gripper.opening_m();
+    row.q_actual = servo.q();
+    // TRACK once the arm has settled on the hover (the schema's stable count runs): the
+    // approach from the start pose is not tracking.
+    if (so.state == control::GraspState::kTrack && so.stable_count > 0) {
+      tc2 += cross_mm * cross_mm;
+      ta2 += along_mm * along_mm;
+      // 3-D against the hover point (the grasp point + the safety height) TRACK aims at.
+      const double d3 =
+          std::hypot(cross_mm, along_mm, vertical_mm - 1e3 * c.control.grasp.safety_height_m);
+      t32 += d3 * d3;
+      sum.track_cross_max_mm = std::max(sum.track_cross_max_mm, std::abs(cross_mm));
+      sum.track_along_max_mm = std::max(sum.track_along_max_mm, std::abs(along_mm));
+      sum.track_3d_max_mm = std::max(sum.track_3d_max_mm, d3);
+      ++n_track;
+    }
+    out.rows.push_back(std::move(row));
   }
   sum.success = sum.failure_reason.empty() && held && sum.lifted;
   if (sum.failure_reason.empty() && !sum.success)
@@ -345,6 +331,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.host_prediction_cross_rms_mm = 1e3 * rms(hc2, n_hp);
   sum.track_cross_rms_mm = rms(tc2, n_track);
   sum.track_along_rms_mm = rms(ta2, n_track);
+  sum.track_3d_rms_mm = rms(t32, n_track);
   const control::SerialLink& l = link.unsafe_link();
   sum.packets_sent = l.sent();
   sum.packets_dropped = l.dropped();
@@ -371,26 +358,55 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     throw core::Error(dir.string(), "--out", "a directory that can be created");
   using core::shortest_text;
   {
-    core::AtomicFile f(dir / "arm_timeseries.csv");
+    core::AtomicFile f(dir / "timeseries.csv");
     auto& os = f.stream();
-    os << "t_s,state,train_x_m,train_y_m,train_z_m,meas_x_m,meas_y_m,meas_z_m,pred_x_m,pred_y_m,"
-          "pred_z_m,residual_m,"
-          "cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,vertical_mm,"
-          "jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6\n";
+    os << "t_s,state,train_x_m,train_y_m,train_z_m,capture_t_s,u0_px,v0_px,u1_px,v1_px,"
+          "meas_x_m,meas_y_m,meas_z_m,truth_capture_x_m,truth_capture_y_m,truth_capture_z_m,"
+          "est_x_m,est_y_m,est_z_m,est_vx_mps,est_vy_mps,est_vz_mps,"
+          "host_pred_x_m,host_pred_y_m,host_pred_z_m,tg_pred_x_m,tg_pred_y_m,tg_pred_z_m,"
+          "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
+          "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
+          "meas_step_m,est_step_m,true_step_m\n";
+    const auto vec = [&](bool valid, const Vec3& v) {
+      for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
+    };
+    const ArmRow* prev = nullptr;  // the previous row with a readout (for the steps)
     for (const ArmRow& row : r.rows) {
+      const bool readout = row.capture_t_s >= 0.0;
       os << shortest_text(row.t_s) << ',' << row.state;
-      for (int i = 0; i < 3; ++i) os << ',' << shortest_text(row.train_W[i]);
-      for (int i = 0; i < 3; ++i)
-        os << ',' << (row.measured ? shortest_text(row.measured_W[i]) : "");
-      for (int i = 0; i < 3; ++i) os << ',' << shortest_text(row.predicted_W[i]);
+      vec(true, row.train_W);
+      os << ',' << (readout ? shortest_text(row.capture_t_s) : "");
+      for (const double uv : row.uv_px) os << ',' << (uv >= 0.0 ? shortest_text(uv) : "");
+      vec(row.measured, row.measured_W);
+      vec(readout, row.truth_at_capture_W);
+      vec(row.estimate_valid, row.estimate_W);
+      vec(row.estimate_valid, row.estimate_v_W);
+      vec(row.sent, row.host_prediction_W);
+      vec(true, row.predicted_W);
       os << ',' << shortest_text(row.residual_m);
-      for (const Vec3* v : {&row.commanded_tool_W, &row.actual_tool_W})
-        for (int i = 0; i < 3; ++i) os << ',' << shortest_text((*v)[i]);
+      vec(true, row.commanded_tool_W);
+      vec(true, row.actual_tool_W);
       for (const double v :
            {row.cross_mm, row.along_mm, row.vertical_mm, row.jaw_error_deg, row.jaw_opening_m})
         os << ',' << shortest_text(v);
       for (const double q : row.q_actual) os << ',' << shortest_text(q);
+      // Fig. 13: the XY chord between consecutive measurements, the filter's speed × one cycle,
+      // the true chord — all per vision cycle at the capture instant.
+      const bool step = readout && prev != nullptr;
+      os << ','
+         << (step && row.measured && prev->measured
+                 ? shortest_text((row.measured_W - prev->measured_W).head<2>().norm())
+                 : "");
+      os << ','
+         << (row.estimate_valid ? shortest_text(row.estimate_v_W.head<2>().norm() *
+                                                core::ticks_to_seconds(core::kTicksPerCycle))
+                                : "");
+      os << ','
+         << (step ? shortest_text(
+                        (row.truth_at_capture_W - prev->truth_at_capture_W).head<2>().norm())
+                  : "");
       os << '\n';
+      if (readout) prev = &row;
     }
     f.commit();
   }
@@ -419,9 +435,12 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["closure_jaw_error_deg"] = s.closure_jaw_error_deg;
     j["host_prediction_rms_mm"] = s.host_prediction_rms_mm;
     j["host_prediction_cross_rms_mm"] = s.host_prediction_cross_rms_mm;
-    j["track_cross_rms_mm"] = s.track_cross_rms_mm;
-    j["track_cross_max_mm"] = s.track_cross_max_mm;
-    j["track_along_rms_mm"] = s.track_along_rms_mm;
+    j["closure_3d_mm"] = s.closure_3d_mm;
+    j["time_to_stable_tracking_s"] = s.time_to_intercept_s;
+    j["track"] = {{"cross_rms_mm", s.track_cross_rms_mm}, {"cross_max_mm", s.track_cross_max_mm},
+                  {"along_rms_mm", s.track_along_rms_mm}, {"along_max_mm", s.track_along_max_mm},
+                  {"3d_rms_mm", s.track_3d_rms_mm},       {"3d_max_mm", s.track_3d_max_mm}};
+    j["packets_lost"] = s.packets_sent - s.packets_accepted - s.packets_in_flight;
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};
@@ -434,11 +453,45 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     f.commit();
   }
   std::vector<std::filesystem::path> pngs;
-  for (const char* plot : {"arm_setpoints_xyz", "arm_xy"}) {
-    const std::filesystem::path png = dir / (std::string(plot) + ".png");
-    if (detail::run_plot(plot, dir, "datafile='arm_timeseries.csv'", png)) pngs.push_back(png);
+  const std::pair<const char*, const char*> plots[] = {{"loop_arc_length", "arc_length.png"},
+                                                       {"setpoints_xyz", "setpoints_xyz.png"},
+                                                       {"track_xy", "track_xy.png"}};
+  for (const auto& [script, name] : plots) {
+    const std::filesystem::path png = dir / name;
+    if (detail::run_plot(script, dir, "datafile='timeseries.csv'", png)) pngs.push_back(png);
   }
   return pngs;
+}
+
+std::string run_report(const ArmRunResult& r, double duration_s) {
+  const ArmSummary& s = r.summary;
+  std::string o;
+  char line[512];
+  const auto add = [&](auto... args) {
+    std::snprintf(line, sizeof line, args...);
+    o += line;
+  };
+  add("%.1f s simulated (%.0fx real time), %zu vision cycles, %zu transitions\n", duration_s,
+      s.sim_over_wall, r.rows.size(), r.transitions.size());
+  for (const auto& tr : r.transitions)
+    add("  %7.3f s  %-9s -> %-9s  %s\n", tr.t_s, tr.from.c_str(), tr.to.c_str(), tr.reason.c_str());
+  add("host predictions (capture + horizon): RMS %.2f mm, cross-track %.2f mm\n",
+      s.host_prediction_rms_mm, s.host_prediction_cross_rms_mm);
+  add("TRACK: cross-track RMS %.2f mm (max %.2f), along-track RMS %.2f mm, 3-D RMS %.2f mm\n",
+      s.track_cross_rms_mm, s.track_cross_max_mm, s.track_along_rms_mm, s.track_3d_rms_mm);
+  if (s.closed)
+    add("closure at %.3f s: cross %.2f mm, along %.2f mm, vertical %.2f mm, jaws %.2f deg\n",
+        s.time_of_closure_s, s.closure_cross_mm, s.closure_along_mm, s.closure_vertical_mm,
+        s.closure_jaw_error_deg);
+  add("%s%s\n", s.success ? "SUCCESS: grasped and lifted" : "FAILURE: ",
+      s.success ? "" : s.failure_reason.c_str());
+  add("%s; packets sent %llu, dropped %llu, corrupted %llu, rejected %llu\n",
+      s.schema_done ? "schema done" : (s.closed ? "jaws closed" : "no closure"),
+      static_cast<unsigned long long>(s.packets_sent),
+      static_cast<unsigned long long>(s.packets_dropped),
+      static_cast<unsigned long long>(s.packets_corrupted),
+      static_cast<unsigned long long>(s.packets_rejected));
+  return o;
 }
 
 }  // namespace trackgrasp::sim

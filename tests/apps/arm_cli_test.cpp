@@ -18,7 +18,7 @@ TEST(ArmCli, RunsTheMotorProgramsAndWritesItsFiles) {
   EXPECT_NE(r.out.find("LIFT      -> DONE"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("schema done;"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("FAILURE: jaws"), std::string::npos) << r.out;  // open loop at the junction
-  for (const char* f : {"arm_timeseries.csv", "transitions.csv", "summary.json"})
+  for (const char* f : {"timeseries.csv", "transitions.csv", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   std::filesystem::remove_all(dir);
 }

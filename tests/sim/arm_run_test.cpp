@@ -89,7 +89,7 @@ TEST(ArmRun, SameConfigSameBitsAndFilesAreWritten) {
   }
   const auto dir = testing::make_scratch_dir("arm_run") / "out";
   write_arm_run(a, dir);
-  std::ifstream ts(dir / "arm_timeseries.csv");
+  std::ifstream ts(dir / "timeseries.csv");
   std::string line;
   int lines = 0;
   while (std::getline(ts, line)) ++lines;

@@ -20,7 +20,8 @@ constexpr double kRotationTol = 1e-14;
 
 fs::path default_scenario() {
   // tests/world/world_yaml_test.cpp → the source root (CMake passes absolute source paths).
-  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" / "default.yml";
+  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" /
+         "default.yaml";
 }
 
 class WorldYaml : public ::testing::Test {

@@ -174,7 +174,10 @@ std::string vec(const Vec3& v) {
 }  // namespace
 
 WorldParams load_world_params(const std::filesystem::path& scenario_file) {
-  const Reader r(scenario_file);
+  return load_world_params(Reader(scenario_file));
+}
+
+WorldParams load_world_params(const core::YamlReader& r) {
   return read_world(r, r.section(r.load(), "world"));
 }
 

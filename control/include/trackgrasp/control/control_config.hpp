@@ -2,7 +2,7 @@
 // The `control:` section of a scenario file: the serial link, the trajectory generator, the
 // joint servos, the gripper and the grasp schema, every value with its default in the struct
 // it configures (serial_link.hpp, trajectory_generator.hpp, servo.hpp, gripper.hpp,
-// grasp_schema.hpp). Schema: scenarios/default.yml.
+// grasp_schema.hpp). Schema: scenarios/default.yaml.
 //
 //     control:
 //       link:       {baud: 38400, latency_s: 0.002, jitter_s: 0.001, drop_probability: 0.0,
@@ -28,6 +28,10 @@
 #include "trackgrasp/control/servo.hpp"
 #include "trackgrasp/control/trajectory_generator.hpp"
 
+namespace trackgrasp::core {
+class YamlReader;
+}
+
 namespace trackgrasp::control {
 
 struct ControlParams {
@@ -45,5 +49,7 @@ ControlParams default_control_params();
 
 /// Reads the `control:` section (other sections are left to their readers).
 ControlParams load_control_params(const std::filesystem::path& scenario_file);
+/// The same from a reader (a document in memory: core::YamlReader's second constructor).
+ControlParams load_control_params(const core::YamlReader& reader);
 
 }  // namespace trackgrasp::control

@@ -35,6 +35,10 @@ std::string nearest_key(const std::string& name, const std::vector<std::string>&
 class YamlReader {
  public:
   explicit YamlReader(std::filesystem::path file);
+  /// A document already in memory (a built-in scenario, a file with --set overrides applied):
+  /// load() returns a copy of it; errors still name `file` (relative paths in it resolve
+  /// against file's folder).
+  YamlReader(std::filesystem::path file, YAML::Node document);
 
   /// The whole file. Throws core::Error(file, "", ...) when it cannot be read or is not YAML.
   YAML::Node load() const;
@@ -78,6 +82,8 @@ class YamlReader {
  private:
   std::filesystem::path file_;
   std::string file_string_;
+  YAML::Node document_{YAML::NodeType::Undefined};
+  bool in_memory_ = false;
 };
 
 }  // namespace trackgrasp::core

@@ -1,5 +1,5 @@
 #pragma once
-// The `render:` and `cameras:` sections of a scenario YAML file (schema: scenarios/default.yml).
+// The `render:` and `cameras:` sections of a scenario YAML file (schema: scenarios/default.yaml).
 //
 //     render:
 //       width_px: 256            # image size of the default rig (a rig file carries its own)
@@ -29,14 +29,22 @@
 #include "trackgrasp/render/renderer.hpp"
 #include "trackgrasp/world/world.hpp"
 
+namespace trackgrasp::core {
+class YamlReader;
+}
+
 namespace trackgrasp::render {
 
 /// The `render:` section (defaults: RenderParams{}).
 RenderParams load_render_params(const std::filesystem::path& scenario_file);
+/// The same from a reader (a document in memory: core::YamlReader's second constructor).
+RenderParams load_render_params(const core::YamlReader& reader);
 
 /// The rig from the `cameras:` section, or default_rig(world, params.width, params.height) when
 /// the section is absent. A rig file's errors name the rig file.
 core::StereoRig load_rig(const std::filesystem::path& scenario_file,
                          const world::WorldParams& world, const RenderParams& params);
+core::StereoRig load_rig(const core::YamlReader& reader, const world::WorldParams& world,
+                         const RenderParams& params);
 
 }  // namespace trackgrasp::render

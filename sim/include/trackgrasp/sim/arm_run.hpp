@@ -12,13 +12,18 @@
 // (1) the servos are integrated up to t (whole 1 ms steps, servo.hpp's timing contract);
 // (2) on a vision cycle the host sends its packet; (3) the reader polls the link; (4) on a
 // trajectory period the task steps (schema → TE → IK), the command is rate-limited and handed
-// to the servos, the gripper is commanded and advanced, a row is logged.
+// to the servos and the gripper is commanded; (5) the gripper is advanced to t and the
+// contact of DESIGN §8 is checked; (6) on a vision cycle a row is logged (logging reads the
+// state, never changes it).
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
 
@@ -32,6 +37,13 @@ enum class HostVision {
              // predicting capture + host horizon (issue 6's `model` mode)
 };
 
+/// A scheduled occlusion: from start_s for duration_s (capture time) the camera sees no
+/// motion — its centroid is missing and the host coasts on its filter.
+struct Dropout {
+  double start_s = 0.0, duration_s = 0.0;
+  int camera = -1;  // 0, 1, or −1 = both
+};
+
 struct ArmRunConfig {
   world::WorldParams world = world::default_world_params();
   control::ControlParams control = control::default_control_params();
@@ -43,17 +55,30 @@ struct ArmRunConfig {
   double pixel_noise_px = 0.5;  // kModel: σ per image axis of each centroid
   std::string filter = "best";  // kModel: tracking filter (tracking/filter.hpp)
   tracking::FilterParams filter_params;
+  std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
+  std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
 
+/// One row per vision cycle (1/60 s).
 struct ArmRow {
   double t_s = 0.0;
   std::string state;
-  core::Vec3 train_W, predicted_W, commanded_tool_W, actual_tool_W;
+  core::Vec3 train_W;      // the true train (rail top under its centre) now
+  core::Vec3 predicted_W;  // the trajectory generator's object estimate for its last step
+  core::Vec3 commanded_tool_W, actual_tool_W;
   double residual_m = 0.0;
-  bool measured = false;  // kModel: a triangulated measurement arrived this period's cycle
-  core::Vec3 measured_W;  // kModel: the newest (latency-delayed) measurement
+  // The host this cycle (kModel): the readout of the frame captured latency ago.
+  double capture_t_s = -1.0;                       // −1: nothing read out yet
+  std::array<double, 4> uv_px = {-1, -1, -1, -1};  // u0, v0, u1, v1; −1 where missing
+  bool measured = false;                           // both centroids, triangulated
+  core::Vec3 measured_W;                           // the measurement (for capture_t_s)
+  core::Vec3 truth_at_capture_W;                   // the true train at capture_t_s
+  bool estimate_valid = false;                     // the filter's state at capture_t_s
+  core::Vec3 estimate_W, estimate_v_W;
+  bool sent = false;             // the host sent a packet this cycle
+  core::Vec3 host_prediction_W;  // its position (for capture + host horizon)
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;  // tool x against the train's tangent, modulo 180°
   double jaw_opening_m = 0.0;
@@ -76,8 +101,11 @@ struct ArmSummary {
   double time_to_intercept_s = -1.0, time_of_closure_s = -1.0;
   double closure_cross_mm = 0.0, closure_along_mm = 0.0, closure_vertical_mm = 0.0;
   double closure_jaw_error_deg = 0.0;
-  // During TRACK once settled (the schema counting stable steps): tool vs the true grasp point.
+  // During TRACK once settled (the schema counting stable steps): tool vs the true grasp point,
+  // every vision cycle; 3-D is measured from the hover point (grasp point + safety height).
   double track_cross_rms_mm = 0.0, track_along_rms_mm = 0.0, track_cross_max_mm = 0.0;
+  double track_along_max_mm = 0.0, track_3d_rms_mm = 0.0, track_3d_max_mm = 0.0;
+  double closure_3d_mm = 0.0;
   std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
@@ -89,18 +117,23 @@ struct ArmSummary {
 };
 
 struct ArmRunResult {
-  std::vector<ArmRow> rows;  // one per trajectory period
+  std::vector<ArmRow> rows;  // one per vision cycle
   std::vector<ArmTransition> transitions;
   ArmSummary summary;
 };
 
 ArmRunResult run_arm(const ArmRunConfig& config);
 
-/// Writes arm_timeseries.csv, transitions.csv and summary.json into out_dir (created), each
-/// atomically, and with gnuplot on the PATH arm_setpoints_xyz.png (x, y, z of the set points
-/// against time: the paper's Figs. 15–17) and arm_xy.png (set points over the train's path:
+/// Writes timeseries.csv (one row per vision cycle), transitions.csv and summary.json into
+/// out_dir (created), each atomically, and with gnuplot on the PATH arc_length.png (measured
+/// vs recovered arc length per step: the paper's Fig. 13), setpoints_xyz.png (x, y, z of the
+/// set points against time: Figs. 15–17) and xy.png (set points over the train's path:
 /// Fig. 18), their scripts beside them. Returns the PNGs written.
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& result,
                                                  const std::filesystem::path& out_dir);
+
+/// The console report of a run: transitions, host prediction and TRACK errors, closure,
+/// SUCCESS or FAILURE with its reason, packets.
+std::string run_report(const ArmRunResult& result, double duration_s);
 
 }  // namespace trackgrasp::sim

@@ -35,6 +35,10 @@
 #include "trackgrasp/core/geometry.hpp"
 #include "trackgrasp/core/ticks.hpp"
 
+namespace trackgrasp::core {
+class YamlReader;
+}
+
 namespace trackgrasp::world {
 
 using core::Pose;
@@ -175,7 +179,7 @@ struct WorldState {
   ArmState arm;
 };
 
-/// The defaults above (the values scenarios/default.yml spells out).
+/// The defaults above (the values scenarios/default.yaml spells out).
 WorldParams default_world_params();
 
 /// The world at tick t, with the arm as given. `track` must be OvalTrack(params.track); the
@@ -191,8 +195,10 @@ WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmSta
 /// non-finite number, out-of-range value, non-increasing knot times, an unknown key — and
 /// core::Error(file, "", ...) when the file is missing or is not valid YAML. Knot times are
 /// written in seconds (`t_s`) and rounded to the nearest tick.
-/// Schema: scenarios/default.yml.
+/// Schema: scenarios/default.yaml.
 WorldParams load_world_params(const std::filesystem::path& scenario_file);
+/// The same from a reader (a document in memory: core::YamlReader's second constructor).
+WorldParams load_world_params(const core::YamlReader& reader);
 
 /// The `world:` section for `params` as YAML text ("world:\n  ..."), every field written, in
 /// the layout load_world_params reads back: doubles in shortest round-trip form, X_WS as a

@@ -1,4 +1,7 @@
-# trackgrasp — the default scenario: the paper's experiment (Allen et al., IEEE T-RA 9(2), 1993).
+# trackgrasp — the default scenario: the paper's experiment (Allen et al., IEEE T-RA 9(2), 1993):
+# the oval track, the train at 20 cm/s, 256 x 256 frames, the 15-cycle vision latency, the
+# 100 ms look-ahead, the 20 ms trajectory period. `trackgrasp sim` runs it (built in as
+# `--scenario default`: this file is compiled into the binary).
 #
 # Every field is optional: a missing field takes the default written here, so this file
 # doubles as the reference for the schema. Unknown keys, wrong types, non-finite numbers and
@@ -86,7 +89,9 @@ control:
     seed: 1
   trajectory:                  # the trajectory generator's task
     period_s: 0.02             # 20 ms; 0.03 is the other 1993 option
-    host_horizon_s: 0.35       # a packet's position is for capture + this
+    # host_horizon_s: a packet's position is for capture + this. `trackgrasp sim` derives it
+    # (sim.latency_cycles / 60 + sim.lookahead_s = 0.35 s) and refuses a value here;
+    # `trackgrasp arm` reads it (default 0.35).
     lead_s: 0.0                # aim this far ahead of the object
     abg_theta: 0.5             # α-β-γ fading memory, over packet positions
     max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
@@ -112,3 +117,16 @@ control:
     lift_height_m: 0.1
     lift_s: 0.5
     closed_loop_intercept: false  # true: INTERCEPT follows the latest prediction (ours)
+
+# The closed loop (`trackgrasp sim`; sim/include/trackgrasp/sim/scenario.hpp).
+sim:
+  mode: model                  # model: the train's centre projected into both cameras + noise;
+                               # perfect: the truth after the latency (the arm alone)
+  duration_s: 30
+  seed: 1                      # mixed into every random source: pixel noise, link, sensor
+  latency_cycles: 15           # capture → centroid: the PIPE's 0.25 s
+  lookahead_s: 0.1             # the paper's 100 ms beyond the compensated delays
+  pixel_noise_px: 0.5          # model: σ per image axis of each centroid
+  filter: best                 # abg, cv, ca, ctrv, imm, paper, best (docs/tracking.md)
+  filter_params: {}            # NAME: number (trackgrasp filter --help lists them)
+  dropouts: []                 # occlusions: [{start_s: 10, duration_s: 0.5, camera: both}]

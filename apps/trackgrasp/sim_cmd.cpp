@@ -1,0 +1,83 @@
+// `trackgrasp sim`: the closed loop on a scenario (sim/scenario.hpp, sim/arm_run.hpp).
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/scenario.hpp"
+
+namespace trackgrasp::apps {
+namespace {
+
+struct SimFlags {
+  std::string scenario = "default", out;
+  std::vector<std::string> sets;
+};
+
+void run(const SimFlags& f) {
+  const sim::SimScenario s = sim::load_sim_scenario(f.scenario, f.sets);  // validates all
+  const sim::ArmRunResult r = sim::run_arm(s.run);
+  const auto pngs = sim::write_arm_run(r, f.out);
+  {
+    core::AtomicFile out(std::filesystem::path(f.out) / "scenario_resolved.yaml");
+    out.stream() << "# " << s.source << (s.overrides.empty() ? "" : " with --set");
+    for (const auto& o : s.overrides) out.stream() << ' ' << o;
+    out.stream() << "\n" << s.resolved_yaml;
+    out.commit();
+  }
+  {
+    // Wall-clock figures apart from summary.json, which is bit-identical for a scenario and seed.
+    nlohmann::ordered_json j;
+    j["sim_s"] = s.run.duration_s;
+    j["sim_over_wall"] = r.summary.sim_over_wall;
+    core::AtomicFile out(std::filesystem::path(f.out) / "timing.json");
+    out.stream() << j.dump(2) << '\n';
+    out.commit();
+  }
+  std::printf("sim: %s, mode %s, filter %s, seed %llu\n", f.scenario.c_str(),
+              std::string(sim::to_string(s.run.vision)).c_str(), s.run.filter.c_str(),
+              static_cast<unsigned long long>(s.run.seed));
+  std::fputs(sim::run_report(r, s.run.duration_s).c_str(), stdout);
+  std::printf("wrote %s (summary.json, timeseries.csv, transitions.csv, timing.json)\n",
+              f.out.c_str());
+  if (pngs.empty())
+    std::fprintf(stderr, "sim: gnuplot not found or failed: scripts written, PNGs not\n");
+  else
+    std::printf("plots: arc_length.png, setpoints_xyz.png, track_xy.png\n");
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app) {
+  auto f = std::make_shared<SimFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "The closed loop of the 1993 experiment: vision (a camera model with noise and the\n"
+      "PIPE's latency) -> triangulation -> tracking filter -> serial link -> trajectory\n"
+      "generator (grasp schema, transform equation, IK) -> joint servos -> gripper, with the\n"
+      "grasp contact model. The default scenario is the paper's (scenarios/default.yaml).");
+  cmd->footer(
+      "Outputs in --out: summary.json (success, failure reason, time to stable tracking,\n"
+      "closure time, displacement during TRACK and at closure, jaw error, lifted, packets),\n"
+      "timeseries.csv (one row per vision cycle), transitions.csv, timing.json,\n"
+      "scenario_resolved.yaml and, with gnuplot, arc_length.png, setpoints_xyz.png, track_xy.png.\n"
+      "Examples:\n"
+      "  trackgrasp sim --out run/\n"
+      "  trackgrasp sim --scenario scenarios/speed_30.yaml --out run30/\n"
+      "  trackgrasp sim --set speed=0.1 --set filter=paper --set seed=7 --out run/\n"
+      "  trackgrasp sim --set control.link.drop_probability=0.2 --out lossy/");
+  cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
+  cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
+      ->capture_default_str();
+  cmd->add_option("--set", f->sets,
+                  "Override KEY=VALUE: a dotted key (world.train.s0_m=0.3) or speed=, filter=, "
+                  "mode=, seed=, duration=, pixel_noise=");
+  cmd->callback([f] { run(*f); });
+}
+
+}  // namespace trackgrasp::apps

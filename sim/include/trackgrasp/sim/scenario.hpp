@@ -1,0 +1,51 @@
+#pragma once
+// A `trackgrasp sim` scenario: one YAML file with the sections world:, render:, cameras:,
+// control: and sim: (scenarios/default.yaml is the reference; it is compiled in as the
+// built-in `default`), plus command-line overrides `--set key=value`.
+//
+//   sim:
+//     mode: model            # model | perfect (render: the full loop, rendered frames → PIPE)
+//     duration_s: 30
+//     seed: 1                # mixed into every random source (pixel noise, link, sensor)
+//     latency_cycles: 15     # capture → centroid, vision cycles
+//     lookahead_s: 0.1       # the paper's 100 ms beyond the compensated delays
+//     pixel_noise_px: 0.5    # model: σ per image axis of each centroid
+//     filter: best           # tracking/filter.hpp names
+//     filter_params: {}      # NAME: number, passed to the filter
+//     dropouts: []           # [{start_s: 10, duration_s: 0.5, camera: both}]  (0, 1 or both)
+//
+// The host's horizon (control.trajectory.host_horizon_s) is derived here as
+// latency_cycles / 60 + lookahead_s, so a sim scenario may not set it.
+//
+// Overrides: `key=value` with a dotted key into the document (world.train.s0_m=0.3) and a YAML
+// value (0.3, best, [1, 2], {t_s: 0, v_mps: 0.3}); applied before validation, so an override
+// is checked exactly as the file is. Short keys: speed=V (a constant train speed: world.train.
+// speed.knots = [{t_s: 0, v_mps: V}]), filter=, mode=, seed=, duration=, pixel_noise=.
+#include <string>
+#include <vector>
+
+#include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+
+namespace trackgrasp::sim {
+
+struct SimScenario {
+  std::string source;  // the file, or "default"
+  std::vector<std::string> overrides;
+  ArmRunConfig run;             // what the loop runs (world, control, vision, filter, seed, ...)
+  render::RenderParams render;  // the renderer (render mode; cameras come from `cameras:`)
+  std::string resolved_yaml;    // the document with the overrides applied (for the record)
+};
+
+/// `file_or_default`: a scenario file, or "default" for the built-in scenarios/default.yaml.
+/// Throws core::Error naming the file (or "--set KEY") and the dotted key.
+SimScenario load_sim_scenario(const std::string& file_or_default,
+                              const std::vector<std::string>& overrides = {});
+
+/// The text of the built-in default scenario (scenarios/default.yaml).
+std::string_view default_scenario_yaml();
+
+/// "model", "perfect" (and "render").
+std::string_view to_string(HostVision mode);
+
+}  // namespace trackgrasp::sim

@@ -1,0 +1,237 @@
+// `trackgrasp sim` scenarios (scenario.hpp).
+#include "trackgrasp/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+#include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/yaml_reader.hpp"
+#include "trackgrasp/render/scenario.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::sim {
+
+namespace detail {
+extern const std::string_view kDefaultScenarioYaml;  // default_scenario_embedded.cpp
+}
+
+namespace {
+
+using core::YamlFields;
+using core::YamlReader;
+
+const std::vector<std::string> kSections = {"world", "render", "cameras", "control", "sim"};
+const std::vector<std::string> kSimKeys = {"mode",           "duration_s",    "seed",
+                                           "latency_cycles", "lookahead_s",   "pixel_noise_px",
+                                           "filter",         "filter_params", "dropouts"};
+
+/// `key=value` → (dotted path, YAML value), short keys expanded.
+std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
+  const auto eq = item.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+    throw core::Error("--set", item, "KEY=VALUE (e.g. world.train.s0_m=0.3 or speed=0.3)");
+  std::string key = item.substr(0, eq);
+  const std::string text = item.substr(eq + 1);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw core::Error("--set " + key, text, "a YAML value (" + e.msg + ")");
+  }
+  if (key == "speed") {
+    YAML::Node knot;
+    knot["t_s"] = 0.0;
+    knot["v_mps"] = value;
+    YAML::Node knots(YAML::NodeType::Sequence);
+    knots.push_back(knot);
+    return {{"world", "train", "speed", "knots"}, knots};
+  }
+  static const std::vector<std::pair<std::string, std::string>> kShort = {
+      {"filter", "sim.filter"},
+      {"mode", "sim.mode"},
+      {"seed", "sim.seed"},
+      {"duration", "sim.duration_s"},
+      {"pixel_noise", "sim.pixel_noise_px"}};
+  for (const auto& [s, full] : kShort)
+    if (key == s) key = full;
+  std::vector<std::string> path;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot - start);
+    if (part.empty()) throw core::Error("--set", item, "a dotted key without empty parts");
+    path.push_back(part);
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (std::find(kSections.begin(), kSections.end(), path.front()) == kSections.end()) {
+    const std::string near = core::nearest_key(path.front(), kSections);
+    throw core::Error("--set", item,
+                      "a key under world, render, cameras, control or sim" +
+                          (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
+  }
+  return {path, value};
+}
+
+void apply_override(YAML::Node& root, const std::string& item) {
+  const auto [path, value] = parse_override(item);
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  // yaml-cpp's operator[] on a non-const node returns a handle into the tree: walk by
+  // reassignment of handles, creating mappings where absent.
+  std::vector<YAML::Node> chain = {root};
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    YAML::Node parent = chain.back();
+    if (!parent.IsMap() && !parent.IsNull())
+      throw core::Error("--set", item, "a key whose parents are mappings");
+    YAML::Node child = parent[path[i]];
+    if (!child.IsDefined() || child.IsNull()) {
+      parent[path[i]] = YAML::Node(YAML::NodeType::Map);
+      child = parent[path[i]];
+    }
+    chain.push_back(child);
+  }
+  YAML::Node parent = chain.back();
+  if (!parent.IsMap()) throw core::Error("--set", item, "a key whose parents are mappings");
+  parent[path.back()] = value;
+}
+
+HostVision parse_mode(const YamlReader& r, const YAML::Node& n) {
+  const std::string m = r.text(n, "sim.mode");
+  if (m == "model") return HostVision::kModel;
+  if (m == "perfect") return HostVision::kPerfect;
+  r.fail("sim.mode", "model or perfect, got '" + m + "'");
+}
+
+void read_dropouts(const YamlReader& r, const YAML::Node& n, std::vector<Dropout>& out) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  if (!n.IsSequence()) r.fail("sim.dropouts", "a list of {start_s, duration_s, camera}");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string key = "sim.dropouts[" + std::to_string(i) + "]";
+    const YamlFields f = r.mapping(n[i], key, {"start_s", "duration_s", "camera"});
+    Dropout d;
+    if (!f.count("start_s") || !f.count("duration_s")) r.fail(key, "both start_s and duration_s");
+    r.non_negative(f, key, "start_s", d.start_s);
+    r.in_range(f, key, "duration_s", 1e-6, 3600.0, d.duration_s);
+    if (const auto it = f.find("camera"); it != f.end()) {
+      const std::string c = r.text(it->second, key + ".camera");
+      if (c == "both")
+        d.camera = -1;
+      else if (c == "0" || c == "1")
+        d.camera = c == "0" ? 0 : 1;
+      else
+        r.fail(key + ".camera", "0, 1 or both, got '" + c + "'");
+    }
+    out.push_back(d);
+  }
+}
+
+void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
+  const YAML::Node n = r.section(root, "sim");
+  const YamlFields f = r.mapping(n, "sim", kSimKeys);
+  ArmRunConfig& c = s.run;
+  c.vision = HostVision::kModel;
+  c.duration_s = 30.0;
+  const auto node = [&](const char* k) {
+    const auto it = f.find(k);
+    return it == f.end() ? YAML::Node(YAML::NodeType::Undefined) : it->second;
+  };
+  if (const YAML::Node m = node("mode"); m.IsDefined()) c.vision = parse_mode(r, m);
+  r.in_range(f, "sim", "duration_s", 1e-3, 3600.0, c.duration_s);
+  if (const YAML::Node v = node("seed"); v.IsDefined())
+    c.seed = static_cast<std::uint64_t>(
+        r.integer(v, "sim.seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (const YAML::Node v = node("latency_cycles"); v.IsDefined())
+    c.latency_cycles = static_cast<int>(r.integer(v, "sim.latency_cycles", 0, 600));
+  double lookahead_s = 0.1;
+  r.in_range(f, "sim", "lookahead_s", 0.0, 2.0, lookahead_s);
+  r.in_range(f, "sim", "pixel_noise_px", 0.0, 50.0, c.pixel_noise_px);
+  if (const YAML::Node v = node("filter"); v.IsDefined()) c.filter = r.text(v, "sim.filter");
+  if (const YAML::Node v = node("filter_params"); v.IsDefined()) {
+    if (!v.IsMap() && !v.IsNull()) r.fail("sim.filter_params", "a mapping NAME: number");
+    if (v.IsMap())
+      for (const auto& kv : v) {
+        const std::string name = kv.first.as<std::string>();
+        c.filter_params[name] = r.number(kv.second, "sim.filter_params." + name);
+      }
+  }
+  try {
+    tracking::make_filter(c.filter, c.filter_params);
+  } catch (const core::Error& e) {
+    r.fail("sim.filter", e.what());
+  } catch (const std::exception& e) {
+    r.fail("sim.filter", e.what());
+  }
+  read_dropouts(r, node("dropouts"), c.dropouts);
+  // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
+  // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
+  const YAML::Node ctl = r.section(root, "control");
+  if (ctl.IsMap() && ctl["trajectory"] && ctl["trajectory"].IsMap() &&
+      ctl["trajectory"]["host_horizon_s"])
+    r.fail("control.trajectory.host_horizon_s",
+           "no value in a sim scenario: it is sim.latency_cycles / 60 + sim.lookahead_s");
+  c.control.trajectory.host_horizon_s =
+      c.latency_cycles * core::ticks_to_seconds(core::kTicksPerCycle) + lookahead_s;
+}
+
+}  // namespace
+
+std::string_view default_scenario_yaml() { return detail::kDefaultScenarioYaml; }
+
+std::string_view to_string(HostVision mode) {
+  switch (mode) {
+    case HostVision::kPerfect:
+      return "perfect";
+    case HostVision::kModel:
+      return "model";
+  }
+  return "?";
+}
+
+SimScenario load_sim_scenario(const std::string& file_or_default,
+                              const std::vector<std::string>& overrides) {
+  const bool builtin = file_or_default == "default";
+  YAML::Node root;
+  if (builtin) {
+    root = YAML::Load(std::string(detail::kDefaultScenarioYaml));
+  } else {
+    root = YamlReader(file_or_default).load();  // errors: missing, unreadable, not YAML
+  }
+  for (const std::string& o : overrides) apply_override(root, o);
+  const YamlReader r(std::filesystem::path(file_or_default), root);
+  if (root.IsDefined() && !root.IsNull()) {
+    if (!root.IsMap()) r.fail("", "expected a mapping of sections (world:, sim:, ...)");
+    for (const auto& kv : root) {
+      const std::string k = kv.first.as<std::string>();
+      if (std::find(kSections.begin(), kSections.end(), k) == kSections.end()) {
+        const std::string near = core::nearest_key(k, kSections);
+        r.fail(k, "a section world, render, cameras, control or sim" +
+                      (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
+      }
+    }
+  }
+  SimScenario s;
+  s.source = file_or_default;
+  s.overrides = overrides;
+  {
+    YAML::Emitter e;
+    e << root;
+    s.resolved_yaml = std::string(e.c_str()) + "\n";
+  }
+  s.run.world = world::load_world_params(r);
+  s.run.control = control::load_control_params(r);
+  s.render = render::load_render_params(r);
+  s.run.rig = render::load_rig(r, s.run.world, s.render);
+  read_sim(r, root, s);
+  // One seed varies every random source of the run; each component keeps its own stream.
+  s.render.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;
+  try {
+    s.run.validate();
+  } catch (const core::Error& e) {
+    r.fail("sim", e.what());
+  }
+  return s;
+}
+
+}  // namespace trackgrasp::sim

@@ -1,0 +1,65 @@
+#pragma once
+// The host computer of the 1993 loop (private to sim/): every vision cycle it gets the two
+// image centroids of the frame captured `latency` cycles ago — from the vision model
+// (HostVision::kModel: the train's centre projected into both cameras plus pixel noise) or,
+// later, from rendered frames through the PIPE — triangulates them, feeds the tracking filter
+// and sends the filter's prediction for capture + host horizon over the serial link.
+// Scheduled occlusions (ArmRunConfig::dropouts) blank a camera's centroid by capture time,
+// so the model and the rendered mode see the same gaps.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "trackgrasp/control/serial_link.hpp"
+#include "trackgrasp/core/camera.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/tracking/filter.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::sim::detail {
+
+/// One readout of both cameras: the centroids of the frame captured at capture_tick.
+struct CentroidPair {
+  core::Ticks capture_tick = 0;
+  std::array<std::optional<core::Vec2>, 2> uv;
+};
+
+/// What the host did in its latest cycle (the loop logs it).
+struct HostCycleLog {
+  bool readout = false;  // a readout arrived (false while the pipe fills)
+  core::Ticks capture_tick = 0;
+  std::array<std::optional<core::Vec2>, 2> uv;
+  std::optional<core::Vec3> measurement_W;  // triangulated, rail top below the centroid
+  bool estimate_valid = false;              // the filter's state at the capture instant
+  core::Vec3 estimate_p_W = core::Vec3::Zero(), estimate_v_W = core::Vec3::Zero();
+  bool sent = false;                            // a packet went out (after the warm-up)
+  core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
+};
+
+class VisionHost {
+ public:
+  VisionHost(const ArmRunConfig& config, const world::OvalTrack& track);
+  /// Vision cycle at tick t with the world as it is now (the arm included).
+  std::optional<control::SetpointPacket> cycle(core::Ticks t, const world::WorldState& now,
+                                               std::uint16_t seq);
+  const HostCycleLog& last() const { return log_; }
+  const core::StereoRig& rig() const { return rig_; }
+
+ private:
+  std::optional<CentroidPair> model_centroids(core::Ticks t, const world::WorldState& now);
+  bool occluded(core::Ticks capture, int camera) const;
+
+  const ArmRunConfig& c_;
+  core::StereoRig rig_;
+  std::unique_ptr<tracking::TrackingFilter> filter_;
+  std::vector<CentroidPair> delay_;  // kModel: ring of latency + 1 captures
+  std::uint64_t count_ = 0;
+  std::mt19937_64 rng_;
+  int measurements_ = 0;
+  HostCycleLog log_;
+};
+
+}  // namespace trackgrasp::sim::detail

@@ -1,0 +1,52 @@
+// `trackgrasp sim` end to end, and bad input that must leave no output.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace trackgrasp {
+namespace {
+
+using testing::run_command;
+
+TEST(SimCli, RunsTheDefaultScenarioAndWritesItsFiles) {
+  const auto dir = testing::make_scratch_dir("sim_cli");
+  const auto out = dir / "run";
+  const auto r =
+      run_command({TRACKGRASP_CLI, "sim", "--set", "duration=10", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("mode model, filter best, seed 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("SUCCESS"), std::string::npos) << r.out;
+  for (const char* f : {"summary.json", "timeseries.csv", "transitions.csv", "timing.json",
+                        "scenario_resolved.yaml"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  std::ifstream in(out / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j.at("success").get<bool>());
+  EXPECT_TRUE(j.at("lifted").get<bool>());
+  EXPECT_LT(std::abs(j.at("closure_cross_mm").get<double>()), 10.0);
+  EXPECT_TRUE(j.at("track").contains("cross_rms_mm"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, BadOverridesFailNamingTheKeyAndWriteNothing) {
+  const auto dir = testing::make_scratch_dir("sim_cli_bad");
+  const auto out = dir / "run";
+  for (const char* set : {"sim.filtr=best", "speed=-", "world.train.width_m=-0.1"}) {
+    const auto r = run_command({TRACKGRASP_CLI, "sim", "--set", set, "--out", out.string()});
+    EXPECT_NE(r.exit_code, 0) << set;
+    EXPECT_FALSE(r.err.empty()) << set;
+    EXPECT_FALSE(std::filesystem::exists(out)) << set;
+  }
+  const auto r = run_command(
+      {TRACKGRASP_CLI, "sim", "--scenario", (dir / "none.yaml").string(), "--out", out.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("none.yaml"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace trackgrasp

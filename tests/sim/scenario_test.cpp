@@ -1,0 +1,138 @@
+// `trackgrasp sim` scenarios (sim/scenario.hpp): the built-in default, overrides, the strict
+// `sim:` section and its errors.
+#include "trackgrasp/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "support/test_support.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path repo_scenario(const std::string& name) {
+  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" / name;
+}
+
+std::string error_of(const std::string& file, const std::vector<std::string>& sets) {
+  try {
+    load_sim_scenario(file, sets);
+  } catch (const core::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class SimScenarioFile : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::make_scratch_dir("sim_scenario"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& text) {
+    const fs::path p = dir_ / "s.yaml";
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+TEST(SimScenario, TheBuiltInDefaultIsTheRepositoryFile) {
+  std::ifstream in(repo_scenario("default.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(std::string(default_scenario_yaml()), text.str());
+}
+
+TEST(SimScenario, TheDefaultIsThePapersExperiment) {
+  const SimScenario s = load_sim_scenario("default");
+  EXPECT_EQ(s.run.vision, HostVision::kModel);
+  EXPECT_EQ(s.run.latency_cycles, 15);
+  ASSERT_EQ(s.run.world.train.speed.knots.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.run.world.train.speed.knots[0].v_mps, 0.2);
+  EXPECT_DOUBLE_EQ(s.run.control.trajectory.period_s, 0.02);
+  // Latency 0.25 s + the paper's 100 ms look-ahead.
+  EXPECT_NEAR(s.run.control.trajectory.host_horizon_s, 0.35, 1e-12);
+  EXPECT_EQ(s.render.width, 256);
+  ASSERT_TRUE(s.run.rig.has_value());
+  EXPECT_EQ(s.run.rig->cameras[0].width, 256);
+  EXPECT_EQ(s.run.filter, "best");
+}
+
+TEST(SimScenario, ShortAndDottedOverridesApplyBeforeValidation) {
+  const SimScenario s =
+      load_sim_scenario("default", {"speed=0.3", "filter=paper", "seed=7", "world.train.s0_m=0.25",
+                                    "sim.latency_cycles=10", "control.link.drop_probability=0.1"});
+  ASSERT_EQ(s.run.world.train.speed.knots.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.run.world.train.speed.knots[0].v_mps, 0.3);
+  EXPECT_EQ(s.run.filter, "paper");
+  EXPECT_EQ(s.run.seed, 7u);
+  EXPECT_DOUBLE_EQ(s.run.world.train.s0_m, 0.25);
+  EXPECT_NEAR(s.run.control.trajectory.host_horizon_s, 10.0 / 60.0 + 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(s.run.control.link.drop_probability, 0.1);
+  EXPECT_NE(s.resolved_yaml.find("paper"), std::string::npos);
+}
+
+TEST(SimScenario, OverrideErrorsNameTheKey) {
+  EXPECT_NE(error_of("default", {"sim.filtr=best"}).find("sim.filtr"), std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.filtr=best"}).find("filter"), std::string::npos);
+  EXPECT_NE(error_of("default", {"simm.seed=1"}).find("did you mean 'sim'"), std::string::npos);
+  EXPECT_NE(error_of("default", {"speed"}).find("KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error_of("default", {"speed=fast"}).find("v_mps"), std::string::npos);
+  EXPECT_NE(error_of("default", {"filter=kalmann"}).find("sim.filter"), std::string::npos);
+  EXPECT_NE(error_of("default", {"mode=dream"}).find("sim.mode"), std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.duration_s=-1"}).find("sim.duration_s"), std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.seed.x=1"}).find("parents are mappings"), std::string::npos);
+}
+
+TEST_F(SimScenarioFile, UnknownSectionsAndKeysAreErrorsWithTheFile) {
+  const std::string f = write("sim:\n  pixel_noise: 1\n");
+  const std::string e = error_of(f, {});
+  EXPECT_NE(e.find(f), std::string::npos) << e;
+  EXPECT_NE(e.find("sim.pixel_noise"), std::string::npos) << e;
+  EXPECT_NE(e.find("pixel_noise_px"), std::string::npos) << e;
+  EXPECT_NE(error_of(write("simm: {}\n"), {}).find("did you mean 'sim'"), std::string::npos);
+}
+
+TEST_F(SimScenarioFile, TheHostHorizonIsDerivedNotSet) {
+  const std::string e = error_of(write("control:\n  trajectory: {host_horizon_s: 0.3}\n"), {});
+  EXPECT_NE(e.find("control.trajectory.host_horizon_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("lookahead_s"), std::string::npos) << e;
+}
+
+TEST_F(SimScenarioFile, DropoutsAreReadAndChecked) {
+  const SimScenario s =
+      load_sim_scenario(write("sim:\n  dropouts:\n    - {start_s: 5, duration_s: 0.5}\n"
+                              "    - {start_s: 9, duration_s: 1, camera: 1}\n"));
+  ASSERT_EQ(s.run.dropouts.size(), 2u);
+  EXPECT_EQ(s.run.dropouts[0].camera, -1);
+  EXPECT_DOUBLE_EQ(s.run.dropouts[0].duration_s, 0.5);
+  EXPECT_EQ(s.run.dropouts[1].camera, 1);
+  EXPECT_NE(error_of(write("sim:\n  dropouts: [{start_s: 5}]\n"), {}).find("sim.dropouts[0]"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("sim:\n  dropouts: [{start_s: 5, duration_s: 1, camera: 2}]\n"), {})
+                .find("sim.dropouts[0].camera"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("sim:\n  dropouts: 3\n"), {}).find("sim.dropouts"), std::string::npos);
+}
+
+TEST(SimScenario, EveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(repo_scenario("").parent_path())) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(load_sim_scenario(e.path().string())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 6);  // default, speed_10, speed_30, reversal, packet_loss, dropouts (+ arm_bend)
+}
+
+TEST(SimScenario, AMissingFileIsNamed) {
+  const std::string e = error_of("/nonexistent/scenario.yaml", {});
+  EXPECT_NE(e.find("/nonexistent/scenario.yaml"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
