@@ -13,5 +13,6 @@ void add_kin_command(CLI::App& app);
 void add_filter_eval_command(CLI::App& app);
 void add_arm_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
+void add_sweep_commands(CLI::App& app);
 
 }  // namespace trackgrasp::apps

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   trackgrasp::apps::add_filter_eval_command(app);
   trackgrasp::apps::add_arm_command(app);
   trackgrasp::apps::add_sim_command(app);
+  trackgrasp::apps::add_sweep_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,140 @@
+// `trackgrasp sweep` and `trackgrasp sweep-merge` (sim/sweep.hpp).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/sweep.hpp"
+
+namespace trackgrasp::apps {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+struct SweepFlags {
+  std::string scenario = "default", out, shard = "0/1";
+  std::vector<std::string> sets, vary;
+  int seeds = 10, threads = 0;
+  std::uint64_t first_seed = 1;
+  bool quiet = false;
+};
+
+/// A progress bar with an ETA on a terminal (stderr); nothing when stderr is a file or pipe.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && ::isatty(2)) {}
+  void update(std::size_t done, std::size_t total) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    const double eta = done ? el * double(total - done) / double(done) : 0.0;
+    constexpr int kWidth = 30;
+    const int fill = total ? int(kWidth * done / total) : kWidth;
+    std::fprintf(stderr, "\r[%.*s%.*s] %zu/%zu runs %3.0f%%  ETA %dm%02ds ", fill,
+                 "##############################", kWidth - fill, "..............................",
+                 done, total, total ? 100.0 * double(done) / double(total) : 100.0, int(eta) / 60,
+                 int(eta) % 60);
+    if (done == total) std::fputc('\n', stderr);
+  }
+
+ private:
+  bool enabled_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now(), last_{};
+};
+
+int run_sweep_cmd(const SweepFlags& f) {
+  sim::SweepPlan plan;
+  plan.scenario = f.scenario;
+  plan.sets = f.sets;
+  for (const auto& v : f.vary) plan.axes.push_back(sim::parse_sweep_axis(v));
+  plan.seeds = f.seeds;
+  plan.first_seed = f.first_seed;
+  sim::parse_shard(f.shard, plan.shard_index, plan.shard_count);
+  plan.validate();  // every cell's scenario, before anything runs or is written
+  ProgressBar bar(!f.quiet);
+  g_stop = false;
+  const auto previous = std::signal(SIGINT, on_sigint);
+  const sim::SweepOutcome o = sim::run_sweep(
+      plan, f.threads, [&](std::size_t d, std::size_t t) { bar.update(d, t); }, &g_stop);
+  std::signal(SIGINT, previous);
+  sim::write_sweep(plan, o, f.out);
+  std::size_t ok = 0;
+  for (const auto& r : o.records) ok += r.success;
+  std::printf("sweep: %zu of %zu runs, %zu grasped (%.1f%%), %.0fx real time; wrote %s\n",
+              o.records.size(), o.planned, ok,
+              o.records.empty() ? 0.0 : 100.0 * double(ok) / double(o.records.size()),
+              o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0, f.out.c_str());
+  if (o.interrupted) {
+    std::fprintf(stderr, "sweep: interrupted; the %zu finished runs are in %s/results.csv\n",
+                 o.records.size(), f.out.c_str());
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_sweep_commands(CLI::App& app) {
+  auto f = std::make_shared<SweepFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "Many closed-loop runs (`trackgrasp sim`) over a grid of scenario overrides x seeds, in\n"
+      "parallel, with a progress bar; results.csv (one row per run), summary.md (success rate\n"
+      "per cell with a 95% Wilson interval), success_rate.png, sweep.json, timing.json.");
+  cmd->footer(
+      "Runs of the grid are numbered cell-major (the first --vary slowest, seed fastest);\n"
+      "--shard I/N takes runs I, I+N, I+2N, ... so shards can run on separate machines\n"
+      "(e.g. a job array: --shard $((SLURM_ARRAY_TASK_ID))/N) and be merged with sweep-merge.\n"
+      "Ctrl-C stops cleanly: the finished runs are written, exit status 130.\n"
+      "Examples:\n"
+      "  trackgrasp sweep --vary speed=0.1,0.2,0.3 --vary filter=paper,best --seeds 100 --out sw/\n"
+      "  trackgrasp sweep --scenario scenarios/packet_loss.yaml --vary "
+      "control.link.drop_probability=0,0.2,0.5 --seeds 20 --out loss/\n"
+      "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 50 --shard 1/4 --out shard1/");
+  cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
+  cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
+      ->capture_default_str();
+  cmd->add_option("--vary", f->vary, "An axis KEY=V1,V2,... (keys as for sim --set)");
+  cmd->add_option("--set", f->sets, "A fixed override KEY=VALUE (as for sim --set)");
+  cmd->add_option("--seeds", f->seeds, "Seeds per cell")->capture_default_str();
+  cmd->add_option("--first-seed", f->first_seed, "The first seed")->capture_default_str();
+  cmd->add_option("--shard", f->shard, "This shard I/N (0 <= I < N)")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "Worker threads (0: all cores)")->capture_default_str();
+  cmd->add_flag("--quiet", f->quiet, "No progress bar");
+  cmd->callback([f] {
+    const int rc = run_sweep_cmd(*f);
+    if (rc != 0) {  // interrupted: the outputs are written; the shell sees 128 + SIGINT
+      std::fflush(stdout);
+      std::exit(rc);
+    }
+  });
+
+  auto out = std::make_shared<std::string>();
+  auto shards = std::make_shared<std::vector<std::string>>();
+  CLI::App* merge = app.add_subcommand(
+      "sweep-merge",
+      "Combines the output folders of `trackgrasp sweep --shard I/N` runs of one sweep into one\n"
+      "(results.csv, summary.md, success_rate.png, sweep.json); refuses shards of different\n"
+      "sweeps, a shard given twice, and runs outside their shard; reports missing runs.");
+  merge->footer("Example:\n  trackgrasp sweep-merge --out all/ shard0/ shard1/ shard2/ shard3/");
+  merge->add_option("--out", *out, "Output directory (created if absent)")->required();
+  merge->add_option("shards", *shards, "The shards' output folders")->required();
+  merge->callback([out, shards] {
+    std::vector<std::filesystem::path> dirs(shards->begin(), shards->end());
+    const std::size_t n = sim::merge_sweeps(dirs, *out);
+    std::printf("sweep-merge: %zu runs from %zu shards; wrote %s\n", n, dirs.size(), out->c_str());
+  });
+}
+
+}  // namespace trackgrasp::apps

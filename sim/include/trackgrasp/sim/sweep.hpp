@@ -1,0 +1,83 @@
+#pragma once
+// `trackgrasp sweep` and `sweep-merge`: many closed-loop runs over a grid of scenario
+// overrides × seeds, in parallel (TBB), split into shards that can run on separate machines
+// (a batch scheduler's job array) and be merged afterwards.
+//
+// The grid: every combination of the axes' values (the first axis varies slowest), each run
+// with seeds first_seed .. first_seed + seeds − 1 (seed fastest). Run i of the whole grid
+// belongs to shard i mod shard_count: shards interleave, so each holds a share of every cell.
+// Rows are written in run order whatever the thread count: the files are bit-identical for the
+// same plan (the wall-clock figures go to timing.json only).
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace trackgrasp::sim {
+
+struct SweepAxis {
+  std::string key;                  // an override key (scenario.hpp): speed, filter, sim.x.y
+  std::vector<std::string> values;  // YAML values
+};
+
+struct SweepPlan {
+  std::string scenario = "default";
+  std::vector<std::string> sets;  // fixed overrides, applied before the axes'
+  std::vector<SweepAxis> axes;
+  int seeds = 10;
+  std::uint64_t first_seed = 1;
+  int shard_index = 0, shard_count = 1;
+  /// Throws core::Error("--vary" / "--seeds" / "--shard", ...), and loads the scenario of every
+  /// cell once so that a bad value fails before any run.
+  void validate() const;
+  std::size_t total_runs() const;
+};
+
+/// Parses "KEY=v1,v2,v3" (--vary) and "i/N" (--shard, 0 ≤ i < N).
+SweepAxis parse_sweep_axis(const std::string& text);
+void parse_shard(const std::string& text, int& index, int& count);
+
+/// One finished run: the row of results.csv.
+struct SweepRecord {
+  std::size_t run = 0;              // index in the whole grid
+  std::vector<std::string> values;  // one per axis
+  std::uint64_t seed = 0;
+  bool success = false, intercepted = false, closed = false, lifted = false;
+  std::string failure_reason;  // commas replaced: one CSV cell
+  double time_to_stable_s = -1, time_of_closure_s = -1;
+  double closure_cross_mm = 0, closure_along_mm = 0, closure_3d_mm = 0, closure_jaw_deg = 0;
+  double track_cross_rms_mm = 0, track_cross_max_mm = 0, host_prediction_rms_mm = 0;
+  std::uint64_t packets_sent = 0, packets_lost = 0;
+  double sim_s = 0;
+  std::string error;  // the run threw (the row counts as a failure)
+};
+
+struct SweepOutcome {
+  std::vector<SweepRecord> records;  // finished runs of this shard, in run order
+  std::size_t planned = 0;           // runs in this shard
+  bool interrupted = false;          // stopped by the flag: records hold the finished runs
+  double wall_s = 0, sim_s = 0;
+};
+
+/// Runs this shard's runs on `threads` threads (0: all cores). `progress(done, planned)` is
+/// called from worker threads (serialised) after each run; a set `stop` flag makes the workers
+/// finish their current run and start no new one.
+SweepOutcome run_sweep(const SweepPlan& plan, int threads,
+                       const std::function<void(std::size_t, std::size_t)>& progress = {},
+                       const std::atomic<bool>* stop = nullptr);
+
+/// Writes results.csv, summary.md (success rate per cell with a 95% Wilson interval, closure
+/// errors, failure reasons), success_rate.png (gnuplot), sweep.json (the plan, for merging)
+/// and timing.json into dir, each atomically.
+void write_sweep(const SweepPlan& plan, const SweepOutcome& outcome,
+                 const std::filesystem::path& dir);
+
+/// Reads the shards' sweep.json and results.csv, checks that they are shards of one plan,
+/// without overlaps, and writes the merged results as one unsharded sweep into out_dir.
+/// Returns the number of runs merged; missing runs are reported in summary.md.
+std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
+                         const std::filesystem::path& out_dir);
+
+}  // namespace trackgrasp::sim

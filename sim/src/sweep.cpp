@@ -1,0 +1,509 @@
+// `trackgrasp sweep` / `sweep-merge` (sweep.hpp).
+#include "trackgrasp/sim/sweep.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "plot_scripts.hpp"
+#include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/csv.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/scenario.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+using core::shortest_text;
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const auto p = s.find(sep, start);
+    out.push_back(s.substr(start, p - start));
+    if (p == std::string::npos) break;
+    start = p + 1;
+  }
+  return out;
+}
+
+/// One CSV cell: no separators, quotes or line breaks.
+std::string cell_text(std::string s) {
+  for (char& ch : s)
+    if (ch == ',' || ch == '\n' || ch == '\r' || ch == '"') ch = ch == ',' ? ';' : ' ';
+  return s;
+}
+
+std::size_t cell_count(const SweepPlan& p) {
+  std::size_t n = 1;
+  for (const SweepAxis& a : p.axes) n *= a.values.size();
+  return n;
+}
+
+/// The axis values of cell c (the last axis fastest).
+std::vector<std::string> cell_values(const SweepPlan& p, std::size_t c) {
+  std::vector<std::string> v(p.axes.size());
+  for (std::size_t i = p.axes.size(); i-- > 0;) {
+    v[i] = p.axes[i].values[c % p.axes[i].values.size()];
+    c /= p.axes[i].values.size();
+  }
+  return v;
+}
+
+std::vector<std::string> overrides_of(const SweepPlan& p, const std::vector<std::string>& values,
+                                      std::uint64_t seed) {
+  std::vector<std::string> o = p.sets;
+  for (std::size_t i = 0; i < p.axes.size(); ++i) o.push_back(p.axes[i].key + "=" + values[i]);
+  o.push_back("seed=" + std::to_string(seed));
+  return o;
+}
+
+SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uint64_t seed,
+                      const ArmSummary& s, double sim_s) {
+  SweepRecord r;
+  r.run = run;
+  r.values = std::move(values);
+  r.seed = seed;
+  r.success = s.success;
+  r.intercepted = s.intercepted;
+  r.closed = s.closed;
+  r.lifted = s.lifted;
+  r.failure_reason = cell_text(s.failure_reason);
+  r.time_to_stable_s = s.time_to_intercept_s;
+  r.time_of_closure_s = s.time_of_closure_s;
+  r.closure_cross_mm = s.closure_cross_mm;
+  r.closure_along_mm = s.closure_along_mm;
+  r.closure_3d_mm = s.closure_3d_mm;
+  r.closure_jaw_deg = s.closure_jaw_error_deg;
+  r.track_cross_rms_mm = s.track_cross_rms_mm;
+  r.track_cross_max_mm = s.track_cross_max_mm;
+  r.host_prediction_rms_mm = s.host_prediction_rms_mm;
+  r.packets_sent = s.packets_sent;
+  r.packets_lost = s.packets_sent - s.packets_accepted - s.packets_in_flight;
+  r.sim_s = sim_s;
+  return r;
+}
+
+const std::vector<std::string> kRecordColumns = {"seed",
+                                                 "success",
+                                                 "failure_reason",
+                                                 "intercepted",
+                                                 "closed",
+                                                 "lifted",
+                                                 "time_to_stable_s",
+                                                 "time_of_closure_s",
+                                                 "closure_cross_mm",
+                                                 "closure_along_mm",
+                                                 "closure_3d_mm",
+                                                 "closure_jaw_error_deg",
+                                                 "track_cross_rms_mm",
+                                                 "track_cross_max_mm",
+                                                 "host_prediction_rms_mm",
+                                                 "packets_sent",
+                                                 "packets_lost",
+                                                 "sim_s",
+                                                 "error"};
+
+void write_record(std::ostream& os, const SweepRecord& r) {
+  os << r.run;
+  for (const auto& v : r.values) os << ',' << v;
+  os << ',' << r.seed << ',' << int(r.success) << ',' << r.failure_reason << ','
+     << int(r.intercepted) << ',' << int(r.closed) << ',' << int(r.lifted);
+  for (const double v : {r.time_to_stable_s, r.time_of_closure_s, r.closure_cross_mm,
+                         r.closure_along_mm, r.closure_3d_mm, r.closure_jaw_deg,
+                         r.track_cross_rms_mm, r.track_cross_max_mm, r.host_prediction_rms_mm})
+    os << ',' << shortest_text(v);
+  os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << shortest_text(r.sim_s) << ','
+     << r.error << '\n';
+}
+
+/// "jaws 16.0 deg off the train's axis (> 5.0)" → "jaws deg off the train's axis": the reason
+/// without its numbers, to count failures by kind.
+std::string failure_kind(const std::string& reason) {
+  std::string out;
+  int depth = 0;
+  for (const std::string& w : split(reason, ' ')) {
+    for (const char ch : w) depth += ch == '(' ? 1 : ch == ')' ? -1 : 0;
+    const bool numeric = !w.empty() && (std::isdigit(static_cast<unsigned char>(w[0])) ||
+                                        w[0] == '-' || w[0] == '(' || w[0] == '>' || w[0] == '=');
+    if (depth > 0 || numeric || w.empty() || w.back() == ')') continue;
+    if (!out.empty()) out += ' ';
+    out += w;
+  }
+  while (!out.empty() && (out.back() == ':' || out.back() == ';')) out.pop_back();
+  return out.empty() ? reason : out;
+}
+
+/// 95% Wilson score interval of k successes in n.
+std::pair<double, double> wilson(std::size_t k, std::size_t n) {
+  if (n == 0) return {0, 0};
+  const double z = 1.959963984540054, p = double(k) / double(n), nn = double(n);
+  const double centre = (p + z * z / (2 * nn)) / (1 + z * z / nn);
+  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / (1 + z * z / nn);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+nlohmann::ordered_json plan_json(const SweepPlan& p) {
+  nlohmann::ordered_json j;
+  j["scenario"] = p.scenario;
+  j["sets"] = p.sets;
+  j["axes"] = nlohmann::ordered_json::array();
+  for (const SweepAxis& a : p.axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
+  j["seeds"] = p.seeds;
+  j["first_seed"] = p.first_seed;
+  j["shard_index"] = p.shard_index;
+  j["shard_count"] = p.shard_count;
+  j["total_runs"] = p.total_runs();
+  return j;
+}
+
+void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
+                 std::size_t planned, bool interrupted, const std::filesystem::path& dir,
+                 const std::string& note) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw core::Error(dir.string(), "--out", "a directory that can be created");
+  {
+    core::AtomicFile f(dir / "results.csv");
+    f.stream() << "run";
+    for (const SweepAxis& a : plan.axes) f.stream() << ',' << a.key;
+    for (const auto& c : kRecordColumns) f.stream() << ',' << c;
+    f.stream() << '\n';
+    for (const SweepRecord& r : records) write_record(f.stream(), r);
+    f.commit();
+  }
+  // Cells in grid order.
+  std::map<std::vector<std::string>, std::vector<const SweepRecord*>> by_cell;
+  for (const SweepRecord& r : records) by_cell[r.values].push_back(&r);
+  std::ostringstream md;
+  md << "# Sweep: " << plan.scenario;
+  for (const auto& s : plan.sets) md << " --set " << s;
+  md << "\n\n"
+     << records.size() << " of " << planned << " planned runs finished"
+     << (interrupted ? " (interrupted: the rest did not run)" : "") << "; seeds " << plan.first_seed
+     << ".." << plan.first_seed + plan.seeds - 1;
+  if (plan.shard_count > 1) md << "; shard " << plan.shard_index << "/" << plan.shard_count;
+  md << ".\n" << note << "\n| ";
+  for (const SweepAxis& a : plan.axes) md << a.key << " | ";
+  md << "runs | success | rate | 95% CI | median abs closure cross (mm) | p95 (mm) | "
+        "host pred. RMS (mm) | failures |\n|";
+  for (std::size_t i = 0; i < plan.axes.size() + 8; ++i) md << "---|";
+  md << '\n';
+  std::ostringstream dat;
+  for (std::size_t c = 0; c < cell_count(plan); ++c) {
+    const std::vector<std::string> values = cell_values(plan, c);
+    const auto it = by_cell.find(values);
+    if (it == by_cell.end()) continue;
+    const auto& rs = it->second;
+    std::size_t ok = 0;
+    std::vector<double> cross;
+    double pred = 0;
+    std::map<std::string, int> kinds;
+    for (const SweepRecord* r : rs) {
+      ok += r->success;
+      if (r->closed) cross.push_back(std::abs(r->closure_cross_mm));
+      pred += r->host_prediction_rms_mm;
+      if (!r->success) ++kinds[r->error.empty() ? failure_kind(r->failure_reason) : "error"];
+    }
+    const auto [lo, hi] = wilson(ok, rs.size());
+    char buf[256];
+    md << "| ";
+    for (const auto& v : values) md << v << " | ";
+    std::snprintf(buf, sizeof buf, "%zu | %zu | %.1f%% | %.1f–%.1f%% | ", rs.size(), ok,
+                  100.0 * ok / rs.size(), 100 * lo, 100 * hi);
+    md << buf;
+    if (cross.empty()) {
+      md << "– | – | ";
+    } else {
+      std::snprintf(buf, sizeof buf, "%.2f | %.2f | ", percentile(cross, 0.5),
+                    percentile(cross, 0.95));
+      md << buf;
+    }
+    std::snprintf(buf, sizeof buf, "%.2f | ", pred / rs.size());
+    md << buf;
+    std::vector<std::pair<int, std::string>> sorted;
+    for (const auto& [k, n] : kinds) sorted.push_back({-n, k});
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t i = 0; i < sorted.size(); ++i)
+      md << (i ? "; " : "") << -sorted[i].first << "× " << sorted[i].second;
+    md << " |\n";
+    std::string label;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      label += (i ? " " : "") + plan.axes[i].key + "=" + values[i];
+    if (label.empty()) label = "all";
+    std::snprintf(buf, sizeof buf, "\t%.3f\t%.3f\t%.3f\t%zu\n", 100.0 * ok / rs.size(), 100 * lo,
+                  100 * hi, rs.size());
+    dat << '"' << label << '"' << buf;
+  }
+  for (const auto& [name, text] :
+       {std::pair{"summary.md", md.str()}, {"success_rate.dat", dat.str()}}) {
+    core::AtomicFile f(dir / name);
+    f.stream() << text;
+    f.commit();
+  }
+  {
+    nlohmann::ordered_json j = plan_json(plan);
+    j["planned_runs"] = planned;
+    j["finished_runs"] = records.size();
+    j["interrupted"] = interrupted;
+    core::AtomicFile f(dir / "sweep.json");
+    f.stream() << j.dump(2) << '\n';
+    f.commit();
+  }
+  if (!records.empty())
+    detail::run_plot("success_rate", dir, "datafile='success_rate.dat'", dir / "success_rate.png");
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw core::Error(p.string(), "", "cannot open the file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+SweepAxis parse_sweep_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw core::Error("--vary", text, "KEY=V1,V2,... (e.g. speed=0.1,0.2,0.3)");
+  SweepAxis a;
+  a.key = text.substr(0, eq);
+  a.values = split(text.substr(eq + 1), ',');
+  for (const auto& v : a.values)
+    if (v.empty()) throw core::Error("--vary", text, "values without empty entries");
+  return a;
+}
+
+void parse_shard(const std::string& text, int& index, int& count) {
+  const auto slash = text.find('/');
+  try {
+    std::size_t u1 = 0, u2 = 0;
+    if (slash == std::string::npos) throw std::invalid_argument("no /");
+    index = std::stoi(text.substr(0, slash), &u1);
+    count = std::stoi(text.substr(slash + 1), &u2);
+    if (u1 != slash || u2 != text.size() - slash - 1) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw core::Error("--shard", text, "I/N with 0 <= I < N (e.g. 0/4)");
+  }
+  if (count < 1 || index < 0 || index >= count)
+    throw core::Error("--shard", text, "I/N with 0 <= I < N (e.g. 0/4)");
+}
+
+std::size_t SweepPlan::total_runs() const { return cell_count(*this) * std::size_t(seeds); }
+
+void SweepPlan::validate() const {
+  if (seeds < 1 || seeds > 100000) throw core::Error("--seeds", std::to_string(seeds), "1..100000");
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
+    throw core::Error("--shard", std::to_string(shard_index) + "/" + std::to_string(shard_count),
+                      "I/N with 0 <= I < N");
+  std::set<std::string> keys;
+  for (const SweepAxis& a : axes) {
+    if (a.values.empty()) throw core::Error("--vary", a.key, "at least one value");
+    if (!keys.insert(a.key).second) throw core::Error("--vary", a.key, "each key once");
+    if (a.key == "seed") throw core::Error("--vary", a.key, "--seeds for the seeds");
+  }
+  if (cell_count(*this) > 10000) throw core::Error("--vary", "", "at most 10000 cells");
+  for (std::size_t c = 0; c < cell_count(*this); ++c)
+    load_sim_scenario(scenario, overrides_of(*this, cell_values(*this, c), first_seed));
+}
+
+SweepOutcome run_sweep(const SweepPlan& plan, int threads,
+                       const std::function<void(std::size_t, std::size_t)>& progress,
+                       const std::atomic<bool>* stop) {
+  plan.validate();
+  std::vector<std::size_t> runs;
+  for (std::size_t r = std::size_t(plan.shard_index); r < plan.total_runs();
+       r += std::size_t(plan.shard_count))
+    runs.push_back(r);
+  std::vector<SweepRecord> slots(runs.size());
+  std::vector<char> finished(runs.size(), 0);
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, runs.size(), 1),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            if (stop && stop->load()) return;
+            const std::size_t run = runs[i];
+            const std::size_t cell = run / std::size_t(plan.seeds);
+            const std::uint64_t seed = plan.first_seed + run % std::size_t(plan.seeds);
+            std::vector<std::string> values = cell_values(plan, cell);
+            try {
+              const SimScenario s =
+                  load_sim_scenario(plan.scenario, overrides_of(plan, values, seed));
+              const ArmRunResult res = run_arm(s.run);
+              slots[i] = record_of(run, values, seed, res.summary, s.run.duration_s);
+            } catch (const std::exception& e) {
+              slots[i].run = run;
+              slots[i].values = values;
+              slots[i].seed = seed;
+              slots[i].error = cell_text(e.what());
+              slots[i].failure_reason = "error";
+            }
+            finished[i] = 1;
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            ++done;
+            if (progress) progress(done, runs.size());
+          }
+        },
+        tbb::simple_partitioner());
+  });
+  SweepOutcome out;
+  out.planned = runs.size();
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (finished[i]) {
+      out.sim_s += slots[i].sim_s;
+      out.records.push_back(std::move(slots[i]));
+    }
+  out.interrupted = out.records.size() < runs.size();
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return out;
+}
+
+void write_sweep(const SweepPlan& plan, const SweepOutcome& o, const std::filesystem::path& dir) {
+  char note[160];
+  std::snprintf(note, sizeof note, "%.0f s simulated in %.1f s wall (%.0fx real time).\n", o.sim_s,
+                o.wall_s, o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0);
+  write_files(plan, o.records, o.planned, o.interrupted, dir, note);
+  nlohmann::ordered_json j;
+  j["wall_s"] = o.wall_s;
+  j["sim_s"] = o.sim_s;
+  j["sim_over_wall"] = o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0;
+  core::AtomicFile f(dir / "timing.json");
+  f.stream() << j.dump(2) << '\n';
+  f.commit();
+}
+
+std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
+                         const std::filesystem::path& out_dir) {
+  if (shard_dirs.empty()) throw core::Error("sweep-merge", "SHARD_DIR", "at least one folder");
+  SweepPlan plan;
+  nlohmann::ordered_json first;
+  std::set<int> shards_seen;
+  std::map<std::size_t, SweepRecord> merged;
+  for (const auto& d : shard_dirs) {
+    const std::filesystem::path jf = d / "sweep.json";
+    nlohmann::ordered_json j;
+    try {
+      j = nlohmann::ordered_json::parse(read_text(jf));
+    } catch (const nlohmann::json::exception& e) {
+      throw core::Error(jf.string(), "", std::string("valid JSON (") + e.what() + ")");
+    }
+    nlohmann::ordered_json key = j;
+    for (const char* k : {"shard_index", "planned_runs", "finished_runs", "interrupted"})
+      key.erase(k);
+    const int shard = j.value("shard_index", -1);
+    if (first.is_null()) {
+      first = key;
+      try {
+        plan.scenario = j.at("scenario").get<std::string>();
+        plan.sets = j.at("sets").get<std::vector<std::string>>();
+        for (const auto& a : j.at("axes"))
+          plan.axes.push_back(
+              {a.at("key").get<std::string>(), a.at("values").get<std::vector<std::string>>()});
+        plan.seeds = j.at("seeds").get<int>();
+        plan.first_seed = j.at("first_seed").get<std::uint64_t>();
+        plan.shard_count = j.at("shard_count").get<int>();
+      } catch (const nlohmann::json::exception& e) {
+        throw core::Error(jf.string(), "", std::string("a sweep.json (") + e.what() + ")");
+      }
+    } else if (key != first) {
+      throw core::Error(
+          jf.string(), "",
+          "a shard of the same sweep as " + (shard_dirs.front() / "sweep.json").string());
+    }
+    if (shard < 0 || shard >= plan.shard_count || !shards_seen.insert(shard).second)
+      throw core::Error(jf.string(), "shard_index", "a shard not merged twice");
+    // results.csv, by header name.
+    const std::filesystem::path rf = d / "results.csv";
+    std::istringstream in(read_text(rf));
+    std::string line;
+    std::getline(in, line);
+    const std::vector<std::string> header = core::split_csv_line(line);
+    std::vector<std::string> want = {"run"};
+    for (const SweepAxis& a : plan.axes) want.push_back(a.key);
+    want.insert(want.end(), kRecordColumns.begin(), kRecordColumns.end());
+    if (header != want) throw core::Error(rf.string(), "line 1", "the sweep's results.csv header");
+    int line_no = 1;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      const std::vector<std::string> c = core::split_csv_line(line);
+      const std::string where = "line " + std::to_string(line_no);
+      if (c.size() != want.size())
+        throw core::Error(rf.string(), where, std::to_string(want.size()) + " cells");
+      const auto num = [&](std::size_t i) {
+        return core::parse_csv_number(c[i], rf.string(), where + ", " + want[i]);
+      };
+      const auto count = [&](std::size_t i) {
+        const double v = num(i);
+        if (v < 0 || v != std::floor(v) || v > 1e15)
+          throw core::Error(rf.string(), where + ", " + want[i], "a non-negative integer");
+        return static_cast<std::uint64_t>(v);
+      };
+      SweepRecord r;
+      std::size_t i = 0;
+      r.run = count(i++);
+      for (std::size_t a = 0; a < plan.axes.size(); ++a) r.values.push_back(c[i++]);
+      r.seed = count(i++);
+      r.success = count(i++) != 0;
+      r.failure_reason = c[i++];
+      r.intercepted = count(i++) != 0;
+      r.closed = count(i++) != 0;
+      r.lifted = count(i++) != 0;
+      for (double* v : {&r.time_to_stable_s, &r.time_of_closure_s, &r.closure_cross_mm,
+                        &r.closure_along_mm, &r.closure_3d_mm, &r.closure_jaw_deg,
+                        &r.track_cross_rms_mm, &r.track_cross_max_mm, &r.host_prediction_rms_mm})
+        *v = num(i++);
+      r.packets_sent = count(i++);
+      r.packets_lost = count(i++);
+      r.sim_s = num(i++);
+      r.error = c[i++];
+      if (r.run >= plan.total_runs() || r.run % std::size_t(plan.shard_count) != std::size_t(shard))
+        throw core::Error(rf.string(), where + ", run", "a run of shard " + std::to_string(shard));
+      if (!merged.emplace(r.run, std::move(r)).second)
+        throw core::Error(rf.string(), where + ", run", "each run once");
+    }
+  }
+  std::vector<SweepRecord> records;
+  for (auto& [run, r] : merged) records.push_back(std::move(r));
+  const std::size_t total = plan.total_runs();
+  SweepPlan whole = plan;
+  whole.shard_index = 0;
+  whole.shard_count = 1;
+  const std::string note =
+      "Merged from " + std::to_string(shard_dirs.size()) + " of " +
+      std::to_string(plan.shard_count) + " shards" +
+      (records.size() < total ? "; " + std::to_string(total - records.size()) + " runs missing"
+                              : "") +
+      ".\n";
+  write_files(whole, records, total, records.size() < total, out_dir, note);
+  return records.size();
+}
+
+}  // namespace trackgrasp::sim

@@ -1,0 +1,127 @@
+// `trackgrasp sweep` / `sweep-merge` (sim/sweep.hpp): the grid, shards, merging, the same
+// files whatever the thread count, stopping early, bad plans.
+#include "trackgrasp/sim/sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "support/test_support.hpp"
+#include "trackgrasp/core/error.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+SweepPlan small_plan() {
+  SweepPlan p;
+  p.sets = {"duration=3"};
+  p.axes = {parse_sweep_axis("speed=0.1,0.3"), parse_sweep_axis("filter=abg,best")};
+  p.seeds = 3;
+  return p;
+}
+
+TEST(Sweep, AxesAndShardsParseAndBadOnesAreErrors) {
+  const SweepAxis a = parse_sweep_axis("speed=0.1,0.2,0.3");
+  EXPECT_EQ(a.key, "speed");
+  EXPECT_EQ(a.values, (std::vector<std::string>{"0.1", "0.2", "0.3"}));
+  EXPECT_THROW(parse_sweep_axis("speed"), core::Error);
+  EXPECT_THROW(parse_sweep_axis("speed=0.1,,0.3"), core::Error);
+  int i = 0, n = 0;
+  parse_shard("2/4", i, n);
+  EXPECT_EQ(i, 2);
+  EXPECT_EQ(n, 4);
+  for (const char* bad : {"4/4", "-1/2", "1", "a/b", "1/0", "1/2x"})
+    EXPECT_THROW(parse_shard(bad, i, n), core::Error) << bad;
+  SweepPlan p = small_plan();
+  p.axes.push_back(parse_sweep_axis("sim.filtr=x"));
+  EXPECT_THROW(p.validate(), core::Error);  // every cell is loaded before anything runs
+  p = small_plan();
+  p.axes.push_back(parse_sweep_axis("speed=0.2"));
+  EXPECT_THROW(p.validate(), core::Error);  // a key twice
+}
+
+TEST(Sweep, RunsEveryCellAndSeedInOrderWhateverTheThreads) {
+  const fs::path dir = testing::make_scratch_dir("sweep_threads");
+  const SweepPlan p = small_plan();
+  const SweepOutcome one = run_sweep(p, 1), two = run_sweep(p, 2);
+  ASSERT_EQ(one.records.size(), 12u);
+  EXPECT_FALSE(one.interrupted);
+  for (std::size_t i = 0; i < one.records.size(); ++i) {
+    EXPECT_EQ(one.records[i].run, i);
+    EXPECT_EQ(one.records[i].seed, 1 + i % 3);
+    EXPECT_EQ(one.records[i].values[0], i < 6 ? "0.1" : "0.3");
+    EXPECT_EQ(one.records[i].values[1], (i / 3) % 2 ? "best" : "abg");
+    EXPECT_TRUE(one.records[i].error.empty()) << one.records[i].error;
+  }
+  write_sweep(p, one, dir / "a");
+  write_sweep(p, two, dir / "b");
+  for (const char* f : {"results.csv", "sweep.json"})
+    EXPECT_EQ(slurp(dir / "a" / f), slurp(dir / "b" / f)) << f;
+  const std::string md = slurp(dir / "a" / "summary.md");
+  EXPECT_NE(md.find("| 0.3 | best | 3 |"), std::string::npos) << md;
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ShardsMergeIntoTheUnshardedSweep) {
+  const fs::path dir = testing::make_scratch_dir("sweep_merge");
+  SweepPlan p = small_plan();
+  write_sweep(p, run_sweep(p, 2), dir / "whole");
+  p.shard_count = 3;
+  std::vector<fs::path> shards;
+  for (int i = 0; i < 3; ++i) {
+    p.shard_index = i;
+    const SweepOutcome o = run_sweep(p, 1);
+    EXPECT_EQ(o.records.size(), 4u);
+    for (const auto& r : o.records) EXPECT_EQ(r.run % 3, std::size_t(i));
+    shards.push_back(dir / ("shard" + std::to_string(i)));
+    write_sweep(p, o, shards.back());
+  }
+  EXPECT_EQ(merge_sweeps(shards, dir / "merged"), 12u);
+  EXPECT_EQ(slurp(dir / "merged" / "results.csv"), slurp(dir / "whole" / "results.csv"));
+  EXPECT_EQ(slurp(dir / "merged" / "sweep.json"), slurp(dir / "whole" / "sweep.json"));
+  // A shard twice, a missing shard reported, a foreign sweep refused.
+  EXPECT_THROW(merge_sweeps({shards[0], shards[0]}, dir / "m2"), core::Error);
+  EXPECT_EQ(merge_sweeps({shards[0], shards[2]}, dir / "m3"), 8u);
+  EXPECT_NE(slurp(dir / "m3" / "summary.md").find("4 runs missing"), std::string::npos);
+  SweepPlan other = small_plan();
+  other.seeds = 2;
+  other.shard_count = 3;
+  other.shard_index = 1;
+  write_sweep(other, run_sweep(other, 1), dir / "other");
+  EXPECT_THROW(merge_sweeps({shards[0], dir / "other"}, dir / "m4"), core::Error);
+  // A corrupt results.csv names the file and the line.
+  std::ofstream(shards[1] / "results.csv", std::ios::app) << "999,0.1,abg,1,x\n";
+  try {
+    merge_sweeps(shards, dir / "m5");
+    ADD_FAILURE() << "no error";
+  } catch (const core::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("results.csv"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line 6"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "m5" / "results.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, AStopFlagKeepsTheFinishedRuns) {
+  SweepPlan p = small_plan();
+  std::atomic<bool> stop{false};
+  const SweepOutcome o = run_sweep(
+      p, 1, [&](std::size_t done, std::size_t) { stop = done >= 5; }, &stop);
+  EXPECT_TRUE(o.interrupted);
+  EXPECT_EQ(o.records.size(), 5u);
+  for (std::size_t i = 1; i < o.records.size(); ++i)
+    EXPECT_LT(o.records[i - 1].run, o.records[i].run);  // run order, whichever finished
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
