@@ -7,6 +7,7 @@
 
 #include "bench/pipe_report.hpp"
 #include "bench/render_report.hpp"
+#include "bench/sim_report.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -110,6 +111,30 @@ void add_bench_command(CLI::App& app) {
       json->stream() << bench::render_report_json(report);
       json->commit();
       std::cout << "\nwrote " << rflags->json << "\n";
+    }
+  });
+
+  // `trackgrasp bench sim` (bench/sim_report.hpp).
+  auto sflags = std::make_shared<BenchPipeFlags>();  // uses json and quick
+  CLI::App* sim = bench->add_subcommand(
+      "sim",
+      "Closed-loop benchmark: simulated time over wall time of `trackgrasp sim` on the default "
+      "scenario, one thread, for each vision mode, against the targets (model >= 500x real "
+      "time, render >= 5x).");
+  sim->add_option("--json", sflags->json, "Also write the results as JSON to this file");
+  sim->add_flag("--quick", sflags->quick, "One 10 s run per mode: a smoke run");
+  sim->footer("Example:\n  trackgrasp bench sim --json sim_bench.json");
+  sim->callback([sflags] {
+    std::unique_ptr<core::AtomicFile> json;
+    if (!sflags->json.empty()) json = open_json(sflags->json);
+    bench::SimBenchOptions options;
+    options.quick = sflags->quick;
+    const bench::SimReport report = bench::run_sim_bench(options, &std::cerr);
+    bench::print_sim_table(report, std::cout);
+    if (json) {
+      json->stream() << bench::sim_report_json(report);
+      json->commit();
+      std::cout << "\nwrote " << sflags->json << "\n";
     }
   });
 }
