@@ -19,6 +19,7 @@
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/sim/grasp_contact.hpp"
+#include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
 #include "vision_host.hpp"
 
@@ -140,6 +141,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   // swing 9 cm across during TRACK in --vision model runs, and a finger hit the train.
   control::CommandRateLimiter limiter(start.q, control::RateLimitMode::kPerJoint);
   control::Gripper gripper(c.control.gripper, 0);
+  SafetyMonitor safety(c.world, eq);
   std::mt19937_64 rng(c.seed);
   std::optional<detail::VisionHost> vision;
   if (c.vision == HostVision::kModel) vision.emplace(c, track);
@@ -175,7 +177,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     const Ticks t = std::min(next_vision, next_period);
     if (t > end) break;
     const bool vision_tick = t == next_vision;
-    servo.advance_to(t);
+    // The servo step by step up to t, each step's state checked against the invariants.
+    while (servo.now() + servo.step_ticks() <= t) {
+      servo.advance_to(servo.now() + servo.step_ticks());
+      safety.check(servo.now(), servo.q(), servo.qd(), servo.qdd());
+    }
     const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
     const core::Pose X_WTrain = train_at(t);
     if (vision_tick) {
@@ -332,6 +338,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.track_cross_rms_mm = rms(tc2, n_track);
   sum.track_along_rms_mm = rms(ta2, n_track);
   sum.track_3d_rms_mm = rms(t32, n_track);
+  sum.safety = safety.counts();
   const control::SerialLink& l = link.unsafe_link();
   sum.packets_sent = l.sent();
   sum.packets_dropped = l.dropped();
@@ -444,6 +451,14 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};
+    j["safety"] = {{"servo_steps_checked", s.safety.steps_checked},
+                   {"violations", s.safety.violations()},
+                   {"joint_limit", s.safety.joint_limit},
+                   {"speed_limit", s.safety.speed_limit},
+                   {"accel_limit", s.safety.accel_limit},
+                   {"tool_below_table", s.safety.tool_below_table},
+                   {"outside_workspace", s.safety.outside_workspace},
+                   {"first", s.safety.first}};
     j["ik_failures"] = s.ik_failures;
     j["floor_clamps"] = s.floor_clamps;
     j["servo_clipped_commands"] = s.servo_clipped;

@@ -24,6 +24,7 @@
 
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/camera.hpp"
+#include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
 
@@ -113,6 +114,7 @@ struct ArmSummary {
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
+  SafetyCounts safety;  // invariants after every servo step (safety.hpp)
   double sim_over_wall = 0.0;
 };
 
