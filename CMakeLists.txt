@@ -27,7 +27,7 @@ include(cmake/TrackgraspTargets.cmake)
 # Every dependency is a Debian 12 package; nothing is downloaded at build time.
 find_package(hwy REQUIRED)
 find_package(TBB REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d highgui)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)

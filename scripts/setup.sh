@@ -15,6 +15,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libosmesa6-dev libegl-dev   # off-screen rendering (render module)
   gnuplot-nox            # plots from the CSVs the commands write
+  xvfb xauth             # `trackgrasp sim --view` under a virtual display (its test, headless CI)
 )
 
 missing=()

@@ -2,7 +2,7 @@
 # sweeps.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
                   trackgrasp::control trackgrasp::render
-                  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
+                  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 # The gnuplot scripts in plots/ are part of the project: compiled into the library (so the
 # binary needs no install tree to find them) and written beside the data they plot.
@@ -15,6 +15,7 @@ add_custom_command(
   DEPENDS ${plot_scripts} ${CMAKE_CURRENT_SOURCE_DIR}/embed_plot_scripts.cmake
   COMMENT "Embedding gnuplot scripts")
 target_sources(trackgrasp_sim PRIVATE ${embedded})
+target_include_directories(trackgrasp_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The built-in default scenario (`--scenario default`) is scenarios/default.yaml, compiled in so
 # that the file in the repository and the default the binary runs cannot drift apart.

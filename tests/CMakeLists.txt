@@ -49,7 +49,7 @@ endforeach()
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp)
 if(cli_tests)
   add_executable(apps_tests ${cli_tests})
-  target_link_libraries(apps_tests PRIVATE trackgrasp_test_support trackgrasp::pipe_emu trackgrasp::tracking
+  target_link_libraries(apps_tests PRIVATE trackgrasp_test_support trackgrasp::pipe_emu trackgrasp::tracking ${OpenCV_LIBS}
                                            GTest::gtest_main)
   target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>")
   trackgrasp_warnings(apps_tests)

@@ -17,10 +17,18 @@ namespace {
 struct SimFlags {
   std::string scenario = "default", out;
   std::vector<std::string> sets;
+  bool video = false, view = false;
 };
 
 void run(const SimFlags& f) {
-  const sim::SimScenario s = sim::load_sim_scenario(f.scenario, f.sets);  // validates all
+  sim::SimScenario s = sim::load_sim_scenario(f.scenario, f.sets);  // validates all
+  if (f.video) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.out, ec);
+    if (ec) throw core::Error(f.out, "--out", "a directory that can be created");
+    s.run.video_path = std::filesystem::path(f.out) / "video.avi";
+  }
+  s.run.view = f.view;
   const sim::ArmRunResult r = sim::run_arm(s.run);
   const auto pngs = sim::write_arm_run(r, f.out);
   {
@@ -70,13 +78,21 @@ void add_sim_command(CLI::App& app) {
       "  trackgrasp sim --out run/\n"
       "  trackgrasp sim --scenario scenarios/speed_30.yaml --out run30/\n"
       "  trackgrasp sim --set speed=0.1 --set filter=paper --set seed=7 --out run/\n"
-      "  trackgrasp sim --set control.link.drop_probability=0.2 --out lossy/");
+      "  trackgrasp sim --set control.link.drop_probability=0.2 --out lossy/\n"
+      "  trackgrasp sim --video --set duration=12 --out run/\n"
+      "  xvfb-run -a trackgrasp sim --view --out run/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
       ->capture_default_str();
   cmd->add_option("--set", f->sets,
                   "Override KEY=VALUE: a dotted key (world.train.s0_m=0.3) or speed=, filter=, "
                   "mode=, seed=, duration=, pixel_noise=");
+  cmd->add_flag("--video", f->video,
+                "Also write video.avi: both camera views (rendered) with the centroids, the "
+                "prediction, the set point and the schema state drawn on them");
+  cmd->add_flag("--view", f->view,
+                "A live window (OpenCV highgui): both views and the XY plot, refreshed every "
+                "500 ms of sim time; needs a display (xvfb-run -a works)");
   cmd->callback([f] { run(*f); });
 }
 

@@ -16,6 +16,7 @@
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/core/ticks.hpp"
+#include "trackgrasp/render/atomic_video.hpp"
 
 namespace trackgrasp::render {
 namespace {
@@ -29,43 +30,6 @@ std::string frame_name(int camera, std::int64_t cycle, std::int64_t cycles) {
   if (n.size() < digits) n.insert(0, digits - n.size(), '0');
   return "cam" + std::to_string(camera) + "_" + n + ".png";
 }
-
-// A video written under a temporary name (ending in .avi, so that OpenCV picks the container)
-// and renamed into place by commit(); removed if commit() is never reached.
-class AtomicVideo {
- public:
-  AtomicVideo(fs::path target, int width, int height)
-      : target_(std::move(target)),
-        temp_(target_.string() + ".tmp." + std::to_string(::getpid()) + ".avi") {
-    writer_.open(temp_.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 60.0,
-                 cv::Size(width, height), /*isColor=*/false);
-    if (!writer_.isOpened())
-      throw core::Error("--video", target_.string(),
-                        "cannot open an MJPG video writer (expected OpenCV's videoio)");
-  }
-  AtomicVideo(const AtomicVideo&) = delete;
-  AtomicVideo& operator=(const AtomicVideo&) = delete;
-  ~AtomicVideo() {
-    if (committed_) return;
-    writer_.release();
-    std::error_code ec;
-    fs::remove(temp_, ec);
-  }
-  void write(const cv::Mat& grey) { writer_.write(grey); }
-  void commit() {
-    writer_.release();
-    std::error_code ec;
-    fs::rename(temp_, target_, ec);
-    if (ec)
-      throw core::Error(target_.string(), "", "cannot move the video into place: " + ec.message());
-    committed_ = true;
-  }
-
- private:
-  fs::path target_, temp_;
-  cv::VideoWriter writer_;
-  bool committed_ = false;
-};
 
 }  // namespace
 
@@ -97,10 +61,10 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
   if (req.video)
     for (int i = 0; i < 2; ++i)
       if (want[i])
-        videos[static_cast<std::size_t>(i)] =
-            std::make_unique<AtomicVideo>(req.out_dir / ("cam" + std::to_string(i) + ".avi"),
-                                          req.rig.cameras[static_cast<std::size_t>(i)].width,
-                                          req.rig.cameras[static_cast<std::size_t>(i)].height);
+        videos[static_cast<std::size_t>(i)] = std::make_unique<AtomicVideo>(
+            req.out_dir / ("cam" + std::to_string(i) + ".avi"),
+            req.rig.cameras[static_cast<std::size_t>(i)].width,
+            req.rig.cameras[static_cast<std::size_t>(i)].height, /*colour=*/false);
 
   core::AtomicFile csv(req.out_dir / "ground_truth.csv");
   csv.stream() << "cycle,t_s,train_x_m,train_y_m,train_z_m,train_heading_rad,"

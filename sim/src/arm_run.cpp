@@ -11,6 +11,7 @@
 #include <optional>
 #include <random>
 
+#include "loop_view.hpp"
 #include "plot_scripts.hpp"
 #include "trackgrasp/control/jaw_alignment.hpp"
 #include "trackgrasp/control/schema_planner.hpp"
@@ -145,6 +146,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   std::mt19937_64 rng(c.seed);
   std::optional<detail::VisionHost> vision;
   if (c.vision == HostVision::kModel) vision.emplace(c, track);
+  const core::StereoRig rig = c.rig ? *c.rig : render::default_rig(c.world);
+  std::optional<detail::LoopView> view;
+  if (!c.video_path.empty() || c.view) view.emplace(c, track, rig);
+  // The arm as the world sees it (cameras, contact) is needed only where something draws it.
+  const bool need_arm_state = view.has_value();
 
   using core::shortest_text;
   ArmRunResult out;
@@ -184,12 +190,19 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     }
     const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
     const core::Pose X_WTrain = train_at(t);
+    world::WorldState now;
     if (vision_tick) {
       next_vision += core::kTicksPerCycle;
+      if (need_arm_state) {
+        const world::ArmState arm =
+            world::arm_state_from_links(c.world.X_WS, control::puma560_link_poses(servo.q()),
+                                        c.world.gripper_length_m, servo.q(), gripper.opening_m());
+        now = world::world_state_at(c.world, track, t, arm);
+      } else {
+        now.train.X_WTrain = X_WTrain;
+      }
       std::optional<control::SetpointPacket> packet;
       if (vision) {
-        world::WorldState now;
-        now.train.X_WTrain = X_WTrain;
         packet = vision->cycle(t, now, seq);
       } else if (t >= c.latency_cycles * core::kTicksPerCycle) {
         packet = host_packet(c, track, t, seq, rng);
@@ -326,8 +339,12 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       sum.track_3d_max_mm = std::max(sum.track_3d_max_mm, d3);
       ++n_track;
     }
+    if (view)
+      view->cycle(t, now, vision ? &vision->last() : nullptr, row.state, row.commanded_tool_W,
+                  nullptr);
     out.rows.push_back(std::move(row));
   }
+  if (view) view->finish();
   sum.success = sum.failure_reason.empty() && held && sum.lifted;
   if (sum.failure_reason.empty() && !sum.success)
     sum.failure_reason = !sum.intercepted ? "tracking never became stable"

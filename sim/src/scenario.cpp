@@ -223,9 +223,11 @@ SimScenario load_sim_scenario(const std::string& file_or_default,
   s.run.control = control::load_control_params(r);
   s.render = render::load_render_params(r);
   s.run.rig = render::load_rig(r, s.run.world, s.render);
+  s.run.render = s.render;
   read_sim(r, root, s);
   // One seed varies every random source of the run; each component keeps its own stream.
   s.render.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;
+  s.run.render.sensor.seed = s.render.sensor.seed;
   try {
     s.run.validate();
   } catch (const core::Error& e) {

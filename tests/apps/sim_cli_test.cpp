@@ -1,10 +1,14 @@
 // `trackgrasp sim` end to end, and bad input that must leave no output.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "support/test_support.hpp"
+#include "trackgrasp/core/subprocess.hpp"
 
 namespace trackgrasp {
 namespace {
@@ -45,6 +49,43 @@ TEST(SimCli, BadOverridesFailNamingTheKeyAndWriteNothing) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("none.yaml"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, VideoHasOneFramePerVisionCycleOfBothViews) {
+  const auto dir = testing::make_scratch_dir("sim_cli_video");
+  const auto out = dir / "run";
+  const auto r =
+      run_command({TRACKGRASP_CLI, "sim", "--video", "--set", "duration=1", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  cv::VideoCapture v((out / "video.avi").string());
+  ASSERT_TRUE(v.isOpened());
+  EXPECT_EQ(v.get(cv::CAP_PROP_FRAME_COUNT), 61);   // t = 0 .. 1 s at 60 Hz
+  EXPECT_EQ(v.get(cv::CAP_PROP_FRAME_WIDTH), 512);  // both 256-px cameras side by side
+  cv::Mat f;
+  ASSERT_TRUE(v.read(f));
+  EXPECT_GT(cv::mean(f)[0], 10.0);  // a rendered scene, not black
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, ViewNeedsADisplayAndRunsUnderXvfb) {
+  const auto dir = testing::make_scratch_dir("sim_cli_view");
+  const auto out = dir / "run";
+  const char* display = std::getenv("DISPLAY");
+  const std::string saved = display ? display : "";
+  ::unsetenv("DISPLAY");
+  const auto none = run_command({TRACKGRASP_CLI, "sim", "--view", "--out", out.string()});
+  if (!saved.empty()) ::setenv("DISPLAY", saved.c_str(), 1);
+  EXPECT_NE(none.exit_code, 0);
+  EXPECT_NE(none.err.find("xvfb-run"), std::string::npos) << none.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  if (!core::program_on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (package xvfb)";
+  const auto r = run_command({"xvfb-run", "-a", TRACKGRASP_CLI, "sim", "--view", "--set",
+                              "duration=2", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
   std::filesystem::remove_all(dir);
 }
 

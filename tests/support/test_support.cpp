@@ -33,7 +33,8 @@ std::optional<std::filesystem::path> test_data_dir() {
 }
 
 CommandResult run_command(const std::vector<std::string>& argv) {
-  // stdout and stderr go to temporary files: simple, and no pipe can fill up and block.
+  // stdout and stderr go to temporary files: simple, and no pipe can fill up and block. The
+  // program is looked up on the PATH when argv[0] has no slash (posix_spawnp).
   const auto dir = make_scratch_dir("cmd");
   const std::string out_path = (dir / "out").string(), err_path = (dir / "err").string();
   posix_spawn_file_actions_t actions;
@@ -47,7 +48,7 @@ CommandResult run_command(const std::vector<std::string>& argv) {
   args.push_back(nullptr);
   CommandResult r;
   pid_t pid = 0;
-  if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) == 0) {
+  if (posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ) == 0) {
     int status = 0;
     waitpid(pid, &status, 0);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -24,6 +24,7 @@
 
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/camera.hpp"
+#include "trackgrasp/render/renderer.hpp"
 #include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
@@ -58,6 +59,9 @@ struct ArmRunConfig {
   tracking::FilterParams filter_params;
   std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
   std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
+  render::RenderParams render;         // the renderer (the render mode, --video, --view)
+  std::filesystem::path video_path;    // non-empty: both camera views with overlays (.avi)
+  bool view = false;                   // a live highgui window (needs a display)
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
