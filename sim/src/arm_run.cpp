@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -67,6 +68,16 @@ control::SetpointPacket host_packet(const ArmRunConfig& c, const world::OvalTrac
 
 }  // namespace
 
+bool TimeWindow::contains(Ticks t) const {
+  const Ticks a = core::seconds_to_ticks(start_s);
+  return t >= a && t < a + core::seconds_to_ticks(duration_s);
+}
+
+bool FaultParams::any() const {
+  return outlier_probability > 0 || frame_drop_probability > 0 || distractor_weight > 0 ||
+         !link_bursts.empty() || !stalls.empty();
+}
+
 void ArmRunConfig::validate() const {
   control.validate();
   if (!(duration_s > 0.0 && duration_s <= 3600.0))
@@ -78,6 +89,34 @@ void ArmRunConfig::validate() const {
   if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
     throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
   tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter
+  const auto window = [](const TimeWindow& w, const std::string& key) {
+    if (!(std::isfinite(w.start_s) && w.start_s >= 0.0))
+      throw core::Error("arm", key + ".start_s", "a start time ≥ 0 s");
+    if (!(w.duration_s > 0.0 && w.duration_s <= 3600.0))
+      throw core::Error("arm", key + ".duration_s", "a duration in (0, 3600] s");
+  };
+  const auto fraction = [](double v, const std::string& key) {
+    if (!(v >= 0.0 && v <= 1.0)) throw core::Error("arm", key, "a probability in [0, 1]");
+  };
+  fraction(faults.outlier_probability, "faults.outlier_probability");
+  fraction(faults.frame_drop_probability, "faults.frame_drop_probability");
+  fraction(faults.distractor_weight, "faults.distractor.weight");
+  if (faults.distractor_weight > 0.0) window(faults.distractor, "faults.distractor");
+  if (!(faults.distractor_radius_m > 0.0 && faults.distractor_radius_m < 10.0))
+    throw core::Error("arm", "faults.distractor.radius_m", "a radius in (0, 10) m");
+  if (!(std::isfinite(faults.distractor_speed_mps) && std::abs(faults.distractor_speed_mps) < 10))
+    throw core::Error("arm", "faults.distractor.speed_mps", "a speed below 10 m/s");
+  for (std::size_t i = 0; i < faults.link_bursts.size(); ++i) {
+    const LinkBurst& b = faults.link_bursts[i];
+    const std::string key = "faults.link_bursts[" + std::to_string(i) + "]";
+    window({b.start_s, b.duration_s}, key);
+    fraction(b.drop_probability, key + ".drop_probability");
+    fraction(b.corrupt_probability, key + ".corrupt_probability");
+    if (!(b.extra_latency_s >= 0.0 && b.extra_latency_s <= 10.0))
+      throw core::Error("arm", key + ".extra_latency_s", "a delay in [0, 10] s");
+  }
+  for (std::size_t i = 0; i < faults.stalls.size(); ++i)
+    window(faults.stalls[i], "faults.stalls[" + std::to_string(i) + "]");
   for (std::size_t i = 0; i < dropouts.size(); ++i) {
     const Dropout& d = dropouts[i];
     const std::string key = "dropouts[" + std::to_string(i) + "]";
@@ -144,6 +183,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::Gripper gripper(c.control.gripper, 0);
   SafetyMonitor safety(c.world, eq);
   std::mt19937_64 rng(c.seed);
+  std::mt19937_64 fault_rng(mix_seed(0xfa017, c.seed));        // link bursts (own stream)
+  std::deque<std::pair<Ticks, control::PacketBytes>> delayed;  // FIFO: delays are per burst
   std::optional<detail::VisionHost> vision;
   if (c.vision == HostVision::kModel) vision.emplace(c, track);
   const core::StereoRig rig = c.rig ? *c.rig : render::default_rig(c.world);
@@ -208,7 +249,24 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         packet = host_packet(c, track, t, seq, rng);
       }
       if (packet) {
-        link.send(t, control::encode_packet(*packet));
+        control::PacketBytes bytes = control::encode_packet(*packet);
+        const LinkBurst* burst = nullptr;
+        for (const LinkBurst& lb : c.faults.link_bursts)
+          if (TimeWindow{lb.start_s, lb.duration_s}.contains(t)) burst = &lb;
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        if (burst && u(fault_rng) < burst->drop_probability) {
+          ++sum.burst_dropped;  // lost on the line
+        } else {
+          if (burst && u(fault_rng) < burst->corrupt_probability) {
+            bytes[static_cast<std::size_t>(u(fault_rng) * (bytes.size() - 1))] ^= 0x5a;
+            ++sum.burst_corrupted;
+          }
+          const Ticks delay = burst ? core::seconds_to_ticks(burst->extra_latency_s) : 0;
+          if (delay > 0)
+            delayed.push_back({t + delay, bytes});
+          else
+            link.send(t, bytes);
+        }
         ++seq;
         const Ticks target = packet->capture_tick + horizon;
         if (target >= 2 * core::kTicksPerSecond) {
@@ -220,7 +278,14 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         }
       }
     }
-    reader.poll(t);
+    // Packets held back by a delay burst go on the line when their delay is over.
+    while (!delayed.empty() && delayed.front().first <= t) {
+      link.send(delayed.front().first, delayed.front().second);
+      delayed.pop_front();
+    }
+    bool stalled = false;  // a stalled reader: the packets wait on the line
+    for (const TimeWindow& w : c.faults.stalls) stalled = stalled || w.contains(t);
+    if (!stalled) reader.poll(t);
     if (t == next_period) {
       next_period += period;
       planner.set_measured_tool(X_WT_actual);
@@ -356,12 +421,18 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.track_along_rms_mm = rms(ta2, n_track);
   sum.track_3d_rms_mm = rms(t32, n_track);
   sum.safety = safety.counts();
+  if (vision) {
+    sum.outliers = vision->outliers();
+    sum.frames_dropped = vision->frames_dropped();
+  }
   const control::SerialLink& l = link.unsafe_link();
   sum.packets_sent = l.sent();
   sum.packets_dropped = l.dropped();
   sum.packets_corrupted = l.corrupted();
-  sum.packets_in_flight = l.in_flight();
+  sum.packets_in_flight = l.in_flight() + delayed.size();
   sum.packets_accepted = reader.receiver().accepted();
+  sum.packets_lost =
+      l.sent() + delayed.size() + sum.burst_dropped - sum.packets_accepted - sum.packets_in_flight;
   sum.packets_rejected =
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
@@ -464,7 +535,11 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["track"] = {{"cross_rms_mm", s.track_cross_rms_mm}, {"cross_max_mm", s.track_cross_max_mm},
                   {"along_rms_mm", s.track_along_rms_mm}, {"along_max_mm", s.track_along_max_mm},
                   {"3d_rms_mm", s.track_3d_rms_mm},       {"3d_max_mm", s.track_3d_max_mm}};
-    j["packets_lost"] = s.packets_sent - s.packets_accepted - s.packets_in_flight;
+    j["packets_lost"] = s.packets_lost;
+    j["faults"] = {{"burst_dropped", s.burst_dropped},
+                   {"burst_corrupted", s.burst_corrupted},
+                   {"outliers", s.outliers},
+                   {"frames_dropped", s.frames_dropped}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};

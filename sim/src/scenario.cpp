@@ -23,9 +23,9 @@ using core::YamlFields;
 using core::YamlReader;
 
 const std::vector<std::string> kSections = {"world", "render", "cameras", "control", "sim"};
-const std::vector<std::string> kSimKeys = {"mode",           "duration_s",    "seed",
-                                           "latency_cycles", "lookahead_s",   "pixel_noise_px",
-                                           "filter",         "filter_params", "dropouts"};
+const std::vector<std::string> kSimKeys = {
+    "mode",           "duration_s", "seed",          "latency_cycles", "lookahead_s",
+    "pixel_noise_px", "filter",     "filter_params", "dropouts",       "faults"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -127,6 +127,57 @@ void read_dropouts(const YamlReader& r, const YAML::Node& n, std::vector<Dropout
   }
 }
 
+TimeWindow read_window(const YamlReader& r, const YamlFields& f, const std::string& key) {
+  if (!f.count("start_s") || !f.count("duration_s")) r.fail(key, "both start_s and duration_s");
+  TimeWindow w;
+  r.non_negative(f, key, "start_s", w.start_s);
+  r.in_range(f, key, "duration_s", 1e-6, 3600.0, w.duration_s);
+  return w;
+}
+
+void read_faults(const YamlReader& r, const YAML::Node& n, FaultParams& p) {
+  const std::string sec = "sim.faults";
+  const YamlFields f = r.mapping(
+      n, sec,
+      {"outlier_probability", "frame_drop_probability", "distractor", "link_bursts", "stalls"});
+  r.fraction(f, sec, "outlier_probability", p.outlier_probability);
+  r.fraction(f, sec, "frame_drop_probability", p.frame_drop_probability);
+  if (const auto it = f.find("distractor"); it != f.end()) {
+    const std::string key = sec + ".distractor";
+    const YamlFields d = r.mapping(
+        it->second, key, {"weight", "start_s", "duration_s", "centre_W", "radius_m", "speed_mps"});
+    r.fraction(d, key, "weight", p.distractor_weight);
+    p.distractor = read_window(r, d, key);
+    r.point(d, key, "centre_W", p.distractor_centre_W);
+    r.in_range(d, key, "radius_m", 1e-3, 5.0, p.distractor_radius_m);
+    r.in_range(d, key, "speed_mps", -5.0, 5.0, p.distractor_speed_mps);
+  }
+  const auto list = [&](const char* name, auto&& each) {
+    const auto it = f.find(name);
+    if (it == f.end() || it->second.IsNull()) return;
+    const std::string key = sec + "." + name;
+    if (!it->second.IsSequence()) r.fail(key, "a list of mappings");
+    for (std::size_t i = 0; i < it->second.size(); ++i)
+      each(it->second[i], key + "[" + std::to_string(i) + "]");
+  };
+  list("link_bursts", [&](const YAML::Node& e, const std::string& key) {
+    const YamlFields b = r.mapping(
+        e, key,
+        {"start_s", "duration_s", "drop_probability", "corrupt_probability", "extra_latency_s"});
+    LinkBurst lb;
+    const TimeWindow w = read_window(r, b, key);
+    lb.start_s = w.start_s;
+    lb.duration_s = w.duration_s;
+    r.fraction(b, key, "drop_probability", lb.drop_probability);
+    r.fraction(b, key, "corrupt_probability", lb.corrupt_probability);
+    r.in_range(b, key, "extra_latency_s", 0.0, 10.0, lb.extra_latency_s);
+    p.link_bursts.push_back(lb);
+  });
+  list("stalls", [&](const YAML::Node& e, const std::string& key) {
+    p.stalls.push_back(read_window(r, r.mapping(e, key, {"start_s", "duration_s"}), key));
+  });
+}
+
 void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   const YAML::Node n = r.section(root, "sim");
   const YamlFields f = r.mapping(n, "sim", kSimKeys);
@@ -164,6 +215,7 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
     r.fail("sim.filter", e.what());
   }
   read_dropouts(r, node("dropouts"), c.dropouts);
+  read_faults(r, node("faults"), c.faults);
   // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
   // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
   const YAML::Node ctl = r.section(root, "control");

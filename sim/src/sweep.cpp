@@ -91,7 +91,8 @@ SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uin
   r.track_cross_max_mm = s.track_cross_max_mm;
   r.host_prediction_rms_mm = s.host_prediction_rms_mm;
   r.packets_sent = s.packets_sent;
-  r.packets_lost = s.packets_sent - s.packets_accepted - s.packets_in_flight;
+  r.packets_lost = s.packets_lost;
+  r.safety_violations = s.safety.violations();
   r.sim_s = sim_s;
   return r;
 }
@@ -113,6 +114,7 @@ const std::vector<std::string> kRecordColumns = {"seed",
                                                  "host_prediction_rms_mm",
                                                  "packets_sent",
                                                  "packets_lost",
+                                                 "safety_violations",
                                                  "sim_s",
                                                  "error"};
 
@@ -125,8 +127,8 @@ void write_record(std::ostream& os, const SweepRecord& r) {
                          r.closure_along_mm, r.closure_3d_mm, r.closure_jaw_deg,
                          r.track_cross_rms_mm, r.track_cross_max_mm, r.host_prediction_rms_mm})
     os << ',' << shortest_text(v);
-  os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << shortest_text(r.sim_s) << ','
-     << r.error << '\n';
+  os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << r.safety_violations << ','
+     << shortest_text(r.sim_s) << ',' << r.error << '\n';
 }
 
 /// "jaws 16.0 deg off the train's axis (> 5.0)" → "jaws deg off the train's axis": the reason
@@ -206,8 +208,8 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
   md << ".\n" << note << "\n| ";
   for (const SweepAxis& a : plan.axes) md << a.key << " | ";
   md << "runs | success | rate | 95% CI | median abs closure cross (mm) | p95 (mm) | "
-        "host pred. RMS (mm) | failures |\n|";
-  for (std::size_t i = 0; i < plan.axes.size() + 8; ++i) md << "---|";
+        "host pred. RMS (mm) | safety violations | failures |\n|";
+  for (std::size_t i = 0; i < plan.axes.size() + 9; ++i) md << "---|";
   md << '\n';
   std::ostringstream dat;
   for (std::size_t c = 0; c < cell_count(plan); ++c) {
@@ -218,11 +220,13 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
     std::size_t ok = 0;
     std::vector<double> cross;
     double pred = 0;
+    std::uint64_t violations = 0;
     std::map<std::string, int> kinds;
     for (const SweepRecord* r : rs) {
       ok += r->success;
       if (r->closed) cross.push_back(std::abs(r->closure_cross_mm));
       pred += r->host_prediction_rms_mm;
+      violations += r->safety_violations;
       if (!r->success) ++kinds[r->error.empty() ? failure_kind(r->failure_reason) : "error"];
     }
     const auto [lo, hi] = wilson(ok, rs.size());
@@ -239,7 +243,8 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
                     percentile(cross, 0.95));
       md << buf;
     }
-    std::snprintf(buf, sizeof buf, "%.2f | ", pred / rs.size());
+    std::snprintf(buf, sizeof buf, "%.2f | %llu | ", pred / rs.size(),
+                  static_cast<unsigned long long>(violations));
     md << buf;
     std::vector<std::pair<int, std::string>> sorted;
     for (const auto& [k, n] : kinds) sorted.push_back({-n, k});
@@ -482,6 +487,7 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
         *v = num(i++);
       r.packets_sent = count(i++);
       r.packets_lost = count(i++);
+      r.safety_violations = count(i++);
       r.sim_s = num(i++);
       r.error = c[i++];
       if (r.run >= plan.total_runs() || r.run % std::size_t(plan.shard_count) != std::size_t(shard))

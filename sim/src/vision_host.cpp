@@ -21,7 +21,39 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       rig_(c.rig ? *c.rig : render::default_rig(c.world)),
       filter_(tracking::make_filter(c.filter, c.filter_params)),
       delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
-      rng_(c.seed ^ 0x9e3779b97f4a7c15ULL) {}
+      rng_(c.seed ^ 0x9e3779b97f4a7c15ULL),
+      fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {}
+
+void VisionHost::inject_faults(CentroidPair& pair) {
+  const FaultParams& f = c_.faults;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (f.frame_drop_probability > 0.0 && u(fault_rng_) < f.frame_drop_probability) {
+    pair.uv = {};
+    ++frames_dropped_;
+    return;
+  }
+  if (f.distractor_weight > 0.0 && f.distractor.contains(pair.capture_tick)) {
+    const double s = core::ticks_to_seconds(pair.capture_tick) * f.distractor_speed_mps;
+    const double a = s / f.distractor_radius_m;
+    const Vec3 p =
+        f.distractor_centre_W + f.distractor_radius_m * Vec3(std::cos(a), std::sin(a), 0.0);
+    for (int i = 0; i < 2; ++i) {
+      auto& uv = pair.uv[static_cast<std::size_t>(i)];
+      core::Vec2 d;
+      if (uv && rig_.cameras[static_cast<std::size_t>(i)].project(p, d, true))
+        *uv = (1.0 - f.distractor_weight) * *uv + f.distractor_weight * d;
+    }
+  }
+  if (f.outlier_probability > 0.0)
+    for (int i = 0; i < 2; ++i) {
+      auto& uv = pair.uv[static_cast<std::size_t>(i)];
+      if (uv && u(fault_rng_) < f.outlier_probability) {
+        const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(i)];
+        *uv = core::Vec2(u(fault_rng_) * (cam.width - 1), u(fault_rng_) * (cam.height - 1));
+        ++outliers_;
+      }
+    }
+}
 
 bool VisionHost::occluded(Ticks capture, int camera) const {
   for (const Dropout& d : c_.dropouts) {
@@ -57,6 +89,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   log_ = HostCycleLog{};
   std::optional<CentroidPair> pair = model_centroids(t, now);
   if (!pair) return std::nullopt;
+  inject_faults(*pair);
   for (int i = 0; i < 2; ++i)
     if (occluded(pair->capture_tick, i)) pair->uv[static_cast<std::size_t>(i)].reset();
   log_.readout = true;

@@ -46,11 +46,15 @@ class VisionHost {
   std::optional<control::SetpointPacket> cycle(core::Ticks t, const world::WorldState& now,
                                                std::uint16_t seq);
   const HostCycleLog& last() const { return log_; }
+  std::uint64_t outliers() const { return outliers_; }
+  std::uint64_t frames_dropped() const { return frames_dropped_; }
   const core::StereoRig& rig() const { return rig_; }
 
  private:
   std::optional<CentroidPair> model_centroids(core::Ticks t, const world::WorldState& now);
   bool occluded(core::Ticks capture, int camera) const;
+  /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time).
+  void inject_faults(CentroidPair& pair);
 
   const ArmRunConfig& c_;
   core::StereoRig rig_;
@@ -58,6 +62,8 @@ class VisionHost {
   std::vector<CentroidPair> delay_;  // kModel: ring of latency + 1 captures
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
+  std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone
+  std::uint64_t outliers_ = 0, frames_dropped_ = 0;
   int measurements_ = 0;
   HostCycleLog log_;
 };

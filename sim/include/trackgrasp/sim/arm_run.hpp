@@ -46,6 +46,34 @@ struct Dropout {
   int camera = -1;  // 0, 1, or −1 = both
 };
 
+/// An interval of a link burst: packets the host sends in it are lost or corrupted with these
+/// probabilities (on top of control.link's) and delayed by extra_latency_s.
+struct LinkBurst {
+  double start_s = 0.0, duration_s = 0.0;
+  double drop_probability = 0.0, corrupt_probability = 0.0, extra_latency_s = 0.0;
+};
+
+/// An interval of time (seconds).
+struct TimeWindow {
+  double start_s = 0.0, duration_s = 0.0;
+  bool contains(core::Ticks t) const;
+};
+
+/// Injected faults (issue 7; `sim.faults` in a scenario). All off by default.
+struct FaultParams {
+  double outlier_probability = 0.0;     // per centroid: replaced by a uniform random pixel
+  double frame_drop_probability = 0.0;  // per vision cycle: the frame is lost (no readout)
+  // Spurious motion: a second object moving on a circle on the table while `distractor` is
+  // active; its motion energy is mixed into both centroids with this weight (0: none).
+  double distractor_weight = 0.0;
+  TimeWindow distractor;
+  core::Vec3 distractor_centre_W = core::Vec3(0.9, 0.0, 0.02);
+  double distractor_radius_m = 0.08, distractor_speed_mps = 0.3;
+  std::vector<LinkBurst> link_bursts;
+  std::vector<TimeWindow> stalls;  // the trajectory generator's reader stops polling
+  bool any() const;
+};
+
 struct ArmRunConfig {
   world::WorldParams world = world::default_world_params();
   control::ControlParams control = control::default_control_params();
@@ -59,6 +87,7 @@ struct ArmRunConfig {
   tracking::FilterParams filter_params;
   std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
   std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
+  FaultParams faults;                  // injected faults
   render::RenderParams render;         // the renderer (the render mode, --video, --view)
   std::filesystem::path video_path;    // non-empty: both camera views with overlays (.avi)
   bool view = false;                   // a live highgui window (needs a display)
@@ -113,6 +142,9 @@ struct ArmSummary {
   double closure_3d_mm = 0.0;
   std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
+  std::uint64_t packets_lost = 0;  // sent by the host, never accepted (dropped, rejected)
+  std::uint64_t burst_dropped = 0, burst_corrupted = 0;  // by FaultParams::link_bursts
+  std::uint64_t outliers = 0, frames_dropped = 0;        // by FaultParams
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t floor_clamps = 0;  // set points raised to the table floor
   // The host's packets against the truth at their instant (capture + host horizon), after the

@@ -1,0 +1,97 @@
+// Injected faults (ArmRunConfig::faults, `sim.faults`): each one does what it says and is
+// counted; faults have their own random stream, so enabling one leaves the pixel noise alone.
+#include <gtest/gtest.h>
+
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/scenario.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+ArmRunResult run_with(const std::vector<std::string>& sets) {
+  std::vector<std::string> all = {"duration=6"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return run_arm(load_sim_scenario("default", all).run);
+}
+
+TEST(Faults, FrameDropsAndOutliersAreCountedAtTheirRate) {
+  const ArmRunResult d = run_with({"sim.faults.frame_drop_probability=0.25"});
+  const double cycles = 6 * 60 + 1 - 15;  // readouts
+  EXPECT_NEAR(double(d.summary.frames_dropped) / cycles, 0.25, 0.06);
+  int missing = 0;
+  for (const ArmRow& r : d.rows) missing += r.capture_t_s >= 0 && r.uv_px[0] < 0;
+  EXPECT_EQ(std::uint64_t(missing), d.summary.frames_dropped);
+  const ArmRunResult o = run_with({"sim.faults.outlier_probability=0.1"});
+  EXPECT_NEAR(double(o.summary.outliers) / (2 * cycles), 0.1, 0.04);
+}
+
+TEST(Faults, TheirOwnRandomStreamLeavesTheCleanCyclesAlone) {
+  const ArmRunResult clean = run_with({});
+  const ArmRunResult dropped = run_with({"sim.faults.frame_drop_probability=0.2"});
+  // Up to the first dropped frame the measurements are bit-identical.
+  std::size_t i = 15;  // the first readout
+  for (; i < clean.rows.size() && dropped.rows[i].uv_px[0] >= 0; ++i)
+    ASSERT_EQ(clean.rows[i].uv_px, dropped.rows[i].uv_px) << i;
+  EXPECT_GT(i, 15u);
+  EXPECT_LT(i, clean.rows.size());
+}
+
+TEST(Faults, ADistractorPullsTheCentroidsOnlyWhileActive) {
+  const ArmRunResult clean = run_with({});
+  const ArmRunResult d =
+      run_with({"sim.faults.distractor={weight: 0.3, start_s: 2, duration_s: 1}"});
+  for (std::size_t i = 0; i < d.rows.size(); ++i) {
+    const double tc = d.rows[i].capture_t_s;
+    if (tc < 0) continue;
+    const bool active = tc >= 2.0 && tc < 3.0 - 1e-9;
+    if (tc < 2.0) {
+      EXPECT_EQ(d.rows[i].uv_px, clean.rows[i].uv_px);
+    }
+    if (active) {
+      EXPECT_GT(std::abs(d.rows[i].uv_px[0] - clean.rows[i].uv_px[0]), 1.0) << tc;
+    }
+  }
+}
+
+TEST(Faults, LinkBurstsDropAndCorruptAndStallsHoldThePackets) {
+  const ArmRunResult b =
+      run_with({"sim.faults.link_bursts=[{start_s: 1, duration_s: 2, drop_probability: 0.5, "
+                "corrupt_probability: 0.5}]"});
+  EXPECT_GT(b.summary.burst_dropped, 30u);
+  EXPECT_GT(b.summary.burst_corrupted, 15u);
+  EXPECT_GE(b.summary.packets_rejected, b.summary.burst_corrupted * 9 / 10);  // the CRC
+  EXPECT_GE(b.summary.packets_lost, b.summary.burst_dropped);
+  const ArmRunResult s = run_with({"sim.faults.stalls=[{start_s: 2, duration_s: 1}]"});
+  EXPECT_EQ(s.summary.packets_lost, 0u);  // a stall delays, loses nothing
+  // Delayed packets arrive after the undelayed ones sent when the burst ends: those are stale
+  // and the receiver rejects them as out of order — at most 0.2 s of packets, none dropped.
+  const ArmRunResult delay =
+      run_with({"sim.faults.link_bursts=[{start_s: 1, duration_s: 1, extra_latency_s: 0.2}]"});
+  EXPECT_EQ(delay.summary.burst_dropped, 0u);
+  EXPECT_GT(delay.summary.packets_lost, 0u);
+  EXPECT_LE(delay.summary.packets_lost, 13u);
+  EXPECT_EQ(delay.summary.packets_lost, delay.summary.packets_rejected);
+}
+
+TEST(Faults, BadFaultValuesNameTheKey) {
+  const auto error_of = [](const std::string& set) {
+    try {
+      load_sim_scenario("default", {set});
+    } catch (const core::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("sim.faults.outlier_probability=1.5").find("sim.faults.outlier_probability"),
+            std::string::npos);
+  EXPECT_NE(error_of("sim.faults.stalls=[{start_s: 1}]").find("sim.faults.stalls[0]"),
+            std::string::npos);
+  EXPECT_NE(error_of("sim.faults.distracter={}").find("distractor"), std::string::npos);
+  EXPECT_NE(error_of("sim.faults.link_bursts=[{start_s: 1, duration_s: 1, drop: 1}]")
+                .find("drop_probability"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
