@@ -47,7 +47,7 @@ inline bool s_pixel(const MeasureJob& j, const uint16_t* vs, const int16_t* vd, 
   const int ay = std::min(255, std::abs(gy) >> j.shift);
   const int d = std::min(255, ax + ay);
   const int it = std::abs(a[x] - b[x]);
-  return normal_flow_value(j.gain, it, d) >= j.threshold;
+  return it >= j.it_min && normal_flow_value(j.gain, it, d) >= j.threshold;
 }
 
 // S for the pixels [x, x + Lanes(du)) into bits (x a multiple of 8, so whole bytes).
@@ -86,7 +86,10 @@ HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16
   const auto lhs = hn::Mul(it, hn::Set(du, static_cast<uint16_t>(gain)));
   const auto rhs = hn::Sub(hn::Mul(dd, hn::Set(du, static_cast<uint16_t>(threshold))),
                            hn::AverageRound(dd, hn::Set(du, 1)));
-  hn::StoreMaskBits(du, hn::Gt(lhs, rhs), bits + x / 8);
+  // It ≥ it_min: redundant for it_min = ⌈T/K⌉, the LUT's noise floor when it_floor is larger.
+  const auto set =
+      hn::And(hn::Gt(lhs, rhs), hn::Gt(it, hn::Set(du, static_cast<uint16_t>(it_min - 1))));
+  hn::StoreMaskBits(du, set, bits + x / 8);
 }
 
 // Stage 4 for row y into `it_out` (u8 lanes), and a cheap first look: does It reach ⌈T/K⌉
@@ -183,8 +186,10 @@ HWY_INLINE void count_columns(uint64_t m, uint8_t* col8) {
 
 // Stage 9 + counts for one row: M = S(mid) ∧ (some 8-neighbour in up / mid / down set).
 // Each row has a zero word at index −1 and `words`, so the shifts across words need no cases.
+// `keep` (nullptr: none) is the row of stage 10's mask input: a set bit of M over a 0 byte is
+// cleared. Only set bits are visited (M is sparse), so the mask costs little.
 uint32_t emit_row(const uint64_t* up, const uint64_t* mid, const uint64_t* dn, int words,
-                  uint8_t* col8) {
+                  uint8_t* col8, const uint8_t* keep) {
   uint32_t count = 0;
   for (int k = 0; k < words; ++k) {
     if (mid[k] == 0) continue;
@@ -194,7 +199,13 @@ uint32_t emit_row(const uint64_t* up, const uint64_t* mid, const uint64_t* dn, i
     const uint64_t right = up[k + 1] | mid[k + 1] | dn[k + 1];
     // Bit i of (here << 1) is pixel i − 1 of this word; bit 0 takes bit 63 of the word before.
     const uint64_t nb = vert | (here << 1) | (left >> 63) | (here >> 1) | (right << 63);
-    const uint64_t m = mid[k] & nb;
+    uint64_t m = mid[k] & nb;
+    if (m != 0 && keep != nullptr) {
+      for (uint64_t bits = m; bits != 0; bits &= bits - 1) {
+        const int i = static_cast<int>(hwy::Num0BitsBelowLS1Bit_Nonzero64(bits));
+        if (keep[64 * k + i] == 0) m &= ~(uint64_t{1} << i);
+      }
+    }
     if (m == 0) continue;
     count += static_cast<uint32_t>(hwy::PopCount(m));
     count_columns(m, col8 + 64 * k);
@@ -231,7 +242,8 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
   const auto emit = [&](int m, const uint64_t* up, const uint64_t* mid, const uint64_t* dn) {
     uint32_t count = 0;
     if (mid != buf.zero_bits) {
-      count = emit_row(up, mid, dn, words, buf.col8);
+      count =
+          emit_row(up, mid, dn, words, buf.col8, j.keep.data != nullptr ? j.keep.row(m) : nullptr);
       if (++since_flush == 255) {  // u8 column counters hold 255 rows
         flush_columns(buf);
         since_flush = 0;
@@ -376,7 +388,7 @@ FusedBackend::FusedBackend(const PipeParams& params, int width, int height, int 
       height_(height),
       row_counts_(static_cast<std::size_t>(height), 0u),
       kernels_(KernelSet::simd_set()),
-      lut_(params.lut_gain),
+      lut_(params.lut_gain, params.it_floor),
       scratch_(width) {
   const long pixels = static_cast<long>(width) * height;
   int bands = 1;
@@ -425,8 +437,10 @@ void FusedBackend::measure(const FrameSet& frames, Histograms& out) {
   job.shift = params_.gradient_shift;
   job.gain = params_.lut_gain;
   job.threshold = params_.threshold;
-  job.it_min = (job.threshold + job.gain - 1) / job.gain;  // ⌈T/K⌉, used for 1 ≤ T ≤ 255
+  // max(⌈T/K⌉, it_floor), used for 1 ≤ T ≤ 255: no pixel with a smaller It can be set.
+  job.it_min = std::max((job.threshold + job.gain - 1) / job.gain, params_.it_floor);
   job.row_counts = row_counts_.data();
+  job.keep = frames.keep;
   for_each_band([&](int k) {
     fused::measure_band(job, buffers_[static_cast<std::size_t>(k)], band_rows_[k],
                         band_rows_[k + 1]);

@@ -23,7 +23,9 @@
 //      count. X = M & x is then x where M is set and 0 elsewhere, so bin v ≥ 1 of the X
 //      histogram is the sum of the counts of the columns whose ramp value is v, bin 0 holds
 //      the rest of the W·H pixels, and the profile's wrap (2^16 for pipe1993) is applied last —
-//      exactly scalar::histogram on the ramp-AND images.
+//      exactly scalar::histogram on the ramp-AND images. With a keep mask (FrameSet::keep) a
+//      set bit of M whose keep byte is 0 is cleared first; only the (sparse) set bits look
+//      at the mask, so a mask costs next to nothing when little moves.
 // Bands: with row_threads > 1 and a large enough image, rows split into bands processed by
 // tbb::parallel_for; a band recomputes the S rows of its two halo rows, owns its column
 // counts, and the bands' counts are summed in a fixed order, so the result is the same for
@@ -78,8 +80,9 @@ struct MeasureJob {
   int shift = 2;
   int gain = 16;
   int threshold = 10;
-  int it_min = 1;  // ⌈T/K⌉: no pixel with a smaller It can be set (for 1 ≤ T ≤ 255)
-  std::uint32_t* row_counts = nullptr;  // [height]: set M pixels per row (each band its rows)
+  int it_min = 1;  // max(⌈T/K⌉, it_floor): no pixel with a smaller It is set (1 ≤ T ≤ 255)
+  std::uint32_t* row_counts = nullptr;        // [height]: set M pixels per row (each band its rows)
+  core::ConstImageView<std::uint8_t> keep{};  // stage 10's mask input (FrameSet::keep) or none
 };
 
 struct IngestJob {

@@ -54,7 +54,7 @@ StagewiseBackend::StagewiseBackend(BackendKind kind, const PipeParams& params, i
     : kind_(kind),
       kernels_(kind == BackendKind::kScalar ? KernelSet::scalar_set() : KernelSet::simd_set()),
       params_(params),
-      lut_(params.lut_gain),
+      lut_(params.lut_gain, params.it_floor),
       scratch_(width),
       work_(params, width, height) {}
 
@@ -82,6 +82,21 @@ core::ConstImageView<std::uint8_t> temporal_subtrahend(const FrameSet& f, Tempor
   return p == TemporalPair::kI0I1 ? f.i1 : f.i2;
 }
 
+namespace {
+/// Stage 10's mask input (FrameSet::keep): ramp values of dropped pixels become 0.
+template <class T>
+void apply_keep(core::ConstImageView<std::uint8_t> keep, core::ImageView<T> x,
+                core::ImageView<T> y) {
+  for (int r = 0; r < x.height; ++r) {
+    const std::uint8_t* k = keep.row(r);
+    T* xr = x.row(r);
+    T* yr = y.row(r);
+    for (int c = 0; c < x.width; ++c)
+      if (k[c] == 0) xr[c] = yr[c] = 0;
+  }
+}
+}  // namespace
+
 void run_stages(const KernelSet& k, const PipeParams& params, const NormalFlowLut& lut,
                 KernelScratch& scratch, const FrameSet& f, StageImages& s) {
   k.temporal(temporal_minuend(f, params.temporal_pair),
@@ -94,10 +109,12 @@ void run_stages(const KernelSet& k, const PipeParams& params, const NormalFlowLu
   const int bits = params.bin_bits();
   if (params.profile == Profile::kPipe1993) {
     k.ramp_and8(s.isolated.cview(), s.ramp_x8.view(), s.ramp_y8.view());
+    if (f.keep.data != nullptr) apply_keep(f.keep, s.ramp_x8.view(), s.ramp_y8.view());
     k.histogram8(s.ramp_x8.cview(), s.hist.x, bits);
     k.histogram8(s.ramp_y8.cview(), s.hist.y, bits);
   } else {
     k.ramp_and16(s.isolated.cview(), s.ramp_x16.view(), s.ramp_y16.view());
+    if (f.keep.data != nullptr) apply_keep(f.keep, s.ramp_x16.view(), s.ramp_y16.view());
     k.histogram16(s.ramp_x16.cview(), s.hist.x, bits);
     k.histogram16(s.ramp_y16.cview(), s.hist.y, bits);
   }

@@ -55,7 +55,7 @@ PipeEmulator::PipeEmulator(const PipeParams& params, int width, int height, Emul
 PipeEmulator::~PipeEmulator() = default;
 
 void PipeEmulator::process_camera(int c, core::ConstImageView<std::uint8_t> frame,
-                                  StageImages* stages) {
+                                  StageImages* stages, core::ConstImageView<std::uint8_t> keep) {
   Camera& cam = *cameras_[static_cast<std::size_t>(c)];
   const core::Cycles n = next_cycle_;
   const auto slot = [](core::Cycles k) { return static_cast<std::size_t>(k % 3); };
@@ -64,7 +64,7 @@ void PipeEmulator::process_camera(int c, core::ConstImageView<std::uint8_t> fram
   if (n < 2) return;  // stage 3: the buffer is not full yet
 
   const FrameSet frames{cam.smoothed[slot(n - 2)].cview(), cam.smoothed[slot(n - 1)].cview(),
-                        cam.smoothed[slot(n)].cview()};
+                        cam.smoothed[slot(n)].cview(), keep};
   const Histograms* hist = &cam.hist;
   if (stages != nullptr) {
     for (int i = 0; i < 3; ++i) {
@@ -93,7 +93,8 @@ void PipeEmulator::process_camera(int c, core::ConstImageView<std::uint8_t> fram
 }
 
 std::span<const CameraMeasurement> PipeEmulator::step(
-    std::span<const core::ConstImageView<std::uint8_t>> frames, std::span<StageImages> stages) {
+    std::span<const core::ConstImageView<std::uint8_t>> frames, std::span<StageImages> stages,
+    std::span<const core::ConstImageView<std::uint8_t>> keep) {
   const int ncam = options_.cameras;
   if (static_cast<int>(frames.size()) != ncam)
     throw core::Error("pipe", "frames",
@@ -104,10 +105,20 @@ std::span<const CameraMeasurement> PipeEmulator::step(
                         "expected " + std::to_string(width_) + "x" + std::to_string(height_));
   if (!stages.empty() && static_cast<int>(stages.size()) != ncam)
     throw core::Error("pipe", "stages", "expected one StageImages per camera");
+  if (!keep.empty()) {
+    if (static_cast<int>(keep.size()) != ncam)
+      throw core::Error("pipe", "keep", "expected one keep mask per camera");
+    for (const auto& k : keep)
+      if (k.data != nullptr && (k.width != width_ || k.height != height_))
+        throw core::Error("pipe", "keep mask size",
+                          "expected " + std::to_string(width_) + "x" + std::to_string(height_));
+  }
 
   auto run = [&](int c) {
-    process_camera(c, frames[static_cast<std::size_t>(c)],
-                   stages.empty() ? nullptr : &stages[static_cast<std::size_t>(c)]);
+    process_camera(
+        c, frames[static_cast<std::size_t>(c)],
+        stages.empty() ? nullptr : &stages[static_cast<std::size_t>(c)],
+        keep.empty() ? core::ConstImageView<std::uint8_t>{} : keep[static_cast<std::size_t>(c)]);
   };
   if (arena_ && ncam > 1) {
     arena_->arena.execute([&] { tbb::parallel_for(0, ncam, run); });

@@ -11,10 +11,11 @@ namespace trackgrasp::pipe_emu {
 KernelScratch::KernelScratch(int max_width)
     : max_width_(max_width), rows_(max_width + 2 * kPad, kRows) {}
 
-NormalFlowLut::NormalFlowLut(int gain) : gain_(gain), table_(new std::uint8_t[65536]) {
+NormalFlowLut::NormalFlowLut(int gain, int it_floor)
+    : gain_(gain), table_(new std::uint8_t[65536]) {
   // Sec. IV (the paper's two-input LUT): address = It·256 + D, content = normal flow K·It/D.
   for (int it = 0; it < 256; ++it)
-    for (int d = 0; d < 256; ++d) table_[it * 256 + d] = normal_flow_value(gain, it, d);
+    for (int d = 0; d < 256; ++d) table_[it * 256 + d] = normal_flow_value(gain, it, d, it_floor);
 }
 
 namespace scalar {

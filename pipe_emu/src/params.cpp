@@ -43,6 +43,8 @@ void validate(const PipeParams& params, int width, int height, const std::string
     throw Error(source, "gradient_shift", "expected 0..8");
   if (params.lut_gain < 1 || params.lut_gain > 255)
     throw Error(source, "lut_gain", "expected 1..255");
+  if (params.it_floor < 0 || params.it_floor > 255)
+    throw Error(source, "it_floor", "expected 0..255");
   if (params.threshold < 0 || params.threshold > 256)
     throw Error(source, "threshold", "expected 0..256 (256 = nothing ever moves)");
   for (int i = 0; i < kStageCount; ++i) {

@@ -85,7 +85,7 @@ std::string describe(const PipeParams& p) {
          (p.border == Border::kZero ? " zero" : " replicate") + " pair " +
          std::to_string(static_cast<int>(p.temporal_pair)) + " shift " +
          std::to_string(p.gradient_shift) + " K " + std::to_string(p.lut_gain) + " T " +
-         std::to_string(p.threshold);
+         std::to_string(p.threshold) + " floor " + std::to_string(p.it_floor);
 }
 
 struct Outcome {
@@ -172,6 +172,7 @@ std::vector<PipeParams> one_at_a_time(Profile profile) {
     if (s != base.gradient_shift) with([s](PipeParams& p) { p.gradient_shift = s; });
   for (const int k : {1, 2, 5, 255}) with([k](PipeParams& p) { p.lut_gain = k; });
   for (const int t : {0, 1, 2, 17, 100, 255, 256}) with([t](PipeParams& p) { p.threshold = t; });
+  for (const int f : {0, 2, 3, 40}) with([f](PipeParams& p) { p.it_floor = f; });
   return out;
 }
 
@@ -199,6 +200,7 @@ TEST(FusedBackend, EqualsScalarForRandomParameterCombinations) {
     p.gradient_shift = pick(0, 8);
     p.lut_gain = pick(0, 3) == 0 ? pick(1, 255) : pick(1, 32);
     p.threshold = pick(0, 4) == 0 ? pick(0, 256) : pick(1, 40);
+    p.it_floor = pick(0, 2) == 0 ? pick(0, 8) : 1;
     SCOPED_TRACE("combination " + std::to_string(i) + " of generator seed " + std::to_string(seed));
     expect_on_all_frame_kinds(p, s.w, s.h, 5000 + static_cast<std::uint32_t>(i));
     if (::testing::Test::HasFailure()) return;
@@ -223,6 +225,26 @@ TEST(FusedBackend, ThresholdFoldedIntoTheLutMatchesForEveryThresholdAndManyGains
       if (::testing::Test::HasFailure()) return;
     }
   }
+}
+
+// The LUT's noise floor (PipeParams::it_floor) against the fused multiply-compare, around
+// the boundaries It = floor and It = ⌈T/K⌉.
+TEST(FusedBackend, LutNoiseFloorMatchesTheScalarTableForManyFloorsThresholdsAndGains) {
+  const int w = 96, h = 40;
+  const std::uint32_t seed = 78;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const Frames frames = random_frames(w, h, seed);
+  for (const int gain : {1, 16, 32, 255})
+    for (const int t : {1, 5, 10, 17, 200})
+      for (const int floor : {0, 1, 2, 3, 5, 9, 255}) {
+        PipeParams p = default_params(Profile::kWide);
+        p.lut_gain = gain;
+        p.threshold = t;
+        p.it_floor = floor;
+        SCOPED_TRACE(describe(p));
+        expect_fused_equals_scalar(p, frames);
+        if (::testing::Test::HasFailure()) return;
+      }
 }
 
 TEST(FusedBackend, StillFramesGiveAnEmptyMotionHistogramWithTheWrappedBinZero) {

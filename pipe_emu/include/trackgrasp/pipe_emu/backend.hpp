@@ -28,8 +28,13 @@ BackendKind parse_backend(std::string_view text, const std::string& source);
 std::string_view backend_name(BackendKind kind);
 
 /// The three smoothed frames of the buffer (stage 3): I0 is the oldest.
+/// `keep` is stage 10's optional mask input (the ramp-AND with a host-written image):
+/// X = M & keep & x-ramp, Y = M & keep & y-ramp, i.e. a pixel whose keep byte is 0 is dropped
+/// from both histograms (it counts as still, bin 0); any other value keeps it. A view with
+/// data == nullptr keeps every pixel. Stages 4–9 and their dumps do not see it.
 struct FrameSet {
   core::ConstImageView<std::uint8_t> i0, i1, i2;
+  core::ConstImageView<std::uint8_t> keep{};
 };
 
 /// Every intermediate image of one measurement, for dumps and tests. Allocated once.

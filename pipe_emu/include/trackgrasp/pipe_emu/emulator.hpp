@@ -59,10 +59,15 @@ class PipeEmulator {
   /// Runs one cycle on `frames` (one view per camera, each width x height). If `stages` is not
   /// empty (one StageImages per camera), the intermediates of the measurement *computed* this
   /// step (cycle_captured == computed_cycle_captured()) are written into it.
+  /// If `keep` is not empty (one view per camera, each width x height), it is stage 10's mask
+  /// input for the measurement computed this step (cycle_captured = next_cycle() − 2, the
+  /// frames captured at next_cycle() − 2 .. next_cycle()): pixels whose keep byte is 0 are
+  /// dropped from the histograms (FrameSet::keep). A view with data == nullptr keeps all.
   /// The returned span stays valid until the next call.
   std::span<const CameraMeasurement> step(
       std::span<const core::ConstImageView<std::uint8_t>> frames,
-      std::span<StageImages> stages = {});
+      std::span<StageImages> stages = {},
+      std::span<const core::ConstImageView<std::uint8_t>> keep = {});
 
   /// Cycle number the next step() will capture.
   core::Cycles next_cycle() const { return next_cycle_; }
@@ -77,7 +82,8 @@ class PipeEmulator {
 
  private:
   struct Camera;
-  void process_camera(int c, core::ConstImageView<std::uint8_t> frame, StageImages* stages);
+  void process_camera(int c, core::ConstImageView<std::uint8_t> frame, StageImages* stages,
+                      core::ConstImageView<std::uint8_t> keep);
 
   PipeParams params_;
   int width_;

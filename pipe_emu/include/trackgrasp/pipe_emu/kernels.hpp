@@ -58,7 +58,8 @@ class KernelScratch {
 /// Stage 7's 64K x 8 table, filled from the gain K at construction (the paper's two-input LUT).
 class NormalFlowLut {
  public:
-  explicit NormalFlowLut(int gain);
+  /// The table of normal_flow_value(gain, it, d, it_floor).
+  explicit NormalFlowLut(int gain, int it_floor = 1);
   int gain() const { return gain_; }
   std::uint8_t operator()(std::uint8_t it, std::uint8_t d) const { return table_[it * 256 + d]; }
   std::span<const std::uint8_t> table() const { return {table_.get(), 65536}; }
@@ -69,8 +70,9 @@ class NormalFlowLut {
 };
 
 /// The exact stage 7 formula, shared by the table builder and by fused kernels' tests.
-constexpr std::uint8_t normal_flow_value(int gain, int it, int d) {
-  if (d == 0) return 0;
+/// `it_floor` (PipeParams::it_floor): It below it is noise, V = 0.
+constexpr std::uint8_t normal_flow_value(int gain, int it, int d, int it_floor = 1) {
+  if (d == 0 || it < it_floor) return 0;
   const int q = (2 * gain * it + d) / (2 * d);
   return static_cast<std::uint8_t>(q > 255 ? 255 : q);
 }

@@ -79,7 +79,11 @@ struct PipeParams {
   int gradient_shift = 2;                                   // (i) |G| >> 2 keeps 8 bits
   int lut_gain = 16;                                        // (i) K in V = K·It/D
   int threshold = 10;                                       // (a) "10 px per 60 ms"; units (i)
-  StageLatencies latency;                                   // (a) sums to 15
+  /// (i) The LUT's noise floor: V = 0 where It < it_floor (the 64K table is programmable, so
+  /// the PIPE pays nothing for it). 0 or 1 changes nothing (It = 0 gives V = 0 anyway); 2
+  /// ignores the ±1 flips of a rounded, smoothed noisy pixel (docs/render_vision.md).
+  int it_floor = 1;
+  StageLatencies latency;  // (a) sums to 15
 
   /// Number of histogram bins per axis for an image of this size.
   int bins_x(int width) const { return profile == Profile::kPipe1993 ? 256 : width; }
