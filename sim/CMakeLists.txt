@@ -1,7 +1,7 @@
 # sim/: the headless simulations: filter-eval, the arm loop (`trackgrasp arm`); the full
 # closed loop of DESIGN §3 next.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
-                  trackgrasp::control trackgrasp::render
+                  trackgrasp::control trackgrasp::render trackgrasp::pipe_emu
                   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
 
 # The gnuplot scripts in plots/ are part of the project: compiled into the library (so the

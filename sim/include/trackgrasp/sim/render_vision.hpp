@@ -1,0 +1,187 @@
+#pragma once
+// The closed loop's `render` vision mode (DESIGN §8): each 1/60 s vision cycle the world —
+// train and the moving PUMA with its gripper — is rendered by OSMesa into both cameras, the two
+// frames go through the emulated PIPE (pipe_emu::PipeEmulator, its own 15-cycle latency), and
+// out come the two motion-energy centroids of the frames captured 15 cycles earlier.
+// The tuning and the measured accuracy and speed are in docs/render_vision.md.
+//
+//     RenderCentroidSource vision(world, rig, render_params, default_render_vision_params());
+//     for (Ticks t = 0;; t += core::kTicksPerCycle) {
+//       const world::WorldState w = world::world_state_at(world, track, t, arm_now);
+//       // The filter's prediction of the train's centre for t (nullopt while acquiring):
+//       if (const auto c = vision.cycle(t, w, predicted_centre))  // nullopt: pipe filling
+//         tri = tracking::triangulate(rig, c->uv[0], c->uv[1], TriangulationMethod::kMidpoint);
+//     }
+//
+// Timing contract (pipe_emu/emulator.hpp, DESIGN §3–4). Call n (n = 0, 1, ...) must be at tick
+// t_n = t_0 + n · kTicksPerCycle (t_0 any multiple of kTicksPerCycle): it captures frame n
+// of both cameras; once frames n − 2, n − 1, n are in the PIPE's frame buffer the measurement
+// of I0 = frame n − 2 is computed; call n returns the measurement whose I0 is frame n − L,
+// L = latency_cycles() (15 by default), so calls 0 .. L − 1 return nullopt and every later call
+// returns exactly one StereoCentroids with capture_tick = t_n − L · kTicksPerCycle.
+//
+// The keep mask handed to the PIPE's ramp-AND stage (stage 10's keep input, pipe_emu/backend.hpp
+// FrameSet::keep) for the measurement computed from frames n − 2 .. n:
+//   search window   with a predicted train centre (cycle()'s predicted_p_W), only the pixels
+//                   within window_radius_m of it (projected) are kept; without one, all;
+//   ego-motion mask (arm_mask) the host knows the arm's joint angles, so it drops the arm and
+//                   gripper of each of those three frames, drawn as a coarse set of capsules
+//                   (swept spheres around each link, joint drum, the wrist, palm and fingers;
+//                   radius + mask_margin_m, projected, + mask_margin_px), and optionally
+//                   their shadow on the table (shadow_mask).
+// A 1993-plausible host computation: a few dozen projected points and a filled image handed to
+// the PIPE; drawn on the CPU inside the window's box only, independent of GL.
+// The defaults and what they achieve: docs/render_vision.md.
+//
+// Allocation: everything is sized in the constructor; cycle() allocates nothing, a moving arm
+// included (tests/sim/render_vision_test.cpp counts operator new around cycle()).
+// Determinism: the same (world, rig, render, vision) parameters and the same sequence of world
+// states give identical centroids (the sensor noise is keyed by seed, camera and frame).
+// Threads: the source owns a GL context; it belongs to the thread that constructs it.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "trackgrasp/core/camera.hpp"
+#include "trackgrasp/core/geometry.hpp"
+#include "trackgrasp/core/image.hpp"
+#include "trackgrasp/core/ticks.hpp"
+#include "trackgrasp/core/yaml_reader.hpp"
+#include "trackgrasp/pipe_emu/backend.hpp"
+#include "trackgrasp/pipe_emu/params.hpp"
+#include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::pipe_emu {
+class PipeEmulator;
+}
+
+namespace trackgrasp::sim {
+
+/// What one PIPE readout gives the host: both cameras' centroids of the same frames.
+struct StereoCentroids {
+  core::Ticks capture_tick = 0;  // capture of the oldest frame used (I0)
+  /// The mean capture time of the two frames the temporal derivative differenced (DESIGN §4:
+  /// "a measurement is time-stamped at the mean capture time of the two frames that were
+  /// differenced"): capture_tick + 1 cycle for I0−I2, + ½ cycle for I0−I1. Triangulated
+  /// points are compared with the truth at this tick (docs/render_vision.md).
+  core::Ticks measurement_tick = 0;
+  /// Per camera (rig.cameras[0], [1]); nullopt = no motion found (fewer than min_pixels).
+  std::array<std::optional<core::Vec2>, 2> uv;
+  std::array<std::int64_t, 2> pixels = {0, 0};  // moving pixels each centroid came from
+};
+
+/// The render mode's vision parameters. Defaults: default_render_vision_params(), chosen and
+/// measured in docs/render_vision.md. Scenario section `vision:` (read_render_vision_params).
+struct RenderVisionParams {
+  /// The PIPE program. Defaults tuned for the default rig, where the train moves only
+  /// 0.3–0.9 px per frame at 10–30 cm/s: temporal pair I0−I2 (twice the displacement),
+  /// 5x5 binomial smoothing (less noise in It and D), LUT gain K = 32 and threshold T = 8
+  /// (keeps normal flow ≥ ~0.5 px per two frames), LUT noise floor it_floor = 3 (It ≤ 2 is
+  /// sensor noise), the rest at DESIGN §4's defaults.
+  pipe_emu::PipeParams pipe;
+  pipe_emu::BackendKind backend = pipe_emu::BackendKind::kFused;
+  /// The cameras' sensor effects in this mode; replaces RenderParams::sensor. Default σ = 1
+  /// grey level of pixel noise and 0.2 % gain flicker: the whole image stays clean for
+  /// acquisition. The renderer's σ = 2, 1 % works inside the search window (with it_floor 4)
+  /// but floods the whole image (docs/render_vision.md).
+  render::SensorParams sensor;
+  /// Ego-motion mask: drop the arm's and gripper's silhouettes (capsules) before the histograms.
+  /// Following 0.08 m above the train, unmasked, the gripper pulls the point ~30 mm up.
+  bool arm_mask = true;
+  /// Also drop the arm's and gripper's shadow on the table (the light's projection of the
+  /// same capsules onto the table plane). Off: in the default scene the shadow falls on and
+  /// around the train, so this drops the train too.
+  bool shadow_mask = false;
+  /// Added to every capsule's radius, metres (covers the coarse model and the lag of the
+  /// measured pose behind the drawn one).
+  double mask_margin_m = 0.0;
+  /// Added to every capsule's projected radius, pixels (aliased edges; the smoothing spreads
+  /// an edge's motion energy a little beyond it — larger margins eat the train under the
+  /// gripper).
+  double mask_margin_px = 1.0;
+  /// Search window (DESIGN's option of a window around the predicted image position): when
+  /// cycle() is given the host's predicted train centre, only pixels within this radius of
+  /// it (a sphere of this radius projected: r·f/depth pixels around its projection) count.
+  /// 0 = no window even when a prediction is given.
+  double window_radius_m = 0.12;
+  /// A camera's centroid from fewer moving pixels is "no motion found" (nullopt).
+  int min_pixels = 6;
+  /// Throws core::Error("vision", field, expected).
+  void validate() const;
+};
+
+RenderVisionParams default_render_vision_params();
+
+/// Reads the optional `vision:` mapping `section` of a scenario into p, strictly (unknown keys
+/// are errors naming the nearest known key; bad values name the dotted key):
+///   vision:
+///     sensor: {noise_sigma_grey: 1, gain_flicker: 0.002, seed: 1}
+///     pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
+///            gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
+///     backend: fused         # scalar | simd | fused
+///     arm_mask: true
+///     shadow_mask: false
+///     mask_margin_m: 0
+///     mask_margin_px: 1
+///     window_radius_m: 0.12  # 0: no window
+///     min_pixels: 6
+/// An absent section leaves p as it is. Then p.validate(), reported under "vision.<field>".
+void read_render_vision_params(const core::YamlReader& reader, const YAML::Node& section,
+                               RenderVisionParams& p);
+/// The `vision:` section of a scenario file on top of default_render_vision_params().
+RenderVisionParams load_render_vision_params(const std::filesystem::path& scenario_file);
+
+class RenderCentroidSource {
+ public:
+  /// Creates the renderer (its GL context: render.gl), the PIPE for the rig's image size (both
+  /// cameras must have one size) and the mask buffers. Throws core::Error on bad parameters.
+  RenderCentroidSource(const world::WorldParams& world, const core::StereoRig& rig,
+                       const render::RenderParams& render, const RenderVisionParams& vision);
+  ~RenderCentroidSource();
+  RenderCentroidSource(const RenderCentroidSource&) = delete;
+  RenderCentroidSource& operator=(const RenderCentroidSource&) = delete;
+
+  /// Vision cycle at tick t (see the timing contract above): renders `w` (train + w.arm: link
+  /// poses, tool pose and jaw opening, as world::arm_state_from_links builds them from the
+  /// servos' q), draws the arm mask, steps the PIPE, and returns the centroids that come out
+  /// this cycle (captured latency_cycles() ago); nullopt while the pipe fills. Throws
+  /// core::Error("vision", "t", ...) when t is not the next vision cycle.
+  /// `predicted_p_W`: the host's prediction of the train's centre (rail top + half its
+  /// height, where the centroids triangulate) for this cycle, from its tracking filter; with
+  /// window_radius_m > 0 it restricts the measurement to a window around it. nullopt: the
+  /// whole image (acquisition; much less accurate with the arm in view, see the doc).
+  std::optional<StereoCentroids> cycle(core::Ticks t, const world::WorldState& w,
+                                       const std::optional<core::Vec3>& predicted_p_W = {});
+
+  /// The camera's frame of the latest cycle (for a --video overlay).
+  core::ConstImageView<std::uint8_t> frame(int camera) const;
+  /// The keep mask handed to the PIPE this cycle (0 = dropped; all 255 without arm_mask).
+  core::ConstImageView<std::uint8_t> keep_mask(int camera) const;
+  int latency_cycles() const;
+  const RenderVisionParams& params() const { return vision_; }
+  const render::Renderer& renderer() const { return *renderer_; }
+
+ private:
+  /// Clears (drops) the arm's capsules in keep's box [x0, x1) x [y0, y1).
+  void drop_arm(const world::ArmState& arm, int camera, int x0, int y0, int x1, int y1,
+                core::ImageView<std::uint8_t> keep) const;
+
+  world::WorldParams world_;
+  core::StereoRig rig_;
+  RenderVisionParams vision_;
+  std::unique_ptr<render::Renderer> renderer_;
+  std::unique_ptr<pipe_emu::PipeEmulator> pipe_;
+  std::array<core::Plane<std::uint8_t>, 2> frames_;
+  // The arm of the last three frames (slot = call mod 3) and, per camera, the keep mask of
+  // the measurement computed this cycle.
+  std::array<world::ArmState, 3> arms_;
+  std::array<core::Plane<std::uint8_t>, 2> keep_;
+  core::Ticks first_tick_ = 0;
+  std::int64_t calls_ = 0;
+};
+
+}  // namespace trackgrasp::sim

@@ -1,0 +1,386 @@
+// The render vision mode (render_vision.hpp): OSMesa frames → arm mask → emulated PIPE.
+#include "trackgrasp/sim/render_vision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <initializer_list>
+#include <limits>
+
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/pipe_emu/emulator.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+using core::Vec2;
+using core::Vec3;
+
+// The arm's coarse shape for the mask, from render/src/meshes.cpp (build_arm, build_gripper):
+// link i's cylinder radius, plus the joint drum's 8 mm; the gripper's palm and finger sizes.
+constexpr std::array<double, 7> kLinkRadiusM = {0.09, 0.07, 0.05, 0.045, 0.038, 0.032, 0.028};
+constexpr double kDrumExtraM = 0.008;
+constexpr double kFingerLengthM = 0.05;
+constexpr double kFingerThicknessM = 0.008;
+constexpr double kPalmDepthM = 0.012;
+constexpr double kPalmHalfXM = 0.018;
+constexpr double kWristRadiusM = 0.022;
+constexpr double kFingerHalfDiagonalM = 0.0108;  // √(0.01² + 0.004²): 20 x 8 mm section
+
+struct Capsule {
+  Vec3 a, b;
+  double r;
+};
+
+/// The arm (links 1..6) and gripper as capsules; returns how many were written.
+int arm_capsules(const world::ArmState& arm, std::array<Capsule, 24>& out) {
+  int n = 0;
+  for (std::size_t i = 1; i <= 6; ++i) {
+    const Vec3 p0 = arm.X_WL[i - 1].translation(), p1 = arm.X_WL[i].translation();
+    const Vec3 z = arm.X_WL[i - 1].linear().col(2);
+    const Vec3 mid = p0 + (p1 - p0).dot(z) * z;
+    const double r = kLinkRadiusM[i];
+    // The joint's drum (radius r + 8 mm, as long as it is wide, on axis z_{i−1}): its sphere.
+    out[static_cast<std::size_t>(n++)] = {p0, p0, std::sqrt(2.0) * (r + kDrumExtraM)};
+    out[static_cast<std::size_t>(n++)] = {p0, mid, r};
+    out[static_cast<std::size_t>(n++)] = {mid, p1, r};
+  }
+  const core::Pose& X_WT = arm.X_WT;
+  const double half = 0.5 * arm.jaw_opening_m;
+  const double palm_z = -kFingerLengthM - 0.5 * kPalmDepthM;
+  out[static_cast<std::size_t>(n++)] = {
+      arm.X_WL[6].translation(), X_WT * Vec3(0, 0, -kFingerLengthM - kPalmDepthM), kWristRadiusM};
+  const double y_out = half + kFingerThicknessM;
+  out[static_cast<std::size_t>(n++)] = {X_WT * Vec3(0, -y_out, palm_z),
+                                        X_WT * Vec3(0, y_out, palm_z),
+                                        std::hypot(kPalmHalfXM, 0.5 * kPalmDepthM)};
+  for (const double s : {-1.0, 1.0}) {
+    const double y = s * (half + 0.5 * kFingerThicknessM);
+    out[static_cast<std::size_t>(n++)] = {X_WT * Vec3(0, y, -kFingerLengthM), X_WT * Vec3(0, y, 0),
+                                          kFingerHalfDiagonalM};
+  }
+  return n;
+}
+
+/// An axis-aligned pixel rectangle [x0, x1) x [y0, y1).
+struct Rect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// Clears (0 = dropped) the pixels of `clip` within r_px of the segment a–b (image
+/// coordinates, pixel centres at integers).
+void drop_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Vec2& a, const Vec2& b,
+                  double r_px) {
+  const int x0 = std::max(clip.x0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r_px)));
+  const int x1 = std::min(clip.x1 - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r_px)));
+  const int y0 = std::max(clip.y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r_px)));
+  const int y1 = std::min(clip.y1 - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r_px)));
+  if (x0 > x1 || y0 > y1) return;
+  const Vec2 d = b - a;
+  const double len2 = d.squaredNorm();
+  const double r2 = r_px * r_px;
+  // Pixel by pixel: the boxes are clipped to the search window (tens of pixels a side).
+  for (int y = y0; y <= y1; ++y) {
+    std::uint8_t* row = img.row(y);
+    for (int x = x0; x <= x1; ++x) {
+      const Vec2 p(x - a.x(), y - a.y());
+      const double s = len2 > 0.0 ? std::clamp(p.dot(d) / len2, 0.0, 1.0) : 0.0;
+      if ((p - s * d).squaredNorm() <= r2) row[x] = 0;
+    }
+  }
+}
+
+void check(bool ok, const char* field, const std::string& expected) {
+  if (!ok) throw core::Error("vision", field, expected);
+}
+
+}  // namespace
+
+void RenderVisionParams::validate() const {
+  check(pipe.profile == pipe_emu::Profile::kPipe1993 || pipe.profile == pipe_emu::Profile::kWide,
+        "pipe.profile", "pipe1993 or wide");
+  check(pipe.lut_gain >= 1 && pipe.lut_gain <= 255, "pipe.lut_gain", "an integer in 1..255");
+  check(pipe.threshold >= 0 && pipe.threshold <= 256, "pipe.threshold", "an integer in 0..256");
+  check(pipe.it_floor >= 0 && pipe.it_floor <= 255, "pipe.it_floor", "an integer in 0..255");
+  check(pipe.gradient_shift >= 0 && pipe.gradient_shift <= 8, "pipe.gradient_shift",
+        "an integer in 0..8");
+  check(std::isfinite(sensor.noise_sigma_grey) && sensor.noise_sigma_grey >= 0.0 &&
+            sensor.noise_sigma_grey <= 64.0,
+        "sensor.noise_sigma_grey", "a noise σ in [0, 64] grey levels");
+  check(std::isfinite(sensor.gain_flicker) && sensor.gain_flicker >= 0.0 &&
+            sensor.gain_flicker <= 0.5,
+        "sensor.gain_flicker", "a relative gain σ in [0, 0.5]");
+  check(std::isfinite(mask_margin_m) && mask_margin_m >= 0.0 && mask_margin_m <= 0.2,
+        "mask_margin_m", "a margin in [0, 0.2] m");
+  check(std::isfinite(mask_margin_px) && mask_margin_px >= 0.0 && mask_margin_px <= 64.0,
+        "mask_margin_px", "a margin in [0, 64] px");
+  check(std::isfinite(window_radius_m) && window_radius_m >= 0.0 && window_radius_m <= 2.0,
+        "window_radius_m", "a radius in [0, 2] m (0: no window)");
+  check(min_pixels >= 1 && min_pixels <= 65536, "min_pixels", "an integer in 1..65536");
+}
+
+RenderVisionParams default_render_vision_params() {
+  RenderVisionParams p;
+  p.pipe = pipe_emu::default_params(pipe_emu::Profile::kPipe1993);
+  p.pipe.temporal_pair = pipe_emu::TemporalPair::kI0I2;
+  p.pipe.smooth_kernel = pipe_emu::SmoothKernel::kBinomial5x5;
+  p.pipe.lut_gain = 32;
+  p.pipe.threshold = 8;
+  p.pipe.it_floor = 3;
+  p.sensor.noise_sigma_grey = 1.0;
+  p.sensor.gain_flicker = 0.002;
+  p.sensor.seed = 1;
+  return p;
+}
+
+RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
+                                           const core::StereoRig& rig,
+                                           const render::RenderParams& render,
+                                           const RenderVisionParams& vision)
+    : world_(world), rig_(rig), vision_(vision) {
+  vision_.validate();
+  const int w = rig.cameras[0].width, h = rig.cameras[0].height;
+  if (rig.cameras[1].width != w || rig.cameras[1].height != h)
+    throw core::Error("vision", "cameras", "two cameras of the same image size");
+  pipe_emu::validate(vision_.pipe, w, h, "vision.pipe");
+  render::RenderParams rp = render;
+  rp.sensor = vision_.sensor;
+  renderer_ = std::make_unique<render::Renderer>(world, rig, rp);
+  pipe_ = std::make_unique<pipe_emu::PipeEmulator>(
+      vision_.pipe, w, h, pipe_emu::EmulatorOptions{.cameras = 2, .backend = vision_.backend});
+  for (int c = 0; c < 2; ++c) {
+    frames_[static_cast<std::size_t>(c)].reset(w, h);
+    keep_[static_cast<std::size_t>(c)].reset(w, h);
+  }
+}
+
+RenderCentroidSource::~RenderCentroidSource() = default;
+
+int RenderCentroidSource::latency_cycles() const { return pipe_->latency_cycles(); }
+
+core::ConstImageView<std::uint8_t> RenderCentroidSource::frame(int camera) const {
+  if (camera < 0 || camera > 1) throw core::Error("vision", "camera", "0 or 1");
+  return frames_[static_cast<std::size_t>(camera)].cview();
+}
+
+core::ConstImageView<std::uint8_t> RenderCentroidSource::keep_mask(int camera) const {
+  if (camera < 0 || camera > 1) throw core::Error("vision", "camera", "0 or 1");
+  return keep_[static_cast<std::size_t>(camera)].cview();
+}
+
+void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int x0, int y0, int x1,
+                                    int y1, core::ImageView<std::uint8_t> keep) const {
+  std::array<Capsule, 24> caps;
+  const int n = arm_capsules(arm, caps);
+  const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(camera)];
+  const double f = std::max(cam.fx, cam.fy);
+  const Rect clip{x0, y0, x1, y1};
+  const auto draw = [&](const Vec3& a_W, const Vec3& b_W, double r_m) {
+    Vec2 a, b;
+    if (!cam.project(a_W, a, true) || !cam.project(b_W, b, true)) return;
+    // The nearer end's depth gives the larger (conservative) radius in pixels.
+    const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
+    if (!(z > 1e-6)) return;
+    drop_capsule(keep, clip, a, b, (r_m + vision_.mask_margin_m) * f / z + vision_.mask_margin_px);
+  };
+  for (int i = 0; i < n; ++i) {
+    const Capsule& c = caps[static_cast<std::size_t>(i)];
+    draw(c.a, c.b, c.r);
+    if (vision_.shadow_mask) {
+      // The shadow of a capsule is wider than the capsule (the light is 2 m up, so about
+      // 1/(1 − h/2) for a point h above the table; ≤ 1.2 for the arm's 0.3 m): scale r.
+      Vec3 sa, sb;
+      if (renderer_->shadow_point(c.a, sa) && renderer_->shadow_point(c.b, sb))
+        draw(sa, sb, 1.2 * c.r);
+    }
+  }
+}
+
+std::optional<StereoCentroids> RenderCentroidSource::cycle(
+    core::Ticks t, const world::WorldState& w, const std::optional<core::Vec3>& predicted_p_W) {
+  if (t % core::kTicksPerCycle != 0)
+    throw core::Error("vision", "t", "a multiple of kTicksPerCycle (one call per vision cycle)");
+  if (calls_ == 0) first_tick_ = t;
+  if (t != first_tick_ + calls_ * core::kTicksPerCycle)
+    throw core::Error("vision", "t",
+                      "the next vision cycle (" +
+                          std::to_string(first_tick_ + calls_ * core::kTicksPerCycle) + " ticks)");
+  const std::int64_t frame = t / core::kTicksPerCycle;
+  renderer_->render_stereo(w, frame, frames_[0].view(), frames_[1].view());
+
+  // The keep mask for the measurement computed now (frames n − 2 .. n): the search window
+  // (when there is a prediction) less the arm's silhouettes in those three frames. Only the
+  // window's bounding box is drawn into, so the mask costs little once tracking.
+  arms_[static_cast<std::size_t>(calls_ % 3)] = w.arm;
+  if (calls_ == 0) arms_[1] = arms_[2] = w.arm;  // frames before the first: the same arm
+  const int w_px = keep_[0].width(), h_px = keep_[0].height();
+  for (int c = 0; c < 2; ++c) {
+    core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
+    const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(c)];
+    int x0 = 0, y0 = 0, x1 = w_px, y1 = h_px;  // the box that may keep pixels
+    Vec2 centre(0, 0);
+    double r = -1.0;  // window radius in pixels; < 0: no window
+    if (predicted_p_W && vision_.window_radius_m > 0.0) {
+      const double z = cam.to_camera(*predicted_p_W).z();
+      if (cam.project(*predicted_p_W, centre, true) && z > 1e-6) {
+        r = vision_.window_radius_m * std::max(cam.fx, cam.fy) / z;
+        x0 = std::clamp(static_cast<int>(std::ceil(centre.x() - r)), 0, w_px);
+        x1 = std::clamp(static_cast<int>(std::floor(centre.x() + r)) + 1, x0, w_px);
+        y0 = std::clamp(static_cast<int>(std::ceil(centre.y() - r)), 0, h_px);
+        y1 = std::clamp(static_cast<int>(std::floor(centre.y() + r)) + 1, y0, h_px);
+      } else {
+        x1 = y1 = 0;  // the prediction is not in view: nothing can be kept
+      }
+    }
+    for (int y = 0; y < h_px; ++y) {
+      std::uint8_t* k = keep.row(y);
+      if (y < y0 || y >= y1) {
+        std::memset(k, 0, static_cast<std::size_t>(w_px));
+        continue;
+      }
+      int a = x0, b = x1;
+      if (r >= 0.0) {  // the disc's span on this row
+        const double dy = y - centre.y(), hw2 = r * r - dy * dy;
+        const double hw = hw2 > 0.0 ? std::sqrt(hw2) : -1.0;
+        a = std::clamp(static_cast<int>(std::ceil(centre.x() - hw)), x0, x1);
+        b = std::clamp(static_cast<int>(std::floor(centre.x() + hw)) + 1, a, x1);
+      }
+      std::memset(k, 0, static_cast<std::size_t>(a));
+      std::memset(k + a, 255, static_cast<std::size_t>(b - a));
+      std::memset(k + b, 0, static_cast<std::size_t>(w_px - b));
+    }
+    if (vision_.arm_mask && x1 > x0 && y1 > y0)
+      for (const world::ArmState& arm : arms_) drop_arm(arm, c, x0, y0, x1, y1, keep);
+  }
+  const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {frames_[0].cview(),
+                                                                    frames_[1].cview()};
+  const std::array<core::ConstImageView<std::uint8_t>, 2> keep = {keep_[0].cview(),
+                                                                  keep_[1].cview()};
+  const auto out = pipe_->step(frames, {}, keep);
+  ++calls_;
+  if (out.size() != 2) return std::nullopt;
+
+  StereoCentroids sc;
+  const core::Cycles captured = out[0].cycle_captured;  // both cameras: the same cycle
+  sc.capture_tick = first_tick_ + core::cycles_to_ticks(captured);
+  const pipe_emu::TemporalPair pair = vision_.pipe.temporal_pair;
+  sc.measurement_tick =
+      sc.capture_tick + (pair == pipe_emu::TemporalPair::kI0I2   ? core::kTicksPerCycle
+                         : pair == pipe_emu::TemporalPair::kI0I1 ? core::kTicksPerCycle / 2
+                                                                 : 3 * core::kTicksPerCycle / 2);
+  for (const pipe_emu::CameraMeasurement& m : out) {
+    const std::size_t c = static_cast<std::size_t>(m.camera);
+    sc.pixels[c] = m.count;
+    if (m.valid && m.count >= vision_.min_pixels) sc.uv[c] = Vec2(m.cx_px, m.cy_px);
+  }
+  return sc;
+}
+
+}  // namespace trackgrasp::sim
+
+namespace trackgrasp::sim {
+namespace {
+
+using core::YamlFields;
+using core::YamlReader;
+
+YAML::Node field(const YamlFields& f, const char* k) {
+  const auto it = f.find(k);
+  return it == f.end() ? YAML::Node(YAML::NodeType::Undefined) : it->second;
+}
+
+/// A named choice: sets `out` to the value of the name `f[key]` holds, if present.
+template <class E>
+void choice(const YamlReader& r, const YamlFields& f, const std::string& sec, const char* key,
+            std::initializer_list<std::pair<const char*, E>> options, E& out) {
+  const YAML::Node v = field(f, key);
+  if (!v.IsDefined()) return;
+  const std::string dotted = sec + "." + key;
+  const std::string t = r.text(v, dotted);
+  std::string names;
+  for (const auto& [name, value] : options) {
+    if (t == name) {
+      out = value;
+      return;
+    }
+    names += (names.empty() ? "" : ", ") + std::string(name);
+  }
+  r.fail(dotted, "one of " + names + ", got '" + t + "'");
+}
+
+void read_pipe(const YamlReader& r, const YAML::Node& n, pipe_emu::PipeParams& p) {
+  using namespace pipe_emu;
+  const std::string s = "vision.pipe";
+  const YamlFields f = r.mapping(n, s,
+                                 {"profile", "smooth", "border", "temporal", "gradient_shift",
+                                  "lut_gain", "threshold", "it_floor"});
+  choice<Profile>(r, f, s, "profile", {{"pipe1993", Profile::kPipe1993}, {"wide", Profile::kWide}},
+                  p.profile);
+  choice<SmoothKernel>(r, f, s, "smooth",
+                       {{"3x3", SmoothKernel::kBinomial3x3}, {"5x5", SmoothKernel::kBinomial5x5}},
+                       p.smooth_kernel);
+  choice<Border>(r, f, s, "border", {{"replicate", Border::kReplicate}, {"zero", Border::kZero}},
+                 p.border);
+  choice<TemporalPair>(r, f, s, "temporal",
+                       {{"I0-I1", TemporalPair::kI0I1},
+                        {"I1-I2", TemporalPair::kI1I2},
+                        {"I0-I2", TemporalPair::kI0I2}},
+                       p.temporal_pair);
+  if (const YAML::Node v = field(f, "gradient_shift"); v.IsDefined())
+    p.gradient_shift = static_cast<int>(r.integer(v, s + ".gradient_shift", 0, 8));
+  if (const YAML::Node v = field(f, "lut_gain"); v.IsDefined())
+    p.lut_gain = static_cast<int>(r.integer(v, s + ".lut_gain", 1, 255));
+  if (const YAML::Node v = field(f, "threshold"); v.IsDefined())
+    p.threshold = static_cast<int>(r.integer(v, s + ".threshold", 0, 256));
+  if (const YAML::Node v = field(f, "it_floor"); v.IsDefined())
+    p.it_floor = static_cast<int>(r.integer(v, s + ".it_floor", 0, 255));
+}
+
+}  // namespace
+
+void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
+                               RenderVisionParams& p) {
+  const std::string s = "vision";
+  const YamlFields f =
+      r.mapping(section, s,
+                {"sensor", "pipe", "backend", "arm_mask", "shadow_mask", "mask_margin_m",
+                 "mask_margin_px", "window_radius_m", "min_pixels"});
+  if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
+    const std::string ss = s + ".sensor";
+    const YamlFields g = r.mapping(n, ss, {"noise_sigma_grey", "gain_flicker", "seed"});
+    r.non_negative(g, ss, "noise_sigma_grey", p.sensor.noise_sigma_grey);
+    r.non_negative(g, ss, "gain_flicker", p.sensor.gain_flicker);
+    if (const YAML::Node v = field(g, "seed"); v.IsDefined())
+      p.sensor.seed = static_cast<std::uint64_t>(
+          r.integer(v, ss + ".seed", 0, std::numeric_limits<std::int64_t>::max()));
+  }
+  read_pipe(r, field(f, "pipe"), p.pipe);
+  choice<pipe_emu::BackendKind>(r, f, s, "backend",
+                                {{"scalar", pipe_emu::BackendKind::kScalar},
+                                 {"simd", pipe_emu::BackendKind::kSimd},
+                                 {"fused", pipe_emu::BackendKind::kFused}},
+                                p.backend);
+  if (const YAML::Node v = field(f, "arm_mask"); v.IsDefined())
+    p.arm_mask = r.boolean(v, s + ".arm_mask");
+  if (const YAML::Node v = field(f, "shadow_mask"); v.IsDefined())
+    p.shadow_mask = r.boolean(v, s + ".shadow_mask");
+  r.non_negative(f, s, "mask_margin_m", p.mask_margin_m);
+  r.non_negative(f, s, "mask_margin_px", p.mask_margin_px);
+  r.non_negative(f, s, "window_radius_m", p.window_radius_m);
+  if (const YAML::Node v = field(f, "min_pixels"); v.IsDefined())
+    p.min_pixels = static_cast<int>(r.integer(v, s + ".min_pixels", 1, 65536));
+  try {
+    p.validate();
+  } catch (const core::Error& e) {
+    r.fail(s + "." + e.field(), e.expected());
+  }
+}
+
+RenderVisionParams load_render_vision_params(const std::filesystem::path& scenario_file) {
+  const YamlReader r(scenario_file);
+  RenderVisionParams p = default_render_vision_params();
+  read_render_vision_params(r, r.section(r.load(), "vision"), p);
+  return p;
+}
+
+}  // namespace trackgrasp::sim
