@@ -67,10 +67,10 @@ struct Rect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
-/// Clears (0 = dropped) the pixels of `clip` within r_px of the segment a–b (image
-/// coordinates, pixel centres at integers).
-void drop_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Vec2& a, const Vec2& b,
-                  double r_px) {
+/// Sets the pixels of `clip` within r_px of the segment a–b (image coordinates, pixel centres
+/// at integers) to `value` (0 = dropped, 255 = kept).
+void paint_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Vec2& a,
+                   const Vec2& b, double r_px, std::uint8_t value) {
   const int x0 = std::max(clip.x0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r_px)));
   const int x1 = std::min(clip.x1 - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r_px)));
   const int y0 = std::max(clip.y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r_px)));
@@ -85,7 +85,7 @@ void drop_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Vec
     for (int x = x0; x <= x1; ++x) {
       const Vec2 p(x - a.x(), y - a.y());
       const double s = len2 > 0.0 ? std::clamp(p.dot(d) / len2, 0.0, 1.0) : 0.0;
-      if ((p - s * d).squaredNorm() <= r2) row[x] = 0;
+      if ((p - s * d).squaredNorm() <= r2) row[x] = value;
     }
   }
 }
@@ -116,6 +116,9 @@ void RenderVisionParams::validate() const {
         "mask_margin_px", "a margin in [0, 64] px");
   check(std::isfinite(window_radius_m) && window_radius_m >= 0.0 && window_radius_m <= 2.0,
         "window_radius_m", "a radius in [0, 2] m (0: no window)");
+  check(std::isfinite(window_half_length_m) && window_half_length_m >= 0.0 &&
+            window_half_length_m <= 2.0,
+        "window_half_length_m", "a half length in [0, 2] m");
   check(min_pixels >= 1 && min_pixels <= 65536, "min_pixels", "an integer in 1..65536");
 }
 
@@ -181,7 +184,8 @@ void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int 
     // The nearer end's depth gives the larger (conservative) radius in pixels.
     const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
     if (!(z > 1e-6)) return;
-    drop_capsule(keep, clip, a, b, (r_m + vision_.mask_margin_m) * f / z + vision_.mask_margin_px);
+    paint_capsule(keep, clip, a, b, (r_m + vision_.mask_margin_m) * f / z + vision_.mask_margin_px,
+                  0);
   };
   for (int i = 0; i < n; ++i) {
     const Capsule& c = caps[static_cast<std::size_t>(i)];
@@ -197,7 +201,7 @@ void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int 
 }
 
 std::optional<StereoCentroids> RenderCentroidSource::cycle(
-    core::Ticks t, const world::WorldState& w, const std::optional<core::Vec3>& predicted_p_W) {
+    core::Ticks t, const world::WorldState& w, const std::optional<TrainPrediction>& predicted) {
   if (t % core::kTicksPerCycle != 0)
     throw core::Error("vision", "t", "a multiple of kTicksPerCycle (one call per vision cycle)");
   if (calls_ == 0) first_tick_ = t;
@@ -218,38 +222,31 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
     core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
     const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(c)];
     int x0 = 0, y0 = 0, x1 = w_px, y1 = h_px;  // the box that may keep pixels
-    Vec2 centre(0, 0);
-    double r = -1.0;  // window radius in pixels; < 0: no window
-    if (predicted_p_W && vision_.window_radius_m > 0.0) {
-      const double z = cam.to_camera(*predicted_p_W).z();
-      if (cam.project(*predicted_p_W, centre, true) && z > 1e-6) {
-        r = vision_.window_radius_m * std::max(cam.fx, cam.fy) / z;
-        x0 = std::clamp(static_cast<int>(std::ceil(centre.x() - r)), 0, w_px);
-        x1 = std::clamp(static_cast<int>(std::floor(centre.x() + r)) + 1, x0, w_px);
-        y0 = std::clamp(static_cast<int>(std::ceil(centre.y() - r)), 0, h_px);
-        y1 = std::clamp(static_cast<int>(std::floor(centre.y() + r)) + 1, y0, h_px);
+    if (predicted && vision_.window_radius_m > 0.0) {
+      // The window: a capsule along the predicted heading, projected.
+      const Vec3 along = vision_.window_half_length_m * Vec3(std::cos(predicted->heading_rad),
+                                                             std::sin(predicted->heading_rad), 0);
+      const Vec3 a_W = predicted->p_W - along, b_W = predicted->p_W + along;
+      Vec2 a, b;
+      const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
+      for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 0, static_cast<std::size_t>(w_px));
+      if (z > 1e-6 && cam.project(a_W, a, true) && cam.project(b_W, b, true)) {
+        const double r = vision_.window_radius_m * std::max(cam.fx, cam.fy) / z;
+        x0 = std::clamp(static_cast<int>(std::floor(std::min(a.x(), b.x()) - r)), 0, w_px);
+        x1 = std::clamp(static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r)) + 1, x0, w_px);
+        y0 = std::clamp(static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)), 0, h_px);
+        y1 = std::clamp(static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)) + 1, y0, h_px);
+        paint_capsule(keep, Rect{x0, y0, x1, y1}, a, b, r, 255);
       } else {
         x1 = y1 = 0;  // the prediction is not in view: nothing can be kept
       }
+    } else {
+      for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 255, static_cast<std::size_t>(w_px));
     }
-    for (int y = 0; y < h_px; ++y) {
-      std::uint8_t* k = keep.row(y);
-      if (y < y0 || y >= y1) {
-        std::memset(k, 0, static_cast<std::size_t>(w_px));
-        continue;
-      }
-      int a = x0, b = x1;
-      if (r >= 0.0) {  // the disc's span on this row
-        const double dy = y - centre.y(), hw2 = r * r - dy * dy;
-        const double hw = hw2 > 0.0 ? std::sqrt(hw2) : -1.0;
-        a = std::clamp(static_cast<int>(std::ceil(centre.x() - hw)), x0, x1);
-        b = std::clamp(static_cast<int>(std::floor(centre.x() + hw)) + 1, a, x1);
-      }
-      std::memset(k, 0, static_cast<std::size_t>(a));
-      std::memset(k + a, 255, static_cast<std::size_t>(b - a));
-      std::memset(k + b, 0, static_cast<std::size_t>(w_px - b));
-    }
-    if (vision_.arm_mask && x1 > x0 && y1 > y0)
+    const bool windowed = predicted && vision_.window_radius_m > 0.0;
+    const bool mask = vision_.arm_mask == ArmMask::kAlways ||
+                      (vision_.arm_mask == ArmMask::kAcquisition && !windowed);
+    if (mask && x1 > x0 && y1 > y0)
       for (const world::ArmState& arm : arms_) drop_arm(arm, c, x0, y0, x1, y1, keep);
   }
   const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {frames_[0].cview(),
@@ -344,7 +341,7 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
   const YamlFields f =
       r.mapping(section, s,
                 {"sensor", "pipe", "backend", "arm_mask", "shadow_mask", "mask_margin_m",
-                 "mask_margin_px", "window_radius_m", "min_pixels"});
+                 "mask_margin_px", "window_radius_m", "window_half_length_m", "min_pixels"});
   if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
     const std::string ss = s + ".sensor";
     const YamlFields g = r.mapping(n, ss, {"noise_sigma_grey", "gain_flicker", "seed"});
@@ -360,13 +357,17 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                                  {"simd", pipe_emu::BackendKind::kSimd},
                                  {"fused", pipe_emu::BackendKind::kFused}},
                                 p.backend);
-  if (const YAML::Node v = field(f, "arm_mask"); v.IsDefined())
-    p.arm_mask = r.boolean(v, s + ".arm_mask");
+  choice<ArmMask>(r, f, s, "arm_mask",
+                  {{"never", ArmMask::kNever},
+                   {"acquisition", ArmMask::kAcquisition},
+                   {"always", ArmMask::kAlways}},
+                  p.arm_mask);
   if (const YAML::Node v = field(f, "shadow_mask"); v.IsDefined())
     p.shadow_mask = r.boolean(v, s + ".shadow_mask");
   r.non_negative(f, s, "mask_margin_m", p.mask_margin_m);
   r.non_negative(f, s, "mask_margin_px", p.mask_margin_px);
   r.non_negative(f, s, "window_radius_m", p.window_radius_m);
+  r.non_negative(f, s, "window_half_length_m", p.window_half_length_m);
   if (const YAML::Node v = field(f, "min_pixels"); v.IsDefined())
     p.min_pixels = static_cast<int>(r.integer(v, s + ".min_pixels", 1, 65536));
   try {

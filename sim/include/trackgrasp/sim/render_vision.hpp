@@ -8,8 +8,8 @@
 //     RenderCentroidSource vision(world, rig, render_params, default_render_vision_params());
 //     for (Ticks t = 0;; t += core::kTicksPerCycle) {
 //       const world::WorldState w = world::world_state_at(world, track, t, arm_now);
-//       // The filter's prediction of the train's centre for t (nullopt while acquiring):
-//       if (const auto c = vision.cycle(t, w, predicted_centre))  // nullopt: pipe filling
+//       // The filter's prediction of the train for t (nullopt while acquiring):
+//       if (const auto c = vision.cycle(t, w, TrainPrediction{p_W, heading_rad}))
 //         tri = tracking::triangulate(rig, c->uv[0], c->uv[1], TriangulationMethod::kMidpoint);
 //     }
 //
@@ -22,15 +22,18 @@
 //
 // The keep mask handed to the PIPE's ramp-AND stage (stage 10's keep input, pipe_emu/backend.hpp
 // FrameSet::keep) for the measurement computed from frames n − 2 .. n:
-//   search window   with a predicted train centre (cycle()'s predicted_p_W), only the pixels
-//                   within window_radius_m of it (projected) are kept; without one, all;
-//   ego-motion mask (arm_mask) the host knows the arm's joint angles, so it drops the arm and
-//                   gripper of each of those three frames, drawn as a coarse set of capsules
-//                   (swept spheres around each link, joint drum, the wrist, palm and fingers;
-//                   radius + mask_margin_m, projected, + mask_margin_px), and optionally
-//                   their shadow on the table (shadow_mask).
+//   search window   with a predicted train (cycle()'s `predicted`: centre and heading), only
+//                   the pixels within window_radius_m of the segment centre ± window_half_
+//                   length_m · heading (a capsule along the track, projected) are kept;
+//                   without a prediction, all;
+//   ego-motion mask (arm_mask; by default only without a prediction) the host knows the
+//                   arm's joint angles, so it drops the arm and gripper of each of those
+//                   three frames, drawn as a coarse set of capsules (swept spheres around
+//                   each link, joint drum, the wrist, palm and fingers; radius +
+//                   mask_margin_m, projected, + mask_margin_px), and optionally their
+//                   shadow on the table (shadow_mask).
 // A 1993-plausible host computation: a few dozen projected points and a filled image handed to
-// the PIPE; drawn on the CPU inside the window's box only, independent of GL.
+// the PIPE; drawn on the CPU (inside the window's box when there is one), independent of GL.
 // The defaults and what they achieve: docs/render_vision.md.
 //
 // Allocation: everything is sized in the constructor; cycle() allocates nothing, a moving arm
@@ -61,6 +64,14 @@ class PipeEmulator;
 
 namespace trackgrasp::sim {
 
+/// The host's prediction of the train for the search window (its tracking filter's output
+/// for the cycle): the train's centre (rail top + half its height, where the centroids
+/// triangulate) and its heading in the table plane (atan2 in W; either direction will do).
+struct TrainPrediction {
+  core::Vec3 p_W = core::Vec3::Zero();
+  double heading_rad = 0.0;
+};
+
 /// What one PIPE readout gives the host: both cameras' centroids of the same frames.
 struct StereoCentroids {
   core::Ticks capture_tick = 0;  // capture of the oldest frame used (I0)
@@ -73,6 +84,9 @@ struct StereoCentroids {
   std::array<std::optional<core::Vec2>, 2> uv;
   std::array<std::int64_t, 2> pixels = {0, 0};  // moving pixels each centroid came from
 };
+
+/// When the ego-motion mask is applied (RenderVisionParams::arm_mask).
+enum class ArmMask { kNever, kAcquisition, kAlways };
 
 /// The render mode's vision parameters. Defaults: default_render_vision_params(), chosen and
 /// measured in docs/render_vision.md. Scenario section `vision:` (read_render_vision_params).
@@ -89,9 +103,13 @@ struct RenderVisionParams {
   /// acquisition. The renderer's σ = 2, 1 % works inside the search window (with it_floor 4)
   /// but floods the whole image (docs/render_vision.md).
   render::SensorParams sensor;
-  /// Ego-motion mask: drop the arm's and gripper's silhouettes (capsules) before the histograms.
-  /// Following 0.08 m above the train, unmasked, the gripper pulls the point ~30 mm up.
-  bool arm_mask = true;
+  /// Ego-motion mask: drop the arm's and gripper's silhouettes (capsules) before the
+  /// histograms. Default kAcquisition: only when cycle() has no prediction (no search window),
+  /// where it is decisive (the following gripper otherwise pulls the point ~0.2 m up); inside
+  /// the narrow track-aligned window the arm is mostly outside already, and the finger
+  /// capsules would drop the train's top (measured: RMS 40 mm masked vs 24 mm unmasked while
+  /// following at 20 cm/s; docs/render_vision.md).
+  ArmMask arm_mask = ArmMask::kAcquisition;
   /// Also drop the arm's and gripper's shadow on the table (the light's projection of the
   /// same capsules onto the table plane). Off: in the default scene the shadow falls on and
   /// around the train, so this drops the train too.
@@ -103,11 +121,16 @@ struct RenderVisionParams {
   /// an edge's motion energy a little beyond it — larger margins eat the train under the
   /// gripper).
   double mask_margin_px = 1.0;
-  /// Search window (DESIGN's option of a window around the predicted image position): when
-  /// cycle() is given the host's predicted train centre, only pixels within this radius of
-  /// it (a sphere of this radius projected: r·f/depth pixels around its projection) count.
-  /// 0 = no window even when a prediction is given.
-  double window_radius_m = 0.12;
+  /// Search window around the predicted image position: when cycle() is given the host's
+  /// predicted train, only pixels within window_radius_m of the segment from centre −
+  /// window_half_length_m · heading to centre + window_half_length_m · heading count (that
+  /// capsule projected: endpoints projected, radius r·f/depth px). Long along the track so
+  /// that an along-track prediction error does not cut the train (a round 0.12 m window
+  /// echoed 88 % of it into the measurement, this one 16 % with the arm still); narrow across it to
+  /// leave out the gripper's shadow beside the train. window_radius_m = 0: no window even with a
+  /// prediction.
+  double window_radius_m = 0.07;
+  double window_half_length_m = 0.09;
   /// A camera's centroid from fewer moving pixels is "no motion found" (nullopt).
   int min_pixels = 6;
   /// Throws core::Error("vision", field, expected).
@@ -123,11 +146,12 @@ RenderVisionParams default_render_vision_params();
 ///     pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
 ///            gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
 ///     backend: fused         # scalar | simd | fused
-///     arm_mask: true
+///     arm_mask: acquisition  # never | acquisition (no prediction given) | always
 ///     shadow_mask: false
 ///     mask_margin_m: 0
 ///     mask_margin_px: 1
-///     window_radius_m: 0.12  # 0: no window
+///     window_radius_m: 0.07  # 0: no window
+///     window_half_length_m: 0.09
 ///     min_pixels: 6
 /// An absent section leaves p as it is. Then p.validate(), reported under "vision.<field>".
 void read_render_vision_params(const core::YamlReader& reader, const YAML::Node& section,
@@ -150,16 +174,15 @@ class RenderCentroidSource {
   /// servos' q), draws the arm mask, steps the PIPE, and returns the centroids that come out
   /// this cycle (captured latency_cycles() ago); nullopt while the pipe fills. Throws
   /// core::Error("vision", "t", ...) when t is not the next vision cycle.
-  /// `predicted_p_W`: the host's prediction of the train's centre (rail top + half its
-  /// height, where the centroids triangulate) for this cycle, from its tracking filter; with
-  /// window_radius_m > 0 it restricts the measurement to a window around it. nullopt: the
-  /// whole image (acquisition; much less accurate with the arm in view, see the doc).
+  /// `predicted`: the host's prediction of the train for this cycle; with window_radius_m > 0
+  /// it restricts the measurement to the search window around it. nullopt: the whole image
+  /// (acquisition; much less accurate with the arm in view, see the doc).
   std::optional<StereoCentroids> cycle(core::Ticks t, const world::WorldState& w,
-                                       const std::optional<core::Vec3>& predicted_p_W = {});
+                                       const std::optional<TrainPrediction>& predicted = {});
 
   /// The camera's frame of the latest cycle (for a --video overlay).
   core::ConstImageView<std::uint8_t> frame(int camera) const;
-  /// The keep mask handed to the PIPE this cycle (0 = dropped; all 255 without arm_mask).
+  /// The keep mask handed to the PIPE this cycle (0 = dropped).
   core::ConstImageView<std::uint8_t> keep_mask(int camera) const;
   int latency_cycles() const;
   const RenderVisionParams& params() const { return vision_; }
