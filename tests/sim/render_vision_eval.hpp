@@ -36,6 +36,7 @@ struct EvalConfig {
   /// The host's prediction handed to cycle() for the search window: the truth at the cycle
   /// plus this offset along the train's heading (a filter's typical lag); nullopt: none.
   std::optional<double> prediction_offset_m = 0.02;
+  double prediction_cross_m = 0.0;  // and this across it
   /// Diagnostics: scene layers other than the default (e.g. no shadows).
   std::optional<render::SceneLayers> layers;
   /// Called after every cycle (for dumps); may be empty.
@@ -70,6 +71,15 @@ inline world::WorldParams world_at_speed(double v_mps) {
 
 inline core::Vec3 train_centre_W(const world::WorldParams& wp, const world::WorldState& w) {
   return w.train.X_WTrain * core::Vec3(0, 0, 0.5 * wp.train.height_m);
+}
+
+/// A prediction of the train in w: its centre moved along_m along and cross_m across the
+/// track, its heading.
+inline TrainPrediction prediction_of(const world::WorldParams& wp, const world::WorldState& w,
+                                     double along_m = 0.0, double cross_m = 0.0) {
+  return {train_centre_W(wp, w) + along_m * w.train.X_WTrain.linear().col(0) +
+              cross_m * w.train.X_WTrain.linear().col(1),
+          w.train.track_point.heading_rad};
 }
 
 /// The arm for ArmMotion at cycle k, with IK seeded by (and updating) q.
@@ -119,10 +129,9 @@ inline EvalResult evaluate(const EvalConfig& cfg) {
     world::WorldState w = world::world_state_at(wp, track, t, world::ArmState{});
     w.arm = arm_for(wp, eq, cfg.arm, k, w, q);
     const auto t0 = std::chrono::steady_clock::now();
-    std::optional<core::Vec3> predicted;
+    std::optional<TrainPrediction> predicted;
     if (cfg.prediction_offset_m)
-      predicted =
-          train_centre_W(wp, w) + *cfg.prediction_offset_m * w.train.X_WTrain.linear().col(0);
+      predicted = prediction_of(wp, w, *cfg.prediction_offset_m, cfg.prediction_cross_m);
     const std::optional<StereoCentroids> c = src.cycle(t, w, predicted);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (cfg.on_cycle) cfg.on_cycle(k, src, c);

@@ -1,6 +1,7 @@
 // The render vision mode's accuracy table (docs/render_vision.md) at 10, 20 and 30 cm/s with
-// the arm parked, following 0.08 m above the train and descending onto it, the ego-motion mask
-// and the search window on (the defaults): 10 s per case. Prints the table it checks.
+// the arm parked, following 0.08 m above the train and descending onto it, with the defaults
+// (search window around a prediction 2 cm ahead; the arm mask only while acquiring): 10 s per
+// case. Prints the table it checks.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -14,11 +15,11 @@ using testing::ArmMotion;
 
 TEST(RenderVisionAccuracy, DefaultSceneAtTenToThirtyCentimetresPerSecond) {
   // Bounds from the measured table with margin: every output triangulates (measured 100 %);
-  // mean error per axis within 35 mm (measured worst: −27 mm vertical while descending, the
-  // fingers hide the train's top); RMS per axis within 40 mm (measured worst 33 mm).
+  // mean error per axis within 25 mm (measured worst: −15 mm vertical, the parked arm at
+  // 20 cm/s: the motion centroid sits low); RMS per axis within 25 mm (measured worst 19 mm).
   constexpr double kMinValid = 0.98;
-  constexpr double kMaxBiasMm = 35.0;
-  constexpr double kMaxRmsMm = 40.0;
+  constexpr double kMaxBiasMm = 25.0;
+  constexpr double kMaxRmsMm = 25.0;
   std::printf("%-5s %-8s %6s | %7s %7s %7s | %7s %7s %7s | %6s\n", "v", "arm", "valid", "b_cross",
               "b_along", "b_vert", "r_cross", "r_along", "r_vert", "us");
   for (const double v : {0.1, 0.2, 0.3})

@@ -63,7 +63,7 @@ TEST(RenderVisionLatency, MotionStartingAfterCycleCIsFirstSeenInTheMeasurementOf
   for (int n = 0; n <= c + 16; ++n) {
     const core::Ticks t = core::cycles_to_ticks(n);
     const world::WorldState w = world::world_state_at(wp, track, t, parked_arm(wp));
-    const auto out = src.cycle(t, w, testing::train_centre_W(wp, w));
+    const auto out = src.cycle(t, w, testing::prediction_of(wp, w));
     if (!out) continue;
     const core::Cycles captured = out->capture_tick / core::kTicksPerCycle;
     EXPECT_EQ(captured, n - 15);
@@ -79,8 +79,8 @@ TEST(RenderVisionLatency, MotionStartingAfterCycleCIsFirstSeenInTheMeasurementOf
 
 TEST(RenderVisionCentroids, MovingTrainGivesBothCentroidsNearItsProjectedCentre) {
   // 20 cm/s, arm parked, 4 s of outputs. Measured: per camera the motion centroid sits
-  // 2.2 / 3.2 px from the projected centre on average and at most 6.1 / 6.0 px (3.1 / 4.2 and
-  // 7.7 / 7.5 px with the arm following) — it is the centroid of the moving edges and
+  // 2.8 / 2.8 px from the projected centre on average and at most 6.0 / 6.9 px (2.0 / 3.4 and
+  // 5.5 / 8.0 px with the arm following) — it is the centroid of the moving edges and
   // texture of the side each camera sees (and of the train's shadow), not the body's centre;
   // the train is ~35 x 12 px.
   constexpr double kMeanTolPx = 4.0;
@@ -109,33 +109,45 @@ TEST(RenderVisionCentroids, MovingTrainGivesBothCentroidsNearItsProjectedCentre)
   }
 }
 
-TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTriangulatedPointOff) {
-  // The gripper 0.08 m above the train, moving with it. Measured at 10–30 cm/s over 10 s
-  // (docs/render_vision.md): masked, the mean error moves by at most 8 mm per axis from the
-  // parked arm's and the RMS stays under 21 mm per axis; unmasked (search window only) the
-  // gripper's edges pull the point up by ~30 mm.
-  constexpr double kMaxExtraBiasMm = 12.0;  // |bias(follow) − bias(parked)| per axis
-  constexpr double kMaxRmsMm = 30.0;        // per axis, follow, masked
+TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
+  // Tracking (a prediction, so the search window): the gripper 0.08 m above the train, moving
+  // with it. Measured at 10–30 cm/s over 10 s (docs/render_vision.md): the mean error moves
+  // by at most 14 mm per axis from the parked arm's (along track at 20 cm/s; 10 mm up) and the
+  // RMS stays under 18 mm per axis.
+  constexpr double kMaxExtraBiasMm = 20.0;  // |bias(follow) − bias(parked)| per axis
+  constexpr double kMaxRmsMm = 25.0;        // per axis, follow
   EvalConfig cfg;
   cfg.speed_mps = 0.2;
   // More than one lap (1.54 m): the error depends on where on the oval the train is (which
   // sides the cameras see, where the shadows fall), so shorter runs compare different parts
-  // of the track (over the first 4 s alone the cross-track shift reaches 14 mm).
+  // of the track.
   cfg.cycles = 600;
   cfg.arm = ArmMotion::kParked;
   const EvalResult parked = testing::evaluate(cfg);
   cfg.arm = ArmMotion::kFollow;
   const EvalResult follow = testing::evaluate(cfg);
-  cfg.vision.arm_mask = false;
-  const EvalResult unmasked = testing::evaluate(cfg);
   EXPECT_GE(follow.valid_fraction(), 0.98);
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(follow.bias_mm[i] - parked.bias_mm[i]), kMaxExtraBiasMm) << "axis " << i;
     EXPECT_LT(follow.rms_mm[i], kMaxRmsMm) << "axis " << i;
   }
-  // The mask is what keeps the arm out: unmasked, the bias moves much further.
-  EXPECT_LT((follow.bias_mm - parked.bias_mm).norm(), (unmasked.bias_mm - parked.bias_mm).norm());
-  EXPECT_GT(unmasked.bias_mm.z() - parked.bias_mm.z(), 15.0);  // pulled upwards
+}
+
+TEST(RenderVisionArmMask, WithoutAWindowTheMaskKeepsTheFollowingGripperOut) {
+  // Acquisition (no prediction, the whole image): unmasked, the following gripper pulls the
+  // point ~0.2 m up (measured +217 mm at 20 cm/s); masked it stays within ~40 mm vertically
+  // (measured −36 mm; what is left is the arm's shadow and the upper arm's edges).
+  EvalConfig cfg;
+  cfg.speed_mps = 0.2;
+  cfg.cycles = 300;
+  cfg.arm = ArmMotion::kFollow;
+  cfg.prediction_offset_m.reset();
+  const EvalResult masked = testing::evaluate(cfg);  // default: masked while acquiring
+  cfg.vision.arm_mask = ArmMask::kNever;
+  const EvalResult unmasked = testing::evaluate(cfg);
+  EXPECT_GT(unmasked.bias_mm.z(), 100.0);
+  EXPECT_LT(std::abs(masked.bias_mm.z()), 60.0);
+  EXPECT_LT(masked.rms_mm.norm(), 0.5 * unmasked.rms_mm.norm());
 }
 
 TEST(RenderVisionDeterminism, TwoSourcesGiveIdenticalCentroidsForTheSameInputs) {
@@ -170,7 +182,9 @@ TEST(RenderVisionHotPath, CycleAllocatesNothingAfterTheFirstCycles) {
     const core::Ticks t = core::cycles_to_ticks(k);
     world::WorldState w = world::world_state_at(wp, track, t, world::ArmState{});
     w.arm = testing::arm_for(wp, eq, ArmMotion::kFollow, k, w, q);  // a moving arm
-    const core::Vec3 predicted = testing::train_centre_W(wp, w);
+    // Tracking (a window) and acquiring (the whole image, arm masked) in turn.
+    std::optional<TrainPrediction> predicted;
+    if (k % 2 == 0) predicted = testing::prediction_of(wp, w);
     const auto before = bench::operator_new_calls();
     outputs += src.cycle(t, w, predicted).has_value();
     if (k >= 3) during += bench::operator_new_calls() - before;
@@ -215,6 +229,7 @@ TEST(RenderVisionParamsTest, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_EQ(bad([](auto& p) { p.mask_margin_m = -0.1; }), "mask_margin_m");
   EXPECT_EQ(bad([](auto& p) { p.mask_margin_px = 100; }), "mask_margin_px");
   EXPECT_EQ(bad([](auto& p) { p.window_radius_m = 3; }), "window_radius_m");
+  EXPECT_EQ(bad([](auto& p) { p.window_half_length_m = -1; }), "window_half_length_m");
   EXPECT_EQ(bad([](auto& p) { p.min_pixels = 0; }), "min_pixels");
 }
 
@@ -254,11 +269,12 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
             "  pipe: {profile: wide, smooth: 3x3, border: zero, temporal: I0-I1,\n"
             "         gradient_shift: 3, lut_gain: 16, threshold: 10, it_floor: 4}\n"
             "  backend: scalar\n"
-            "  arm_mask: false\n"
+            "  arm_mask: always\n"
             "  shadow_mask: true\n"
             "  mask_margin_m: 0.02\n"
             "  mask_margin_px: 2\n"
             "  window_radius_m: 0\n"
+            "  window_half_length_m: 0.2\n"
             "  min_pixels: 3\n"));
   EXPECT_EQ(p.sensor.noise_sigma_grey, 2.0);
   EXPECT_EQ(p.sensor.gain_flicker, 0.01);
@@ -272,11 +288,12 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
   EXPECT_EQ(p.pipe.threshold, 10);
   EXPECT_EQ(p.pipe.it_floor, 4);
   EXPECT_EQ(p.backend, pipe_emu::BackendKind::kScalar);
-  EXPECT_FALSE(p.arm_mask);
+  EXPECT_EQ(p.arm_mask, ArmMask::kAlways);
   EXPECT_TRUE(p.shadow_mask);
   EXPECT_EQ(p.mask_margin_m, 0.02);
   EXPECT_EQ(p.mask_margin_px, 2.0);
   EXPECT_EQ(p.window_radius_m, 0.0);
+  EXPECT_EQ(p.window_half_length_m, 0.2);
   EXPECT_EQ(p.min_pixels, 3);
 }
 
