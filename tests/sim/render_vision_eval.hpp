@@ -37,8 +37,6 @@ struct EvalConfig {
   /// plus this offset along the train's heading (a filter's typical lag); nullopt: none.
   std::optional<double> prediction_offset_m = 0.02;
   double prediction_cross_m = 0.0;  // and this across it
-  /// Diagnostics: scene layers other than the default (e.g. no shadows).
-  std::optional<render::SceneLayers> layers;
   /// Called after every cycle (for dumps); may be empty.
   std::function<void(int, const RenderCentroidSource&, const std::optional<StereoCentroids>&)>
       on_cycle;
@@ -117,7 +115,6 @@ inline EvalResult evaluate(const EvalConfig& cfg) {
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);
   RenderCentroidSource src(wp, rig, cfg.render, cfg.vision);
-  if (cfg.layers) const_cast<render::Renderer&>(src.renderer()).set_layers(*cfg.layers);
   control::JointVector q{};
   std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), q.begin());
   EvalResult r;
