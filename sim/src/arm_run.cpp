@@ -86,6 +86,8 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "latency_cycles", "0 to 600 vision cycles");
   if (!(host_noise_m >= 0.0 && host_noise_m <= 0.1))
     throw core::Error("arm", "host_noise_m", "a noise σ in [0, 0.1] m");
+  if (!(gate_m >= 0.0 && gate_m <= 10.0))
+    throw core::Error("arm", "gate_m", "a gate in [0, 10] m (0: none)");
   if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
     throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
   tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter
@@ -186,12 +188,12 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   std::mt19937_64 fault_rng(mix_seed(0xfa017, c.seed));        // link bursts (own stream)
   std::deque<std::pair<Ticks, control::PacketBytes>> delayed;  // FIFO: delays are per burst
   std::optional<detail::VisionHost> vision;
-  if (c.vision == HostVision::kModel) vision.emplace(c, track);
+  if (c.vision != HostVision::kPerfect) vision.emplace(c, track);
   const core::StereoRig rig = c.rig ? *c.rig : render::default_rig(c.world);
   std::optional<detail::LoopView> view;
   if (!c.video_path.empty() || c.view) view.emplace(c, track, rig);
   // The arm as the world sees it (cameras, contact) is needed only where something draws it.
-  const bool need_arm_state = view.has_value();
+  const bool need_arm_state = view.has_value() || c.vision == HostVision::kRender;
 
   using core::shortest_text;
   ArmRunResult out;
@@ -404,9 +406,13 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       sum.track_3d_max_mm = std::max(sum.track_3d_max_mm, d3);
       ++n_track;
     }
-    if (view)
+    if (view) {
+      std::array<core::ConstImageView<std::uint8_t>, 2> frames;
+      const RenderCentroidSource* src = vision ? vision->render_source() : nullptr;
+      if (src) frames = {src->frame(0), src->frame(1)};
       view->cycle(t, now, vision ? &vision->last() : nullptr, row.state, row.commanded_tool_W,
-                  nullptr);
+                  src ? &frames : nullptr);
+    }
     out.rows.push_back(std::move(row));
   }
   if (view) view->finish();
@@ -424,6 +430,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   if (vision) {
     sum.outliers = vision->outliers();
     sum.frames_dropped = vision->frames_dropped();
+    sum.measurements_gated = vision->gated();
+    sum.reacquisitions = vision->reacquisitions();
   }
   const control::SerialLink& l = link.unsafe_link();
   sum.packets_sent = l.sent();
@@ -540,6 +548,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"burst_corrupted", s.burst_corrupted},
                    {"outliers", s.outliers},
                    {"frames_dropped", s.frames_dropped}};
+    j["host"] = {{"measurements_gated", s.measurements_gated},
+                 {"reacquisitions", s.reacquisitions}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};

@@ -22,10 +22,11 @@ namespace {
 using core::YamlFields;
 using core::YamlReader;
 
-const std::vector<std::string> kSections = {"world", "render", "cameras", "control", "sim"};
+const std::vector<std::string> kSections = {"world",   "render", "cameras",
+                                            "control", "sim",    "vision"};
 const std::vector<std::string> kSimKeys = {
-    "mode",           "duration_s", "seed",          "latency_cycles", "lookahead_s",
-    "pixel_noise_px", "filter",     "filter_params", "dropouts",       "faults"};
+    "mode",   "duration_s",    "seed",     "latency_cycles", "lookahead_s", "pixel_noise_px",
+    "filter", "filter_params", "dropouts", "faults",         "gate_m",      "hold_altitude"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -69,7 +70,7 @@ std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string
   if (std::find(kSections.begin(), kSections.end(), path.front()) == kSections.end()) {
     const std::string near = core::nearest_key(path.front(), kSections);
     throw core::Error("--set", item,
-                      "a key under world, render, cameras, control or sim" +
+                      "a key under world, render, cameras, control, sim or vision" +
                           (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
   }
   return {path, value};
@@ -101,7 +102,8 @@ HostVision parse_mode(const YamlReader& r, const YAML::Node& n) {
   const std::string m = r.text(n, "sim.mode");
   if (m == "model") return HostVision::kModel;
   if (m == "perfect") return HostVision::kPerfect;
-  r.fail("sim.mode", "model or perfect, got '" + m + "'");
+  if (m == "render") return HostVision::kRender;
+  r.fail("sim.mode", "model, render or perfect, got '" + m + "'");
 }
 
 void read_dropouts(const YamlReader& r, const YAML::Node& n, std::vector<Dropout>& out) {
@@ -216,6 +218,9 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   }
   read_dropouts(r, node("dropouts"), c.dropouts);
   read_faults(r, node("faults"), c.faults);
+  r.in_range(f, "sim", "gate_m", 0.0, 10.0, c.gate_m);
+  if (const YAML::Node v = node("hold_altitude"); v.IsDefined())
+    c.hold_altitude = r.boolean(v, "sim.hold_altitude");
   // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
   // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
   const YAML::Node ctl = r.section(root, "control");
@@ -237,6 +242,8 @@ std::string_view to_string(HostVision mode) {
       return "perfect";
     case HostVision::kModel:
       return "model";
+    case HostVision::kRender:
+      return "render";
   }
   return "?";
 }
@@ -258,7 +265,7 @@ SimScenario load_sim_scenario(const std::string& file_or_default,
       const std::string k = kv.first.as<std::string>();
       if (std::find(kSections.begin(), kSections.end(), k) == kSections.end()) {
         const std::string near = core::nearest_key(k, kSections);
-        r.fail(k, "a section world, render, cameras, control or sim" +
+        r.fail(k, "a section world, render, cameras, control, sim or vision" +
                       (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
       }
     }
@@ -277,6 +284,9 @@ SimScenario load_sim_scenario(const std::string& file_or_default,
   s.run.rig = render::load_rig(r, s.run.world, s.render);
   s.run.render = s.render;
   read_sim(r, root, s);
+  s.run.render_vision = default_render_vision_params();
+  read_render_vision_params(r, r.section(root, "vision"), s.run.render_vision);
+  s.run.render_vision.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;
   // One seed varies every random source of the run; each component keeps its own stream.
   s.render.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;
   s.run.render.sensor.seed = s.render.sensor.seed;

@@ -14,6 +14,11 @@ namespace {
 // predictions 0.35 s ahead come from a two-point velocity and put the set point metres off
 // (measured: 0.3 m under the table at t = 0.3 s).
 constexpr int kHostWarmupMeasurements = 30;
+// kRender: the search window follows the filter once it has this many measurements, and is
+// dropped (the whole image again: re-acquisition) after this many cycles without a readout.
+constexpr int kWindowAfterMeasurements = 10;
+constexpr int kLostCycles = 10;
+constexpr int kMaxGatedInARow = 30;  // 0.5 s of measurements off the track: lost
 }  // namespace
 
 VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
@@ -22,7 +27,27 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       filter_(tracking::make_filter(c.filter, c.filter_params)),
       delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
       rng_(c.seed ^ 0x9e3779b97f4a7c15ULL),
-      fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {}
+      fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {
+  if (c.vision == HostVision::kRender)
+    source_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, c.render_vision);
+}
+
+std::optional<CentroidPair> VisionHost::rendered_centroids(Ticks t, const world::WorldState& now) {
+  // The search window around the filter's prediction for now, once it is trusted.
+  std::optional<TrainPrediction> predicted;
+  if (measurements_ >= kWindowAfterMeasurements && cycles_without_readout_ < kLostCycles) {
+    const tracking::FilterOutput p = filter_->predict(t);
+    if (p.initialised)
+      predicted = TrainPrediction{p.p_W + Vec3(0, 0, 0.5 * c_.world.train.height_m), p.heading_rad};
+  }
+  const std::optional<StereoCentroids> sc = source_->cycle(t, now, predicted);
+  if (!sc) return std::nullopt;
+  CentroidPair pair;
+  // Time-stamped at the mean capture time of the two frames the PIPE differenced.
+  pair.capture_tick = sc->measurement_tick;
+  pair.uv = sc->uv;
+  return pair;
+}
 
 void VisionHost::inject_faults(CentroidPair& pair) {
   const FaultParams& f = c_.faults;
@@ -87,7 +112,7 @@ std::optional<CentroidPair> VisionHost::model_centroids(Ticks t, const world::Wo
 std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::WorldState& now,
                                                          std::uint16_t seq) {
   log_ = HostCycleLog{};
-  std::optional<CentroidPair> pair = model_centroids(t, now);
+  std::optional<CentroidPair> pair = source_ ? rendered_centroids(t, now) : model_centroids(t, now);
   if (!pair) return std::nullopt;
   inject_faults(*pair);
   for (int i = 0; i < 2; ++i)
@@ -102,6 +127,28 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     // The centroid sits at the train's centre; the schema wants the rail top under it.
     if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
   }
+  // Validation gate: once the filter is warm, a measurement farther than gate_m from its
+  // prediction for the capture instant is an outlier (spurious motion, the arm) and is not
+  // given to the filter; after kMaxGatedInARow of them the track is deemed lost: the filter
+  // restarts from the measurements (re-acquisition).
+  if (m && c_.gate_m > 0.0 && measurements_ >= kHostWarmupMeasurements) {
+    const tracking::FilterOutput expect = filter_->predict(pair->capture_tick);
+    if (expect.initialised && (*m - expect.p_W).head<2>().norm() > c_.gate_m) {
+      ++gated_;
+      log_.gated = true;
+      if (++gated_in_a_row_ < kMaxGatedInARow) {
+        m.reset();
+      } else {
+        filter_->reset();
+        measurements_ = 0;
+        ++reacquisitions_;
+        gated_in_a_row_ = 0;
+      }
+    } else {
+      gated_in_a_row_ = 0;
+    }
+  }
+  cycles_without_readout_ = m ? 0 : cycles_without_readout_ + 1;
   filter_->update(pair->capture_tick, m);
   log_.measurement_W = m;
   if (m) ++measurements_;
@@ -120,10 +167,17 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   p.capture_tick = pair->capture_tick;
   p.p_W = out.p_W;
   p.v_W = out.v_W;
+  if (c_.hold_altitude && est.initialised) {
+    // The train runs on the table: its height does not change, so the packet carries the
+    // filtered height at capture and no vertical speed — extrapolating a noisy vz over the
+    // horizon moved the hover by ±10 cm with rendered measurements.
+    p.p_W.z() = est.p_W.z();
+    p.v_W.z() = 0.0;
+  }
   p.heading_rad = out.heading_rad;
   p.curvature_1pm = out.curvature_1pm;
   log_.sent = true;
-  log_.predicted_W = out.p_W;
+  log_.predicted_W = p.p_W;
   return p;
 }
 

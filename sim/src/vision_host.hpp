@@ -16,6 +16,7 @@
 #include "trackgrasp/control/serial_link.hpp"
 #include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/render_vision.hpp"
 #include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
 
@@ -35,6 +36,7 @@ struct HostCycleLog {
   std::optional<core::Vec3> measurement_W;  // triangulated, rail top below the centroid
   bool estimate_valid = false;              // the filter's state at the capture instant
   core::Vec3 estimate_p_W = core::Vec3::Zero(), estimate_v_W = core::Vec3::Zero();
+  bool gated = false;                           // the measurement fell outside the validation gate
   bool sent = false;                            // a packet went out (after the warm-up)
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
 };
@@ -48,10 +50,15 @@ class VisionHost {
   const HostCycleLog& last() const { return log_; }
   std::uint64_t outliers() const { return outliers_; }
   std::uint64_t frames_dropped() const { return frames_dropped_; }
+  std::uint64_t gated() const { return gated_; }
+  std::uint64_t reacquisitions() const { return reacquisitions_; }
   const core::StereoRig& rig() const { return rig_; }
+  /// kRender: the source (its frames for the video); null in the model mode.
+  const RenderCentroidSource* render_source() const { return source_.get(); }
 
  private:
   std::optional<CentroidPair> model_centroids(core::Ticks t, const world::WorldState& now);
+  std::optional<CentroidPair> rendered_centroids(core::Ticks t, const world::WorldState& now);
   bool occluded(core::Ticks capture, int camera) const;
   /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time).
   void inject_faults(CentroidPair& pair);
@@ -59,11 +66,15 @@ class VisionHost {
   const ArmRunConfig& c_;
   core::StereoRig rig_;
   std::unique_ptr<tracking::TrackingFilter> filter_;
-  std::vector<CentroidPair> delay_;  // kModel: ring of latency + 1 captures
+  std::unique_ptr<RenderCentroidSource> source_;  // kRender
+  int cycles_without_readout_ = 0;                // kRender: back to the whole image after
+                                                  // kLostCycles without both centroids
+  std::vector<CentroidPair> delay_;               // kModel: ring of latency + 1 captures
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone
-  std::uint64_t outliers_ = 0, frames_dropped_ = 0;
+  std::uint64_t outliers_ = 0, frames_dropped_ = 0, gated_ = 0, reacquisitions_ = 0;
+  int gated_in_a_row_ = 0;
   int measurements_ = 0;
   HostCycleLog log_;
 };

@@ -25,6 +25,7 @@
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/sim/render_vision.hpp"
 #include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/filter.hpp"
 #include "trackgrasp/world/world.hpp"
@@ -37,6 +38,8 @@ enum class HostVision {
   kModel,    // vision model: the train's centre projected into both cameras of the default
              // rig, pixel noise, the vision latency, midpoint triangulation, a tracking filter
              // predicting capture + host horizon (issue 6's `model` mode)
+  kRender,   // the full loop: the world (arm included) rendered into both cameras, each frame
+             // through the emulated PIPE (sim/render_vision.hpp), then as kModel
 };
 
 /// A scheduled occlusion: from start_s for duration_s (capture time) the camera sees no
@@ -88,9 +91,14 @@ struct ArmRunConfig {
   std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
   std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
   FaultParams faults;                  // injected faults
-  render::RenderParams render;         // the renderer (the render mode, --video, --view)
-  std::filesystem::path video_path;    // non-empty: both camera views with overlays (.avi)
-  bool view = false;                   // a live highgui window (needs a display)
+  // The host (kModel, kRender): a validation gate on measurements (XY distance from the
+  // filter's prediction, m; 0: none) and the altitude held (the train runs on the table).
+  double gate_m = 0.05;
+  bool hold_altitude = true;
+  render::RenderParams render;  // the renderer (the render mode, --video, --view)
+  RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
+  std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
+  bool view = false;                 // a live highgui window (needs a display)
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
@@ -143,8 +151,9 @@ struct ArmSummary {
   std::uint64_t packets_sent = 0, packets_dropped = 0, packets_corrupted = 0;
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
   std::uint64_t packets_lost = 0;  // sent by the host, never accepted (dropped, rejected)
-  std::uint64_t burst_dropped = 0, burst_corrupted = 0;  // by FaultParams::link_bursts
-  std::uint64_t outliers = 0, frames_dropped = 0;        // by FaultParams
+  std::uint64_t burst_dropped = 0, burst_corrupted = 0;      // by FaultParams::link_bursts
+  std::uint64_t outliers = 0, frames_dropped = 0;            // by FaultParams
+  std::uint64_t measurements_gated = 0, reacquisitions = 0;  // the host's validation gate
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t floor_clamps = 0;  // set points raised to the table floor
   // The host's packets against the truth at their instant (capture + host horizon), after the
