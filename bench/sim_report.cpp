@@ -23,7 +23,7 @@ SimReport run_sim_bench(const SimBenchOptions& o, std::ostream* progress) {
     const char* name;
     double target;
   };
-  for (const Mode m : {Mode{"model", 500.0}, Mode{"perfect", 500.0}}) {
+  for (const Mode m : {Mode{"model", 500.0}, Mode{"render", 5.0}, Mode{"perfect", 500.0}}) {
     const sim::SimScenario s = sim::load_sim_scenario(
         "default", {std::string("mode=") + m.name, "duration=" + fmt("%.17g", duration)});
     std::vector<double> walls;

@@ -29,6 +29,7 @@ TEST(BenchSimCli, QuickRunReportsEveryModeAgainstItsTarget) {
     EXPECT_GT(rec.at("wall_s_median").get<double>(), 0.0);
   }
   EXPECT_TRUE(modes.count("model"));
+  EXPECT_TRUE(modes.count("render"));
   std::filesystem::remove_all(dir);
 }
 
