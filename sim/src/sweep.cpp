@@ -75,6 +75,7 @@ SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uin
   SweepRecord r;
   r.run = run;
   r.values = std::move(values);
+  for (std::string& v : r.values) v = cell_text(v);  // one CSV cell each
   r.seed = seed;
   r.success = s.success;
   r.intercepted = s.intercepted;
@@ -213,7 +214,8 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
   md << '\n';
   std::ostringstream dat;
   for (std::size_t c = 0; c < cell_count(plan); ++c) {
-    const std::vector<std::string> values = cell_values(plan, c);
+    std::vector<std::string> values = cell_values(plan, c);
+    for (std::string& v : values) v = cell_text(v);  // as the records hold them
     const auto it = by_cell.find(values);
     if (it == by_cell.end()) continue;
     const auto& rs = it->second;
@@ -295,7 +297,15 @@ SweepAxis parse_sweep_axis(const std::string& text) {
     throw core::Error("--vary", text, "KEY=V1,V2,... (e.g. speed=0.1,0.2,0.3)");
   SweepAxis a;
   a.key = text.substr(0, eq);
-  a.values = split(text.substr(eq + 1), ',');
+  // Values holding commas (YAML lists or mappings) are separated by ';' instead; a single
+  // list or mapping needs none.
+  const std::string values = text.substr(eq + 1);
+  if (values.find(';') != std::string::npos)
+    a.values = split(values, ';');
+  else if (values.front() == '[' || values.front() == '{')
+    a.values = {values};  // one YAML list or mapping
+  else
+    a.values = split(values, ',');
   for (const auto& v : a.values)
     if (v.empty()) throw core::Error("--vary", text, "values without empty entries");
   return a;
@@ -366,6 +376,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, int threads,
             } catch (const std::exception& e) {
               slots[i].run = run;
               slots[i].values = values;
+              for (std::string& v : slots[i].values) v = cell_text(v);
               slots[i].seed = seed;
               slots[i].error = cell_text(e.what());
               slots[i].failure_reason = "error";

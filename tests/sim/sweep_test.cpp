@@ -34,6 +34,8 @@ TEST(Sweep, AxesAndShardsParseAndBadOnesAreErrors) {
   const SweepAxis a = parse_sweep_axis("speed=0.1,0.2,0.3");
   EXPECT_EQ(a.key, "speed");
   EXPECT_EQ(a.values, (std::vector<std::string>{"0.1", "0.2", "0.3"}));
+  const SweepAxis y = parse_sweep_axis("sim.dropouts=[{start_s: 1, duration_s: 0.5}];[]");
+  EXPECT_EQ(y.values, (std::vector<std::string>{"[{start_s: 1, duration_s: 0.5}]", "[]"}));
   EXPECT_THROW(parse_sweep_axis("speed"), core::Error);
   EXPECT_THROW(parse_sweep_axis("speed=0.1,,0.3"), core::Error);
   int i = 0, n = 0;

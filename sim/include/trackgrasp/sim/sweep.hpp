@@ -35,7 +35,9 @@ struct SweepPlan {
   std::size_t total_runs() const;
 };
 
-/// Parses "KEY=v1,v2,v3" (--vary) and "i/N" (--shard, 0 ≤ i < N).
+/// Parses "KEY=v1,v2,v3" (--vary; with a ';' anywhere the values are separated by ';', for
+/// YAML values that hold commas: "sim.dropouts=[{start_s: 4, duration_s: 0.1}];[]") and "i/N"
+/// (--shard, 0 ≤ i < N).
 SweepAxis parse_sweep_axis(const std::string& text);
 void parse_shard(const std::string& text, int& index, int& count);
 
