@@ -83,7 +83,8 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
       r.mapping(n, s,
                 {"safety_height_m", "grasp_height_m", "stable_residual_m", "stable_steps",
                  "settle_tolerance_m", "abort_residual_m", "intercept_s", "profile",
-                 "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept"});
+                 "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept",
+                 "settle_jaw_tolerance_rad", "q6_room_gate", "q6_room_margin_rad"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
@@ -106,6 +107,10 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   r.positive(f, s, "lift_s", p.lift_s);
   if (const auto it = f.find("closed_loop_intercept"); it != f.end())
     p.closed_loop_intercept = r.boolean(it->second, s + ".closed_loop_intercept");
+  r.positive(f, s, "settle_jaw_tolerance_rad", p.settle_jaw_tolerance_rad);
+  if (const auto it = f.find("q6_room_gate"); it != f.end())
+    p.q6_room_gate = r.boolean(it->second, s + ".q6_room_gate");
+  r.non_negative(f, s, "q6_room_margin_rad", p.q6_room_margin_rad);
 }
 
 }  // namespace

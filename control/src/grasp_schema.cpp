@@ -2,6 +2,7 @@
 // docs/grasp_schema.md).
 #include "trackgrasp/control/grasp_schema.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -51,7 +52,7 @@ double fraction(Ticks t, Ticks t0, Ticks t1) {
 // A string for the log: allocation happens here, i.e. only on a transition.
 template <typename... Args>
 std::string format(const char* fmt, Args... args) {
-  char buf[192];
+  char buf[320];
   std::snprintf(buf, sizeof buf, fmt, args...);
   return std::string(buf);
 }
@@ -91,6 +92,9 @@ void GraspSchemaParams::validate() const {
   check_duration(close_s, "close_s", 5.0);
   check_range(lift_height_m, "lift_height_m", 0.0, true, 0.5, "m");
   check_duration(lift_s, "lift_s", 10.0);
+  check_range(settle_jaw_tolerance_rad, "settle_jaw_tolerance_rad", 0.0, true,
+              0.5 * std::numbers::pi, "rad");
+  check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
 }
 
 ObjectPrediction extrapolate_prediction(const ObjectPrediction& p, Ticks t) {
@@ -222,8 +226,39 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
+      // The jaws settled too: x_T of the measured tool against the heading, modulo π.
+      const Vec3 x_m = in.X_WT_measured->linear().col(0);
+      const Vec3 x_c = X_WO_now.linear().col(0);
+      const double jaw_err = std::remainder(
+          std::atan2(x_m.y(), x_m.x()) - std::atan2(x_c.y(), x_c.x()), std::numbers::pi);
+      stable = stable && std::abs(jaw_err) <= params_.settle_jaw_tolerance_rad;
     }
     stable_count_ = stable ? stable_count_ + 1 : 0;
+    if (stable_count_ >= params_.stable_steps && params_.q6_room_gate && in.jaw_room) {
+      // q6 must follow the heading through the intercept and the closing without a limit:
+      // the predicted turn is curvature × signed speed × (intercept_s + close_s).
+      const ObjectPrediction now = extrapolate_prediction(latest_, t);
+      const double u =
+          now.v_W.x() * std::cos(now.heading_rad) + now.v_W.y() * std::sin(now.heading_rad);
+      const double turn = now.curvature_1pm * u * (params_.intercept_s + params_.close_s);
+      const double need = std::abs(turn) + params_.q6_room_margin_rad;
+      const double have = turn > 0.0 ? in.jaw_room->heading_ccw_rad
+                          : turn < 0.0
+                              ? in.jaw_room->heading_cw_rad
+                              : std::min(in.jaw_room->heading_ccw_rad, in.jaw_room->heading_cw_rad);
+      if (have < need) {
+        const bool ccw = turn > 0.0 || (turn == 0.0 && in.jaw_room->heading_ccw_rad <=
+                                                           in.jaw_room->heading_cw_rad);
+        jaw_half_turn_ = ccw ? 1 : -1;
+        transition(t, GraspState::kTrack,
+                   format("intercept refused: q6 has %.3g rad of room %s, the heading turns "
+                          "%.3g rad in the %g s intercept and closing (+ margin %g); half turn "
+                          "of the jaws requested, stable count restarted",
+                          have, ccw ? "counter-clockwise" : "clockwise", std::abs(turn),
+                          params_.intercept_s + params_.close_s, params_.q6_room_margin_rad));
+        stable_count_ = 0;
+      }
+    }
     if (stable_count_ >= params_.stable_steps) {
       // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
       frozen_ = extrapolate_prediction(latest_, t);
@@ -276,6 +311,11 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   GraspSchemaOutput out;
   out.t = t;
   out.state = state_;
+  out.jaw_half_turn = jaw_half_turn_;
+  jaw_half_turn_ = 0;  // a one-step request
+  out.allow_limit_half_turn =
+      !params_.q6_room_gate || !(state_ == GraspState::kIntercept || state_ == GraspState::kGrasp ||
+                                 state_ == GraspState::kLift || state_ == GraspState::kDone);
   switch (state_) {
     case GraspState::kAcquire:
     case GraspState::kDone:

@@ -5,13 +5,18 @@
 #include <sched.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include "trackgrasp/control/jaw_alignment.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::control {
+namespace {
+constexpr double kPi = std::numbers::pi;
+}  // namespace
 
 void TrajectoryGeneratorParams::validate() const {
   const double ms = period_s * 1000.0;
@@ -122,7 +127,21 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   }
   last_.t = t;
   last_.object = estimate_at(t);
+  // The wrist's room, from the last command: q6's distance to each limit, read as how far the
+  // jaws' heading may still turn each way (R_WT(q6 + δ) = R_WT(q6)·Rz(δ) turns the heading by
+  // δ·(z_T · z_W)). Meaningless unless the approach is near vertical.
+  const JointLimits& q6_lim = kPuma560Joints[5];
+  const double z_up = eq_.X_WT(puma560_fk(last_.q)).linear()(2, 2);
+  WristRoom room;
+  room.valid = std::abs(z_up) >= 0.5;
+  room.q6_rad = last_.q[5];
+  const double below = std::max(0.0, last_.q[5] - q6_lim.min_rad);
+  const double above = std::max(0.0, q6_lim.max_rad - last_.q[5]);
+  room.heading_ccw_rad = z_up < 0.0 ? below : above;
+  room.heading_cw_rad = z_up < 0.0 ? above : below;
+  planner_.set_wrist_room(room);
   last_.X_WT = planner_.tool_target(t, last_.object);
+  const JawPolicy policy = planner_.jaw_policy();
   if (last_.X_WT.translation().z() < p_.min_tool_z_m) {  // never into the table
     last_.X_WT.translation().z() = p_.min_tool_z_m;
     ++floor_clamps_;
@@ -139,11 +158,33 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
     // The parallel jaws are symmetric under a half turn about z_T: of q6 and q6 ± π, take the
     // one nearest the current command inside the limits (the IK only knows q6 ± 2π), so the
     // wrist never spins half a turn to reach a pose the gripper already has.
+    // Half turns the planner asks for (to give the heading room before a grasp) move the
+    // reference by π away from the limit the heading runs towards, as many as fit: two where
+    // they fit (q6's 532° hold two and a half turn more), so that the room then lasts a lap.
+    double reference = previous_q6;
+    if (policy.half_turn_for_heading != 0 && room.valid) {
+      const double flip = (z_up < 0.0 ? 1.0 : -1.0) * policy.half_turn_for_heading * kPi;
+      while (reference + flip >= q6_lim.min_rad && reference + flip <= q6_lim.max_rad) {
+        reference += flip;
+        ++requested_half_turns_;
+      }
+    }
     const core::Mat3& R = last_.X_WT.linear();
-    const JawAlignment jaw = jaw_q6_from_tool(std::atan2(R(1, 0), R(0, 0)), R, c.q[5], previous_q6);
+    const JawAlignment jaw = jaw_q6_from_tool(std::atan2(R(1, 0), R(0, 0)), R, c.q[5], reference);
     if (jaw.status == JawAlignStatus::kOk) {
-      last_.q[5] = jaw.q6_rad;
-      jaw_half_turns_ = jaw.q6_rad - c.q[5];  // a multiple of π
+      double q6 = jaw.q6_rad;
+      double turned = jaw.q6_rad;  // the equivalent taken, before any clamp: k·π from the IK's
+      if (jaw.limit_forced && !policy.allow_limit_half_turn) {
+        // No half turn now (the fingers are around the train): the nearest equivalent, held
+        // at the limit; the jaws lag the heading rather than swing through it.
+        turned = jaw.q6_rad + std::round((reference - jaw.q6_rad) / kPi) * kPi;
+        q6 = std::clamp(turned, q6_lim.min_rad, q6_lim.max_rad);
+        ++limit_holds_;
+      } else if (jaw.limit_forced) {
+        ++limit_half_turns_;
+      }
+      last_.q[5] = q6;
+      jaw_half_turns_ = turned - c.q[5];  // a multiple of π
     }
   } else {
     ++ik_failures_;  // hold the last command: the arm stops rather than jumps

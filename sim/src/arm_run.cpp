@@ -178,6 +178,25 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     throw core::Error("arm", "start",
                       "a reachable hover pose above the train's start (IK: " +
                           std::string(control::to_string(start.status)) + ")");
+  // Then, of the jaw-across equivalents q6 + kπ, the one with the most room in the direction
+  // the jaws will turn: the track runs counter-clockwise, so a train going forwards turns the
+  // heading counter-clockwise, which turns q6 down (the tool points down). From mid-range q6
+  // reached its limit after 0.7 laps, often in the middle of the first grasp (20 cm/s: q6 at
+  // −266° in 7 of 14 failures over seeds 1–30); from the top of its range it lasts 1.4 laps.
+  {
+    const control::JointLimits& lim = control::kPuma560Joints[5];
+    constexpr double kStartMarginRad = 0.1;  // off the limit: the servo's braking room
+    const double q6 = start.q[5];
+    const double k = w0.train.speed_mps >= 0.0
+                         ? std::floor((lim.max_rad - kStartMarginRad - q6) / std::numbers::pi)
+                         : std::ceil((lim.min_rad + kStartMarginRad - q6) / std::numbers::pi);
+    if (c.start_q6_most_room) {
+      start.q[5] = q6 + k * std::numbers::pi;
+      // R_WT(q6 + kπ) = R_WT(q6)·Rz(kπ): x_T turns by kπ, the jaws close along the same line.
+      X_WT_start.linear() =
+          X_WT_start.linear() * Eigen::AngleAxisd(k * std::numbers::pi, Vec3::UnitZ()).matrix();
+    }
+  }
 
   control::SharedLink link(c.control.link);
   control::SetpointMailbox mailbox;
@@ -355,6 +374,12 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
   sum.floor_clamps = task.floor_clamps();
+  sum.q6_limit_half_turns = task.limit_half_turns();
+  sum.q6_requested_half_turns = task.requested_half_turns();
+  sum.q6_limit_holds = task.limit_holds();
+  for (const control::GraspTransition& tr : planner.schema().log())
+    if (tr.from == control::GraspState::kTrack && tr.to == control::GraspState::kTrack)
+      ++sum.intercepts_refused;
   sum.servo_clipped = static_cast<std::uint64_t>(servo.clipped_commands());
   sum.rate_limited = static_cast<std::uint64_t>(limiter.limited_commands());
   const double wall =
@@ -427,6 +452,10 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                     {"rejected", s.packets_rejected},   {"in_flight_at_end", s.packets_in_flight}};
     j["ik_failures"] = s.ik_failures;
     j["floor_clamps"] = s.floor_clamps;
+    j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},
+                          {"requested", s.q6_requested_half_turns},
+                          {"held_at_limit_periods", s.q6_limit_holds},
+                          {"intercepts_refused", s.intercepts_refused}};
     j["servo_clipped_commands"] = s.servo_clipped;
     j["rate_limited_commands"] = s.rate_limited;
     core::AtomicFile f(dir / "summary.json");

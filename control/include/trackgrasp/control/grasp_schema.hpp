@@ -96,6 +96,18 @@ struct GraspSchemaParams {
   /// the latest prediction's frame, so a prediction that improves during the 0.6 s move (the
   /// train entering a bend the start prediction could not know) corrects it.
   bool closed_loop_intercept = false;
+  /// Jaws settled: with the measured tool pose given, a TRACK step is stable only if the
+  /// measured jaws are within this of the commanded ones (about z_T, modulo the jaws' half-turn
+  /// symmetry), so no INTERCEPT starts while the wrist is still turning; (0, π/2] rad.
+  double settle_jaw_tolerance_rad = 0.17;  // 10°
+  /// q6 room gate (ours): with the wrist's room given, INTERCEPT starts only if q6 can follow the
+  /// heading's predicted turn over intercept_s + close_s (curvature × speed × time) plus
+  /// q6_room_margin_rad without reaching a limit. Otherwise the schema logs the refusal,
+  /// restarts the stable count and asks for a half turn of the jaws (in TRACK, where it cannot
+  /// touch the train), and from INTERCEPT to DONE it forbids limit-forced half turns. false:
+  /// the 1993 behaviour, where a limit reached during the intercept turns the wrist by π.
+  bool q6_room_gate = true;
+  double q6_room_margin_rad = 0.3;  // [0, π]
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.
@@ -138,6 +150,13 @@ struct GraspSchemaInput {
   /// Optional: the measured tool pose (FK of the actual joints). When given, a TRACK step is
   /// stable only if the tool is within settle_tolerance_m of the hover command.
   std::optional<core::Pose> X_WT_measured;
+  /// Optional: how far the jaws' heading may still turn each way before q6 reaches a limit
+  /// (rad, ≥ 0; the trajectory task's WristRoom). Read by the q6 room gate.
+  struct JawRoom {
+    double heading_ccw_rad = 0.0;
+    double heading_cw_rad = 0.0;
+  };
+  std::optional<JawRoom> jaw_room;
 };
 
 struct GraspSchemaOutput {
@@ -152,6 +171,12 @@ struct GraspSchemaOutput {
   GripperCommand gripper = GripperCommand::kOpen;
   double r = 0.0;        // the current Drive's r (INTERCEPT, ABORT, LIFT); 0 otherwise
   int stable_count = 0;  // consecutive stable TRACK steps so far
+  /// ±1 on the step the q6 room gate refused an INTERCEPT: turn the jaws by a half turn to give
+  /// the heading room counter-clockwise (+1) or clockwise (−1); 0 otherwise.
+  int jaw_half_turn = 0;
+  /// false from INTERCEPT on (the fingers near or around the train) when q6_room_gate is set:
+  /// the jaws must not make a limit-forced half turn.
+  bool allow_limit_half_turn = true;
 };
 
 struct GraspTransition {
@@ -197,6 +222,7 @@ class GraspSchema {
   bool has_prediction_ = false;
   ObjectPrediction latest_;  // the last valid prediction received
   int stable_count_ = 0;
+  int jaw_half_turn_ = 0;  // the q6 room gate's request, handed out with this step's output
 
   // The motion of the current state.
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks

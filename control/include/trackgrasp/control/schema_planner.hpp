@@ -6,6 +6,8 @@
 //     GraspSchemaPlanner planner(GraspSchemaParams{}, X_WT_start);
 //     TrajectoryTask task(tg_params, eq, mailbox, planner, q_start);
 //     planner.set_measured_tool(X_WT_actual);     // optional, before each step
+// The task hands it the wrist's room (q6 to its limits) before each step, for the schema's q6
+// room gate, and asks it after each step whether the jaws may or should turn by π.
 //     task.step(t);  planner.last().gripper ...   // open / close for the gripper
 #include <optional>
 
@@ -31,8 +33,16 @@ class GraspSchemaPlanner final : public ToolPlanner {
     }
     in.residual_m = object.residual_m;
     in.X_WT_measured = measured_;
+    if (room_.valid)
+      in.jaw_room = GraspSchemaInput::JawRoom{room_.heading_ccw_rad, room_.heading_cw_rad};
     last_ = schema_.step(in);
     return last_.X_WT;
+  }
+
+  void set_wrist_room(const WristRoom& room) override { room_ = room; }
+  /// The schema's say on the jaws' half turns: none forced from INTERCEPT on, one on request.
+  JawPolicy jaw_policy() const override {
+    return JawPolicy{last_.allow_limit_half_turn, last_.jaw_half_turn};
   }
 
   /// The measured tool pose (FK of the actual joints) for the next step's settle check.
@@ -44,6 +54,7 @@ class GraspSchemaPlanner final : public ToolPlanner {
  private:
   GraspSchema schema_;
   std::optional<core::Pose> measured_;
+  WristRoom room_;
   GraspSchemaOutput last_;
 };
 

@@ -121,6 +121,30 @@ struct ObjectEstimate {
   std::uint16_t seq = 0;  // of the newest packet used
 };
 
+/// The wrist as the trajectory task hands it to the planner before each tool_target: how far
+/// the heading the jaws follow may still turn each way before q6 (of the last command) reaches
+/// a limit. Turning the tool about its approach z_T by δ turns the jaws' heading by
+/// ±δ (− when z_T points down), so with the tool pointing down the heading's counter-clockwise
+/// room is q6 − q6_min and its clockwise room q6_max − q6.
+struct WristRoom {
+  bool valid = false;            // false before the first command the room is known for
+  double q6_rad = 0.0;           // the last command's q6
+  double heading_ccw_rad = 0.0;  // the heading may turn this far counter-clockwise (≥ 0)
+  double heading_cw_rad = 0.0;   // … and this far clockwise (≥ 0)
+};
+
+/// What the planner asks of the task's jaw choice (the π symmetry of the parallel jaws) in the
+/// period it just planned.
+struct JawPolicy {
+  /// true: where the equivalent nearest the last q6 lies beyond q6's limits, take the next one
+  /// inside (a half turn of the wrist). false: stay on the nearest equivalent clamped to the
+  /// limit instead (the jaws lag the heading, but never swing half a turn through the train).
+  bool allow_limit_half_turn = true;
+  /// ±1: turn the jaws by a half turn now, to the equivalent that gives the heading π more room
+  /// counter-clockwise (+1) or clockwise (−1); 0: none.
+  int half_turn_for_heading = 0;
+};
+
 /// Where the tool should be for an object estimate (the grasp schema implements it; a hover
 /// planner for tests and the arm demo).
 class ToolPlanner {
@@ -128,6 +152,10 @@ class ToolPlanner {
   virtual ~ToolPlanner() = default;
   /// The tool pose in W at tick t. Called once per trajectory period.
   virtual core::Pose tool_target(core::Ticks t, const ObjectEstimate& object) = 0;
+  /// Called before each tool_target with the wrist's room (default: ignored).
+  virtual void set_wrist_room(const WristRoom& /*room*/) {}
+  /// Asked after each tool_target (default: half turns at the limits, none requested).
+  virtual JawPolicy jaw_policy() const { return {}; }
 };
 
 /// One trajectory period's result.
@@ -154,6 +182,11 @@ class TrajectoryTask {
   const TrajectoryGeneratorParams& params() const { return p_; }
   std::uint64_t ik_failures() const { return ik_failures_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
+  /// Half turns of the jaws taken at q6's limits, and those the planner requested.
+  std::uint64_t limit_half_turns() const { return limit_half_turns_; }
+  std::uint64_t requested_half_turns() const { return requested_half_turns_; }
+  /// Periods in which the planner forbade a limit half turn and q6 was held at the limit.
+  std::uint64_t limit_holds() const { return limit_holds_; }
 
  private:
   TrajectoryGeneratorParams p_;
@@ -168,6 +201,7 @@ class TrajectoryTask {
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0;
+  std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };
 
 /// The threaded mode: the two bodies on their own threads, ticks from a steady clock that

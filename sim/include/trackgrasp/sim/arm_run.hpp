@@ -43,6 +43,10 @@ struct ArmRunConfig {
   double pixel_noise_px = 0.5;  // kModel: σ per image axis of each centroid
   std::string filter = "best";  // kModel: tracking filter (tracking/filter.hpp)
   tracking::FilterParams filter_params;
+  /// The start pose's q6: true, the jaw-across equivalent with the most room in the direction
+  /// the train turns the jaws (q6 near its top for a train going forwards); false, the one
+  /// nearest mid-range (the first choice, which reached the limit during the first grasps).
+  bool start_q6_most_room = true;
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
@@ -82,6 +86,10 @@ struct ArmSummary {
   std::uint64_t packets_accepted = 0, packets_rejected = 0, packets_in_flight = 0;  // at the end
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t floor_clamps = 0;  // set points raised to the table floor
+  // The jaws' half turns (trajectory task): at q6's limits, on the schema's request (q6 room
+  // gate), and periods held at a limit because the schema forbade a half turn.
+  std::uint64_t q6_limit_half_turns = 0, q6_requested_half_turns = 0, q6_limit_holds = 0;
+  std::uint64_t intercepts_refused = 0;  // the q6 room gate's refusals (TRACK → TRACK)
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
