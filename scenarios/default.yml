@@ -90,6 +90,7 @@ control:
     lead_s: 0.0                # aim this far ahead of the object
     abg_theta: 0.5             # α-β-γ fading memory, over packet positions
     max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
+    heading_alpha: 0.15        # heading smoothing over packets, (0, 1]; 1: the packet's as is
   servo:                       # PD per joint with the speed/acceleration limits
     step_us: 1000              # 1 kHz
     natural_frequency_radps: 25
@@ -111,4 +112,10 @@ control:
     abort_retreat_s: 0.2
     lift_height_m: 0.1
     lift_s: 0.5
-    closed_loop_intercept: false  # true: INTERCEPT follows the latest prediction (ours)
+    closed_loop_intercept: true   # false: the paper's open-loop INTERCEPT and GRASP
+    settle_jaw_tolerance_rad: 0.17   # stable only with the jaws within this of the command
+    stable_heading_window_steps: 0   # > 0: stable only if the heading agrees with the one
+    stable_heading_rad: 0.035        #   predicted this many steps earlier, within this
+    min_track_m: 0.8                 # INTERCEPT only after the train ran this far (m)
+    q6_room_gate: true               # INTERCEPT only with q6 room for the turn (ours);
+    q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time

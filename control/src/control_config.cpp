@@ -41,13 +41,15 @@ void read_link(const YamlReader& r, const YAML::Node& n, SerialLinkParams& p) {
 
 void read_trajectory(const YamlReader& r, const YAML::Node& n, TrajectoryGeneratorParams& p) {
   const std::string s = "control.trajectory";
-  const YamlFields f =
-      r.mapping(n, s, {"period_s", "host_horizon_s", "lead_s", "abg_theta", "max_extrapolation_s"});
+  const YamlFields f = r.mapping(n, s,
+                                 {"period_s", "host_horizon_s", "lead_s", "abg_theta",
+                                  "max_extrapolation_s", "heading_alpha"});
   r.positive(f, s, "period_s", p.period_s);
   r.non_negative(f, s, "host_horizon_s", p.host_horizon_s);
   r.non_negative(f, s, "lead_s", p.lead_s);
   r.any(f, s, "abg_theta", p.abg_theta);
   r.positive(f, s, "max_extrapolation_s", p.max_extrapolation_s);
+  r.positive(f, s, "heading_alpha", p.heading_alpha);
   checked(r, s, [&] { p.validate(); });
 }
 
@@ -84,7 +86,8 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                 {"safety_height_m", "grasp_height_m", "stable_residual_m", "stable_steps",
                  "settle_tolerance_m", "abort_residual_m", "intercept_s", "profile",
                  "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept",
-                 "settle_jaw_tolerance_rad", "q6_room_gate", "q6_room_margin_rad"});
+                 "settle_jaw_tolerance_rad", "stable_heading_window_steps", "stable_heading_rad",
+                 "min_track_m", "q6_room_gate", "q6_room_margin_rad"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
@@ -108,6 +111,11 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   if (const auto it = f.find("closed_loop_intercept"); it != f.end())
     p.closed_loop_intercept = r.boolean(it->second, s + ".closed_loop_intercept");
   r.positive(f, s, "settle_jaw_tolerance_rad", p.settle_jaw_tolerance_rad);
+  if (const auto it = f.find("stable_heading_window_steps"); it != f.end())
+    p.stable_heading_window_steps =
+        static_cast<int>(r.integer(it->second, s + ".stable_heading_window_steps", 0, 50));
+  r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
+  r.non_negative(f, s, "min_track_m", p.min_track_m);
   if (const auto it = f.find("q6_room_gate"); it != f.end())
     p.q6_room_gate = r.boolean(it->second, s + ".q6_room_gate");
   r.non_negative(f, s, "q6_room_margin_rad", p.q6_room_margin_rad);

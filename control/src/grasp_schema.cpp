@@ -94,6 +94,11 @@ void GraspSchemaParams::validate() const {
   check_duration(lift_s, "lift_s", 10.0);
   check_range(settle_jaw_tolerance_rad, "settle_jaw_tolerance_rad", 0.0, true,
               0.5 * std::numbers::pi, "rad");
+  if (stable_heading_window_steps < 0 || stable_heading_window_steps > 50) {
+    throw core::Error(kSource, "stable_heading_window_steps", "expected an integer in [0, 50]");
+  }
+  check_range(stable_heading_rad, "stable_heading_rad", 0.0, true, 0.5 * std::numbers::pi, "rad");
+  check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
   check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
 }
 
@@ -201,6 +206,10 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   }
   stepped_ = true;
   last_t_ = t;
+  if (has_prediction_) {  // the distance run since the last step, at the latest speed
+    tracked_m_ += latest_.v_W.head<2>().norm() * core::ticks_to_seconds(t - tracked_t_);
+  }
+  tracked_t_ = t;
   if (in.prediction && finite(*in.prediction)) {
     latest_ = *in.prediction;
     has_prediction_ = true;
@@ -221,8 +230,28 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     stable_count_ = 0;
     transition(t, GraspState::kTrack, "back at the hover after the abort retreat");
   }
+  // The heading test's memory: this step's prediction (carried to t), kept for W steps.
+  bool heading_consistent = true;
+  if (has_prediction_) {
+    const ObjectPrediction now = extrapolate_prediction(latest_, t);
+    const int w = params_.stable_heading_window_steps;
+    if (w > 0) {
+      if (heading_steps_ < w) {
+        heading_consistent = false;  // not enough history yet
+      } else {
+        const ObjectPrediction& old =
+            heading_ring_[static_cast<std::size_t>((heading_steps_ - w) % kHeadingRing)];
+        const double then = extrapolate_prediction(old, t).heading_rad;
+        heading_consistent =
+            std::abs(std::remainder(now.heading_rad - then, 2.0 * std::numbers::pi)) <
+            params_.stable_heading_rad;
+      }
+    }
+    heading_ring_[static_cast<std::size_t>(heading_steps_ % kHeadingRing)] = now;
+    ++heading_steps_;
+  }
   if (state_ == GraspState::kTrack) {
-    bool stable = residual < params_.stable_residual_m;
+    bool stable = residual < params_.stable_residual_m && heading_consistent;
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
@@ -234,9 +263,11 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       stable = stable && std::abs(jaw_err) <= params_.settle_jaw_tolerance_rad;
     }
     stable_count_ = stable ? stable_count_ + 1 : 0;
-    if (stable_count_ >= params_.stable_steps && params_.q6_room_gate && in.jaw_room) {
-      // q6 must follow the heading through the intercept and the closing without a limit:
-      // the predicted turn is curvature × signed speed × (intercept_s + close_s).
+    if (params_.q6_room_gate && in.jaw_room) {
+      // q6 must be able to follow the heading through the intercept and the closing without a
+      // limit: the predicted turn is curvature × signed speed × (intercept_s + close_s). Checked
+      // on every TRACK step, so that the half turn is made while hovering, as soon as the room
+      // runs short, and not at a limit in the middle of a grasp.
       const ObjectPrediction now = extrapolate_prediction(latest_, t);
       const double u =
           now.v_W.x() * std::cos(now.heading_rad) + now.v_W.y() * std::sin(now.heading_rad);
@@ -250,16 +281,21 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
         const bool ccw = turn > 0.0 || (turn == 0.0 && in.jaw_room->heading_ccw_rad <=
                                                            in.jaw_room->heading_cw_rad);
         jaw_half_turn_ = ccw ? 1 : -1;
-        transition(t, GraspState::kTrack,
-                   format("intercept refused: q6 has %.3g rad of room %s, the heading turns "
-                          "%.3g rad in the %g s intercept and closing (+ margin %g); half turn "
-                          "of the jaws requested, stable count restarted",
-                          have, ccw ? "counter-clockwise" : "clockwise", std::abs(turn),
-                          params_.intercept_s + params_.close_s, params_.q6_room_margin_rad));
+        // Logged once per run of refused steps (the task turns the jaws on the first).
+        if (!refusing_)
+          transition(t, GraspState::kTrack,
+                     format("no intercept: q6 has %.3g rad of room %s, the heading turns "
+                            "%.3g rad in the %g s intercept and closing (+ margin %g); half turn "
+                            "of the jaws requested, stable count restarted",
+                            have, ccw ? "counter-clockwise" : "clockwise", std::abs(turn),
+                            params_.intercept_s + params_.close_s, params_.q6_room_margin_rad));
         stable_count_ = 0;
+        refusing_ = true;
+      } else {
+        refusing_ = false;
       }
     }
-    if (stable_count_ >= params_.stable_steps) {
+    if (stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m) {
       // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
       frozen_ = extrapolate_prediction(latest_, t);
       motion_t0_ = t;

@@ -30,6 +30,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "abg_theta", "a fading-memory parameter in (0, 1)");
   if (!(max_extrapolation_s > 0.0 && max_extrapolation_s <= 10.0))
     throw core::Error("trajectory", "max_extrapolation_s", "a time in (0, 10] s");
+  if (!(heading_alpha > 0.0 && heading_alpha <= 1.0))
+    throw core::Error("trajectory", "heading_alpha", "a smoothing gain in (0, 1]");
   if (!std::isfinite(min_tool_z_m))
     throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
 }
@@ -95,7 +97,7 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   e.stale = e.extrapolated_s > p_.max_extrapolation_s;
   // Heading: the packet's, turned by its curvature over the distance run since its instant.
   const double speed = newest_.v_W.head<2>().norm();
-  e.heading_rad = newest_.heading_rad + newest_.curvature_1pm * speed * e.extrapolated_s;
+  e.heading_rad = heading_rad_ + newest_.curvature_1pm * speed * e.extrapolated_s;
   // Velocity: the host's (its filter's, consistent with the heading and curvature it sent),
   // turned with the heading. The α-β-γ's own velocity is a difference of noisy packet
   // positions and carried that noise, the vertical included, into the open-loop intercept
@@ -119,6 +121,16 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
         residual_m_ = std::abs(miss.dot(across));
       }
       abg_->update(t_ref, p.p_W);
+      if (!has_packet_ || p_.heading_alpha >= 1.0) {
+        heading_rad_ = p.heading_rad;
+      } else {
+        const double dt = core::ticks_to_seconds(t_ref - newest_t_);
+        const double predicted =
+            heading_rad_ + newest_.curvature_1pm * newest_.v_W.head<2>().norm() * dt;
+        heading_rad_ = std::remainder(
+            predicted + p_.heading_alpha * std::remainder(p.heading_rad - predicted, 2.0 * kPi),
+            2.0 * kPi);
+      }
       newest_ = p;
       newest_t_ = t_ref;
       has_packet_ = true;

@@ -298,8 +298,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.cross_mm = 1e3 * d.dot(X_WTrain.linear().col(1));
       row.vertical_mm = 1e3 * d.dot(X_WTrain.linear().col(2));
       row.jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
+      row.cmd_jaw_error_deg = jaw_error_deg(cmd.X_WT, X_WTrain);
       row.jaw_opening_m = gripper.opening_m();
       row.q_actual = servo.q();
+      row.q_commanded = cmd.q;
       // TRACK once the arm has settled on the hover (the schema's stable count runs): the
       // approach from the start pose is not tracking.
       if (so.state == control::GraspState::kTrack && so.stable_count > 0) {
@@ -401,7 +403,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     os << "t_s,state,train_x_m,train_y_m,train_z_m,meas_x_m,meas_y_m,meas_z_m,pred_x_m,pred_y_m,"
           "pred_z_m,residual_m,"
           "cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,vertical_mm,"
-          "jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6\n";
+          "jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,cmd_jaw_error_deg,"
+          "qc1,qc2,qc3,qc4,qc5,qc6\n";
     for (const ArmRow& row : r.rows) {
       os << shortest_text(row.t_s) << ',' << row.state;
       for (int i = 0; i < 3; ++i) os << ',' << shortest_text(row.train_W[i]);
@@ -415,6 +418,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
            {row.cross_mm, row.along_mm, row.vertical_mm, row.jaw_error_deg, row.jaw_opening_m})
         os << ',' << shortest_text(v);
       for (const double q : row.q_actual) os << ',' << shortest_text(q);
+      os << ',' << shortest_text(row.cmd_jaw_error_deg);
+      for (const double q : row.q_commanded) os << ',' << shortest_text(q);
       os << '\n';
     }
     f.commit();

@@ -18,10 +18,14 @@ namespace trackgrasp::control {
 namespace {
 
 /// The defaults, with the 0.4 s intercept these timelines were written for (the default is
-/// 0.6 s since `trackgrasp arm` measured 0.4 s beyond the joints' acceleration limits).
+/// 0.6 s since `trackgrasp arm` measured 0.4 s beyond the joints' acceleration limits), and the
+/// paper's schema they test: open loop, and INTERCEPT as soon as tracking is stable (no
+/// tracked distance first; the defaults are closed loop and 0.8 m since the model-vision sweeps).
 GraspSchemaParams test_params() {
   GraspSchemaParams p;
   p.intercept_s = 0.4;
+  p.closed_loop_intercept = false;
+  p.min_track_m = 0.0;
   return p;
 }
 
@@ -359,7 +363,7 @@ TEST(GraspSchema, InterceptIsOpenLoopNewPredictionsDoNotMoveIt) {
   moved.prediction_offset = [](int k) {
     return k > kInterceptStep ? Vec3(0.004, -0.003, 0.0) : Vec3::Zero();
   };
-  GraspSchema a({}, start_pose()), b({}, start_pose());
+  GraspSchema a(test_params(), start_pose()), b(test_params(), start_pose());
   const auto ref = run(a, Script{}, kLiftStep);
   const auto outs = run(b, moved, kLiftStep);
   for (int k = 0; k < kLiftStep; ++k) {
@@ -452,7 +456,7 @@ TEST(GraspSchema, IsDeterministic) {
   Script script;
   script.has_prediction = [](int k) { return k % 4 != 1; };
   script.residual = [](int k) { return k == 33 ? 0.03 : 0.0001 * (k % 7); };
-  GraspSchema a({}, start_pose()), b({}, start_pose());
+  GraspSchema a(test_params(), start_pose()), b(test_params(), start_pose());
   const auto oa = run(a, script, 150), ob = run(b, script, 150);
   for (int k = 0; k < 150; ++k) {
     ASSERT_EQ(oa[k].state, ob[k].state) << k;
@@ -582,6 +586,15 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"lift_height_m", [](auto& p) { p.lift_height_m = 0.0; }},
       {"lift_height_m", [](auto& p) { p.lift_height_m = 0.6; }},
       {"lift_s", [](auto& p) { p.lift_s = kNaN; }},
+      {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 0.0; }},
+      {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 2.0; }},
+      {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = -1; }},
+      {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = 51; }},
+      {"stable_heading_rad", [](auto& p) { p.stable_heading_rad = kNaN; }},
+      {"min_track_m", [](auto& p) { p.min_track_m = -0.1; }},
+      {"min_track_m", [](auto& p) { p.min_track_m = kNaN; }},
+      {"q6_room_margin_rad", [](auto& p) { p.q6_room_margin_rad = -0.1; }},
+      {"q6_room_margin_rad", [](auto& p) { p.q6_room_margin_rad = 4.0; }},
   };
   EXPECT_NO_THROW(GraspSchemaParams{}.validate());
   for (const Case& c : cases) {
@@ -650,6 +663,7 @@ TEST(GraspSchema, ClosedLoopInterceptFollowsAChangedPredictionOpenLoopDoesNot) {
   auto contact_y = [](bool closed) {
     GraspSchemaParams p;
     p.closed_loop_intercept = closed;
+    p.min_track_m = 0.0;
     GraspSchema schema(p, core::make_pose(R_O_tool_down(), core::Vec3(0.5, 0.0, 0.2)));
     const core::Ticks period = 20 * core::kTicksPerMillisecond;
     int intercept_steps = 0;
@@ -673,6 +687,124 @@ TEST(GraspSchema, ClosedLoopInterceptFollowsAChangedPredictionOpenLoopDoesNot) {
   };
   EXPECT_NEAR(contact_y(false), 0.0, 1e-9);
   EXPECT_NEAR(contact_y(true), 0.02, 1e-9);
+}
+
+// --- ours, past the paper: q6 room, jaws settled, heading consistency, tracked distance ---
+
+/// The script's circle turns the heading counter-clockwise by κ·u·(intercept + close) =
+/// (0.2/0.3)·(0.4 + 0.15) = 0.367 rad during an intercept; with the 0.3 rad margin it needs
+/// 0.667 rad of room.
+GraspSchemaInput with_room(GraspSchemaInput in, double ccw_rad, double cw_rad) {
+  in.jaw_room = GraspSchemaInput::JawRoom{ccw_rad, cw_rad};
+  return in;
+}
+
+TEST(GraspSchema, RefusesTheInterceptWhileQ6LacksRoomAndSaysWhyInItsLog) {
+  const Script script;
+  GraspSchema schema(test_params(), start_pose());
+  int refusals = 0;
+  for (int k = 0; k < 80; ++k) {
+    const GraspSchemaOutput o = schema.step(with_room(script.input(k), 0.6, 8.0));
+    ASSERT_NE(o.state, GraspState::kIntercept) << "step " << k;
+    EXPECT_EQ(o.stable_count, 0) << "the count restarts on every step without room";
+    if (o.jaw_half_turn != 0) {
+      EXPECT_EQ(o.jaw_half_turn, +1) << "room is wanted counter-clockwise";
+      ++refusals;
+    }
+  }
+  EXPECT_EQ(refusals, 80);  // every TRACK step asks, the first logs it
+  ASSERT_EQ(schema.log().size(), 2u);
+  const GraspTransition& tr = schema.log()[1];
+  EXPECT_EQ(tr.from, GraspState::kTrack);
+  EXPECT_EQ(tr.to, GraspState::kTrack);
+  EXPECT_NE(tr.reason.find("q6 has 0.6 rad of room counter-clockwise"), std::string::npos)
+      << tr.reason;
+  EXPECT_NE(tr.reason.find("half turn"), std::string::npos) << tr.reason;
+  // Enough room (0.7 rad ≥ 0.667): the nominal timeline.
+  GraspSchema roomy(test_params(), start_pose());
+  int intercept = -1;
+  for (int k = 0; k < 40 && intercept < 0; ++k)
+    if (roomy.step(with_room(script.input(k), 0.7, 8.0)).state == GraspState::kIntercept)
+      intercept = k;
+  EXPECT_EQ(intercept, kInterceptStep);
+  // The gate off (the 1993 schema): room is not looked at.
+  GraspSchemaParams off = test_params();
+  off.q6_room_gate = false;
+  GraspSchema paper(off, start_pose());
+  intercept = -1;
+  for (int k = 0; k < 40 && intercept < 0; ++k)
+    if (paper.step(with_room(script.input(k), 0.0, 0.0)).state == GraspState::kIntercept)
+      intercept = k;
+  EXPECT_EQ(intercept, kInterceptStep);
+}
+
+TEST(GraspSchema, NoLimitForcedHalfTurnOfTheJawsFromInterceptToDone) {
+  for (const bool gate : {true, false}) {
+    SCOPED_TRACE(gate);
+    GraspSchemaParams p = test_params();
+    p.q6_room_gate = gate;
+    GraspSchema schema(p, start_pose());
+    const Script script;
+    for (int k = 0; k <= kDoneStep + 5; ++k) {
+      const GraspSchemaOutput o = schema.step(with_room(script.input(k), 8.0, 8.0));
+      const bool fingers_near = o.state == GraspState::kIntercept ||
+                                o.state == GraspState::kGrasp || o.state == GraspState::kLift ||
+                                o.state == GraspState::kDone;
+      EXPECT_EQ(o.allow_limit_half_turn, !(gate && fingers_near)) << "step " << k;
+      EXPECT_EQ(o.jaw_half_turn, 0) << "step " << k;
+    }
+    EXPECT_EQ(schema.state(), GraspState::kDone);
+  }
+}
+
+TEST(GraspSchema, JawsStillTurningAreNotStableJawsHalfATurnAroundAre) {
+  const GraspSchemaParams params = test_params();
+  auto intercept_step = [&](double jaw_offset_rad) {
+    Script script;
+    script.measured = [&, jaw_offset_rad](int k) -> std::optional<Pose> {
+      Pose X = script.object.X_WT_true(k * kPeriod, params, params.safety_height_m);
+      X.linear() = X.linear() * Eigen::AngleAxisd(jaw_offset_rad, Vec3::UnitZ()).matrix();
+      return X;
+    };
+    GraspSchema schema(params, start_pose());
+    for (int k = 0; k < 60; ++k)
+      if (schema.step(script.input(k)).state == GraspState::kIntercept) return k;
+    return -1;
+  };
+  EXPECT_EQ(intercept_step(0.0), kInterceptStep);
+  EXPECT_EQ(intercept_step(0.16), kInterceptStep);  // within 0.17 rad
+  EXPECT_EQ(intercept_step(0.3), -1);
+  EXPECT_EQ(intercept_step(std::numbers::pi), kInterceptStep);  // the jaws are symmetric
+}
+
+TEST(GraspSchema, TheHeadingTestWaitsForItsWindowAndRejectsAWobblingHeading) {
+  GraspSchemaParams params = test_params();
+  params.stable_heading_window_steps = 10;
+  params.stable_heading_rad = 0.035;
+  auto intercept_step = [&](double wobble_rad) {
+    Script script;
+    GraspSchema schema(params, start_pose());
+    for (int k = 0; k < 80; ++k) {
+      GraspSchemaInput in = script.input(k);
+      in.prediction->heading_rad += wobble_rad * std::sin(0.5 * k);  // a 0.25 s period
+      if (schema.step(in).state == GraspState::kIntercept) return k;
+    }
+    return -1;
+  };
+  // Exact predictions: stable from step 10 on (the first with a prediction 10 steps old).
+  EXPECT_EQ(intercept_step(0.0), 10 + kInterceptStep);
+  EXPECT_EQ(intercept_step(0.1), -1);
+}
+
+TEST(GraspSchema, TheInterceptWaitsUntilThePredictionsRanTheMinimumTrackDistance) {
+  GraspSchemaParams params = test_params();
+  params.min_track_m = 0.49;  // at 0.2 m/s: 2.45 s, reached at step 123
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  int intercept = -1;
+  for (int k = 0; k < 200 && intercept < 0; ++k)
+    if (schema.step(script.input(k)).state == GraspState::kIntercept) intercept = k;
+  EXPECT_EQ(intercept, 123);
 }
 
 }  // namespace

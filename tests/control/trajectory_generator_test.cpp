@@ -212,6 +212,126 @@ TEST(TrajectoryGenerator, AJawPoseTurnedByHalfATurnKeepsTheJointsTheJawsAreSymme
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(back.q[i], before[i], 1e-9) << "joint " << i + 1;
 }
 
+/// Points the tool down at a fixed place with x_T along `heading`, hands out the planner's jaw
+/// policy and keeps the wrist room the task gave it.
+struct JawPolicyPlanner final : ToolPlanner {
+  double heading = 0.3;
+  JawPolicy policy;
+  WristRoom room;
+  core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+    const Vec3 x(std::cos(heading), std::sin(heading), 0.0), z(0, 0, -1);
+    core::Mat3 R;
+    R << x, z.cross(x), z;
+    return core::make_pose(R, Vec3(0.55, 0.05, 0.15));
+  }
+  void set_wrist_room(const WristRoom& r) override { room = r; }
+  JawPolicy jaw_policy() const override { return policy; }
+};
+
+// The heading turning counter-clockwise 0.05 rad a period for up to 15 rad: more than q6's 532°.
+struct HalfTurnRun {
+  std::uint64_t limit_half_turns = 0, limit_holds = 0;
+  double largest_step_rad = 0.0, lowest_q6 = 1e9;
+};
+HalfTurnRun turn_past_the_limit(bool allow) {
+  Rig rig;
+  JawPolicyPlanner planner;
+  planner.policy.allow_limit_half_turn = allow;
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, planner, kQStart);
+  const Ticks period = rig.params.period_ticks();
+  HalfTurnRun out;
+  double q6 = task.step(0).q[5];
+  for (int k = 1; k <= 300; ++k) {
+    planner.heading = 0.3 + 0.05 * k;
+    const JointCommand& c = task.step(k * period);
+    EXPECT_EQ(c.status, IkStatus::kOk);
+    out.largest_step_rad = std::max(out.largest_step_rad, std::abs(c.q[5] - q6));
+    out.lowest_q6 = std::min(out.lowest_q6, c.q[5]);
+    q6 = c.q[5];
+    // Held, the jaws fall behind the heading; past a quarter turn behind, the nearest
+    // equivalent is the one inside again. A grasp never gets there: stop at 1 rad behind.
+    if (task.limit_holds() >= 20) break;
+  }
+  out.limit_half_turns = task.limit_half_turns();
+  out.limit_holds = task.limit_holds();
+  return out;
+}
+
+TEST(TrajectoryGenerator, AtQ6sLimitTheJawsTurnByHalfATurnUnlessThePlannerForbidsIt) {
+  const HalfTurnRun allowed = turn_past_the_limit(true);
+  EXPECT_GT(allowed.limit_half_turns, 0u);
+  EXPECT_GT(allowed.largest_step_rad, 3.0);  // a π swing in one command
+  EXPECT_EQ(allowed.limit_holds, 0u);
+  // Forbidden (the schema from INTERCEPT on): q6 stops at its limit and never swings.
+  const HalfTurnRun held = turn_past_the_limit(false);
+  EXPECT_EQ(held.limit_half_turns, 0u);
+  EXPECT_GT(held.limit_holds, 0u);
+  EXPECT_LT(held.largest_step_rad, 0.06);  // the heading's own 0.05 rad a period
+  EXPECT_GE(held.lowest_q6, kPuma560Joints[5].min_rad);
+  EXPECT_NEAR(held.lowest_q6, kPuma560Joints[5].min_rad, 1e-9);
+}
+
+TEST(TrajectoryGenerator, TheWristRoomIsQ6sDistanceToItsLimitsAndARequestedHalfTurnWidensIt) {
+  Rig rig;
+  JawPolicyPlanner planner;
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, planner, kQStart);
+  const Ticks period = rig.params.period_ticks();
+  const JointLimits& lim = kPuma560Joints[5];
+  for (int k = 0; k < 3; ++k) task.step(k * period);
+  // The tool points down: the heading turning counter-clockwise turns q6 down.
+  ASSERT_TRUE(planner.room.valid);
+  const double q6 = task.last().q[5];
+  EXPECT_DOUBLE_EQ(planner.room.q6_rad, q6);
+  EXPECT_NEAR(planner.room.heading_ccw_rad, q6 - lim.min_rad, 1e-12);
+  EXPECT_NEAR(planner.room.heading_cw_rad, lim.max_rad - q6, 1e-12);
+  // A request for counter-clockwise room: as many half turns up as fit, the jaws the same.
+  const double ccw_before = q6 - lim.min_rad;
+  planner.policy.half_turn_for_heading = +1;
+  const double q6_after = task.step(3 * period).q[5];
+  planner.policy.half_turn_for_heading = 0;
+  const auto k = task.requested_half_turns();
+  ASSERT_GE(k, 1u);
+  EXPECT_NEAR(q6_after - q6, static_cast<double>(k) * std::numbers::pi, 1e-9);
+  EXPECT_LE(q6_after, lim.max_rad);
+  EXPECT_GT(q6_after + std::numbers::pi, lim.max_rad);  // no further one fits
+  task.step(4 * period);
+  EXPECT_NEAR(planner.room.heading_ccw_rad, ccw_before + static_cast<double>(k) * std::numbers::pi,
+              1e-9);
+}
+
+TEST(TrajectoryGenerator, HeadingSmoothingFollowsASteadyTurnAndDampsJitter) {
+  // Exact packets on the circle: the smoothed heading is the truth (the prediction turns it by
+  // curvature × speed × Δt); the same packets with ±3° alternating jitter: the smoothed
+  // heading's error is several times smaller than the packets'.
+  auto worst_error = [](double alpha, double jitter_rad) {
+    Rig rig;
+    rig.params.heading_alpha = alpha;
+    TrajectoryTask task(rig.params, rig.eq, rig.mailbox, rig.planner, kQStart);
+    const Circle obj;
+    const Ticks period = rig.params.period_ticks();
+    double worst = 0.0;
+    std::uint16_t seq = 0;
+    for (Ticks t = 0; t <= 6 * core::kTicksPerSecond; t += period) {
+      SetpointPacket p = obj.packet(seq, t - 15 * core::kTicksPerCycle, rig.params.host_horizon_s);
+      p.heading_rad += (seq % 2 ? 1.0 : -1.0) * jitter_rad;
+      ++seq;
+      rig.mailbox.post(p);
+      const JointCommand& c = task.step(t);
+      if (t < 2 * core::kTicksPerSecond) continue;
+      const double a = obj.v / obj.r * core::ticks_to_seconds(c.object.t);
+      worst =
+          std::max(worst, std::abs(std::remainder(c.object.heading_rad - a - std::numbers::pi / 2,
+                                                  2.0 * std::numbers::pi)));
+    }
+    return worst;
+  };
+  EXPECT_LT(worst_error(0.15, 0.0), 1e-6);
+  EXPECT_LT(worst_error(1.0, 0.0), 1e-6);
+  const double jitter = 3.0 * std::numbers::pi / 180.0;
+  EXPECT_NEAR(worst_error(1.0, jitter), jitter, 1e-6);  // unsmoothed: the jitter itself
+  EXPECT_LT(worst_error(0.15, jitter), 0.2 * jitter);
+}
+
 TEST(TrajectoryGenerator, TargetsBelowTheSafetyFloorAreRaisedAndCounted) {
   Rig rig;
   rig.params.min_tool_z_m = 0.005;
@@ -322,6 +442,11 @@ TEST(TrajectoryGenerator, BadParametersNameTheField) {
   p = {};
   p.max_extrapolation_s = 0.0;
   EXPECT_EQ(field_of(p), "max_extrapolation_s");
+  p = {};
+  p.heading_alpha = 0.0;
+  EXPECT_EQ(field_of(p), "heading_alpha");
+  p.heading_alpha = 1.5;
+  EXPECT_EQ(field_of(p), "heading_alpha");
 }
 
 }  // namespace

@@ -14,8 +14,16 @@
 namespace trackgrasp::sim {
 namespace {
 
+/// The paper's schema: open-loop INTERCEPT and GRASP, INTERCEPT as soon as tracking is stable.
+ArmRunConfig paper_schema() {
+  ArmRunConfig c;
+  c.control.grasp.closed_loop_intercept = false;
+  c.control.grasp.min_track_m = 0.0;
+  return c;
+}
+
 TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
-  const ArmRunResult r = run_arm(ArmRunConfig{});
+  const ArmRunResult r = run_arm(paper_schema());
   const std::vector<std::string> want = {"ACQUIRE", "TRACK", "INTERCEPT", "GRASP", "LIFT", "DONE"};
   ASSERT_EQ(r.transitions.size(), want.size() - 1);
   for (std::size_t i = 0; i + 1 < want.size(); ++i) {
@@ -39,8 +47,17 @@ TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
   EXPECT_NEAR(r.rows.back().actual_tool_W.z(), 0.04 + 0.1, 0.005);
 }
 
+TEST(ArmRun, TheDefaultsGraspOnTheDefaultWorld) {
+  const ArmSummary s = run_arm(ArmRunConfig{}).summary;
+  EXPECT_TRUE(s.success) << s.failure_reason;
+  EXPECT_LT(std::abs(s.closure_cross_mm), 5.0);
+  EXPECT_LT(s.closure_jaw_error_deg, 5.0);
+  // min_track_m: the train ran 0.8 m (4 s at 0.2 m/s) before the intercept.
+  EXPECT_GT(s.time_to_intercept_s, 4.0);
+}
+
 TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
-  ArmRunConfig c;
+  ArmRunConfig c = paper_schema();
   c.world.train.s0_m = c.world.track.straight_m;  // the start of the first half circle
   const ArmSummary s = run_arm(c).summary;
   ASSERT_TRUE(s.success) << s.failure_reason;
@@ -52,7 +69,7 @@ TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
 }
 
 TEST(ArmRun, TheClosedLoopInterceptGraspsWhereTheOpenLoopOneMisses) {
-  ArmRunConfig c;
+  ArmRunConfig c = paper_schema();
   c.control.grasp.closed_loop_intercept = true;
   const ArmSummary s = run_arm(c).summary;
   EXPECT_TRUE(s.success) << s.failure_reason;
@@ -167,6 +184,48 @@ TEST(ArmRunModelVision, ClosedLoopWithTheBestFilterGraspsSeedsTheOpenLoopMisses)
     EXPECT_TRUE(s.success) << "seed " << seed << ": " << s.failure_reason;
     EXPECT_LT(s.host_prediction_rms_mm, 12.0) << seed;
   }
+}
+
+// 20 cm/s, best filter, 0.5 px: these seeds failed with q6 at its −266° limit during the
+// intercept (the half turn it forced swung the jaws through the train) before the q6 room gate,
+// the start with q6's room in the turning direction, and no limit half turn from INTERCEPT on.
+TEST(ArmRunModelVision, TheJawsNeverSwingHalfATurnDuringAGraspAndTheSeedsThatDidNowGrasp) {
+  for (const std::uint64_t seed : {11u, 14u, 15u, 25u}) {
+    SCOPED_TRACE(seed);
+    ArmRunConfig c;
+    c.vision = HostVision::kModel;
+    c.duration_s = 30.0;
+    c.seed = seed;
+    const ArmRunResult r = run_arm(c);
+    EXPECT_TRUE(r.summary.success) << r.summary.failure_reason;
+    EXPECT_EQ(r.summary.q6_limit_holds, 0u);
+    double q6 = 0.0, largest = 0.0;
+    bool have = false;
+    for (const ArmRow& row : r.rows) {
+      const bool grasping = row.state == "INTERCEPT" || row.state == "GRASP";
+      if (grasping && have) largest = std::max(largest, std::abs(row.q_commanded[5] - q6));
+      q6 = row.q_commanded[5];
+      have = true;
+    }
+    EXPECT_LT(largest, 0.2);  // rad per 20 ms: following the heading, never a π swing
+  }
+}
+
+// The same four seeds with the 1993 wrist handling (gate off, start nearest mid-range): at
+// least one reaches q6's limit in the grasp, and the forced half turn makes it fail.
+TEST(ArmRunModelVision, WithoutTheQ6RoomGateALimitHalfTurnSpoilsAGrasp) {
+  int failed = 0;
+  for (const std::uint64_t seed : {11u, 14u, 15u, 25u}) {
+    ArmRunConfig c;
+    c.vision = HostVision::kModel;
+    c.duration_s = 30.0;
+    c.seed = seed;
+    c.control.grasp.q6_room_gate = false;
+    c.control.grasp.min_track_m = 0.0;
+    c.start_q6_most_room = false;
+    if (!run_arm(c).summary.success) ++failed;
+  }
+  EXPECT_GE(failed, 1);
 }
 
 TEST(ArmRunModelVision, AnUnknownFilterIsAnError) {

@@ -50,6 +50,7 @@
 // Extrapolation (extrapolate_prediction): from the prediction's tick to t the object runs along
 // the circle of its curvature κ (a straight line for κ = 0) at the signed speed u = v_xy ·
 // (cos ψ, sin ψ); the heading turns by κ·u·τ; z moves with v_z.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -94,8 +95,10 @@ struct GraspSchemaParams {
   /// false (the paper's schema): INTERCEPT and GRASP move in the object frame predicted at the
   /// intercept's start, with no visual correction. true (ours, past the paper): they move in
   /// the latest prediction's frame, so a prediction that improves during the 0.6 s move (the
-  /// train entering a bend the start prediction could not know) corrects it.
-  bool closed_loop_intercept = false;
+  /// train entering a bend the start prediction could not know) corrects it. The default
+  /// since `trackgrasp arm --vision model` measured 9/30 grasps open loop and 26/30 closed
+  /// (20 cm/s, best, docs/grasp_schema.md).
+  bool closed_loop_intercept = true;
   /// Jaws settled: with the measured tool pose given, a TRACK step is stable only if the
   /// measured jaws are within this of the commanded ones (about z_T, modulo the jaws' half-turn
   /// symmetry), so no INTERCEPT starts while the wrist is still turning; (0, π/2] rad.
@@ -106,6 +109,17 @@ struct GraspSchemaParams {
   /// restarts the stable count and asks for a half turn of the jaws (in TRACK, where it cannot
   /// touch the train), and from INTERCEPT to DONE it forbids limit-forced half turns. false:
   /// the 1993 behaviour, where a limit reached during the intercept turns the wrist by π.
+  /// Heading consistency (ours): a TRACK step is stable only if the latest prediction's heading
+  /// agrees within stable_heading_rad with the one the prediction of stable_heading_window_steps
+  /// steps earlier extrapolates to now (along its circle). The cross-track residual misses a
+  /// heading that wobbles while the position holds, and the jaws then close turned against
+  /// the train. 0 steps: off (the 1993 test, residual only). Window [0, 50] steps; (0, π/2] rad.
+  int stable_heading_window_steps = 0;  // off; 10 = 0.2 s at 20 ms
+  double stable_heading_rad = 0.035;    // 2°
+  /// Intercept timing (ours): INTERCEPT waits until the predicted object has run this far
+  /// (m, arc length of the predictions since the first) — a host whose filter learns the
+  /// path (tracking's `best`) predicts the heading worst on its first lap; [0, 100] m.
+  double min_track_m = 0.8;
   bool q6_room_gate = true;
   double q6_room_margin_rad = 0.3;  // [0, π]
 
@@ -222,7 +236,15 @@ class GraspSchema {
   bool has_prediction_ = false;
   ObjectPrediction latest_;  // the last valid prediction received
   int stable_count_ = 0;
-  int jaw_half_turn_ = 0;  // the q6 room gate's request, handed out with this step's output
+  int jaw_half_turn_ = 0;
+  bool refusing_ = false;   // the q6 room gate refused the last TRACK step
+  double tracked_m_ = 0.0;  // arc length the predictions ran since the first (min_track_m)
+  core::Ticks tracked_t_ = 0;
+  // The last stable_heading_window_steps predictions (one per step), for the heading test.
+  static constexpr int kHeadingRing = 51;
+  std::array<ObjectPrediction, kHeadingRing> heading_ring_{};
+  std::int64_t heading_steps_ = 0;  // predictions pushed into the ring  // the q6 room gate's
+                                    // request, handed out with this step's output
 
   // The motion of the current state.
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks

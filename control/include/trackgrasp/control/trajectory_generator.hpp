@@ -47,6 +47,13 @@ struct TrajectoryGeneratorParams {
   double lead_s = 0.0;               // the object is wanted at t + lead
   double abg_theta = 0.5;            // fading-memory parameter of the α-β-γ extrapolator
   double max_extrapolation_s = 0.5;  // beyond this without a packet: stale
+  /// Heading smoothing over packets, in (0, 1]: ψ ← ψ_pred + α·wrap(ψ_packet − ψ_pred), with
+  /// ψ_pred the smoothed heading turned by the previous packet's curvature × speed × Δt (so a
+  /// steady turn is followed without lag). 1: the newest packet's heading as it came (the
+  /// first design). The α-β-γ smooths only positions; at 30 cm/s the host's packet-to-packet
+  /// heading jitter (several degrees) went straight into q6's command and its velocity
+  /// feed-forward, and q6 lagged its command by up to 1.4 rad.
+  double heading_alpha = 0.15;
   /// Safety floor: a planner target below this height (W z of the tool, the jaw tips) is
   /// raised to it and counted (TrajectoryTask::floor_clamps). The arm loop sets it to the table
   /// top plus a margin; the default leaves targets alone.
@@ -198,6 +205,7 @@ class TrajectoryTask {
   SetpointPacket newest_;
   core::Ticks newest_t_ = 0;  // capture + host horizon
   double residual_m_ = 0.0;
+  double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0;

@@ -59,9 +59,11 @@ struct ArmRow {
   bool measured = false;  // kModel: a triangulated measurement arrived this period's cycle
   core::Vec3 measured_W;  // kModel: the newest (latency-delayed) measurement
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
-  double jaw_error_deg = 0.0;  // tool x against the train's tangent, modulo 180°
+  double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
+  double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
   double jaw_opening_m = 0.0;
   control::JointVector q_actual{};
+  control::JointVector q_commanded{};  // the trajectory task's command (before rate limiting)
 };
 
 struct ArmTransition {
