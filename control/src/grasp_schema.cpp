@@ -304,10 +304,18 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       contact_tick_ = motion_t1_;
       // From the hover TRACK commands at this tick (X_OA = X_OH) to the grasp frame, in O.
       drive_.emplace(X_OH_, X_OG_);
-      transition(
-          t, GraspState::kIntercept,
-          format("residual < %g m for %d consecutive steps; contact at tick %lld",
-                 params_.stable_residual_m, stable_count_, static_cast<long long>(contact_tick_)));
+      if (params_.min_track_m > 0.0) {
+        transition(t, GraspState::kIntercept,
+                   format("residual < %g m for %d consecutive steps, %.3g m tracked (min %g m); "
+                          "contact at tick %lld",
+                          params_.stable_residual_m, stable_count_, tracked_m_, params_.min_track_m,
+                          static_cast<long long>(contact_tick_)));
+      } else {
+        transition(t, GraspState::kIntercept,
+                   format("residual < %g m for %d consecutive steps; contact at tick %lld",
+                          params_.stable_residual_m, stable_count_,
+                          static_cast<long long>(contact_tick_)));
+      }
     }
   } else if (state_ == GraspState::kIntercept) {
     if (residual > params_.abort_residual_m) {

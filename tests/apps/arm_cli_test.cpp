@@ -13,11 +13,13 @@ using testing::run_command;
 TEST(ArmCli, RunsTheMotorProgramsAndWritesItsFiles) {
   const auto dir = testing::make_scratch_dir("arm_cli");
   const auto out = dir / "arm";
-  const auto r = run_command({TRACKGRASP_CLI, "arm", "--out", out.string(), "--duration", "4"});
+  // 8 s: the defaults wait until the train has run 0.8 m (4 s) before the intercept.
+  const auto r = run_command({TRACKGRASP_CLI, "arm", "--out", out.string(), "--duration", "8"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("LIFT      -> DONE"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m tracked (min 0.8 m)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("schema done;"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("FAILURE: jaws"), std::string::npos) << r.out;  // open loop at the junction
+  EXPECT_NE(r.out.find("SUCCESS"), std::string::npos) << r.out;  // closed loop (the default)
   for (const char* f : {"arm_timeseries.csv", "transitions.csv", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   std::filesystem::remove_all(dir);
