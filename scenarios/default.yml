@@ -116,6 +116,7 @@ control:
     settle_jaw_tolerance_rad: 0.17   # stable only with the jaws within this of the command
     stable_heading_window_steps: 0   # > 0: stable only if the heading agrees with the one
     stable_heading_rad: 0.035        #   predicted this many steps earlier, within this
+    approach_s: 0.5                  # drive to the first hover over this long (0: jump)
     min_track_m: 0.8                 # INTERCEPT only after the train ran this far (m)
     q6_room_gate: true               # INTERCEPT only with q6 room for the turn (ours);
     q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time

@@ -87,7 +87,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                  "settle_tolerance_m", "abort_residual_m", "intercept_s", "profile",
                  "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept",
                  "settle_jaw_tolerance_rad", "stable_heading_window_steps", "stable_heading_rad",
-                 "min_track_m", "q6_room_gate", "q6_room_margin_rad"});
+                 "min_track_m", "approach_s", "q6_room_gate", "q6_room_margin_rad"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
@@ -116,6 +116,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
         static_cast<int>(r.integer(it->second, s + ".stable_heading_window_steps", 0, 50));
   r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
   r.non_negative(f, s, "min_track_m", p.min_track_m);
+  r.non_negative(f, s, "approach_s", p.approach_s);
   if (const auto it = f.find("q6_room_gate"); it != f.end())
     p.q6_room_gate = r.boolean(it->second, s + ".q6_room_gate");
   r.non_negative(f, s, "q6_room_margin_rad", p.q6_room_margin_rad);

@@ -98,6 +98,7 @@ void GraspSchemaParams::validate() const {
     throw core::Error(kSource, "stable_heading_window_steps", "expected an integer in [0, 50]");
   }
   check_range(stable_heading_rad, "stable_heading_rad", 0.0, true, 0.5 * std::numbers::pi, "rad");
+  check_range(approach_s, "approach_s", 0.0, false, 10.0, "s");
   check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
   check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
 }
@@ -177,6 +178,7 @@ GraspSchema::GraspSchema(const GraspSchemaParams& params, const Pose& X_WT_start
   retreat_ticks_ = core::seconds_to_ticks(params_.abort_retreat_s);
   close_ticks_ = core::seconds_to_ticks(params_.close_s);
   lift_ticks_ = core::seconds_to_ticks(params_.lift_s);
+  approach_ticks_ = core::seconds_to_ticks(params_.approach_s);
   X_WT_hold_ = X_WT_start;
   log_.reserve(16);  // a full run has 7 transitions; more only after aborts
 }
@@ -224,6 +226,17 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   // motion lasts at least one tick, so a state entered here cannot also end here.
   if (state_ == GraspState::kAcquire && has_prediction_) {
     stable_count_ = 0;
+    if (approach_ticks_ > 0) {
+      // From the held start pose to the hover, in O. Of the hover and its half turn (the same
+      // jaws) the one nearer the start's x_T, so the drive does not twist the wrist by π.
+      const Pose X_OA = X_WO_now.inverse() * X_WT_hold_;
+      Pose X_OB = X_OH_;
+      if (X_OA.linear().col(0).x() < 0.0)
+        X_OB.linear() = X_OB.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitZ()).matrix();
+      approach_.emplace(X_OA, X_OB);
+      approach_t0_ = t;
+      approach_t1_ = t + approach_ticks_;
+    }
     transition(t, GraspState::kTrack, "first valid prediction");
   }
   if (state_ == GraspState::kAbort && t >= motion_t1_) {
@@ -251,7 +264,8 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     ++heading_steps_;
   }
   if (state_ == GraspState::kTrack) {
-    bool stable = residual < params_.stable_residual_m && heading_consistent;
+    const bool approaching = approach_ && t < approach_t1_;
+    bool stable = residual < params_.stable_residual_m && heading_consistent && !approaching;
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
@@ -368,6 +382,10 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     case GraspState::kTrack:
       out.X_WF = X_WO_now;
       out.X_FT = X_OH_;
+      if (approach_ && t < approach_t1_) {
+        out.r = drive_profile_r(params_.profile, fraction(t, approach_t0_, approach_t1_));
+        out.X_FT = approach_->X_FT(out.r);
+      }
       out.stable_count = stable_count_;
       break;
     case GraspState::kIntercept:

@@ -26,6 +26,7 @@ GraspSchemaParams test_params() {
   p.intercept_s = 0.4;
   p.closed_loop_intercept = false;
   p.min_track_m = 0.0;
+  p.approach_s = 0.0;
   return p;
 }
 
@@ -591,6 +592,8 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = -1; }},
       {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = 51; }},
       {"stable_heading_rad", [](auto& p) { p.stable_heading_rad = kNaN; }},
+      {"approach_s", [](auto& p) { p.approach_s = -0.1; }},
+      {"approach_s", [](auto& p) { p.approach_s = 11.0; }},
       {"min_track_m", [](auto& p) { p.min_track_m = -0.1; }},
       {"min_track_m", [](auto& p) { p.min_track_m = kNaN; }},
       {"q6_room_margin_rad", [](auto& p) { p.q6_room_margin_rad = -0.1; }},
@@ -664,6 +667,7 @@ TEST(GraspSchema, ClosedLoopInterceptFollowsAChangedPredictionOpenLoopDoesNot) {
     GraspSchemaParams p;
     p.closed_loop_intercept = closed;
     p.min_track_m = 0.0;
+    p.approach_s = 0.0;
     GraspSchema schema(p, core::make_pose(R_O_tool_down(), core::Vec3(0.5, 0.0, 0.2)));
     const core::Ticks period = 20 * core::kTicksPerMillisecond;
     int intercept_steps = 0;
@@ -805,6 +809,33 @@ TEST(GraspSchema, TheInterceptWaitsUntilThePredictionsRanTheMinimumTrackDistance
   for (int k = 0; k < 200 && intercept < 0; ++k)
     if (schema.step(script.input(k)).state == GraspState::kIntercept) intercept = k;
   EXPECT_EQ(intercept, 123);
+}
+
+TEST(GraspSchema, TheFirstHoverIsReachedByADriveFromTheStartPoseNotAJump) {
+  GraspSchemaParams params = test_params();
+  params.approach_s = 0.4;  // 20 periods
+  GraspSchema schema(params, start_pose());
+  const Script script;
+  const auto outs = run(schema, script, 80);
+  // Step 0 enters TRACK at r = 0: still the start pose.
+  EXPECT_EQ(outs[0].state, GraspState::kTrack);
+  EXPECT_LT(pose_error(outs[0].X_WT, start_pose()), kTol);
+  // Then a straight, smooth move (no step larger than the quintic's peak speed allows) ...
+  const double d = (script.object.X_WT_true(0, params, params.safety_height_m).translation() -
+                    start_pose().translation())
+                       .norm();
+  for (int k = 1; k <= 20; ++k) {
+    const double step = (outs[k].X_WT.translation() - outs[k - 1].X_WT.translation()).norm();
+    EXPECT_LT(step, 1.875 * d / 20.0 + 0.2 * 0.02 + 1e-9) << k;  // peak dr/ds 1.875, + the object
+    if (k < 20) {
+      EXPECT_EQ(outs[k].stable_count, 0) << "no stable step while approaching, " << k;
+    }
+  }
+  // ... that ends on the hover, and the stable count starts then.
+  EXPECT_LT(pose_error(outs[20].X_WT,
+                       script.object.X_WT_true(20 * kPeriod, params, params.safety_height_m)),
+            kTol);
+  EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 20 + kInterceptStep);
 }
 
 }  // namespace

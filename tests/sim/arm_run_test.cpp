@@ -14,11 +14,13 @@
 namespace trackgrasp::sim {
 namespace {
 
-/// The paper's schema: open-loop INTERCEPT and GRASP, INTERCEPT as soon as tracking is stable.
+/// The paper's schema: open-loop INTERCEPT and GRASP, INTERCEPT as soon as tracking is stable,
+/// and the first hover commanded at once.
 ArmRunConfig paper_schema() {
   ArmRunConfig c;
   c.control.grasp.closed_loop_intercept = false;
   c.control.grasp.min_track_m = 0.0;
+  c.control.grasp.approach_s = 0.0;
   return c;
 }
 

@@ -99,6 +99,12 @@ struct GraspSchemaParams {
   /// since `trackgrasp arm --vision model` measured 9/30 grasps open loop and 26/30 closed
   /// (20 cm/s, best, docs/grasp_schema.md).
   bool closed_loop_intercept = true;
+  /// The approach (ours): on ACQUIRE → TRACK the tool does not jump to the hover but drives
+  /// there from the start pose over this long, in the predicted object's frame (a straight
+  /// line in O, the profile's r); a step during it is not stable. 0: the jump (the first design,
+  /// whose step command swept the open fingers 4.5 cm down across the train in one
+  /// model-vision run). [0, 10] s.
+  double approach_s = 0.5;
   /// Jaws settled: with the measured tool pose given, a TRACK step is stable only if the
   /// measured jaws are within this of the commanded ones (about z_T, modulo the jaws' half-turn
   /// symmetry), so no INTERCEPT starts while the wrist is still turning; (0, π/2] rad.
@@ -250,9 +256,12 @@ class GraspSchema {
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks
   bool has_contact_ = false;
   core::Ticks contact_tick_ = 0;
-  ObjectPrediction frozen_;           // INTERCEPT/GRASP: the prediction at t0 (open loop)
-  std::optional<DriveMotion> drive_;  // INTERCEPT, ABORT (in O), LIFT (in W)
-  core::Pose X_WT_hold_;              // ACQUIRE's (X_WT_start) and DONE's pose
+  ObjectPrediction frozen_;              // INTERCEPT/GRASP: the prediction at t0 (open loop)
+  std::optional<DriveMotion> drive_;     // INTERCEPT, ABORT (in O), LIFT (in W)
+  std::optional<DriveMotion> approach_;  // TRACK's first approach (in O), approach_s
+  core::Ticks approach_t0_ = 0, approach_t1_ = 0;
+  core::Ticks approach_ticks_ = 0;
+  core::Pose X_WT_hold_;  // ACQUIRE's (X_WT_start) and DONE's pose
 };
 
 }  // namespace trackgrasp::control
