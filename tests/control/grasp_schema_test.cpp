@@ -838,5 +838,34 @@ TEST(GraspSchema, TheFirstHoverIsReachedByADriveFromTheStartPoseNotAJump) {
   EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 20 + kInterceptStep);
 }
 
+TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {
+  // Approach, heading window, q6 room (refused for a while, then given), jaws settled.
+  GraspSchemaParams params = test_params();
+  params.approach_s = 0.3;
+  params.stable_heading_window_steps = 10;
+  params.stable_heading_rad = 0.1;
+  params.min_track_m = 0.2;
+  Script script;
+  script.measured = [&](int k) -> std::optional<Pose> {
+    return script.object.X_WT_true(k * kPeriod, params, params.safety_height_m);
+  };
+  GraspSchema schema(params, start_pose());
+  std::int64_t steady_allocs = 0;
+  int steady_steps = 0;
+  for (int k = 0; k < 200; ++k) {
+    const GraspSchemaInput in = with_room(script.input(k), k < 60 ? 0.2 : 8.0, 8.0);
+    const std::size_t log_before = schema.log().size();
+    const auto before = bench::operator_new_calls();
+    schema.step(in);
+    if (schema.log().size() == log_before) {
+      steady_allocs += bench::operator_new_calls() - before;
+      ++steady_steps;
+    }
+  }
+  EXPECT_EQ(schema.state(), GraspState::kDone);
+  EXPECT_GT(steady_steps, 180);
+  EXPECT_EQ(steady_allocs, 0);
+}
+
 }  // namespace
 }  // namespace trackgrasp::control
