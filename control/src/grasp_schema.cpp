@@ -2,6 +2,7 @@
 // docs/grasp_schema.md).
 #include "trackgrasp/control/grasp_schema.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -51,7 +52,7 @@ double fraction(Ticks t, Ticks t0, Ticks t1) {
 // A string for the log: allocation happens here, i.e. only on a transition.
 template <typename... Args>
 std::string format(const char* fmt, Args... args) {
-  char buf[192];
+  char buf[320];
   std::snprintf(buf, sizeof buf, fmt, args...);
   return std::string(buf);
 }
@@ -91,6 +92,15 @@ void GraspSchemaParams::validate() const {
   check_duration(close_s, "close_s", 5.0);
   check_range(lift_height_m, "lift_height_m", 0.0, true, 0.5, "m");
   check_duration(lift_s, "lift_s", 10.0);
+  check_range(settle_jaw_tolerance_rad, "settle_jaw_tolerance_rad", 0.0, true,
+              0.5 * std::numbers::pi, "rad");
+  if (stable_heading_window_steps < 0 || stable_heading_window_steps > 50) {
+    throw core::Error(kSource, "stable_heading_window_steps", "expected an integer in [0, 50]");
+  }
+  check_range(stable_heading_rad, "stable_heading_rad", 0.0, true, 0.5 * std::numbers::pi, "rad");
+  check_range(approach_s, "approach_s", 0.0, false, 10.0, "s");
+  check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
+  check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
 }
 
 ObjectPrediction extrapolate_prediction(const ObjectPrediction& p, Ticks t) {
@@ -168,6 +178,7 @@ GraspSchema::GraspSchema(const GraspSchemaParams& params, const Pose& X_WT_start
   retreat_ticks_ = core::seconds_to_ticks(params_.abort_retreat_s);
   close_ticks_ = core::seconds_to_ticks(params_.close_s);
   lift_ticks_ = core::seconds_to_ticks(params_.lift_s);
+  approach_ticks_ = core::seconds_to_ticks(params_.approach_s);
   X_WT_hold_ = X_WT_start;
   log_.reserve(16);  // a full run has 7 transitions; more only after aborts
 }
@@ -197,6 +208,10 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   }
   stepped_ = true;
   last_t_ = t;
+  if (has_prediction_) {  // the distance run since the last step, at the latest speed
+    tracked_m_ += latest_.v_W.head<2>().norm() * core::ticks_to_seconds(t - tracked_t_);
+  }
+  tracked_t_ = t;
   if (in.prediction && finite(*in.prediction)) {
     latest_ = *in.prediction;
     has_prediction_ = true;
@@ -211,20 +226,90 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   // motion lasts at least one tick, so a state entered here cannot also end here.
   if (state_ == GraspState::kAcquire && has_prediction_) {
     stable_count_ = 0;
+    if (approach_ticks_ > 0) {
+      // From the held start pose to the hover, in O. Of the hover and its half turn (the same
+      // jaws) the one nearer the start's x_T, so the drive does not twist the wrist by π.
+      const Pose X_OA = X_WO_now.inverse() * X_WT_hold_;
+      Pose X_OB = X_OH_;
+      if (X_OA.linear().col(0).x() < 0.0)
+        X_OB.linear() = X_OB.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitZ()).matrix();
+      approach_.emplace(X_OA, X_OB);
+      approach_t0_ = t;
+      approach_t1_ = t + approach_ticks_;
+    }
     transition(t, GraspState::kTrack, "first valid prediction");
   }
   if (state_ == GraspState::kAbort && t >= motion_t1_) {
     stable_count_ = 0;
     transition(t, GraspState::kTrack, "back at the hover after the abort retreat");
   }
+  // The heading test's memory: this step's prediction (carried to t), kept for W steps.
+  bool heading_consistent = true;
+  if (has_prediction_) {
+    const ObjectPrediction now = extrapolate_prediction(latest_, t);
+    const int w = params_.stable_heading_window_steps;
+    if (w > 0) {
+      if (heading_steps_ < w) {
+        heading_consistent = false;  // not enough history yet
+      } else {
+        const ObjectPrediction& old =
+            heading_ring_[static_cast<std::size_t>((heading_steps_ - w) % kHeadingRing)];
+        const double then = extrapolate_prediction(old, t).heading_rad;
+        heading_consistent =
+            std::abs(std::remainder(now.heading_rad - then, 2.0 * std::numbers::pi)) <
+            params_.stable_heading_rad;
+      }
+    }
+    heading_ring_[static_cast<std::size_t>(heading_steps_ % kHeadingRing)] = now;
+    ++heading_steps_;
+  }
   if (state_ == GraspState::kTrack) {
-    bool stable = residual < params_.stable_residual_m;
+    const bool approaching = approach_ && t < approach_t1_;
+    bool stable = residual < params_.stable_residual_m && heading_consistent && !approaching;
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
+      // The jaws settled too: x_T of the measured tool against the heading, modulo π.
+      const Vec3 x_m = in.X_WT_measured->linear().col(0);
+      const Vec3 x_c = X_WO_now.linear().col(0);
+      const double jaw_err = std::remainder(
+          std::atan2(x_m.y(), x_m.x()) - std::atan2(x_c.y(), x_c.x()), std::numbers::pi);
+      stable = stable && std::abs(jaw_err) <= params_.settle_jaw_tolerance_rad;
     }
     stable_count_ = stable ? stable_count_ + 1 : 0;
-    if (stable_count_ >= params_.stable_steps) {
+    if (params_.q6_room_gate && in.jaw_room) {
+      // q6 must be able to follow the heading through the intercept and the closing without a
+      // limit: the predicted turn is curvature × signed speed × (intercept_s + close_s). Checked
+      // on every TRACK step, so that the half turn is made while hovering, as soon as the room
+      // runs short, and not at a limit in the middle of a grasp.
+      const ObjectPrediction now = extrapolate_prediction(latest_, t);
+      const double u =
+          now.v_W.x() * std::cos(now.heading_rad) + now.v_W.y() * std::sin(now.heading_rad);
+      const double turn = now.curvature_1pm * u * (params_.intercept_s + params_.close_s);
+      const double need = std::abs(turn) + params_.q6_room_margin_rad;
+      const double have = turn > 0.0 ? in.jaw_room->heading_ccw_rad
+                          : turn < 0.0
+                              ? in.jaw_room->heading_cw_rad
+                              : std::min(in.jaw_room->heading_ccw_rad, in.jaw_room->heading_cw_rad);
+      if (have < need) {
+        const bool ccw = turn > 0.0 || (turn == 0.0 && in.jaw_room->heading_ccw_rad <=
+                                                           in.jaw_room->heading_cw_rad);
+        jaw_half_turn_ = ccw ? 1 : -1;
+        // Logged once per run of refused steps (the task turns the jaws on the first).
+        if (!refusing_)
+          transition(t, GraspState::kTrack,
+                     format("no intercept: q6 has %.3g rad of room %s, the heading turns "
+                            "%.3g rad in the %g s intercept and closing (+ margin %g); half turn "
+                            "of the jaws requested, stable count restarted",
+                            have, ccw ? "counter-clockwise" : "clockwise", std::abs(turn),
+                            params_.intercept_s + params_.close_s, params_.q6_room_margin_rad));
+        stable_count_ = 0;
+        refusing_ = true;
+      } else {
+        refusing_ = false;
+      }
+    }
+    if (stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m) {
       // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
       frozen_ = extrapolate_prediction(latest_, t);
       motion_t0_ = t;
@@ -233,10 +318,18 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       contact_tick_ = motion_t1_;
       // From the hover TRACK commands at this tick (X_OA = X_OH) to the grasp frame, in O.
       drive_.emplace(X_OH_, X_OG_);
-      transition(
-          t, GraspState::kIntercept,
-          format("residual < %g m for %d consecutive steps; contact at tick %lld",
-                 params_.stable_residual_m, stable_count_, static_cast<long long>(contact_tick_)));
+      if (params_.min_track_m > 0.0) {
+        transition(t, GraspState::kIntercept,
+                   format("residual < %g m for %d consecutive steps, %.3g m tracked (min %g m); "
+                          "contact at tick %lld",
+                          params_.stable_residual_m, stable_count_, tracked_m_, params_.min_track_m,
+                          static_cast<long long>(contact_tick_)));
+      } else {
+        transition(t, GraspState::kIntercept,
+                   format("residual < %g m for %d consecutive steps; contact at tick %lld",
+                          params_.stable_residual_m, stable_count_,
+                          static_cast<long long>(contact_tick_)));
+      }
     }
   } else if (state_ == GraspState::kIntercept) {
     if (residual > params_.abort_residual_m) {
@@ -276,6 +369,11 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   GraspSchemaOutput out;
   out.t = t;
   out.state = state_;
+  out.jaw_half_turn = jaw_half_turn_;
+  jaw_half_turn_ = 0;  // a one-step request
+  out.allow_limit_half_turn =
+      !params_.q6_room_gate || !(state_ == GraspState::kIntercept || state_ == GraspState::kGrasp ||
+                                 state_ == GraspState::kLift || state_ == GraspState::kDone);
   switch (state_) {
     case GraspState::kAcquire:
     case GraspState::kDone:
@@ -284,6 +382,10 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     case GraspState::kTrack:
       out.X_WF = X_WO_now;
       out.X_FT = X_OH_;
+      if (approach_ && t < approach_t1_) {
+        out.r = drive_profile_r(params_.profile, fraction(t, approach_t0_, approach_t1_));
+        out.X_FT = approach_->X_FT(out.r);
+      }
       out.stable_count = stable_count_;
       break;
     case GraspState::kIntercept:

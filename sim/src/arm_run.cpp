@@ -167,6 +167,25 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     throw core::Error("arm", "start",
                       "a reachable hover pose above the train's start (IK: " +
                           std::string(control::to_string(start.status)) + ")");
+  // Then, of the jaw-across equivalents q6 + kπ, the one with the most room in the direction
+  // the jaws will turn: the track runs counter-clockwise, so a train going forwards turns the
+  // heading counter-clockwise, which turns q6 down (the tool points down). From mid-range q6
+  // reached its limit after 0.7 laps, often in the middle of the first grasp (20 cm/s: q6 at
+  // −266° in 7 of 14 failures over seeds 1–30); from the top of its range it lasts 1.4 laps.
+  {
+    const control::JointLimits& lim = control::kPuma560Joints[5];
+    constexpr double kStartMarginRad = 0.1;  // off the limit: the servo's braking room
+    const double q6 = start.q[5];
+    const double k = w0.train.speed_mps >= 0.0
+                         ? std::floor((lim.max_rad - kStartMarginRad - q6) / std::numbers::pi)
+                         : std::ceil((lim.min_rad + kStartMarginRad - q6) / std::numbers::pi);
+    if (c.start_q6_most_room) {
+      start.q[5] = q6 + k * std::numbers::pi;
+      // R_WT(q6 + kπ) = R_WT(q6)·Rz(kπ): x_T turns by kπ, the jaws close along the same line.
+      X_WT_start.linear() =
+          X_WT_start.linear() * Eigen::AngleAxisd(k * std::numbers::pi, Vec3::UnitZ()).matrix();
+    }
+  }
 
   control::SerialLinkParams link_params = c.control.link;
   link_params.seed = mix_seed(link_params.seed, c.seed);
@@ -390,8 +409,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     row.cross_mm = cross_mm;
     row.vertical_mm = vertical_mm;
     row.jaw_error_deg = jaw_error_deg(X_WT_actual, X_WTrain);
+    row.cmd_jaw_error_deg = jaw_error_deg(last_cmd.X_WT, X_WTrain);
     row.jaw_opening_m = gripper.opening_m();
     row.q_actual = servo.q();
+    row.q_commanded = last_cmd.q;
     // TRACK once the arm has settled on the hover (the schema's stable count runs): the
     // approach from the start pose is not tracking.
     if (so.state == control::GraspState::kTrack && so.stable_count > 0) {
@@ -445,6 +466,12 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
   sum.floor_clamps = task.floor_clamps();
+  sum.q6_limit_half_turns = task.limit_half_turns();
+  sum.q6_requested_half_turns = task.requested_half_turns();
+  sum.q6_limit_holds = task.limit_holds();
+  for (const control::GraspTransition& tr : planner.schema().log())
+    if (tr.from == control::GraspState::kTrack && tr.to == control::GraspState::kTrack)
+      ++sum.intercepts_refused;
   sum.servo_clipped = static_cast<std::uint64_t>(servo.clipped_commands());
   sum.rate_limited = static_cast<std::uint64_t>(limiter.limited_commands());
   const double wall =
@@ -469,7 +496,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
           "host_pred_x_m,host_pred_y_m,host_pred_z_m,tg_pred_x_m,tg_pred_y_m,tg_pred_z_m,"
           "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
           "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
-          "meas_step_m,est_step_m,true_step_m\n";
+          "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6\n";
     const auto vec = [&](bool valid, const Vec3& v) {
       for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
     };
@@ -508,6 +535,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
          << (step ? shortest_text(
                         (row.truth_at_capture_W - prev->truth_at_capture_W).head<2>().norm())
                   : "");
+      os << ',' << shortest_text(row.cmd_jaw_error_deg);
+      for (const double q : row.q_commanded) os << ',' << shortest_text(q);
       os << '\n';
       if (readout) prev = &row;
     }
@@ -563,6 +592,10 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"first", s.safety.first}};
     j["ik_failures"] = s.ik_failures;
     j["floor_clamps"] = s.floor_clamps;
+    j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},
+                          {"requested", s.q6_requested_half_turns},
+                          {"held_at_limit_periods", s.q6_limit_holds},
+                          {"intercepts_refused", s.intercepts_refused}};
     j["servo_clipped_commands"] = s.servo_clipped;
     j["rate_limited_commands"] = s.rate_limited;
     core::AtomicFile f(dir / "summary.json");

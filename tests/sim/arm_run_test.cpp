@@ -14,8 +14,18 @@
 namespace trackgrasp::sim {
 namespace {
 
+/// The paper's schema: open-loop INTERCEPT and GRASP, INTERCEPT as soon as tracking is stable,
+/// and the first hover commanded at once.
+ArmRunConfig paper_schema() {
+  ArmRunConfig c;
+  c.control.grasp.closed_loop_intercept = false;
+  c.control.grasp.min_track_m = 0.0;
+  c.control.grasp.approach_s = 0.0;
+  return c;
+}
+
 TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
-  const ArmRunResult r = run_arm(ArmRunConfig{});
+  const ArmRunResult r = run_arm(paper_schema());
   const std::vector<std::string> want = {"ACQUIRE", "TRACK", "INTERCEPT", "GRASP", "LIFT", "DONE"};
   ASSERT_EQ(r.transitions.size(), want.size() - 1);
   for (std::size_t i = 0; i + 1 < want.size(); ++i) {
@@ -39,8 +49,17 @@ TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
   EXPECT_NEAR(r.rows.back().actual_tool_W.z(), 0.04 + 0.1, 0.005);
 }
 
+TEST(ArmRun, TheDefaultsGraspOnTheDefaultWorld) {
+  const ArmSummary s = run_arm(ArmRunConfig{}).summary;
+  EXPECT_TRUE(s.success) << s.failure_reason;
+  EXPECT_LT(std::abs(s.closure_cross_mm), 5.0);
+  EXPECT_LT(s.closure_jaw_error_deg, 5.0);
+  // min_track_m: the train ran 0.8 m (4 s at 0.2 m/s) before the intercept.
+  EXPECT_GT(s.time_to_intercept_s, 4.0);
+}
+
 TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
-  ArmRunConfig c;
+  ArmRunConfig c = paper_schema();
   c.world.train.s0_m = c.world.track.straight_m;  // the start of the first half circle
   const ArmSummary s = run_arm(c).summary;
   ASSERT_TRUE(s.success) << s.failure_reason;
@@ -52,7 +71,7 @@ TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
 }
 
 TEST(ArmRun, TheClosedLoopInterceptGraspsWhereTheOpenLoopOneMisses) {
-  ArmRunConfig c;
+  ArmRunConfig c = paper_schema();
   c.control.grasp.closed_loop_intercept = true;
   const ArmSummary s = run_arm(c).summary;
   EXPECT_TRUE(s.success) << s.failure_reason;
@@ -154,19 +173,63 @@ TEST(ArmRunModelVision, MeasurementsAreTheTrainTriangulatedAfterTheLatencyAndRun
     EXPECT_EQ(b1.rows[i].actual_tool_W, b2.rows[i].actual_tool_W);
 }
 
-TEST(ArmRunModelVision, ClosedLoopWithTheBestFilterGraspsSeedsTheOpenLoopMisses) {
-  // Seed 2 once failed by a knock-off during TRACK: a forced half turn of q6 slowed every
-  // joint (the command was rate-limited as a whole) and the tool swung 9 cm across.
-  for (const std::uint64_t seed : {2u, 4u, 10u}) {
-    ArmRunConfig c;
-    c.vision = HostVision::kModel;
-    c.duration_s = 30.0;
-    c.seed = seed;
-    c.control.grasp.closed_loop_intercept = true;
+// Rates over seeds rather than pinned seeds: which seed fails moves with every change of a
+// noise stream, the rate does not (seeds 1–20 at 20 cm/s, 0.5 px, best; measured 2026-12-15:
+// closed loop 16/20, open loop 7/20 — sweeps of 100 seeds in docs/grasp_schema.md).
+ArmRunConfig model_run(std::uint64_t seed) {
+  ArmRunConfig c;
+  c.vision = HostVision::kModel;
+  c.duration_s = 30.0;
+  c.seed = seed;
+  return c;
+}
+
+TEST(ArmRunModelVision, TheClosedLoopInterceptGraspsMoreSeedsThanTheOpenLoop) {
+  int closed = 0, open = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    ArmRunConfig c = model_run(seed);
     const ArmSummary s = run_arm(c).summary;
-    EXPECT_TRUE(s.success) << "seed " << seed << ": " << s.failure_reason;
-    EXPECT_LT(s.host_prediction_rms_mm, 12.0) << seed;
+    closed += s.success;
+    EXPECT_LT(s.host_prediction_rms_mm, 15.0) << seed;
+    c.control.grasp.closed_loop_intercept = false;
+    open += run_arm(c).summary.success;
   }
+  EXPECT_GE(closed, 13);
+  EXPECT_GT(closed, open);
+}
+
+// The q6 room gate, the start with q6's room in the turning direction and no limit half turn
+// from INTERCEPT on: over 20 seeds the commanded q6 never swings during a grasp.
+TEST(ArmRunModelVision, TheJawsNeverSwingHalfATurnDuringAGrasp) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    SCOPED_TRACE(seed);
+    const ArmRunResult r = run_arm(model_run(seed));
+    EXPECT_EQ(r.summary.q6_limit_holds, 0u);
+    double q6 = 0.0, largest = 0.0;
+    bool have = false;
+    for (const ArmRow& row : r.rows) {
+      const bool grasping = row.state == "INTERCEPT" || row.state == "GRASP";
+      if (grasping && have) largest = std::max(largest, std::abs(row.q_commanded[5] - q6));
+      q6 = row.q_commanded[5];
+      have = true;
+    }
+    EXPECT_LT(largest, 0.2);  // rad per vision cycle: following the heading, never a π swing
+  }
+}
+
+// With the 1993 wrist handling (gate off, start nearest mid-range) q6 reaches its limit in
+// some grasps and the forced half turn spoils them: fewer grasps over the same seeds.
+TEST(ArmRunModelVision, WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps) {
+  int with_gate = 0, without = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    ArmRunConfig c = model_run(seed);
+    with_gate += run_arm(c).summary.success;
+    c.control.grasp.q6_room_gate = false;
+    c.control.grasp.min_track_m = 0.0;
+    c.start_q6_most_room = false;
+    without += run_arm(c).summary.success;
+  }
+  EXPECT_GT(with_gate, without);
 }
 
 TEST(ArmRunModelVision, AnUnknownFilterIsAnError) {

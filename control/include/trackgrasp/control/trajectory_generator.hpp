@@ -47,6 +47,13 @@ struct TrajectoryGeneratorParams {
   double lead_s = 0.0;               // the object is wanted at t + lead
   double abg_theta = 0.5;            // fading-memory parameter of the α-β-γ extrapolator
   double max_extrapolation_s = 0.5;  // beyond this without a packet: stale
+  /// Heading smoothing over packets, in (0, 1]: ψ ← ψ_pred + α·wrap(ψ_packet − ψ_pred), with
+  /// ψ_pred the smoothed heading turned by the previous packet's curvature × speed × Δt (so a
+  /// steady turn is followed without lag). 1: the newest packet's heading as it came (the
+  /// first design). The α-β-γ smooths only positions; at 30 cm/s the host's packet-to-packet
+  /// heading jitter (several degrees) went straight into q6's command and its velocity
+  /// feed-forward, and q6 lagged its command by up to 1.4 rad.
+  double heading_alpha = 0.15;
   /// Safety floor: a planner target below this height (W z of the tool, the jaw tips) is
   /// raised to it and counted (TrajectoryTask::floor_clamps). The arm loop sets it to the table
   /// top plus a margin; the default leaves targets alone.
@@ -121,6 +128,30 @@ struct ObjectEstimate {
   std::uint16_t seq = 0;  // of the newest packet used
 };
 
+/// The wrist as the trajectory task hands it to the planner before each tool_target: how far
+/// the heading the jaws follow may still turn each way before q6 (of the last command) reaches
+/// a limit. Turning the tool about its approach z_T by δ turns the jaws' heading by
+/// ±δ (− when z_T points down), so with the tool pointing down the heading's counter-clockwise
+/// room is q6 − q6_min and its clockwise room q6_max − q6.
+struct WristRoom {
+  bool valid = false;            // false before the first command the room is known for
+  double q6_rad = 0.0;           // the last command's q6
+  double heading_ccw_rad = 0.0;  // the heading may turn this far counter-clockwise (≥ 0)
+  double heading_cw_rad = 0.0;   // … and this far clockwise (≥ 0)
+};
+
+/// What the planner asks of the task's jaw choice (the π symmetry of the parallel jaws) in the
+/// period it just planned.
+struct JawPolicy {
+  /// true: where the equivalent nearest the last q6 lies beyond q6's limits, take the next one
+  /// inside (a half turn of the wrist). false: stay on the nearest equivalent clamped to the
+  /// limit instead (the jaws lag the heading, but never swing half a turn through the train).
+  bool allow_limit_half_turn = true;
+  /// ±1: turn the jaws by a half turn now, to the equivalent that gives the heading π more room
+  /// counter-clockwise (+1) or clockwise (−1); 0: none.
+  int half_turn_for_heading = 0;
+};
+
 /// Where the tool should be for an object estimate (the grasp schema implements it; a hover
 /// planner for tests and the arm demo).
 class ToolPlanner {
@@ -128,6 +159,10 @@ class ToolPlanner {
   virtual ~ToolPlanner() = default;
   /// The tool pose in W at tick t. Called once per trajectory period.
   virtual core::Pose tool_target(core::Ticks t, const ObjectEstimate& object) = 0;
+  /// Called before each tool_target with the wrist's room (default: ignored).
+  virtual void set_wrist_room(const WristRoom& /*room*/) {}
+  /// Asked after each tool_target (default: half turns at the limits, none requested).
+  virtual JawPolicy jaw_policy() const { return {}; }
 };
 
 /// One trajectory period's result.
@@ -154,6 +189,11 @@ class TrajectoryTask {
   const TrajectoryGeneratorParams& params() const { return p_; }
   std::uint64_t ik_failures() const { return ik_failures_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
+  /// Half turns of the jaws taken at q6's limits, and those the planner requested.
+  std::uint64_t limit_half_turns() const { return limit_half_turns_; }
+  std::uint64_t requested_half_turns() const { return requested_half_turns_; }
+  /// Periods in which the planner forbade a limit half turn and q6 was held at the limit.
+  std::uint64_t limit_holds() const { return limit_holds_; }
 
  private:
   TrajectoryGeneratorParams p_;
@@ -165,9 +205,11 @@ class TrajectoryTask {
   SetpointPacket newest_;
   core::Ticks newest_t_ = 0;  // capture + host horizon
   double residual_m_ = 0.0;
+  double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0;
+  std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };
 
 /// The threaded mode: the two bodies on their own threads, ticks from a steady clock that

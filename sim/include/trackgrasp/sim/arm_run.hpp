@@ -99,6 +99,10 @@ struct ArmRunConfig {
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
   bool view = false;                 // a live highgui window (needs a display)
+  /// The start pose's q6: true, the jaw-across equivalent with the most room in the direction
+  /// the train turns the jaws (q6 near its top for a train going forwards); false, the one
+  /// nearest mid-range (the first choice, which reached the limit during the first grasps).
+  bool start_q6_most_room = true;
   /// Throws core::Error("arm", field, expected).
   void validate() const;
 };
@@ -122,9 +126,11 @@ struct ArmRow {
   bool sent = false;             // the host sent a packet this cycle
   core::Vec3 host_prediction_W;  // its position (for capture + host horizon)
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
-  double jaw_error_deg = 0.0;  // tool x against the train's tangent, modulo 180°
+  double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
+  double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
   double jaw_opening_m = 0.0;
   control::JointVector q_actual{};
+  control::JointVector q_commanded{};  // the trajectory task's command (before rate limiting)
 };
 
 struct ArmTransition {
@@ -156,6 +162,10 @@ struct ArmSummary {
   std::uint64_t measurements_gated = 0, reacquisitions = 0;  // the host's validation gate
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t floor_clamps = 0;  // set points raised to the table floor
+  // The jaws' half turns (trajectory task): at q6's limits, on the schema's request (q6 room
+  // gate), and periods held at a limit because the schema forbade a half turn.
+  std::uint64_t q6_limit_half_turns = 0, q6_requested_half_turns = 0, q6_limit_holds = 0;
+  std::uint64_t intercepts_refused = 0;  // the q6 room gate's refusals (TRACK → TRACK)
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
