@@ -205,7 +205,7 @@ RateLimitedCommand limit_command_rate(const JointVector& previous_command,
   check_finite(new_command, "new_command");
   const double dt = core::ticks_to_seconds(dt_ticks);
   RateLimitedCommand out;
-  double scale = 1.0;
+  double scale = 1.0, arm_scale = 1.0;
   JointVector step;
   for (std::size_t i = 0; i < 6; ++i) {
     step[i] = new_command[i] - previous_command[i];
@@ -213,6 +213,7 @@ RateLimitedCommand limit_command_rate(const JointVector& previous_command,
     if (std::abs(step[i]) > max_step) {
       out.limited |= JointMask(1u << i);
       scale = std::min(scale, max_step / std::abs(step[i]));
+      if (i < 5) arm_scale = std::min(arm_scale, max_step / std::abs(step[i]));
     }
   }
   for (std::size_t i = 0; i < 6; ++i) {
@@ -222,6 +223,9 @@ RateLimitedCommand limit_command_rate(const JointVector& previous_command,
       s *= scale;
     else if (mode == RateLimitMode::kPerJoint && ((out.limited >> i) & 1u))
       s = std::copysign(max_step, step[i]);
+    else if (mode == RateLimitMode::kScaleArmClampRoll)
+      s = i < 5 ? s * arm_scale
+                : (((out.limited >> i) & 1u) ? std::copysign(max_step, step[i]) : s);
     // A joint left as asked keeps new_command's bits; the clamp keeps rounding in the product
     // from leaving a limited joint a hair over its speed.
     out.q[i] =

@@ -34,6 +34,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "heading_alpha", "a smoothing gain in (0, 1]");
   if (!std::isfinite(min_tool_z_m))
     throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
+  if (!(min_tool_x_m < max_tool_x_m) || !(min_tool_y_m < max_tool_y_m))
+    throw core::Error("trajectory", "min_tool_x_m", "a workspace box with min < max in x and y");
 }
 
 core::Ticks TrajectoryGeneratorParams::period_ticks() const {
@@ -157,6 +159,14 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   if (last_.X_WT.translation().z() < p_.min_tool_z_m) {  // never into the table
     last_.X_WT.translation().z() = p_.min_tool_z_m;
     ++floor_clamps_;
+  }
+  const core::Vec3 target = last_.X_WT.translation();
+  const double x = std::clamp(target.x(), p_.min_tool_x_m, p_.max_tool_x_m);
+  const double y = std::clamp(target.y(), p_.min_tool_y_m, p_.max_tool_y_m);
+  if (x != target.x() || y != target.y()) {  // never off the workspace
+    last_.X_WT.translation().x() = x;
+    last_.X_WT.translation().y() = y;
+    ++workspace_clamps_;
   }
   // The IK is seeded with the joints of the pose it solves (q6 without the jaws' half turn
   // taken below), so that its branch choice is not swayed by that half turn.

@@ -31,7 +31,10 @@ namespace {
 using core::Ticks;
 using core::Vec3;
 
-constexpr double kToolFloorMarginM = 0.005;  // the tips stay this far above the table
+// The tips' targets stay this far above the table: the grasp puts them at rail top + 0.03 m
+// (0.04 m over the table); 5 mm let the joint-space path between rate-limited commands dip
+// the tips under the table when a diverged estimate drove the target to the floor.
+constexpr double kToolFloorMarginM = 0.025;
 
 /// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
 /// every random source of a run (vision noise, the link) and components stay independent.
@@ -195,12 +198,17 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   control::GraspSchemaPlanner planner(c.control.grasp, X_WT_start);
   control::TrajectoryGeneratorParams tg = c.control.trajectory;
   tg.min_tool_z_m = c.world.table.centre_W.z() + kToolFloorMarginM;  // never into the table
+  // Targets stay over the table (the safety box, safety.hpp, is the table grown by 0.1 m).
+  tg.min_tool_x_m = c.world.table.centre_W.x() - 0.5 * c.world.table.size_x_m;
+  tg.max_tool_x_m = c.world.table.centre_W.x() + 0.5 * c.world.table.size_x_m;
+  tg.min_tool_y_m = c.world.table.centre_W.y() - 0.5 * c.world.table.size_y_m;
+  tg.max_tool_y_m = c.world.table.centre_W.y() + 0.5 * c.world.table.size_y_m;
   control::TrajectoryTask task(tg, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
   // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)
   // must not slow the other joints: scaling all of them (kScaleAll) made the tool lag and
   // swing 9 cm across during TRACK in --vision model runs, and a finger hit the train.
-  control::CommandRateLimiter limiter(start.q, control::RateLimitMode::kPerJoint);
+  control::CommandRateLimiter limiter(start.q, control::RateLimitMode::kScaleArmClampRoll);
   control::Gripper gripper(c.control.gripper, 0);
   SafetyMonitor safety(c.world, eq);
   std::mt19937_64 rng(c.seed);
@@ -466,6 +474,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
   sum.floor_clamps = task.floor_clamps();
+  sum.workspace_clamps = task.workspace_clamps();
   sum.q6_limit_half_turns = task.limit_half_turns();
   sum.q6_requested_half_turns = task.requested_half_turns();
   sum.q6_limit_holds = task.limit_holds();
@@ -592,6 +601,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"first", s.safety.first}};
     j["ik_failures"] = s.ik_failures;
     j["floor_clamps"] = s.floor_clamps;
+    j["workspace_clamps"] = s.workspace_clamps;
     j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},
                           {"requested", s.q6_requested_half_turns},
                           {"held_at_limit_periods", s.q6_limit_holds},

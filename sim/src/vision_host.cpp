@@ -19,6 +19,9 @@ constexpr int kHostWarmupMeasurements = 30;
 constexpr int kWindowAfterMeasurements = 10;
 constexpr int kLostCycles = 10;
 constexpr int kMaxGatedInARow = 30;  // 0.5 s of measurements off the track: lost
+// The gate works from this many measurements on (a young filter's prediction is rough, but an
+// outlier among the first measurements spoils its start).
+constexpr int kGateAfterMeasurements = 10;
 }  // namespace
 
 VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
@@ -131,7 +134,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   // prediction for the capture instant is an outlier (spurious motion, the arm) and is not
   // given to the filter; after kMaxGatedInARow of them the track is deemed lost: the filter
   // restarts from the measurements (re-acquisition).
-  if (m && c_.gate_m > 0.0 && measurements_ >= kHostWarmupMeasurements) {
+  if (m && c_.gate_m > 0.0 && measurements_ >= kGateAfterMeasurements) {
     const tracking::FilterOutput expect = filter_->predict(pair->capture_tick);
     if (expect.initialised && (*m - expect.p_W).head<2>().norm() > c_.gate_m) {
       ++gated_;

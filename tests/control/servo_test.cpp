@@ -301,6 +301,29 @@ TEST(ServoRateLimit, ScaleAllKeepsTheDirectionAndReportsTheFastJoint) {
   EXPECT_EQ(p.q[3], want[3]);  // unlimited joints stay on schedule
 }
 
+TEST(ServoRateLimit, ScaleArmClampRollScalesJointsOneToFiveAndClampsTheRollAlone) {
+  const double dt = core::ticks_to_seconds(kPeriod);
+  JointVector want = kMid;
+  want[1] += 2.0 * kPuma560Joints[1].max_speed_radps * dt;  // twice q2's speed
+  want[2] += 0.5 * kPuma560Joints[2].max_speed_radps * dt;  // half q3's
+  want[5] += 3.0 * kPuma560Joints[5].max_speed_radps * dt;  // a jaw flip under way
+  const RateLimitedCommand c =
+      limit_command_rate(kMid, want, kPeriod, RateLimitMode::kScaleArmClampRoll);
+  EXPECT_EQ(c.limited, JointMask((1u << 1) | (1u << 5)));
+  EXPECT_NEAR(c.qd_radps[1], kPuma560Joints[1].max_speed_radps, 1e-9);
+  // q3 slows with q2 (the arm stays on its joint-space segment), not with q6.
+  EXPECT_NEAR(c.q[2] - kMid[2], 0.5 * (want[2] - kMid[2]), 1e-15);
+  EXPECT_NEAR(c.qd_radps[5], kPuma560Joints[5].max_speed_radps, 1e-9);
+  // A roll alone over its limit slows nothing else.
+  JointVector roll = kMid;
+  roll[0] += 0.5 * kPuma560Joints[0].max_speed_radps * dt;
+  roll[5] += 3.0 * kPuma560Joints[5].max_speed_radps * dt;
+  const RateLimitedCommand r =
+      limit_command_rate(kMid, roll, kPeriod, RateLimitMode::kScaleArmClampRoll);
+  EXPECT_EQ(r.q[0], roll[0]);
+  EXPECT_EQ(r.limited, JointMask(1u << 5));
+}
+
 TEST(ServoRateLimit, LimiterCountsAndPassesFeasibleCommandsUnchanged) {
   CommandRateLimiter shaper(kMid);
   JointVector want = kMid;

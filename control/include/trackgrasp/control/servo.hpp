@@ -178,6 +178,11 @@ enum class RateLimitMode : std::uint8_t {
   /// Each joint is clamped on its own: joints within their limits stay on schedule, the
   /// direction of the move changes.
   kPerJoint,
+  /// Joints 1–5 scaled by one factor (they place the tool point: the move stays on the
+  /// joint-space segment, the tool near its Cartesian path), joint 6 clamped on its own (its
+  /// roll about the approach axis does not move the tool point, and a half turn of the jaws
+  /// must not slow the arm).
+  kScaleArmClampRoll,
 };
 
 /// Shapes new_command so that reaching it from previous_command in dt_ticks needs at most each

@@ -58,6 +58,11 @@ struct TrajectoryGeneratorParams {
   /// raised to it and counted (TrajectoryTask::floor_clamps). The arm loop sets it to the table
   /// top plus a margin; the default leaves targets alone.
   double min_tool_z_m = -1e9;
+  /// Workspace box for planner targets (W x and y of the tool): a target outside is moved to
+  /// the nearest point inside and counted (TrajectoryTask::workspace_clamps). The arm loop sets
+  /// it to the table's footprint; the default leaves targets alone. A diverged estimate (after
+  /// centroid outliers, say) otherwise sent the tool a metre off the table.
+  double min_tool_x_m = -1e9, max_tool_x_m = 1e9, min_tool_y_m = -1e9, max_tool_y_m = 1e9;
   /// Throws core::Error("trajectory", field, expected).
   void validate() const;
   core::Ticks period_ticks() const;
@@ -189,6 +194,7 @@ class TrajectoryTask {
   const TrajectoryGeneratorParams& params() const { return p_; }
   std::uint64_t ik_failures() const { return ik_failures_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
+  std::uint64_t workspace_clamps() const { return workspace_clamps_; }
   /// Half turns of the jaws taken at q6's limits, and those the planner requested.
   std::uint64_t limit_half_turns() const { return limit_half_turns_; }
   std::uint64_t requested_half_turns() const { return requested_half_turns_; }
@@ -208,7 +214,7 @@ class TrajectoryTask {
   double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
-  std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0;
+  std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0, workspace_clamps_ = 0;
   std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };
 
