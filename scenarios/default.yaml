@@ -106,6 +106,8 @@ control:
     closing_time_s: 0.15       # also the schema's GRASP duration
   grasp:                       # the motor programs (docs/grasp_schema.md)
     safety_height_m: 0.08
+    hover_along_m: 0.0           # TRACK's hover offset in the object frame: along the heading
+    hover_cross_m: 0.0           # (negative: behind the train) and across it (positive: left)
     grasp_height_m: 0.03
     stable_residual_m: 0.005
     stable_steps: 25
@@ -130,3 +132,30 @@ sim:
   filter: best                 # abg, cv, ca, ctrv, imm, paper, best (docs/tracking.md)
   filter_params: {}            # NAME: number (trackgrasp filter --help lists them)
   dropouts: []                 # occlusions: [{start_s: 10, duration_s: 0.5, camera: both}]
+  gate_m: 0.05                 # validation gate: XY distance from the filter's prediction (0: none)
+  hold_altitude: true          # packets carry no vertical speed (the train runs on the table)
+  altitude: filtered           # filtered: the filter's height; track: the rail top (world.track
+                               # z), better for the render mode (docs/render_vision.md)
+  warmup_measurements: 30      # measurements before the first packet (the arm holds still)
+  ego_gate_mps: 0              # render: skip measurements while the tool moves faster than
+                               # this relative to the filtered train (0: none)
+
+# The render mode's vision (sim.mode: render; sim/include/trackgrasp/sim/render_vision.hpp,
+# docs/render_vision.md). Only read in that mode.
+vision:
+  sensor: {noise_sigma_grey: 1, gain_flicker: 0.002, seed: 1}
+  pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
+         gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
+  backend: fused               # scalar | simd | fused
+  ego_render: true             # the host renders the scene without the train and drops the
+                               # pixels where that image changes (the arm and its shadow)
+  ego_threshold_grey: 3          # on the 5x5-smoothed difference (the PIPE's it_floor: 3)
+  ego_dilate_px: 3
+  arm_mask: never              # capsules: never | acquisition (no prediction) | always
+  shadow_mask: off             # with the capsules: off | full | edges
+  shadow_band_px: 3
+  mask_margin_m: 0
+  mask_margin_px: 1
+  window_radius_m: 0.12        # search window around the prediction (0: none)
+  window_half_length_m: 0.1
+  min_pixels: 30               # fewer moving pixels in a camera: no measurement

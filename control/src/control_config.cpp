@@ -79,12 +79,16 @@ void read_gripper(const YamlReader& r, const YAML::Node& n, GripperParams& p) {
 
 void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) {
   const std::string s = "control.grasp";
-  const YamlFields f =
-      r.mapping(n, s,
-                {"safety_height_m", "grasp_height_m", "stable_residual_m", "stable_steps",
-                 "settle_tolerance_m", "abort_residual_m", "intercept_s", "profile",
-                 "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept"});
+  const YamlFields f = r.mapping(
+      n, s,
+      {"safety_height_m", "hover_along_m", "hover_cross_m", "grasp_height_m", "stable_residual_m",
+       "stable_steps", "settle_tolerance_m", "abort_residual_m", "intercept_s", "profile",
+       "abort_retreat_s", "lift_height_m", "lift_s", "closed_loop_intercept"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
+  for (const char* k : {"hover_along_m", "hover_cross_m"})
+    if (const auto it = f.find(k); it != f.end())
+      (std::string(k) == "hover_along_m" ? p.hover_along_m : p.hover_cross_m) =
+          r.number(it->second, s + "." + k);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
   if (const auto it = f.find("stable_steps"); it != f.end())

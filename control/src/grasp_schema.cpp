@@ -73,6 +73,10 @@ double drive_profile_r(DriveProfile profile, double s) {
 void GraspSchemaParams::validate() const {
   check_range(safety_height_m, "safety_height_m", 0.0, true, 0.5, "m");
   check_range(grasp_height_m, "grasp_height_m", 0.0, false, 0.2, "m");
+  if (!(std::abs(hover_along_m) <= 0.5))
+    throw core::Error(kSource, "hover_along_m", "expected a value in [-0.5, 0.5] m");
+  if (!(std::abs(hover_cross_m) <= 0.5))
+    throw core::Error(kSource, "hover_cross_m", "expected a value in [-0.5, 0.5] m");
   check_range(stable_residual_m, "stable_residual_m", 0.0, true, 0.1, "m");
   if (stable_steps < 1 || stable_steps > 100000) {
     throw core::Error(kSource, "stable_steps", "expected an integer in [1, 100000]");
@@ -132,8 +136,8 @@ Pose X_OG_of(const GraspSchemaParams& params) {
 }
 
 Pose X_OH_of(const GraspSchemaParams& params) {
-  return core::make_pose(R_O_tool_down(),
-                         Vec3(0.0, 0.0, params.grasp_height_m + params.safety_height_m));
+  return core::make_pose(R_O_tool_down(), Vec3(params.hover_along_m, params.hover_cross_m,
+                                               params.grasp_height_m + params.safety_height_m));
 }
 
 const char* to_string(GraspState s) {

@@ -88,6 +88,10 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "host_noise_m", "a noise σ in [0, 0.1] m");
   if (!(gate_m >= 0.0 && gate_m <= 10.0))
     throw core::Error("arm", "gate_m", "a gate in [0, 10] m (0: none)");
+  if (warmup_measurements < 1 || warmup_measurements > 6000)
+    throw core::Error("arm", "warmup_measurements", "an integer in [1, 6000]");
+  if (!(ego_gate_mps >= 0.0 && ego_gate_mps <= 10.0))
+    throw core::Error("arm", "ego_gate_mps", "a speed in [0, 10] m/s (0: none)");
   if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
     throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
   tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter

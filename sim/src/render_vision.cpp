@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <initializer_list>
 #include <limits>
@@ -90,6 +91,65 @@ void paint_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Ve
   }
 }
 
+/// ShadowMask::kEdges: clears the band along the outline of the arm's shadow (`caps`, n of
+/// them) in keep's `clip`.
+void drop_shadow_edges(const render::Renderer& renderer, const core::PinholeCamera& cam,
+                       const world::WorldParams& world, double band,
+                       const std::array<Capsule, 24>& caps, int n, const Rect& clip,
+                       core::ImageView<std::uint8_t> keep) {
+  // Each capsule's shadow on the table as an image capsule with an inner and an outer radius:
+  // the renderer's shadow stand-ins are 4-sided prisms (render/src/meshes.cpp build_arm), whose
+  // half width lies between cos 45° and 1 of the circumradius, scaled by the light's projection
+  // Lz / (Lz − h) at the capsule's mean height h. A pixel is on the union's outline when it is
+  // within the band of some capsule's outer radius and not deep inside any capsule.
+  const double f = std::max(cam.fx, cam.fy);
+  const double table_z = world.table.centre_W.z();
+  const double light_h = world.light.p_W.z() - table_z;
+  struct Shadow {
+    Vec2 a, d;
+    double len2, r_in2, r_out2;
+  };
+  std::array<Shadow, 24> sh;
+  int m = 0;
+  Rect box{clip.x1, clip.y1, clip.x0, clip.y0};
+  for (int i = 0; i < n; ++i) {
+    const Capsule& c = caps[static_cast<std::size_t>(i)];
+    Vec3 sa_W, sb_W;
+    if (!renderer.shadow_point(c.a, sa_W) || !renderer.shadow_point(c.b, sb_W)) continue;
+    Vec2 a, b;
+    if (!cam.project(sa_W, a, true) || !cam.project(sb_W, b, true)) continue;
+    const double z = std::min(cam.to_camera(sa_W).z(), cam.to_camera(sb_W).z());
+    const double h = 0.5 * (c.a.z() + c.b.z()) - table_z;
+    if (!(z > 1e-6) || !(h < light_h)) continue;
+    const double r_px = c.r * light_h / (light_h - h) * f / z;
+    const double r_out = r_px + band, r_in = std::max(0.0, std::sqrt(0.5) * r_px - band);
+    sh[static_cast<std::size_t>(m++)] = {a, b - a, (b - a).squaredNorm(), r_in * r_in,
+                                         r_out * r_out};
+    box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r_out)));
+    box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r_out)));
+    box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r_out)) + 1);
+    box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r_out)) + 1);
+  }
+  box = {std::max(box.x0, clip.x0), std::max(box.y0, clip.y0), std::min(box.x1, clip.x1),
+         std::min(box.y1, clip.y1)};
+  for (int y = box.y0; y < box.y1; ++y) {
+    std::uint8_t* row = keep.row(y);
+    for (int x = box.x0; x < box.x1; ++x) {
+      if (row[x] == 0) continue;
+      bool near_outline = false, inside = false;
+      for (int i = 0; i < m && !inside; ++i) {
+        const Shadow& s = sh[static_cast<std::size_t>(i)];
+        const Vec2 p(x - s.a.x(), y - s.a.y());
+        const double t = s.len2 > 0.0 ? std::clamp(p.dot(s.d) / s.len2, 0.0, 1.0) : 0.0;
+        const double d2 = (p - t * s.d).squaredNorm();
+        inside = d2 < s.r_in2;
+        near_outline = near_outline || d2 <= s.r_out2;
+      }
+      if (near_outline && !inside) row[x] = 0;
+    }
+  }
+}
+
 void check(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw core::Error("vision", field, expected);
 }
@@ -110,6 +170,14 @@ void RenderVisionParams::validate() const {
   check(std::isfinite(sensor.gain_flicker) && sensor.gain_flicker >= 0.0 &&
             sensor.gain_flicker <= 0.5,
         "sensor.gain_flicker", "a relative gain σ in [0, 0.5]");
+  check(shadow_mask == ShadowMask::kOff || shadow_mask == ShadowMask::kFull ||
+            shadow_mask == ShadowMask::kEdges,
+        "shadow_mask", "off, full or edges");
+  check(std::isfinite(shadow_band_px) && shadow_band_px >= 0.0 && shadow_band_px <= 64.0,
+        "shadow_band_px", "a band in [0, 64] px");
+  check(ego_threshold_grey >= 0 && ego_threshold_grey <= 255, "ego_threshold_grey",
+        "an integer in 0..255");
+  check(ego_dilate_px >= 0 && ego_dilate_px <= 16, "ego_dilate_px", "an integer in 0..16");
   check(std::isfinite(mask_margin_m) && mask_margin_m >= 0.0 && mask_margin_m <= 0.2,
         "mask_margin_m", "a margin in [0, 0.2] m");
   check(std::isfinite(mask_margin_px) && mask_margin_px >= 0.0 && mask_margin_px <= 64.0,
@@ -133,6 +201,14 @@ RenderVisionParams default_render_vision_params() {
   p.sensor.noise_sigma_grey = 1.0;
   p.sensor.gain_flicker = 0.002;
   p.sensor.seed = 1;
+  // The rendered ego-motion mask replaces the capsules (docs/render_vision.md, closed loop).
+  p.ego_render = true;
+  p.arm_mask = ArmMask::kNever;
+  p.shadow_mask = ShadowMask::kOff;
+  p.window_radius_m = 0.12;
+  p.window_half_length_m = 0.1;
+  p.min_pixels = 30;
+  p.ego_threshold_grey = 3;
   return p;
 }
 
@@ -154,6 +230,14 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
   for (int c = 0; c < 2; ++c) {
     frames_[static_cast<std::size_t>(c)].reset(w, h);
     keep_[static_cast<std::size_t>(c)].reset(w, h);
+    if (vision_.ego_render)
+      for (auto& slot : ego_) slot[static_cast<std::size_t>(c)].reset(w, h);
+  }
+  if (vision_.ego_render) {
+    ego_tmp_.reset(w, h);
+    // Rows the vertical pass reads at the border (clamped) were written by the same cycle's
+    // horizontal pass only inside the box: start from zeros.
+    for (int y = 0; y < h; ++y) std::fill(ego_tmp_.row(y), ego_tmp_.row(y) + w, 0);
   }
 }
 
@@ -190,7 +274,7 @@ void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int 
   for (int i = 0; i < n; ++i) {
     const Capsule& c = caps[static_cast<std::size_t>(i)];
     draw(c.a, c.b, c.r);
-    if (vision_.shadow_mask) {
+    if (vision_.shadow_mask == ShadowMask::kFull) {
       // The shadow of a capsule is wider than the capsule (the light is 2 m up, so about
       // 1/(1 − h/2) for a point h above the table; ≤ 1.2 for the arm's 0.3 m): scale r.
       Vec3 sa, sb;
@@ -198,6 +282,8 @@ void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int 
         draw(sa, sb, 1.2 * c.r);
     }
   }
+  if (vision_.shadow_mask == ShadowMask::kEdges)
+    drop_shadow_edges(*renderer_, cam, world_, vision_.shadow_band_px, caps, n, clip, keep);
 }
 
 std::optional<StereoCentroids> RenderCentroidSource::cycle(
@@ -211,6 +297,20 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
                           std::to_string(first_tick_ + calls_ * core::kTicksPerCycle) + " ticks)");
   const std::int64_t frame = t / core::kTicksPerCycle;
   renderer_->render_stereo(w, frame, frames_[0].view(), frames_[1].view());
+  const std::size_t slot = static_cast<std::size_t>(calls_ % 3);
+  if (vision_.ego_render) {
+    // The host's own image of the scene without the train: the arm and its shadow only move.
+    const render::SceneLayers scene = renderer_->layers();
+    render::SceneLayers no_train = scene;
+    no_train.train = false;
+    renderer_->set_layers(no_train);
+    renderer_->render_stereo(w, frame, ego_[slot][0].view(), ego_[slot][1].view());
+    renderer_->set_layers(scene);
+    if (calls_ == 0)  // frames before the first: the same image
+      for (std::size_t k = 1; k < 3; ++k)
+        for (std::size_t c = 0; c < 2; ++c)
+          core::copy_pixels(ego_[0][c].cview(), ego_[k][c].view());
+  }
 
   // The keep mask for the measurement computed now (frames n − 2 .. n): the search window
   // (when there is a prediction) less the arm's silhouettes in those three frames. Only the
@@ -248,6 +348,43 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
                       (vision_.arm_mask == ArmMask::kAcquisition && !windowed);
     if (mask && x1 > x0 && y1 > y0)
       for (const world::ArmState& arm : arms_) drop_arm(arm, c, x0, y0, x1, y1, keep);
+    if (vision_.ego_render && x1 > x0 && y1 > y0) {
+      // I0 = frame n − 2 (slot n + 1 mod 3) against I2 = frame n (slot n mod 3), the
+      // difference smoothed as the PIPE smooths (5x5 binomial, separable, ×256) so that the
+      // threshold compares with its It (the sensor noise averages out as it does there).
+      const core::Plane<std::uint8_t>& a = ego_[slot][static_cast<std::size_t>(c)];
+      const core::Plane<std::uint8_t>& b = ego_[(slot + 1) % 3][static_cast<std::size_t>(c)];
+      const int r = vision_.ego_dilate_px;
+      const int thr = 256 * vision_.ego_threshold_grey;
+      constexpr int kTaps[5] = {1, 4, 6, 4, 1};
+      const int bx0 = std::max(0, x0 - r), bx1 = std::min(w_px, x1 + r);
+      const int by0 = std::max(0, y0 - r), by1 = std::min(h_px, y1 + r);
+      // Horizontal pass over the rows the vertical pass needs.
+      for (int y = std::max(0, by0 - 2); y < std::min(h_px, by1 + 2); ++y) {
+        const std::uint8_t* ra = a.row(y);
+        const std::uint8_t* rb = b.row(y);
+        std::int32_t* out = ego_tmp_.row(y);
+        for (int x = bx0; x < bx1; ++x) {
+          int sum = 0;
+          for (int k = -2; k <= 2; ++k) {
+            const int xx = std::clamp(x + k, 0, w_px - 1);
+            sum += kTaps[k + 2] * (static_cast<int>(ra[xx]) - static_cast<int>(rb[xx]));
+          }
+          out[x] = sum;
+        }
+      }
+      for (int y = by0; y < by1; ++y)
+        for (int x = bx0; x < bx1; ++x) {
+          int sum = 0;
+          for (int k = -2; k <= 2; ++k)
+            sum += kTaps[k + 2] * ego_tmp_.row(std::clamp(y + k, 0, h_px - 1))[x];
+          if (std::abs(sum) < thr) continue;
+          for (int yy = std::max(y0, y - r); yy <= std::min(y1 - 1, y + r); ++yy)
+            std::memset(
+                keep.row(yy) + std::max(x0, x - r), 0,
+                static_cast<std::size_t>(std::min(x1 - 1, x + r) - std::max(x0, x - r) + 1));
+        }
+    }
   }
   const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {frames_[0].cview(),
                                                                     frames_[1].cview()};
@@ -340,7 +477,8 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
   const std::string s = "vision";
   const YamlFields f =
       r.mapping(section, s,
-                {"sensor", "pipe", "backend", "arm_mask", "shadow_mask", "mask_margin_m",
+                {"sensor", "pipe", "backend", "arm_mask", "shadow_mask", "shadow_band_px",
+                 "ego_render", "ego_threshold_grey", "ego_dilate_px", "mask_margin_m",
                  "mask_margin_px", "window_radius_m", "window_half_length_m", "min_pixels"});
   if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
     const std::string ss = s + ".sensor";
@@ -362,8 +500,25 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                    {"acquisition", ArmMask::kAcquisition},
                    {"always", ArmMask::kAlways}},
                   p.arm_mask);
-  if (const YAML::Node v = field(f, "shadow_mask"); v.IsDefined())
-    p.shadow_mask = r.boolean(v, s + ".shadow_mask");
+  if (const YAML::Node v = field(f, "shadow_mask"); v.IsDefined()) {
+    // false / true are the old boolean spellings of off / full.
+    const std::string t = r.text(v, s + ".shadow_mask");
+    if (t == "off" || t == "false")
+      p.shadow_mask = ShadowMask::kOff;
+    else if (t == "full" || t == "true")
+      p.shadow_mask = ShadowMask::kFull;
+    else if (t == "edges")
+      p.shadow_mask = ShadowMask::kEdges;
+    else
+      r.fail(s + ".shadow_mask", "one of off, full, edges (false, true), got '" + t + "'");
+  }
+  r.non_negative(f, s, "shadow_band_px", p.shadow_band_px);
+  if (const YAML::Node v = field(f, "ego_render"); v.IsDefined())
+    p.ego_render = r.boolean(v, s + ".ego_render");
+  if (const YAML::Node v = field(f, "ego_threshold_grey"); v.IsDefined())
+    p.ego_threshold_grey = static_cast<int>(r.integer(v, s + ".ego_threshold_grey", 0, 255));
+  if (const YAML::Node v = field(f, "ego_dilate_px"); v.IsDefined())
+    p.ego_dilate_px = static_cast<int>(r.integer(v, s + ".ego_dilate_px", 0, 16));
   r.non_negative(f, s, "mask_margin_m", p.mask_margin_m);
   r.non_negative(f, s, "mask_margin_px", p.mask_margin_px);
   r.non_negative(f, s, "window_radius_m", p.window_radius_m);

@@ -24,9 +24,14 @@ using core::YamlReader;
 
 const std::vector<std::string> kSections = {"world",   "render", "cameras",
                                             "control", "sim",    "vision"};
-const std::vector<std::string> kSimKeys = {
-    "mode",   "duration_s",    "seed",     "latency_cycles", "lookahead_s", "pixel_noise_px",
-    "filter", "filter_params", "dropouts", "faults",         "gate_m",      "hold_altitude"};
+const std::vector<std::string> kSimKeys = {"mode",        "duration_s",
+                                           "seed",        "latency_cycles",
+                                           "lookahead_s", "pixel_noise_px",
+                                           "filter",      "filter_params",
+                                           "dropouts",    "faults",
+                                           "gate_m",      "hold_altitude",
+                                           "altitude",    "warmup_measurements",
+                                           "ego_gate_mps"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -221,6 +226,15 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   r.in_range(f, "sim", "gate_m", 0.0, 10.0, c.gate_m);
   if (const YAML::Node v = node("hold_altitude"); v.IsDefined())
     c.hold_altitude = r.boolean(v, "sim.hold_altitude");
+  if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
+    c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
+  r.in_range(f, "sim", "ego_gate_mps", 0.0, 10.0, c.ego_gate_mps);
+  if (const YAML::Node v = node("altitude"); v.IsDefined()) {
+    const std::string t = r.text(v, "sim.altitude");
+    if (t != "track" && t != "filtered")
+      r.fail("sim.altitude", "track or filtered, got '" + t + "'");
+    c.altitude_from_track = t == "track";
+  }
   // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
   // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
   const YAML::Node ctl = r.section(root, "control");

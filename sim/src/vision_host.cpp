@@ -10,10 +10,9 @@ using core::Ticks;
 using core::Vec3;
 
 namespace {
-// The host sends nothing until its filter has this many measurements: a filter's first
-// predictions 0.35 s ahead come from a two-point velocity and put the set point metres off
-// (measured: 0.3 m under the table at t = 0.3 s).
-constexpr int kHostWarmupMeasurements = 30;
+// The host sends nothing until its filter has ArmRunConfig::warmup_measurements (30 by
+// default): a filter's first predictions 0.35 s ahead come from a two-point velocity and put
+// the set point metres off (measured: 0.3 m under the table at t = 0.3 s).
 // kRender: the search window follows the filter once it has this many measurements, and is
 // dropped (the whole image again: re-acquisition) after this many cycles without a readout.
 constexpr int kWindowAfterMeasurements = 10;
@@ -26,6 +25,7 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       rig_(c.rig ? *c.rig : render::default_rig(c.world)),
       filter_(tracking::make_filter(c.filter, c.filter_params)),
       delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
+      tool_ring_(static_cast<std::size_t>(c.latency_cycles) + 64, Vec3::Zero()),
       rng_(c.seed ^ 0x9e3779b97f4a7c15ULL),
       fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {
   if (c.vision == HostVision::kRender)
@@ -112,6 +112,11 @@ std::optional<CentroidPair> VisionHost::model_centroids(Ticks t, const world::Wo
 std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::WorldState& now,
                                                          std::uint16_t seq) {
   log_ = HostCycleLog{};
+  const std::int64_t cycle_no = t / core::kTicksPerCycle;
+  if (source_)
+    tool_ring_[static_cast<std::size_t>(cycle_no % std::ssize(tool_ring_))] =
+        now.arm.X_WT.translation();
+  ++cycles_;
   std::optional<CentroidPair> pair = source_ ? rendered_centroids(t, now) : model_centroids(t, now);
   if (!pair) return std::nullopt;
   inject_faults(*pair);
@@ -127,11 +132,29 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     // The centroid sits at the train's centre; the schema wants the rail top under it.
     if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
   }
+  // Ego-motion gate (kRender): the tool's velocity over the measurement's frames (I0 at
+  // capture_tick − 1 cycle .. I2 at + 1 cycle of the measurement tick) against the filter's.
+  bool ego_gated = false;
+  if (m && source_ && c_.ego_gate_mps > 0.0 && measurements_ >= c_.warmup_measurements) {
+    const std::int64_t k = pair->capture_tick / core::kTicksPerCycle;
+    const std::int64_t n = std::ssize(tool_ring_);
+    if (k - 1 >= 0 && cycle_no - (k - 1) < n && k + 1 <= cycle_no) {
+      const Vec3 v_tool = (tool_ring_[static_cast<std::size_t>((k + 1) % n)] -
+                           tool_ring_[static_cast<std::size_t>((k - 1) % n)]) /
+                          (2.0 * core::ticks_to_seconds(core::kTicksPerCycle));
+      const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
+      if (f.initialised && (v_tool - Vec3(f.v_W.x(), f.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
+        m.reset();
+        ego_gated = true;
+        ++ego_gated_;
+      }
+    }
+  }
   // Validation gate: once the filter is warm, a measurement farther than gate_m from its
   // prediction for the capture instant is an outlier (spurious motion, the arm) and is not
   // given to the filter; after kMaxGatedInARow of them the track is deemed lost: the filter
   // restarts from the measurements (re-acquisition).
-  if (m && c_.gate_m > 0.0 && measurements_ >= kHostWarmupMeasurements) {
+  if (m && c_.gate_m > 0.0 && measurements_ >= c_.warmup_measurements) {
     const tracking::FilterOutput expect = filter_->predict(pair->capture_tick);
     if (expect.initialised && (*m - expect.p_W).head<2>().norm() > c_.gate_m) {
       ++gated_;
@@ -148,7 +171,8 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       gated_in_a_row_ = 0;
     }
   }
-  cycles_without_readout_ = m ? 0 : cycles_without_readout_ + 1;
+  // An ego-gated measurement is not a lost train: the window stays.
+  cycles_without_readout_ = m || ego_gated ? 0 : cycles_without_readout_ + 1;
   filter_->update(pair->capture_tick, m);
   log_.measurement_W = m;
   if (m) ++measurements_;
@@ -158,7 +182,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     log_.estimate_p_W = est.p_W;
     log_.estimate_v_W = est.v_W;
   }
-  if (measurements_ < kHostWarmupMeasurements) return std::nullopt;
+  if (measurements_ < c_.warmup_measurements) return std::nullopt;
   const tracking::FilterOutput out = filter_->predict(
       pair->capture_tick + core::seconds_to_ticks(c_.control.trajectory.host_horizon_s));
   if (!out.initialised) return std::nullopt;
@@ -171,7 +195,8 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     // The train runs on the table: its height does not change, so the packet carries the
     // filtered height at capture and no vertical speed — extrapolating a noisy vz over the
     // horizon moved the hover by ±10 cm with rendered measurements.
-    p.p_W.z() = est.p_W.z();
+    // With altitude_from_track the height is the track's rail top, known from the setup.
+    p.p_W.z() = c_.altitude_from_track ? c_.world.track.centre_W.z() : est.p_W.z();
     p.v_W.z() = 0.0;
   }
   p.heading_rad = out.heading_rad;

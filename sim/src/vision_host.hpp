@@ -52,6 +52,7 @@ class VisionHost {
   std::uint64_t frames_dropped() const { return frames_dropped_; }
   std::uint64_t gated() const { return gated_; }
   std::uint64_t reacquisitions() const { return reacquisitions_; }
+  std::uint64_t ego_gated() const { return ego_gated_; }
   const core::StereoRig& rig() const { return rig_; }
   /// kRender: the source (its frames for the video); null in the model mode.
   const RenderCentroidSource* render_source() const { return source_.get(); }
@@ -70,6 +71,9 @@ class VisionHost {
   int cycles_without_readout_ = 0;                // kRender: back to the whole image after
                                                   // kLostCycles without both centroids
   std::vector<CentroidPair> delay_;               // kModel: ring of latency + 1 captures
+  std::vector<core::Vec3> tool_ring_;             // kRender: the tool per cycle (ego gate)
+  std::int64_t cycles_ = 0;
+  std::uint64_t ego_gated_ = 0;
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone

@@ -116,7 +116,16 @@ TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
   // RMS stays under 18 mm per axis.
   constexpr double kMaxExtraBiasMm = 20.0;  // |bias(follow) − bias(parked)| per axis
   constexpr double kMaxRmsMm = 25.0;        // per axis, follow
+  // The narrow window without the rendered mask (the tables of docs/render_vision.md): with the
+  // arm following the *true* train it is the more accurate one; the rendered mask (default)
+  // measured RMS 53 / 26 / 28 mm here, but in the closed loop, where the arm follows the
+  // prediction, it is the one that does not feed the prediction back.
   EvalConfig cfg;
+  cfg.vision.ego_render = false;
+  cfg.vision.arm_mask = ArmMask::kAcquisition;
+  cfg.vision.window_radius_m = 0.07;
+  cfg.vision.window_half_length_m = 0.09;
+  cfg.vision.min_pixels = 6;
   cfg.speed_mps = 0.2;
   // More than one lap (1.54 m): the error depends on where on the oval the train is (which
   // sides the cameras see, where the shadows fall), so shorter runs compare different parts
@@ -135,19 +144,63 @@ TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
 
 TEST(RenderVisionArmMask, WithoutAWindowTheMaskKeepsTheFollowingGripperOut) {
   // Acquisition (no prediction, the whole image): unmasked, the following gripper pulls the
-  // point ~0.2 m up (measured +217 mm at 20 cm/s); masked it stays within ~40 mm vertically
-  // (measured −36 mm; what is left is the arm's shadow and the upper arm's edges).
+  // point ~0.2 m up (measured +217 mm at 20 cm/s); the capsule mask keeps it within ~40 mm
+  // vertically (measured −36 mm; what is left is the arm's shadow and the upper arm's edges).
   EvalConfig cfg;
   cfg.speed_mps = 0.2;
   cfg.cycles = 300;
   cfg.arm = ArmMotion::kFollow;
   cfg.prediction_offset_m.reset();
-  const EvalResult masked = testing::evaluate(cfg);  // default: masked while acquiring
+  cfg.vision.ego_render = false;
+  cfg.vision.arm_mask = ArmMask::kAcquisition;
+  cfg.vision.window_radius_m = 0.07;
+  cfg.vision.window_half_length_m = 0.09;
+  cfg.vision.min_pixels = 6;
+  const EvalResult masked = testing::evaluate(cfg);
   cfg.vision.arm_mask = ArmMask::kNever;
   const EvalResult unmasked = testing::evaluate(cfg);
   EXPECT_GT(unmasked.bias_mm.z(), 100.0);
   EXPECT_LT(std::abs(masked.bias_mm.z()), 60.0);
   EXPECT_LT(masked.rms_mm.norm(), 0.5 * unmasked.rms_mm.norm());
+}
+
+TEST(RenderVisionEgoMask, TheRenderedMaskKeepsTheFollowingArmAndItsShadowOut) {
+  // The default: the host's train-less rendering drops what the arm and its shadow change.
+  // Acquiring (the whole image) with the gripper following: without it the point is pulled
+  // ~0.2 m up; with it the error is about the parked arm's.
+  EvalConfig cfg;
+  cfg.speed_mps = 0.2;
+  cfg.cycles = 300;
+  cfg.arm = ArmMotion::kFollow;
+  cfg.prediction_offset_m.reset();
+  const EvalResult ego = testing::evaluate(cfg);
+  cfg.vision.ego_render = false;
+  const EvalResult none = testing::evaluate(cfg);
+  EXPECT_GT(none.bias_mm.z(), 100.0);
+  EXPECT_GE(ego.valid_fraction(), 0.9);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(ego.bias_mm[i]), 35.0) << "axis " << i;
+  EXPECT_LT(ego.rms_mm.norm(), 0.4 * none.rms_mm.norm());
+}
+
+TEST(RenderVisionEgoMask, AStillArmDropsNothing) {
+  // The arm parked: its train-less image does not change, so the mask keeps every pixel and
+  // the centroids are bit for bit those without it.
+  EvalConfig cfg;
+  cfg.speed_mps = 0.2;
+  cfg.cycles = 60;
+  cfg.arm = ArmMotion::kParked;
+  const EvalResult ego = testing::evaluate(cfg);
+  cfg.vision.ego_render = false;
+  const EvalResult none = testing::evaluate(cfg);
+  ASSERT_EQ(ego.rows.size(), none.rows.size());
+  for (std::size_t i = 0; i < ego.rows.size(); ++i)
+    for (std::size_t c = 0; c < 2; ++c) {
+      ASSERT_EQ(ego.rows[i].uv[c].has_value(), none.rows[i].uv[c].has_value());
+      if (ego.rows[i].uv[c]) {
+        EXPECT_EQ(*ego.rows[i].uv[c], *none.rows[i].uv[c]);
+      }
+      EXPECT_EQ(ego.rows[i].pixels[c], none.rows[i].pixels[c]);
+    }
 }
 
 TEST(RenderVisionDeterminism, TwoSourcesGiveIdenticalCentroidsForTheSameInputs) {
@@ -231,6 +284,9 @@ TEST(RenderVisionParamsTest, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_EQ(bad([](auto& p) { p.window_radius_m = 3; }), "window_radius_m");
   EXPECT_EQ(bad([](auto& p) { p.window_half_length_m = -1; }), "window_half_length_m");
   EXPECT_EQ(bad([](auto& p) { p.min_pixels = 0; }), "min_pixels");
+  EXPECT_EQ(bad([](auto& p) { p.ego_threshold_grey = 300; }), "ego_threshold_grey");
+  EXPECT_EQ(bad([](auto& p) { p.ego_dilate_px = -1; }), "ego_dilate_px");
+  EXPECT_EQ(bad([](auto& p) { p.shadow_band_px = -1; }), "shadow_band_px");
 }
 
 class RenderVisionYaml : public ::testing::Test {
@@ -271,6 +327,10 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
             "  backend: scalar\n"
             "  arm_mask: always\n"
             "  shadow_mask: true\n"
+            "  shadow_band_px: 4\n"
+            "  ego_render: false\n"
+            "  ego_threshold_grey: 20\n"
+            "  ego_dilate_px: 2\n"
             "  mask_margin_m: 0.02\n"
             "  mask_margin_px: 2\n"
             "  window_radius_m: 0\n"
@@ -289,7 +349,11 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
   EXPECT_EQ(p.pipe.it_floor, 4);
   EXPECT_EQ(p.backend, pipe_emu::BackendKind::kScalar);
   EXPECT_EQ(p.arm_mask, ArmMask::kAlways);
-  EXPECT_TRUE(p.shadow_mask);
+  EXPECT_EQ(p.shadow_mask, ShadowMask::kFull);
+  EXPECT_EQ(p.shadow_band_px, 4.0);
+  EXPECT_FALSE(p.ego_render);
+  EXPECT_EQ(p.ego_threshold_grey, 20);
+  EXPECT_EQ(p.ego_dilate_px, 2);
   EXPECT_EQ(p.mask_margin_m, 0.02);
   EXPECT_EQ(p.mask_margin_px, 2.0);
   EXPECT_EQ(p.window_radius_m, 0.0);

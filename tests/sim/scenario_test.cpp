@@ -88,6 +88,40 @@ TEST(SimScenario, OverrideErrorsNameTheKey) {
   EXPECT_NE(error_of("default", {"sim.seed.x=1"}).find("parents are mappings"), std::string::npos);
 }
 
+TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
+  // Defaults (scenarios/default.yaml): the filtered height in the packets, 30 warm-up
+  // measurements, no ego-motion gate, the paper's hover straight above the train.
+  const SimScenario d = load_sim_scenario("default");
+  EXPECT_FALSE(d.run.altitude_from_track);
+  EXPECT_EQ(d.run.warmup_measurements, 30);
+  EXPECT_EQ(d.run.ego_gate_mps, 0.0);
+  EXPECT_EQ(d.run.control.grasp.hover_along_m, 0.0);
+  EXPECT_EQ(d.run.control.grasp.hover_cross_m, 0.0);
+  EXPECT_TRUE(d.run.render_vision.ego_render);
+  const SimScenario s = load_sim_scenario(
+      "default", {"sim.altitude=track", "sim.warmup_measurements=45", "sim.ego_gate_mps=0.1",
+                  "control.grasp.hover_along_m=-0.2", "control.grasp.hover_cross_m=0.05",
+                  "vision.ego_render=false", "vision.shadow_mask=edges"});
+  EXPECT_TRUE(s.run.altitude_from_track);
+  EXPECT_EQ(s.run.warmup_measurements, 45);
+  EXPECT_DOUBLE_EQ(s.run.ego_gate_mps, 0.1);
+  EXPECT_DOUBLE_EQ(s.run.control.grasp.hover_along_m, -0.2);
+  EXPECT_DOUBLE_EQ(s.run.control.grasp.hover_cross_m, 0.05);
+  EXPECT_FALSE(s.run.render_vision.ego_render);
+  EXPECT_EQ(s.run.render_vision.shadow_mask, ShadowMask::kEdges);
+  EXPECT_NE(error_of("default", {"sim.altitude=sky"}).find("sim.altitude"), std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.warmup_measurements=0"}).find("sim.warmup_measurements"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.ego_gate_mps=-1"}).find("sim.ego_gate_mps"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"control.grasp.hover_along_m=0.9"}).find("hover_along_m"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"vision.shadow_mask=maybe"}).find("vision.shadow_mask"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"vision.ego_dilate_px=99"}).find("vision.ego_dilate_px"),
+            std::string::npos);
+}
+
 TEST_F(SimScenarioFile, UnknownSectionsAndKeysAreErrorsWithTheFile) {
   const std::string f = write("sim:\n  pixel_noise: 1\n");
   const std::string e = error_of(f, {});

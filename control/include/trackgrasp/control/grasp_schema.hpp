@@ -73,7 +73,14 @@ double drive_profile_r(DriveProfile profile, double s);
 
 /// Every threshold, duration and height of the schema, with its default, in one place.
 struct GraspSchemaParams {
-  double safety_height_m = 0.08;     // TRACK hovers this high above the grasp point; (0, 0.5]
+  double safety_height_m = 0.08;  // TRACK hovers this high above the grasp point; (0, 0.5]
+  // TRACK's hover offset from above the grasp point in the object frame O: along the predicted
+  // heading (negative: behind the train) and across it (positive: to the left); [−0.5, 0.5] m.
+  // 0, 0: the paper's hover straight above. Behind the train keeps the gripper out of the
+  // cameras' search window while tracking (docs/render_vision.md); INTERCEPT's straight Drive
+  // from the hover to G then comes in along the track with the fingers straddling the train.
+  double hover_along_m = 0.0;
+  double hover_cross_m = 0.0;
   double grasp_height_m = 0.03;      // G above the rail top: half the 0.06 m train; [0, 0.2]
   double stable_residual_m = 0.005;  // a step is stable when residual < this; (0, 0.1]
   int stable_steps = 25;             // consecutive stable steps before INTERCEPT (25·20 ms =

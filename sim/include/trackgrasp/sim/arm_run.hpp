@@ -95,6 +95,19 @@ struct ArmRunConfig {
   // filter's prediction, m; 0: none) and the altitude held (the train runs on the table).
   double gate_m = 0.05;
   bool hold_altitude = true;
+  /// With hold_altitude and true: the packets' height is the track's rail top (world.track.centre_W
+  /// z, known from the setup: the train runs on the flat track) instead of the filtered height. The
+  /// rendered centroids triangulate 13–30 mm below the train's centre (its shadow, the masked
+  /// gripper over its top), which put the jaws into the table (docs/render_vision.md).
+  bool altitude_from_track = false;
+  /// The host sends no packet before its filter has this many measurements (the arm holds
+  /// its start pose meanwhile, so a rendered warm-up is free of the arm's motion); [1, 6000].
+  int warmup_measurements = 30;
+  /// kRender ego-motion gate: a measurement whose frames were captured while the tool moved
+  /// faster than this relative to the filter's train (3-D, m/s) is not given to the filter —
+  /// the arm swinging to the hover or descending smears motion energy the mask cannot hold;
+  /// 0: none. The filter coasts meanwhile.
+  double ego_gate_mps = 0.0;
   render::RenderParams render;  // the renderer (the render mode, --video, --view)
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)

@@ -88,6 +88,13 @@ struct StereoCentroids {
 /// When the ego-motion mask is applied (RenderVisionParams::arm_mask).
 enum class ArmMask { kNever, kAcquisition, kAlways };
 
+/// What of the arm's shadow on the table the ego-motion mask drops (RenderVisionParams::
+/// shadow_mask): kOff nothing; kFull the whole shadow (the train standing in it goes too);
+/// kEdges only a band along the shadow's outline — a moving shadow is motion energy only where
+/// its outline sweeps over the table (its inside is still, darkened table), so the train inside
+/// the shadow is kept.
+enum class ShadowMask { kOff, kFull, kEdges };
+
 /// The render mode's vision parameters. Defaults: default_render_vision_params(), chosen and
 /// measured in docs/render_vision.md. Scenario section `vision:` (read_render_vision_params).
 struct RenderVisionParams {
@@ -104,16 +111,33 @@ struct RenderVisionParams {
   /// but floods the whole image (docs/render_vision.md).
   render::SensorParams sensor;
   /// Ego-motion mask: drop the arm's and gripper's silhouettes (capsules) before the
-  /// histograms. Default kAcquisition: only when cycle() has no prediction (no search window),
-  /// where it is decisive (the following gripper otherwise pulls the point ~0.2 m up); inside
-  /// the narrow track-aligned window the arm is mostly outside already, and the finger
-  /// capsules would drop the train's top (measured: RMS 40 mm masked vs 24 mm unmasked while
-  /// following at 20 cm/s; docs/render_vision.md).
+  /// histograms. default_render_vision_params(): kNever (ego_render replaces it). kAcquisition:
+  /// only when cycle() has no prediction (no search window), where it is decisive (the following
+  /// gripper otherwise pulls the point ~0.2 m up); inside the narrow track-aligned window the arm
+  /// is mostly outside already, and the finger capsules would drop the train's top (measured: RMS
+  /// 40 mm masked vs 24 mm unmasked while following at 20 cm/s; docs/render_vision.md).
   ArmMask arm_mask = ArmMask::kAcquisition;
   /// Also drop the arm's and gripper's shadow on the table (the light's projection of the
-  /// same capsules onto the table plane). Off: in the default scene the shadow falls on and
-  /// around the train, so this drops the train too.
-  bool shadow_mask = false;
+  /// same capsules onto the table plane), with the arm mask. kFull drops the whole shadow: in
+  /// the default scene it falls on and around the train, so that drops the train too. kEdges
+  /// (default) drops only the band of ± shadow_band_px around the shadow's outline (the
+  /// outline of the union of the capsules' shadows, between the coarse shadow prisms' inner and
+  /// outer radius), where a moving shadow makes motion energy.
+  ShadowMask shadow_mask = ShadowMask::kEdges;
+  /// Half width of the kEdges band, pixels (the 5x5 smoothing spreads an edge by 2 px, the
+  /// outline moves ~1 px per two frames).
+  double shadow_band_px = 3.0;
+  /// Rendered ego-motion mask: the host renders its own model of the scene without the train
+  /// (the static table and track, the arm at its known q, the arm's shadow) for every frame and
+  /// drops the pixels where that image's difference between the measurement's two frames,
+  /// smoothed like the PIPE's (5x5 binomial), reaches ego_threshold_grey (the PIPE's it_floor
+  /// is 3), grown by ego_dilate_px (the 3x3 gradient and the capture of the real frames). The
+  /// changes of the arm-only image are exactly the arm's and its shadow's motion energy: the
+  /// gripper following the prediction no longer pulls the centroid toward it
+  /// (docs/render_vision.md). Costs a second render per cycle.
+  bool ego_render = true;
+  int ego_threshold_grey = 3;
+  int ego_dilate_px = 3;
   /// Added to every capsule's radius, metres (covers the coarse model and the lag of the
   /// measured pose behind the drawn one).
   double mask_margin_m = 0.0;
@@ -146,8 +170,12 @@ RenderVisionParams default_render_vision_params();
 ///     pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
 ///            gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
 ///     backend: fused         # scalar | simd | fused
-///     arm_mask: acquisition  # never | acquisition (no prediction given) | always
-///     shadow_mask: false
+///     arm_mask: always       # never | acquisition (no prediction given) | always
+///     shadow_mask: edges    # off (false) | full (true) | edges
+///     shadow_band_px: 3
+///     ego_render: true       # the rendered ego-motion mask
+///     ego_threshold_grey: 3
+///     ego_dilate_px: 3
 ///     mask_margin_m: 0
 ///     mask_margin_px: 1
 ///     window_radius_m: 0.07  # 0: no window
@@ -202,6 +230,9 @@ class RenderCentroidSource {
   // The arm of the last three frames (slot = call mod 3) and, per camera, the keep mask of
   // the measurement computed this cycle.
   std::array<world::ArmState, 3> arms_;
+  // ego_render: the train-less frames of the last three cycles (slot = call mod 3), per camera.
+  std::array<std::array<core::Plane<std::uint8_t>, 2>, 3> ego_;
+  core::Plane<std::int32_t> ego_tmp_;  // the horizontally smoothed difference
   std::array<core::Plane<std::uint8_t>, 2> keep_;
   core::Ticks first_tick_ = 0;
   std::int64_t calls_ = 0;
