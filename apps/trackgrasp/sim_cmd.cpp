@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -18,6 +19,7 @@ struct SimFlags {
   std::string scenario = "default", out;
   std::vector<std::string> sets;
   bool video = false, view = false;
+  std::string dump, dump_cycles = "30:32";
 };
 
 void run(const SimFlags& f) {
@@ -29,6 +31,15 @@ void run(const SimFlags& f) {
     s.run.video_path = std::filesystem::path(f.out) / "video.avi";
   }
   s.run.view = f.view;
+  if (!f.dump.empty()) {
+    if (s.run.vision != sim::HostVision::kRender)
+      throw core::Error("--dump", f.dump,
+                        "the render mode (--set mode=render): only it has a PIPE");
+    const Range r = parse_range(f.dump_cycles, "--dump-cycles");
+    s.run.dump_dir = f.dump;
+    s.run.dump_first_cycle = r.first;
+    s.run.dump_last_cycle = r.last;
+  }
   const sim::ArmRunResult r = sim::run_arm(s.run);
   const auto pngs = sim::write_arm_run(r, f.out);
   {
@@ -53,6 +64,9 @@ void run(const SimFlags& f) {
   std::fputs(sim::run_report(r, s.run.duration_s).c_str(), stdout);
   std::printf("wrote %s (summary.json, timeseries.csv, transitions.csv, timing.json)\n",
               f.out.c_str());
+  if (r.summary.dumped_cycles > 0)
+    std::printf("dumped the PIPE stages of %lld measurement(s) into %s\n",
+                static_cast<long long>(r.summary.dumped_cycles), f.dump.c_str());
   if (pngs.empty())
     std::fprintf(stderr, "sim: gnuplot not found or failed: scripts written, PNGs not\n");
   else
@@ -93,6 +107,11 @@ void add_sim_command(CLI::App& app) {
   cmd->add_flag("--view", f->view,
                 "A live window (OpenCV highgui): both views and the XY plot, refreshed every "
                 "500 ms of sim time; needs a display (xvfb-run -a works)");
+  cmd->add_option("--dump", f->dump,
+                  "Render mode: PIPE stage dumps (docs/stage_dumps.md) into this folder");
+  cmd->add_option("--dump-cycles", f->dump_cycles,
+                  "A:B: the measurements whose oldest frame was captured at cycles A..B")
+      ->capture_default_str();
   cmd->callback([f] { run(*f); });
 }
 

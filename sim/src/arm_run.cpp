@@ -464,6 +464,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     sum.outliers = vision->outliers();
     sum.frames_dropped = vision->frames_dropped();
     sum.measurements_gated = vision->gated();
+    if (vision->render_source()) sum.dumped_cycles = vision->render_source()->dumped_cycles();
     sum.reacquisitions = vision->reacquisitions();
   }
   const control::SerialLink& l = link.unsafe_link();

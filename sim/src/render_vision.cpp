@@ -10,6 +10,7 @@
 
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
+#include "trackgrasp/pipe_emu/stage_dump.hpp"
 
 namespace trackgrasp::sim {
 namespace {
@@ -390,7 +391,16 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
                                                                     frames_[1].cview()};
   const std::array<core::ConstImageView<std::uint8_t>, 2> keep = {keep_[0].cview(),
                                                                   keep_[1].cview()};
-  const auto out = pipe_->step(frames, {}, keep);
+  // The measurement computed this step has I0 = the frame of call calls_ − 2.
+  const bool dump_now = dump_ && calls_ - 2 >= dump_first_ && calls_ - 2 <= dump_last_;
+  const auto out = pipe_->step(
+      frames,
+      dump_now ? std::span<pipe_emu::StageImages>(stages_) : std::span<pipe_emu::StageImages>{},
+      keep);
+  if (dump_now && pipe_->computed_cycle_captured() >= 0) {
+    dump_->write(pipe_->computed_cycle_captured(), stages_);
+    ++dumped_;
+  }
   ++calls_;
   if (out.size() != 2) return std::nullopt;
 
@@ -537,6 +547,19 @@ RenderVisionParams load_render_vision_params(const std::filesystem::path& scenar
   RenderVisionParams p = default_render_vision_params();
   read_render_vision_params(r, r.section(r.load(), "vision"), p);
   return p;
+}
+
+void RenderCentroidSource::set_stage_dump(const std::filesystem::path& dir, std::int64_t first,
+                                          std::int64_t last) {
+  if (first < 0 || last < first)
+    throw core::Error("--dump-cycles", std::to_string(first) + ":" + std::to_string(last),
+                      "A:B with 0 <= A <= B");
+  dump_ = std::make_unique<pipe_emu::StageDumpWriter>(dir, vision_.pipe, pipe_->width(),
+                                                      pipe_->height(), 2);
+  stages_.clear();
+  for (int c = 0; c < 2; ++c) stages_.emplace_back(vision_.pipe, pipe_->width(), pipe_->height());
+  dump_first_ = first;
+  dump_last_ = last;
 }
 
 }  // namespace trackgrasp::sim

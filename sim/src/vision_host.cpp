@@ -31,8 +31,11 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       tool_ring_(static_cast<std::size_t>(c.latency_cycles) + 64, Vec3::Zero()),
       rng_(c.seed ^ 0x9e3779b97f4a7c15ULL),
       fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {
-  if (c.vision == HostVision::kRender)
+  if (c.vision == HostVision::kRender) {
     source_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, c.render_vision);
+    if (!c.dump_dir.empty())
+      source_->set_stage_dump(c.dump_dir, c.dump_first_cycle, c.dump_last_cycle);
+  }
 }
 
 std::optional<CentroidPair> VisionHost::rendered_centroids(Ticks t, const world::WorldState& now) {

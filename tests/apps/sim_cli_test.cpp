@@ -89,5 +89,26 @@ TEST(SimCli, ViewNeedsADisplayAndRunsUnderXvfb) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SimCli, RenderModeDumpsThePipeStagesOfTheCyclesAsked) {
+  const auto dir = testing::make_scratch_dir("sim_cli_dump");
+  const auto r = run_command({TRACKGRASP_CLI, "sim", "--set", "mode=render", "--set",
+                              "duration=0.8", "--dump", (dir / "dump").string(), "--dump-cycles",
+                              "30:31", "--out", (dir / "run").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("mode render"), std::string::npos) << r.out;
+  for (const char* c : {"cycle_000030", "cycle_000031"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "dump" / c / "contact_sheet.png")) << c;
+    EXPECT_TRUE(std::filesystem::exists(dir / "dump" / c / "cam1_histograms.csv")) << c;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "dump" / "cycle_000032"));
+  // The model mode has no PIPE: refused before anything is written.
+  const auto m = run_command(
+      {TRACKGRASP_CLI, "sim", "--dump", (dir / "d2").string(), "--out", (dir / "run2").string()});
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE(m.err.find("render mode"), std::string::npos) << m.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run2"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace trackgrasp

@@ -112,6 +112,9 @@ struct ArmRunConfig {
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
   bool view = false;                 // a live highgui window (needs a display)
+  // kRender: PIPE stage dumps of the measurements captured at vision cycles [first, last].
+  std::filesystem::path dump_dir;
+  std::int64_t dump_first_cycle = 0, dump_last_cycle = 4;
   /// The start pose's q6: true, the jaw-across equivalent with the most room in the direction
   /// the train turns the jaws (q6 near its top for a train going forwards); false, the one
   /// nearest mid-range (the first choice, which reached the limit during the first grasps).
@@ -183,7 +186,8 @@ struct ArmSummary {
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
-  SafetyCounts safety;  // invariants after every servo step (safety.hpp)
+  SafetyCounts safety;             // invariants after every servo step (safety.hpp)
+  std::int64_t dumped_cycles = 0;  // kRender with a dump_dir
   double sim_over_wall = 0.0;
 };
 

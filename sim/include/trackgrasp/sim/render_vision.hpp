@@ -47,6 +47,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/core/geometry.hpp"
@@ -60,7 +61,8 @@
 
 namespace trackgrasp::pipe_emu {
 class PipeEmulator;
-}
+class StageDumpWriter;
+}  // namespace trackgrasp::pipe_emu
 
 namespace trackgrasp::sim {
 
@@ -213,6 +215,12 @@ class RenderCentroidSource {
   /// The keep mask handed to the PIPE this cycle (0 = dropped).
   core::ConstImageView<std::uint8_t> keep_mask(int camera) const;
   int latency_cycles() const;
+  /// `trackgrasp sim --dump DIR --dump-cycles A:B`: every stage of both cameras of the
+  /// measurements whose oldest frame was captured at vision cycles A..B (counted from the first
+  /// call), written by pipe_emu::StageDumpWriter into DIR/cycle_<NNNNNN>/ (docs/stage_dumps.md).
+  /// Throws core::Error("--dump", ...) when DIR cannot be created or A > B.
+  void set_stage_dump(const std::filesystem::path& dir, std::int64_t first, std::int64_t last);
+  std::int64_t dumped_cycles() const { return dumped_; }
   const RenderVisionParams& params() const { return vision_; }
   const render::Renderer& renderer() const { return *renderer_; }
 
@@ -226,6 +234,10 @@ class RenderCentroidSource {
   RenderVisionParams vision_;
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<pipe_emu::PipeEmulator> pipe_;
+  // Stage dumps (set_stage_dump): the measurements whose I0 was captured in [first, last].
+  std::unique_ptr<pipe_emu::StageDumpWriter> dump_;
+  std::vector<pipe_emu::StageImages> stages_;
+  std::int64_t dump_first_ = 0, dump_last_ = -1, dumped_ = 0;
   std::array<core::Plane<std::uint8_t>, 2> frames_;
   // The arm of the last three frames (slot = call mod 3) and, per camera, the keep mask of
   // the measurement computed this cycle.
