@@ -12,6 +12,16 @@ if(TRACKGRASP_SANITIZE)
   add_compile_options(-fsanitize=${TRACKGRASP_SANITIZE} -g -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${TRACKGRASP_SANITIZE})
 endif()
+# libFuzzer targets (fuzz/): clang only. The project's libraries get the coverage
+# instrumentation libFuzzer needs (-fsanitize=fuzzer-no-link, trackgrasp_module); the fuzz
+# binaries link libFuzzer's main. scripts/sanitize.sh builds them together with the test
+# suites under ASan + UBSan (-DTRACKGRASP_SANITIZE=address,undefined).
+option(TRACKGRASP_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(TRACKGRASP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "TRACKGRASP_FUZZ=ON needs clang (libFuzzer), but the C++ compiler is "
+                      "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}. Configure with "
+                      "-DCMAKE_CXX_COMPILER=clang++ (see scripts/sanitize.sh).")
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -50,6 +60,9 @@ if(BUILD_BENCHMARKS)
 endif()
 add_subdirectory(bench)
 add_subdirectory(apps/trackgrasp)
+if(TRACKGRASP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(BUILD_TESTING)
   enable_testing()

@@ -26,6 +26,10 @@ function(trackgrasp_module_tests module)
       add_executable(${exe} ${${kind}})
       target_link_libraries(${exe} PRIVATE trackgrasp_test_support ${T_DEPS} GTest::gtest_main)
       target_include_directories(${exe} PRIVATE ${T_INCLUDES})
+      # Inputs that once crashed a fuzz target (fuzz/regressions/<target>/): each module's tests
+      # feed them to the reader again.
+      target_compile_definitions(${exe} PRIVATE
+                                 TRACKGRASP_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/fuzz/regressions")
       trackgrasp_warnings(${exe})
       # One label per test: gtest_discover_tests (CMake 3.25) splits a list-valued property into
       # separate arguments, so "quick;core" would not survive. Select a module with -R instead.

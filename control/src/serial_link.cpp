@@ -67,6 +67,9 @@ DecodeStatus decode_packet(std::span<const std::uint8_t> bytes, SetpointPacket& 
   for (int i = 0; i < 3; ++i) p.v_W[i] = get<float>(at);
   p.heading_rad = get<float>(at);
   p.curvature_1pm = get<float>(at);
+  if (!p.p_W.allFinite() || !p.v_W.allFinite() || !std::isfinite(p.heading_rad) ||
+      !std::isfinite(p.curvature_1pm))
+    return DecodeStatus::kNonFinite;
   out = p;
   return DecodeStatus::kOk;
 }

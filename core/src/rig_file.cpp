@@ -49,8 +49,9 @@ void check_intrinsics(const PinholeCamera& cam, const std::string& file, int i) 
 void check_rig(const StereoRig& rig, const std::string& file) {
   const PinholeCamera& c0 = rig.cameras[0];
   const PinholeCamera& c1 = rig.cameras[1];
-  if (c0.width <= 0 || c0.height <= 0)
-    throw Error(file, "image_width", "the image size must be positive");
+  if (c0.width <= 0 || c0.height <= 0 || c0.width > kMaxImageSide || c0.height > kMaxImageSide)
+    throw Error(file, "image_width",
+                "the image size must be 1.." + std::to_string(kMaxImageSide) + " pixels a side");
   if (c1.width != c0.width || c1.height != c0.height)
     throw Error(file, "image_width",
                 "both cameras must share one image size (as cv::stereoCalibrate assumes)");
@@ -78,10 +79,12 @@ cv::FileNode require_key(const cv::FileStorage& fs, const std::string& file, con
   return n;
 }
 
-int read_positive_int(const cv::FileStorage& fs, const std::string& file, const char* key) {
+/// An image side in pixels, 1..kMaxImageSide (a size anything downstream allocates from).
+int read_image_side(const cv::FileStorage& fs, const std::string& file, const char* key) {
   const cv::FileNode n = require_key(fs, file, key);
-  if (!n.isInt() || static_cast<int>(n) <= 0)
-    throw Error(file, key, "expected a positive whole number of pixels");
+  if (!n.isInt() || static_cast<int>(n) <= 0 || static_cast<int>(n) > kMaxImageSide)
+    throw Error(file, key,
+                "expected a whole number of pixels in 1.." + std::to_string(kMaxImageSide));
   return static_cast<int>(n);
 }
 
@@ -93,6 +96,25 @@ Eigen::MatrixXd read_matrix(const cv::FileStorage& fs, const std::string& file, 
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
   const std::string expected = "expected a " + shape + " opencv-matrix of doubles";
   if (!n.isMap() || n["data"].empty()) throw Error(file, key, expected);
+  // The header is checked before OpenCV allocates rows x cols x channels from it: `n >> m`
+  // trusts rows, cols and dt, and a fuzzed "rows: ;" once asked it for 48 GB
+  // (fuzz/regressions/fuzz_rig/).
+  const cv::FileNode n_rows = n["rows"], n_cols = n["cols"], n_dt = n["dt"], n_data = n["data"];
+  if (!n_rows.isInt() || !n_cols.isInt() || !n_dt.isString() || !n_data.isSeq())
+    throw Error(file, key, expected + " (rows, cols: whole numbers; dt; data: a list)");
+  const int file_rows = static_cast<int>(n_rows);
+  const int file_cols = static_cast<int>(n_cols);
+  const bool straight_header = file_rows == rows && file_cols == cols;
+  const bool transposed_header = either_orientation && file_rows == cols && file_cols == rows;
+  if (!straight_header && !transposed_header)
+    throw Error(
+        file, key,
+        expected + ", found " + std::to_string(file_rows) + "x" + std::to_string(file_cols));
+  const std::string dt = static_cast<std::string>(n_dt);
+  if (dt != "d" && dt != "f")
+    throw Error(file, key, expected + " (dt: d), found dt: " + one_line(dt.substr(0, 16)));
+  if (n_data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
+    throw Error(file, key, expected + ", data has " + std::to_string(n_data.size()) + " elements");
   cv::Mat m;
   try {
     n >> m;
@@ -174,26 +196,16 @@ void write_rig(const std::filesystem::path& path, const StereoRig& rig) {
   write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
-StereoRig read_rig(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(file, "", "no such rig file");
-  if (std::filesystem::is_directory(path, ec))
-    throw Error(file, "", "is a folder, expected a rig file");
-  if (std::filesystem::file_size(path, ec) == 0 && !ec)
-    throw Error(file, "", "empty file, expected a rig");
-  cv::FileStorage fs;
+namespace {
+
+/// Every key of an opened rig file (read_rig and read_rig_text share it).
+StereoRig rig_from_storage(const cv::FileStorage& fs, const std::string& file) {
   const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
-  try {
-    if (!fs.open(file, cv::FileStorage::READ)) throw Error(file, "", not_storage);
-  } catch (const cv::Exception& e) {
-    throw Error(file, "", not_storage + ": " + one_line(e.err));
-  }
   if (!fs.root().isMap()) throw Error(file, "", not_storage);
 
   StereoRig rig;
-  const int width = read_positive_int(fs, file, "image_width");
-  const int height = read_positive_int(fs, file, "image_height");
+  const int width = read_image_side(fs, file, "image_width");
+  const int height = read_image_side(fs, file, "image_height");
   for (int i = 0; i < 2; ++i) {
     PinholeCamera& cam = rig.cameras[static_cast<std::size_t>(i)];
     cam.width = width;
@@ -224,6 +236,51 @@ StereoRig read_rig(const std::filesystem::path& path) {
                 "disagrees with X_WC1/X_WC2 by " + num(dT) + " m (tolerance " +
                     num(kRigConsistencyTolerance) + " m)");
   return rig;
+}
+
+}  // namespace
+
+StereoRig read_rig(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(file, "", "no such rig file");
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(file, "", "is a folder, expected a rig file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(file, "", "not a regular file, expected a rig file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw Error(file, "", "cannot read its size: " + ec.message());
+  if (size == 0) throw Error(file, "", "empty file, expected a rig");
+  if (size > kMaxRigFileBytes)
+    throw Error(file, "",
+                "a rig file is a few kB; this one has " + std::to_string(size) + " bytes (limit " +
+                    std::to_string(kMaxRigFileBytes) + ")");
+  cv::FileStorage fs;
+  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
+  try {
+    if (!fs.open(file, cv::FileStorage::READ)) throw Error(file, "", not_storage);
+  } catch (const cv::Exception& e) {
+    throw Error(file, "", not_storage + ": " + one_line(e.err));
+  }
+  return rig_from_storage(fs, file);
+}
+
+StereoRig read_rig_text(const std::string& text, const std::string& source) {
+  if (text.empty()) throw Error(source, "", "empty text, expected a rig");
+  if (text.size() > kMaxRigFileBytes)
+    throw Error(source, "",
+                "a rig file is a few kB; this one has " + std::to_string(text.size()) +
+                    " bytes (limit " + std::to_string(kMaxRigFileBytes) + ")");
+  cv::FileStorage fs;
+  const std::string not_storage = "not an OpenCV FileStorage text (expected the YAML rig format)";
+  try {
+    if (!fs.open(text,
+                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+      throw Error(source, "", not_storage);
+  } catch (const cv::Exception& e) {
+    throw Error(source, "", not_storage + ": " + one_line(e.err));
+  }
+  return rig_from_storage(fs, source);
 }
 
 }  // namespace trackgrasp::core

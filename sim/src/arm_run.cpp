@@ -57,7 +57,13 @@ control::SetpointPacket host_packet(const ArmRunConfig& c, const world::OvalTrac
   p.seq = seq;
   p.capture_tick = capture;
   p.p_W = w.train.X_WTrain.translation();
-  if (c.host_noise_m > 0.0) p.p_W += c.host_noise_m * Vec3(n(rng), n(rng), 0.0);
+  if (c.host_noise_m > 0.0) {
+    // Sequenced draws (y, then x: GCC's order of the former Vec3(n(rng), n(rng), 0)):
+    // argument evaluation order is unspecified, and clang's differs (vision_host.cpp).
+    const double ny = n(rng);
+    const double nx = n(rng);
+    p.p_W += c.host_noise_m * Vec3(nx, ny, 0.0);
+  }
   p.v_W = w.train.speed_mps * Vec3(std::cos(tp.heading_rad), std::sin(tp.heading_rad), 0.0);
   // Heading is the direction of motion: a train backing up moves along −tangent.
   p.heading_rad = w.train.speed_mps >= 0.0 ? tp.heading_rad : tp.heading_rad + std::numbers::pi;

@@ -152,7 +152,11 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
     if (!v.IsMap() && !v.IsNull()) r.fail("sim.filter_params", "a mapping NAME: number");
     if (v.IsMap())
       for (const auto& kv : v) {
-        const std::string name = kv.first.as<std::string>();
+        // A key that is a list or a mapping ({[theta]: 1}) has no string form: yaml-cpp's
+        // as<std::string> would throw its own exception, without the file (fuzz/regressions).
+        if (!kv.first.IsScalar())
+          r.fail("sim.filter_params", "plain NAME keys, got " + core::describe_yaml(kv.first));
+        const std::string name = kv.first.Scalar();
         c.filter_params[name] = r.number(kv.second, "sim.filter_params." + name);
       }
   }
@@ -198,12 +202,19 @@ SimScenario load_sim_scenario(const std::string& file_or_default,
   } else {
     root = YamlReader(file_or_default).load();  // errors: missing, unreadable, not YAML
   }
+  return load_sim_scenario_document(file_or_default, root, overrides);
+}
+
+SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML::Node root,
+                                       const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) apply_override(root, o);
   const YamlReader r(std::filesystem::path(file_or_default), root);
   if (root.IsDefined() && !root.IsNull()) {
     if (!root.IsMap()) r.fail("", "expected a mapping of sections (world:, sim:, ...)");
     for (const auto& kv : root) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        r.fail("", "plain section names (world:, sim:, ...), got " + core::describe_yaml(kv.first));
+      const std::string k = kv.first.Scalar();
       if (std::find(kSections.begin(), kSections.end(), k) == kSections.end()) {
         const std::string near = core::nearest_key(k, kSections);
         r.fail(k, "a section world, render, cameras, control or sim" +

@@ -41,7 +41,12 @@ std::optional<CentroidPair> VisionHost::model_centroids(Ticks t, const world::Wo
     const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(i)];
     core::Vec2 uv;
     if (cam.project(centre, uv, true)) {
-      uv += core::Vec2(n(rng_), n(rng_));
+      // Two statements, not Vec2(n(rng_), n(rng_)): the order in which function arguments are
+      // evaluated is unspecified (GCC right to left, clang left to right), so one seed gave
+      // two runs. The order kept is GCC's (v first), so existing results stay bit for bit.
+      const double dv = n(rng_);
+      const double du = n(rng_);
+      uv += core::Vec2(du, dv);
       if (uv.x() >= 0 && uv.y() >= 0 && uv.x() < cam.width && uv.y() < cam.height)
         cap.uv[static_cast<std::size_t>(i)] = uv;
     }

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "trackgrasp/core/error.hpp"
 
@@ -90,6 +93,47 @@ TEST(SerialLink, ReceiverRejectsOldAndRepeatedSequenceNumbersAcrossTheWrap) {
   EXPECT_TRUE(rx.accept(encode_packet(sample(2))));
   EXPECT_EQ(rx.rejected_out_of_order(), 2u);
   EXPECT_EQ(rx.latest().seq, 2);
+}
+
+// A CRC-valid packet can still carry NaN or infinity (a host bug, not line noise): the
+// receiver must never hand such a setpoint to the trajectory generator.
+TEST(SerialLink, PacketsWithNonFiniteNumbersAreRejectedAsCorrupt) {
+  PacketReceiver rx;
+  ASSERT_TRUE(rx.accept(encode_packet(sample(1))));
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity(), 1e39 /* inf as f32 */};
+  std::uint16_t seq = 2;
+  for (const double v : bad)
+    for (int field = 0; field < 8; ++field) {
+      SetpointPacket p = sample(seq++);
+      if (field < 3)
+        p.p_W[field] = v;
+      else if (field < 6)
+        p.v_W[field - 3] = v;
+      else if (field == 6)
+        p.heading_rad = v;
+      else
+        p.curvature_1pm = v;
+      SetpointPacket out;
+      EXPECT_EQ(decode_packet(encode_packet(p), out), DecodeStatus::kNonFinite)
+          << "field " << field << " = " << v;
+      EXPECT_FALSE(rx.accept(encode_packet(p)));
+    }
+  EXPECT_EQ(rx.rejected_corrupt(), 24u);
+  EXPECT_EQ(rx.latest().seq, 1);
+  EXPECT_TRUE(rx.latest().p_W.allFinite());
+}
+
+// Torn and oversized chunks (what fuzz/fuzz_packet feeds) are kWrongSize, never read past.
+TEST(SerialLink, DecodeRefusesEverySizeButTheOneOfAPacket) {
+  const PacketBytes good = encode_packet(sample(3));
+  std::vector<std::uint8_t> bytes(good.begin(), good.end());
+  bytes.resize(2 * kPacketBytes, 0);
+  for (std::size_t n = 0; n <= bytes.size(); ++n) {
+    SetpointPacket out;
+    const DecodeStatus s = decode_packet(std::span(bytes.data(), n), out);
+    EXPECT_EQ(s, n == kPacketBytes ? DecodeStatus::kOk : DecodeStatus::kWrongSize) << n;
+  }
 }
 
 TEST(SerialLink, BadParametersAreErrorsNamingTheField) {

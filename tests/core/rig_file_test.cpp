@@ -219,6 +219,73 @@ TEST_F(RigFile, ImageSizeThatIsNotAPositiveWholeNumberIsAnError) {
   expect_refused(write_entries(good_entries(), {}, "text"), "image_width");
 }
 
+TEST_F(RigFile, ImageSidesBeyondTheBoundAreErrorsOnReadingAndWriting) {
+  expect_refused(write_entries(good_entries(), {}, std::to_string(kMaxImageSide + 1)),
+                 "image_width");
+  StereoRig rig = sample_rig();
+  rig.cameras[0].width = rig.cameras[1].width = kMaxImageSide + 1;
+  EXPECT_THROW(write_rig(path("rig.yml"), rig), Error);
+  EXPECT_FALSE(std::filesystem::exists(path("rig.yml")));
+}
+
+// Found by fuzz/fuzz_rig: OpenCV's `node >> mat` allocates rows x cols from the header before
+// looking at the data, so "rows: ;" (read as a huge number) asked for 48 GB and aborted the
+// process. The header is now checked first; every shape, dt and count below is refused.
+TEST_F(RigFile, MatrixHeadersAreCheckedBeforeOpenCvAllocatesFromThem) {
+  write_rig(path("good.yml"), sample_rig());
+  const std::string good = testing::read_file_bytes(path("good.yml"));
+  const std::string header = "R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n";
+  const auto at = good.find(header);
+  ASSERT_NE(at, std::string::npos) << good;
+  for (const std::string bad :
+       {"R: !!opencv-matrix\n   rows: ;\n   cols: 3\n   dt: d\n",
+        "R: !!opencv-matrix\n   rows: 2000000000\n   cols: 2000000000\n   dt: d\n",
+        "R: !!opencv-matrix\n   rows: 3\n   cols: 3.5\n   dt: d\n",
+        "R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: u\n",
+        "R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: [d]\n",
+        "R: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n"}) {
+    SCOPED_TRACE(bad);
+    std::string text = good;
+    text.replace(at, header.size(), bad);
+    try {
+      read_rig_text(text, "edited.yml");
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.field(), "R") << e.what();
+    }
+  }
+}
+
+TEST_F(RigFile, EveryFuzzRegressionInputIsRefusedWithAnError) {
+  const auto inputs = testing::fuzz_regression_inputs("fuzz_rig");
+  EXPECT_FALSE(inputs.empty()) << "fuzz/regressions/fuzz_rig/ holds the inputs found so far";
+  for (const auto& file : inputs) {
+    SCOPED_TRACE(file.string());
+    EXPECT_THROW(read_rig_text(testing::read_file_bytes(file), file.string()), Error);
+    try {
+      read_rig(file);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.source(), file.string());
+      EXPECT_FALSE(e.field().empty()) << "names the matrix: " << e.what();
+    }
+  }
+}
+
+TEST_F(RigFile, TextReaderAgreesWithTheFileReader) {
+  write_rig(path("rig.yml"), sample_rig());
+  const StereoRig a = read_rig(path("rig.yml"));
+  const StereoRig b = read_rig_text(testing::read_file_bytes(path("rig.yml")), "rig.yml");
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.cameras[i].width, b.cameras[i].width);
+    EXPECT_EQ(a.cameras[i].fx, b.cameras[i].fx);
+    EXPECT_EQ(a.cameras[i].dist, b.cameras[i].dist);
+    EXPECT_TRUE(a.cameras[i].X_WC.matrix() == b.cameras[i].X_WC.matrix());
+  }
+  EXPECT_THROW(read_rig_text("", "empty.yml"), Error);
+  EXPECT_THROW(read_rig_text(std::string(kMaxRigFileBytes + 1, ' '), "big.yml"), Error);
+}
+
 TEST_F(RigFile, WrongMatrixShapesAreErrorsNamingTheKey) {
   expect_refused_with("K1", cv::Mat::eye(3, 4, CV_64F));
   expect_refused_with("D1", cv::Mat::zeros(1, 4, CV_64F));

@@ -129,6 +129,35 @@ TEST(SimScenario, EveryShippedScenarioLoads) {
   EXPECT_GE(n, 6);  // default, speed_10, speed_30, reversal, packet_loss, dropouts (+ arm_bend)
 }
 
+TEST(SimScenario, ADocumentInMemoryLoadsLikeTheFile) {
+  const SimScenario a = load_sim_scenario(repo_scenario("dropouts.yaml").string());
+  const SimScenario b = load_sim_scenario_document(
+      repo_scenario("dropouts.yaml").string(),
+      YAML::Load(testing::read_file_bytes(repo_scenario("dropouts.yaml"))));
+  EXPECT_EQ(a.resolved_yaml, b.resolved_yaml);
+  EXPECT_EQ(a.run.dropouts.size(), b.run.dropouts.size());
+  EXPECT_EQ(a.run.seed, b.run.seed);
+}
+
+// fuzz/regressions/fuzz_scenario/: inputs that once escaped with something other than a
+// core::Error (or crashed); each must now load or fail with core::Error naming the source.
+TEST(SimScenario, EveryFuzzRegressionInputEndsInAScenarioOrAnError) {
+  for (const auto& file : testing::fuzz_regression_inputs("fuzz_scenario")) {
+    SCOPED_TRACE(file.string());
+    YAML::Node doc;
+    try {
+      doc = YAML::Load(testing::read_file_bytes(file));
+    } catch (const YAML::ParserException&) {
+      continue;
+    }
+    try {
+      load_sim_scenario_document("/nonexistent/s.yaml", doc);
+    } catch (const core::Error& e) {
+      EXPECT_FALSE(e.source().empty()) << e.what();
+    }
+  }
+}
+
 TEST(SimScenario, AMissingFileIsNamed) {
   const std::string e = error_of("/nonexistent/scenario.yaml", {});
   EXPECT_NE(e.find("/nonexistent/scenario.yaml"), std::string::npos) << e;

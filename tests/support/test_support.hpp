@@ -2,8 +2,11 @@
 // Helpers shared by the test suites: seeded random images and the sample-data folder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <random>
 #include <string>
@@ -52,6 +55,26 @@ CommandResult run_command(const std::vector<std::string>& argv);
 /// A unique empty scratch folder under the build tree's temp area, removed by the caller's
 /// fixture (or left for inspection when a test fails).
 std::filesystem::path make_scratch_dir(const std::string& name);
+
+#ifdef TRACKGRASP_FUZZ_REGRESSIONS
+/// The inputs that once crashed (or exhausted) fuzz target `target`, kept in
+/// fuzz/regressions/<target>/ (sorted; none when the folder is absent).
+inline std::vector<std::filesystem::path> fuzz_regression_inputs(const std::string& target) {
+  std::vector<std::filesystem::path> out;
+  const std::filesystem::path dir = std::filesystem::path(TRACKGRASP_FUZZ_REGRESSIONS) / target;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file()) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+#endif
+
+/// The bytes of `file` as a string (empty when it cannot be read).
+inline std::string read_file_bytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
 
 }  // namespace trackgrasp::testing
 

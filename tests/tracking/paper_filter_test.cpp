@@ -113,7 +113,11 @@ StepRecovery recover_step(double v, double sigma, std::uint32_t seed) {
   double s0 = 0, s1 = 0, s2 = 0, sig = 0;
   int n = 0;
   for (int k = 0; k < 6000; ++k) {
-    f.update(k * kT, Vec3(v * k * kTs + noise(rng), noise(rng), 0.0));
+    // Sequenced draws in GCC's order (y, then x): Vec3(noise(rng), noise(rng), ...) leaves the
+    // order to the compiler, and the values pinned below are for this seed's realisation.
+    const double ny = noise(rng);
+    const double nx = noise(rng);
+    f.update(k * kT, Vec3(v * k * kTs + nx, ny, 0.0));
     if (k < 30) continue;
     const PaperFilterDiagnostics& d = f.diagnostics();
     s0 += d.s0_m, s1 += d.s1_m, s2 += d.s2_m2, sig += d.sigma_meas_m;
@@ -174,8 +178,12 @@ TEST(PaperFilter, GapsReversalsStopsAndDuplicatesNeverGiveNaN) {
       const bool drop = u(rng) < 0.2 || (k >= 500 && k < 540);
       std::optional<Vec3> m;
       if (!drop) {
-        m = (k >= 1200 && k < 1300) ? Vec3(x, 0.0, 0.0)
-                                    : Vec3(x + noise(rng), noise(rng), noise(rng));
+        if (k >= 1200 && k < 1300) {
+          m = Vec3(x, 0.0, 0.0);
+        } else {  // z, y, x: GCC's order of Vec3(x + noise(rng), noise(rng), noise(rng))
+          const double nz = noise(rng), ny = noise(rng), nx = noise(rng);
+          m = Vec3(x + nx, ny, nz);
+        }
       }
       f.update(t, m);
       if (k % 97 == 0 && m) f.update(t, m);  // a second measurement of the same instant

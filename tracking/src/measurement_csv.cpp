@@ -3,7 +3,9 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <istream>
 #include <sstream>
+#include <system_error>
 
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/csv.hpp"
@@ -16,24 +18,49 @@ constexpr const char* kInputHeader = "t_s,x_m,y_m,z_m";
 constexpr const char* kOutputHeader =
     "t_s,t_pred_s,x_m,y_m,z_m,vx_mps,vy_mps,heading_rad,curvature_1pm";
 
+/// std::getline that stops at kMaxMeasurementLineBytes: a file without newlines must not be
+/// read into one string of its whole size. False at the end of the input.
+bool read_line(std::istream& in, std::string& line, const std::string& file, int n) {
+  line.clear();
+  if (in.peek() == std::char_traits<char>::eof()) return false;
+  for (int c = in.get(); c != std::char_traits<char>::eof() && c != '\n'; c = in.get()) {
+    if (line.size() == kMaxMeasurementLineBytes)
+      throw core::Error(
+          file, "line " + std::to_string(n),
+          "a line of at most " + std::to_string(kMaxMeasurementLineBytes) + " characters");
+    line.push_back(static_cast<char>(c));
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<TimedMeasurement> read_measurement_csv(const std::filesystem::path& path) {
   const std::string file = path.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw core::Error(file, "", "is a folder, expected a measurement CSV");
   std::ifstream in(path);
   if (!in) throw core::Error(file, "", "cannot open (no such file or not readable)");
+  return read_measurement_csv(in, file);
+}
+
+std::vector<TimedMeasurement> read_measurement_csv(std::istream& in, const std::string& file,
+                                                   std::size_t max_rows) {
   std::string line;
-  if (!std::getline(in, line))
+  if (!read_line(in, line, file, 1))
     throw core::Error(file, "line 1", "expected the header " + std::string(kInputHeader));
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != kInputHeader)
     throw core::Error(file, "line 1", "expected the header " + std::string(kInputHeader));
   static constexpr const char* kFields[4] = {"t_s", "x_m", "y_m", "z_m"};
   std::vector<TimedMeasurement> rows;
-  for (int n = 2; std::getline(in, line); ++n) {
+  for (int n = 2; read_line(in, line, file, n); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     const std::string at = "line " + std::to_string(n);
+    if (rows.size() >= max_rows)
+      throw core::Error(file, at, "at most " + std::to_string(max_rows) + " measurement rows");
     const auto cells = core::split_csv_line(line);
     if (cells.size() != 4)
       throw core::Error(file, at,

@@ -40,7 +40,9 @@ std::uint16_t crc16_ccitt(std::span<const std::uint8_t> bytes);
 
 PacketBytes encode_packet(const SetpointPacket& p);
 
-enum class DecodeStatus { kOk, kBadSync, kBadCrc, kWrongSize };
+/// kNonFinite: the CRC holds but a position, velocity, heading or curvature is NaN or
+/// infinite (a host bug, never line noise): such a setpoint must not reach the servos.
+enum class DecodeStatus { kOk, kBadSync, kBadCrc, kWrongSize, kNonFinite };
 /// Decodes `bytes`; `out` is set only on kOk.
 DecodeStatus decode_packet(std::span<const std::uint8_t> bytes, SetpointPacket& out);
 
@@ -86,6 +88,7 @@ class SerialLink {
 };
 
 /// The trajectory generator's reader: keeps the newest valid packet, rejecting corrupt ones
+/// (any status but kOk, kNonFinite included)
 /// and those not newer than the last accepted (sequence numbers compared modulo 2¹⁶).
 class PacketReceiver {
  public:

@@ -37,6 +37,7 @@
 //                           the poses (metres); on success the poses are kept as written, with
 //                           their rotations re-orthonormalised.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -47,6 +48,11 @@ namespace trackgrasp::core {
 
 inline constexpr double kRotationTolerance = 1e-6;
 inline constexpr double kRigConsistencyTolerance = 1e-6;
+/// Bounds checked before anything is allocated from a rig file: an image side (the PIPE's
+/// `wide` profile goes up to 8192², the renderer allocates width x height per camera) and the
+/// file itself (a rig is about 2 kB).
+inline constexpr int kMaxImageSide = 8192;
+inline constexpr std::uintmax_t kMaxRigFileBytes = 1 << 20;
 
 struct PinholeCamera {
   int width = 256;
@@ -112,5 +118,7 @@ Pose pose_from_matrix(const Mat4& M, const std::string& source, const std::strin
 void write_rig(const std::filesystem::path& path, const StereoRig& rig);
 /// Reads a rig written by write_rig or `trackgrasp calibrate`. Throws Error(file, key, ...).
 StereoRig read_rig(const std::filesystem::path& path);
+/// The same from the text of a rig file already in memory; errors name `source`.
+StereoRig read_rig_text(const std::string& text, const std::string& source);
 
 }  // namespace trackgrasp::core

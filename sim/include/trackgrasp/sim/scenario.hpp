@@ -21,6 +21,8 @@
 // value (0.3, best, [1, 2], {t_s: 0, v_mps: 0.3}); applied before validation, so an override
 // is checked exactly as the file is. Short keys: speed=V (a constant train speed: world.train.
 // speed.knots = [{t_s: 0, v_mps: V}]), filter=, mode=, seed=, duration=, pixel_noise=.
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <vector>
 
@@ -41,6 +43,11 @@ struct SimScenario {
 /// Throws core::Error naming the file (or "--set KEY") and the dotted key.
 SimScenario load_sim_scenario(const std::string& file_or_default,
                               const std::vector<std::string>& overrides = {});
+
+/// The same for a document already parsed (YAML::Load of a scenario's text; fuzz/ and tests):
+/// errors name `file_or_default`, relative paths in it resolve against that file's folder.
+SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML::Node document,
+                                       const std::vector<std::string>& overrides = {});
 
 /// The text of the built-in default scenario (scenarios/default.yaml).
 std::string_view default_scenario_yaml();

@@ -9,7 +9,9 @@
 //
 // Errors name the file, the line and the field ("meas.csv: line 7, x_m: not a number"); a
 // failed run leaves no output file (written to a temporary name and renamed at the end).
+#include <cstddef>
 #include <filesystem>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,8 +28,17 @@ struct TimedMeasurement {
   std::optional<core::Vec3> p_W;
 };
 
+/// Bounds checked while reading, before the rows or a line are stored: 4·10⁶ rows (18.5 h of
+/// 60 Hz measurements) and 4096 characters a line (a row is about 60).
+inline constexpr std::size_t kMaxMeasurementRows = 4'000'000;
+inline constexpr std::size_t kMaxMeasurementLineBytes = 4096;
+
 /// Reads and validates a measurement CSV. Throws core::Error(file, "line N, field", expected).
 std::vector<TimedMeasurement> read_measurement_csv(const std::filesystem::path& file);
+/// The same from a stream (the text of a file); errors name `file`. `max_rows` lowers the row
+/// bound (tests).
+std::vector<TimedMeasurement> read_measurement_csv(std::istream& in, const std::string& file,
+                                                   std::size_t max_rows = kMaxMeasurementRows);
 
 /// Runs `filter` over `rows`, predicting `horizon_s` ahead after each, and writes the output CSV
 /// atomically to `out`.

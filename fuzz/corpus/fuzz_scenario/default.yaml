@@ -1,0 +1,132 @@
+# trackgrasp — the default scenario: the paper's experiment (Allen et al., IEEE T-RA 9(2), 1993):
+# the oval track, the train at 20 cm/s, 256 x 256 frames, the 15-cycle vision latency, the
+# 100 ms look-ahead, the 20 ms trajectory period. `trackgrasp sim` runs it (built in as
+# `--scenario default`: this file is compiled into the binary).
+#
+# Every field is optional: a missing field takes the default written here, so this file
+# doubles as the reference for the schema. Unknown keys, wrong types, non-finite numbers and
+# out-of-range values are errors naming the file and the dotted key (world.track.radius_m).
+# Units are in the key names (_m metres, _rad radians, _s seconds, _mps metres per second).
+#
+# Frames (world/include/trackgrasp/world/world.hpp): W has its origin in the plane of the
+# table surface, directly below the robot's axis 1, z up, x from the robot towards the track.
+# S is the PUMA 560's shoulder (DH base) frame.
+
+world:
+  # The shoulder in W. 0.31 m above the table puts the rail top (0.01 m) 0.30 m below the
+  # shoulder: with the 0.15 m gripper pointing down the wrist centre is then 0.10-0.15 m below
+  # the shoulder, where PUMA560.md shows the whole track in reach. The pedestal's foot
+  # (0.672 m below the shoulder) is at z = -0.362, on a floor beside the table.
+  X_WS:
+    p_m: [0.0, 0.0, 0.31]
+    rpy_rad: [0.0, 0.0, 0.0]     # R = Rz(yaw) Ry(pitch) Rx(roll); none: q1 = 0 points along W x
+  gripper_length_m: 0.15         # T6 (wrist centre) to the jaw tips along the approach axis
+
+  table:                         # a horizontal rectangle; its surface is z = centre_W z
+    size_x_m: 1.3
+    size_y_m: 1.6
+    centre_W: [0.9, 0.0, 0.0]    # metres: spans x 0.25..1.55 (the robot stands off its near edge)
+    texture_seed: 7              # deterministic procedural texture (gradients everywhere)
+
+  track:                         # a stadium: two straights and two half circles, 0.6 m x 0.3 m
+    straight_m: 0.3
+    radius_m: 0.15
+    centre_W: [0.58, 0.0, 0.01]  # metres: 0.58 m from axis 1; z = rail top, 0.01 m above the table
+    yaw_rad: 0.17453292519943295 # 10 deg: the paper's track, "slightly rotated in the plane"
+    long_axis_yaw0_rad: 1.5707963267948966  # 90 deg: long axis perpendicular to the robot's line
+    # Arc length s = 0 is the start of the first straight (the one far from the robot);
+    # s grows counter-clockwise seen from above.
+
+  train:                         # the locomotive, a box with a procedural texture
+    length_m: 0.18
+    width_m: 0.05
+    height_m: 0.06
+    s0_m: 0.0                    # arc length of the train's centre at t = 0
+    texture_seed: 3
+    speed:
+      # Piecewise-linear speed over time, held before the first and after the last knot.
+      # t_s: seconds, strictly increasing, rounded to ticks of 1/6,000,000 s; v_mps may be
+      # negative (the train backs up, still facing +s). A ramp through zero is a reversal, e.g.
+      #   knots: [{t_s: 0.0, v_mps: 0.2}, {t_s: 4.0, v_mps: 0.2}, {t_s: 5.0, v_mps: -0.2}]
+      knots:
+        - {t_s: 0.0, v_mps: 0.2}   # 20 cm/s, inside the paper's 10-30 cm/s
+
+  light:
+    p_W: [0.2, -0.6, 2.0]        # metres: a point light; the train's shadow falls on the table
+    ambient: 0.35                # fractions of full brightness, each in [0, 1]
+    diffuse: 0.65
+
+# The renderer (render/): image size, GL backend, sensor effects, and the arm's fixed pose for
+# `trackgrasp render` (a hover pose: tool pointing down, jaw tips 0.12 m over the near straight).
+render:
+  width_px: 256
+  height_px: 256
+  gl: osmesa                 # or egl (surfaceless): OSMesa is gone from Mesa 25.1 on
+  msaa_samples: 0            # 4: anti-aliased edges, ~2.5x slower
+  distort: false             # true: apply each camera's D to the rendered frames
+  near_m: 0.05
+  far_m: 20.0
+  noise_sigma_grey: 2.0      # Gaussian pixel noise, grey levels
+  gain_flicker: 0.01         # per-frame gain, relative σ
+  seed: 1
+  arm_q_rad: [0.293639056089305, 1.00721416766597, -3.68361112235631, 0.0, -0.465195698899457, -1.45169019590507]
+  jaw_opening_m: 0.09
+
+# cameras: absent = the default rig (two cameras 1.58 m from the track centre, 1.0 m baseline,
+# fx 300 px, 256 x 256). Give a rig file instead:
+#   cameras:
+#     rig_file: rig.yml
+# or each camera: camera0/camera1: {K: [fx,fy,cx,cy], D: [...], eye_W: [...], target_W: [...], up_W: [...]}
+
+# The arm side (control/control_config.hpp; every value here is the default).
+control:
+  link:                        # host → trajectory generator serial line, 8N1
+    baud: 38400                # a 46-byte packet takes 11.98 ms
+    latency_s: 0.0
+    jitter_s: 0.0
+    drop_probability: 0.0
+    corrupt_probability: 0.0
+    seed: 1
+  trajectory:                  # the trajectory generator's task
+    period_s: 0.02             # 20 ms; 0.03 is the other 1993 option
+    # host_horizon_s: a packet's position is for capture + this. `trackgrasp sim` derives it
+    # (sim.latency_cycles / 60 + sim.lookahead_s = 0.35 s) and refuses a value here;
+    # `trackgrasp arm` reads it (default 0.35).
+    lead_s: 0.0                # aim this far ahead of the object
+    abg_theta: 0.5             # α-β-γ fading memory, over packet positions
+    max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
+  servo:                       # PD per joint with the speed/acceleration limits
+    step_us: 1000              # 1 kHz
+    natural_frequency_radps: 25
+    damping_ratio: 1.0
+    braking_fraction: 0.8
+    max_extrapolation_s: 0.1
+  gripper:
+    open_width_m: 0.09
+    closing_time_s: 0.15       # also the schema's GRASP duration
+  grasp:                       # the motor programs (docs/grasp_schema.md)
+    safety_height_m: 0.08
+    grasp_height_m: 0.03
+    stable_residual_m: 0.005
+    stable_steps: 25
+    settle_tolerance_m: 0.01
+    abort_residual_m: 0.015
+    intercept_s: 0.6
+    profile: quintic
+    abort_retreat_s: 0.2
+    lift_height_m: 0.1
+    lift_s: 0.5
+    closed_loop_intercept: false  # true: INTERCEPT follows the latest prediction (ours)
+
+# The closed loop (`trackgrasp sim`; sim/include/trackgrasp/sim/scenario.hpp).
+sim:
+  mode: model                  # model: the train's centre projected into both cameras + noise;
+                               # perfect: the truth after the latency (the arm alone)
+  duration_s: 30
+  seed: 1                      # mixed into every random source: pixel noise, link, sensor
+  latency_cycles: 15           # capture → centroid: the PIPE's 0.25 s
+  lookahead_s: 0.1             # the paper's 100 ms beyond the compensated delays
+  pixel_noise_px: 0.5          # model: σ per image axis of each centroid
+  filter: best                 # abg, cv, ca, ctrv, imm, paper, best (docs/tracking.md)
+  filter_params: {}            # NAME: number (trackgrasp filter --help lists them)
+  dropouts: []                 # occlusions: [{start_s: 10, duration_s: 0.5, camera: both}]

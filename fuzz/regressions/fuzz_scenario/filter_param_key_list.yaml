@@ -1,0 +1,2 @@
+sim:
+  filter_params: {[theta]: 0.8}

@@ -1,0 +1,159 @@
+#!/usr/bin/env bash
+# One sanitizer build for CI (issue 7): the module test suites under AddressSanitizer +
+# UndefinedBehaviorSanitizer, and the libFuzzer targets (fuzz/) run for a bounded time each.
+#
+#   bash scripts/sanitize.sh                    # configure + build build-san, run, report
+#   FUZZ_SECONDS=300 bash scripts/sanitize.sh   # longer fuzzing
+#   SUITES="core control" FUZZ_TARGETS=fuzz_rig bash scripts/sanitize.sh
+#
+# Build: clang, -DTRACKGRASP_SANITIZE=address,undefined -DTRACKGRASP_FUZZ=ON (the libraries
+# also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks.
+# Tests: every <suite>_quick_tests binary, with LeakSanitizer on (detect_leaks=1); the suites
+# that load Mesa (render, sim) use scripts/lsan.supp for leaks inside Mesa/LLVM's own
+# libraries, never for ours. UBSan halts on the first report. Any failed test or sanitizer
+# report fails the script.
+# Fuzzing: each target on a copy of fuzz/corpus/<target>/ for FUZZ_SECONDS, FUZZ_PARALLEL at a
+# time, after re-running every input in fuzz/regressions/<target>/; a crash, leak, timeout
+# (> 10 s an input) or an input over 2 GB of RSS fails the script, and the input is kept in
+# build-san/fuzz-artifacts/<target>/.
+# Report: build-san/fuzz_report.md (tests, reports and executions per suite and target, the
+# wall time); logs in build-san/sanitize-logs/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BUILD_DIR=${BUILD_DIR:-build-san}
+JOBS=${JOBS:-2}
+FUZZ_SECONDS=${FUZZ_SECONDS:-45}
+FUZZ_PARALLEL=${FUZZ_PARALLEL:-2}
+SUITES=${SUITES:-"core world control tracking pipe_emu render sim"}
+FUZZ_TARGETS=${FUZZ_TARGETS:-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_packet"}
+if [ -z "${TRACKGRASP_TEST_DATA:-}" ] && [ -d ../shared/data ]; then
+  export TRACKGRASP_TEST_DATA="$(cd ../shared/data && pwd)"
+fi
+
+t0=$(date +%s)
+logs="$BUILD_DIR/sanitize-logs"
+
+echo "sanitize: configure $BUILD_DIR (clang, address+undefined, fuzz)"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKGRASP_SANITIZE=address,undefined \
+      -DTRACKGRASP_FUZZ=ON -DTRACKGRASP_WERROR=OFF -DBUILD_BENCHMARKS=OFF > /dev/null
+targets=()
+for s in $SUITES; do targets+=("${s}_quick_tests"); done
+for f in $FUZZ_TARGETS; do targets+=("$f"); done
+echo "sanitize: build ${targets[*]}"
+cmake --build "$BUILD_DIR" -j "$JOBS" --target "${targets[@]}"
+t_built=$(date +%s)
+rm -rf "$logs" "$BUILD_DIR/fuzz-work" "$BUILD_DIR/fuzz-artifacts"
+mkdir -p "$logs"
+
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export OPENCV_LOG_LEVEL=SILENT  # OpenCV's parse-error log lines would drown the fuzz logs
+# Sanitizer reports in a log: ASan/LSan errors and UBSan's "runtime error:" lines.
+reports_in() { grep -cE "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$1" || true; }
+
+failed=0
+rows_tests=""
+for s in $SUITES; do
+  bin="$BUILD_DIR/tests/${s}_quick_tests"
+  log="$logs/${s}_quick_tests.log"
+  opts="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+  lsan="" supp=""
+  case "$s" in render | sim)
+    lsan="suppressions=$PWD/scripts/lsan.supp"
+    supp=" (leaks inside Mesa/LLVM suppressed: scripts/lsan.supp)" ;;
+  esac
+  ts=$(date +%s)
+  rc=0
+  ASAN_OPTIONS="$opts" LSAN_OPTIONS="$lsan" "$bin" --gtest_color=no > "$log" 2>&1 || rc=$?
+  te=$(date +%s)
+  passed=$(sed -nE 's/^\[  PASSED  \] ([0-9]+) tests?.*/\1/p' "$log" | tail -1)
+  failed_tests=$(sed -nE 's/^\[  FAILED  \] ([0-9]+) tests?, listed below.*/\1/p' "$log" | tail -1)
+  skipped=$(sed -nE 's/^\[  SKIPPED \] ([0-9]+) tests?, listed below.*/\1/p' "$log" | tail -1)
+  reports=$(reports_in "$log")
+  status=ok
+  if [ "$rc" -ne 0 ] || [ "$reports" -ne 0 ]; then status="FAILED (exit $rc)"; failed=1; fi
+  printf 'sanitize: %-22s %s: %s passed, %s failed, %s skipped, %s sanitizer reports, %ss\n' \
+    "${s}_quick_tests" "$status" "${passed:-0}" "${failed_tests:-0}" "${skipped:-0}" "$reports" \
+    "$((te - ts))"
+  rows_tests+="| ${s}_quick_tests | ${passed:-0} | ${failed_tests:-0} | ${skipped:-0} | $reports | $((te - ts)) | $status$supp |"$'\n'
+done
+t_tests=$(date +%s)
+
+# One fuzz target: its regression inputs once each, then FUZZ_SECONDS on a copy of its corpus.
+fuzz_one() {
+  local t=$1 bin="$BUILD_DIR/fuzz/$1" work="$BUILD_DIR/fuzz-work/$1"
+  local art="$BUILD_DIR/fuzz-artifacts/$1/" log="$logs/$1.log" rc=0
+  mkdir -p "$work" "$art"
+  cp fuzz/corpus/"$t"/* "$work"/
+  export ASAN_OPTIONS="detect_leaks=1"
+  if compgen -G "fuzz/regressions/$t/*" > /dev/null; then
+    "$bin" -artifact_prefix="$art" fuzz/regressions/"$t"/* > "$logs/$t.regressions.log" 2>&1 ||
+      rc=$?
+  fi
+  "$bin" -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$art" "$work" > "$log" 2>&1 || rc=$?
+  echo "$rc" > "$logs/$t.rc"
+}
+
+running=0
+for t in $FUZZ_TARGETS; do
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$FUZZ_PARALLEL" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait
+t_fuzz=$(date +%s)
+
+rows_fuzz=""
+for t in $FUZZ_TARGETS; do
+  log="$logs/$t.log"
+  rc=$(cat "$logs/$t.rc" 2>/dev/null || echo 1)
+  execs=$(sed -nE 's/^stat::number_of_executed_units: *([0-9]+).*/\1/p' "$log" | tail -1)
+  secs=$(sed -nE 's/^Done [0-9]+ runs in ([0-9]+) second.*/\1/p' "$log" | tail -1)
+  final=$(grep -E "^#[0-9]+[[:space:]]+DONE" "$log" | tail -1 | sed 's/[[:space:]]\+/ /g')
+  nreg=$(compgen -G "fuzz/regressions/$t/*" | wc -l || true)
+  corpus=$(ls "$BUILD_DIR/fuzz-work/$t" | wc -l)
+  status=ok
+  if [ "$rc" -ne 0 ]; then
+    status="FAILED (exit $rc: $(grep -m1 -oE 'SUMMARY: [^(]*' "$log" "$logs/$t.regressions.log" 2>/dev/null | head -1 | sed 's/.*SUMMARY: //'))"
+    failed=1
+  fi
+  per_s=$([ -n "$secs" ] && [ "$secs" -gt 0 ] && echo $(( ${execs:-0} / secs )) || echo "-")
+  printf 'sanitize: %-22s %s: %s executions in %ss (%s/s), corpus %s, regressions %s\n' \
+    "$t" "$status" "${execs:-0}" "${secs:-?}" "$per_s" "$corpus" "$nreg"
+  rows_fuzz+="| $t | ${execs:-0} | ${secs:-?} | $per_s | $corpus | $nreg | $status | \`${final:-}\` |"$'\n'
+done
+t_end=$(date +%s)
+
+report="$BUILD_DIR/fuzz_report.md"
+{
+  echo "# Sanitizer and fuzzing report"
+  echo
+  echo "$(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -n), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)," \
+       "$(clang++ --version | head -1), commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
+  echo
+  echo "Wall time: $((t_end - t0)) s (configure + build $((t_built - t0)) s, tests $((t_tests - t_built)) s," \
+       "fuzzing $((t_fuzz - t_tests)) s: $FUZZ_SECONDS s a target, $FUZZ_PARALLEL at a time)."
+  echo
+  echo "## Test suites under ASan + UBSan (LeakSanitizer on)"
+  echo
+  echo "| suite | passed | failed | skipped | sanitizer reports | s | status |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: | --- |"
+  printf '%s' "$rows_tests"
+  echo
+  echo "## Fuzz targets (libFuzzer, -max_total_time=$FUZZ_SECONDS -timeout=10 -rss_limit_mb=2048)"
+  echo
+  echo "| target | executions | s | exec/s | corpus after | regression inputs | status | final stats |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: | --- | --- |"
+  printf '%s' "$rows_fuzz"
+} > "$report"
+echo "sanitize: wall time $((t_end - t0)) s; report $report"
+if [ "$failed" -ne 0 ]; then
+  echo "sanitize: FAILED (logs in $logs, failing fuzz inputs in $BUILD_DIR/fuzz-artifacts)"
+  exit 1
+fi
+echo "sanitize: ok"
