@@ -32,19 +32,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // A path in a folder that does not exist: a relative cameras.rig_file resolves to nothing.
   const std::string source = "/nonexistent-fuzz-dir/scenario.yaml";
   try {
-    // No YAML::Clone: a clone expands every alias, and a few nested aliases (a "billion
-    // laughs" document) would make the harness, not the readers, exponential.
     (void)tg::sim::load_sim_scenario_document(source, doc);
   } catch (const tg::core::Error&) {
   }
-  const tg::core::YamlReader reader(source, doc);
   try {
-    const tg::world::WorldParams world = tg::world::load_world_params(reader);
-    const tg::render::RenderParams render = tg::render::load_render_params(reader);
-    (void)tg::render::load_rig(reader, world, render);
-  } catch (const tg::core::Error&) {
-  }
-  try {
+    const tg::core::YamlReader reader(source, doc);
+    try {
+      const tg::world::WorldParams world = tg::world::load_world_params(reader);
+      const tg::render::RenderParams render = tg::render::load_render_params(reader);
+      (void)tg::render::load_rig(reader, world, render);
+    } catch (const tg::core::Error&) {
+    }
     (void)tg::control::load_control_params(reader);
   } catch (const tg::core::Error&) {
   }

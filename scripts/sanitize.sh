@@ -9,8 +9,8 @@
 # Build: clang, -DTRACKGRASP_SANITIZE=address,undefined -DTRACKGRASP_FUZZ=ON (the libraries
 # also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks.
 # Tests: every <suite>_quick_tests binary, with LeakSanitizer on (detect_leaks=1); the suites
-# that load Mesa (render, sim) use scripts/lsan.supp for leaks inside Mesa/LLVM's own
-# libraries, never for ours. UBSan halts on the first report. Any failed test or sanitizer
+# that load Mesa (render, sim) use scripts/lsan.supp for leaks inside libOSMesa, never
+# for ours. UBSan halts on the first report. Any failed test or sanitizer
 # report fails the script.
 # Fuzzing: each target on a copy of fuzz/corpus/<target>/ for FUZZ_SECONDS, FUZZ_PARALLEL at a
 # time, after re-running every input in fuzz/regressions/<target>/; a crash, leak, timeout
@@ -27,6 +27,11 @@ FUZZ_SECONDS=${FUZZ_SECONDS:-45}
 FUZZ_PARALLEL=${FUZZ_PARALLEL:-2}
 SUITES=${SUITES:-"core world control tracking pipe_emu render sim"}
 FUZZ_TARGETS=${FUZZ_TARGETS:-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_packet"}
+# Left out of the sanitized pipe_emu suite to keep the script near 10 minutes: the four
+# longest tests (about 280 of its 430 s under ASan on a loaded 2-core machine). They run the
+# same kernels as the tests that stay, on more frames, speeds and sizes; the Release suite
+# (scripts/test.sh) runs them. PIPE_EMU_FILTER="*" runs everything.
+PIPE_EMU_FILTER=${PIPE_EMU_FILTER:-"-PipeEmulatorAccuracy.CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirections:PipeEmulatorLatency.ChangingOneStageLatencyShiftsTheOutputByThatAmount:FusedBackend.EqualsScalarAt2048SquareForAFewParameterSets:FusedBackend.EqualsScalarWhenEachParameterVariesAloneAtEverySize"}
 if [ -z "${TRACKGRASP_TEST_DATA:-}" ] && [ -d ../shared/data ]; then
   export TRACKGRASP_TEST_DATA="$(cd ../shared/data && pwd)"
 fi
@@ -58,14 +63,19 @@ for s in $SUITES; do
   bin="$BUILD_DIR/tests/${s}_quick_tests"
   log="$logs/${s}_quick_tests.log"
   opts="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
-  lsan="" supp=""
+  lsan="" supp="" filter="*"
+  if [ "$s" = pipe_emu ] && [ "$PIPE_EMU_FILTER" != "*" ]; then
+    filter="$PIPE_EMU_FILTER"
+    supp=" ($(tr -cd ':' <<< "$filter" | wc -c | awk '{print $1 + 1}') longest tests left out: PIPE_EMU_FILTER)"
+  fi
   case "$s" in render | sim)
     lsan="suppressions=$PWD/scripts/lsan.supp"
-    supp=" (leaks inside Mesa/LLVM suppressed: scripts/lsan.supp)" ;;
+    supp=" (leaks inside libOSMesa suppressed: scripts/lsan.supp)" ;;
   esac
   ts=$(date +%s)
   rc=0
-  ASAN_OPTIONS="$opts" LSAN_OPTIONS="$lsan" "$bin" --gtest_color=no > "$log" 2>&1 || rc=$?
+  ASAN_OPTIONS="$opts" LSAN_OPTIONS="$lsan" "$bin" --gtest_color=no --gtest_filter="$filter" > "$log" 2>&1 ||
+    rc=$?
   te=$(date +%s)
   passed=$(sed -nE 's/^\[  PASSED  \] ([0-9]+) tests?.*/\1/p' "$log" | tail -1)
   failed_tests=$(sed -nE 's/^\[  FAILED  \] ([0-9]+) tests?, listed below.*/\1/p' "$log" | tail -1)
@@ -119,7 +129,8 @@ for t in $FUZZ_TARGETS; do
   corpus=$(ls "$BUILD_DIR/fuzz-work/$t" | wc -l)
   status=ok
   if [ "$rc" -ne 0 ]; then
-    status="FAILED (exit $rc: $(grep -m1 -oE 'SUMMARY: [^(]*' "$log" "$logs/$t.regressions.log" 2>/dev/null | head -1 | sed 's/.*SUMMARY: //'))"
+    why=$(cat "$log" "$logs/$t.regressions.log" 2>/dev/null | grep -m1 -oE 'SUMMARY: [^(]*' || true)
+    status="FAILED (exit $rc: ${why#SUMMARY: })"
     failed=1
   fi
   per_s=$([ -n "$secs" ] && [ "$secs" -gt 0 ] && echo $(( ${execs:-0} / secs )) || echo "-")

@@ -16,6 +16,7 @@ PACKAGES=(
   libosmesa6-dev libegl-dev   # off-screen rendering (render module)
   gnuplot-nox            # plots from the CSVs the commands write
   xvfb xauth             # `trackgrasp sim --view` under a virtual display (its test, headless CI)
+  clang libclang-rt-14-dev clang-format  # scripts/sanitize.sh: ASan/UBSan + libFuzzer; formatting
 )
 
 missing=()

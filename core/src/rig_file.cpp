@@ -1,8 +1,12 @@
 // Rig files: OpenCV FileStorage YAML (camera.hpp gives the keys and the tolerances).
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <string>
 #include <system_error>
@@ -120,6 +124,8 @@ Eigen::MatrixXd read_matrix(const cv::FileStorage& fs, const std::string& file, 
     n >> m;
   } catch (const cv::Exception& e) {
     throw Error(file, key, expected + " (" + one_line(e.err) + ")");
+  } catch (const std::exception& e) {
+    throw Error(file, key, expected + " (" + one_line(e.what()) + ")");
   }
   if (m.empty() || m.channels() != 1 || m.dims != 2) throw Error(file, key, expected);
   if (m.depth() != CV_64F && m.depth() != CV_32F)
@@ -255,14 +261,11 @@ StereoRig read_rig(const std::filesystem::path& path) {
     throw Error(file, "",
                 "a rig file is a few kB; this one has " + std::to_string(size) + " bytes (limit " +
                     std::to_string(kMaxRigFileBytes) + ")");
-  cv::FileStorage fs;
-  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
-  try {
-    if (!fs.open(file, cv::FileStorage::READ)) throw Error(file, "", not_storage);
-  } catch (const cv::Exception& e) {
-    throw Error(file, "", not_storage + ": " + one_line(e.err));
-  }
-  return rig_from_storage(fs, file);
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in.read(text.data(), static_cast<std::streamsize>(size)))
+    throw Error(file, "", "cannot read the file");
+  return read_rig_text(text, file);
 }
 
 StereoRig read_rig_text(const std::string& text, const std::string& source) {
@@ -271,14 +274,28 @@ StereoRig read_rig_text(const std::string& text, const std::string& source) {
     throw Error(source, "",
                 "a rig file is a few kB; this one has " + std::to_string(text.size()) +
                     " bytes (limit " + std::to_string(kMaxRigFileBytes) + ")");
+  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
+  // OpenCV 4.6's YAML parser loops forever on some malformed text (fuzz/regressions/fuzz_rig/
+  // opencv_parser_hangs.yml) and lets std::length_error out of other text: only text that
+  // yaml-cpp reads as a YAML mapping reaches it. Every rig OpenCV writes is such a mapping.
+  try {
+    if (!YAML::Load(text).IsMap()) throw Error(source, "", not_storage + " (not a YAML mapping)");
+  } catch (const YAML::Exception& e) {
+    throw Error(source, "",
+                not_storage + ": not YAML at line " + std::to_string(e.mark.line + 1) +
+                    ", column " + std::to_string(e.mark.column + 1) + " (" + e.msg + ")");
+  }
   cv::FileStorage fs;
-  const std::string not_storage = "not an OpenCV FileStorage text (expected the YAML rig format)";
   try {
     if (!fs.open(text,
                  cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
       throw Error(source, "", not_storage);
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw Error(source, "", not_storage + ": " + one_line(e.err));
+  } catch (const std::exception& e) {  // not only cv::Exception, see above
+    throw Error(source, "", not_storage + ": " + one_line(e.what()));
   }
   return rig_from_storage(fs, source);
 }

@@ -80,6 +80,10 @@ YAML::Node YamlReader::load() const {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file_, ec))
     fail("", "cannot open the file (expected a scenario YAML file)");
+  const std::uintmax_t size = std::filesystem::file_size(file_, ec);
+  if (!ec && size > kMaxYamlFileBytes)
+    fail("", "a scenario file of at most " + std::to_string(kMaxYamlFileBytes) + " bytes, got " +
+                 std::to_string(size));
   try {
     return YAML::LoadFile(file_string_);
   } catch (const YAML::Exception& e) {

@@ -228,9 +228,10 @@ TEST_F(RigFile, ImageSidesBeyondTheBoundAreErrorsOnReadingAndWriting) {
   EXPECT_FALSE(std::filesystem::exists(path("rig.yml")));
 }
 
-// Found by fuzz/fuzz_rig: OpenCV's `node >> mat` allocates rows x cols from the header before
-// looking at the data, so "rows: ;" (read as a huge number) asked for 48 GB and aborted the
-// process. The header is now checked first; every shape, dt and count below is refused.
+// Found by fuzz/fuzz_rig (inputs in fuzz/regressions/fuzz_rig/, replayed below): OpenCV's `node >>
+// mat` allocates rows x cols from the header before looking at the data, so "rows: ;" (read as a
+// huge number) asked for 48 GB and aborted the process. The header is now checked first; every
+// shape, dt and count below is refused.
 TEST_F(RigFile, MatrixHeadersAreCheckedBeforeOpenCvAllocatesFromThem) {
   write_rig(path("good.yml"), sample_rig());
   const std::string good = testing::read_file_bytes(path("good.yml"));
@@ -256,6 +257,9 @@ TEST_F(RigFile, MatrixHeadersAreCheckedBeforeOpenCvAllocatesFromThem) {
   }
 }
 
+// fuzz/regressions/fuzz_rig/: besides the two matrix headers above, text on which OpenCV 4.6's
+// YAML parser loops forever (opencv_parser_hangs.yml) or throws std::length_error instead of
+// cv::Exception. read_rig now hands OpenCV only text yaml-cpp reads as a mapping.
 TEST_F(RigFile, EveryFuzzRegressionInputIsRefusedWithAnError) {
   const auto inputs = testing::fuzz_regression_inputs("fuzz_rig");
   EXPECT_FALSE(inputs.empty()) << "fuzz/regressions/fuzz_rig/ holds the inputs found so far";
@@ -267,7 +271,7 @@ TEST_F(RigFile, EveryFuzzRegressionInputIsRefusedWithAnError) {
       ADD_FAILURE() << "accepted";
     } catch (const Error& e) {
       EXPECT_EQ(e.source(), file.string());
-      EXPECT_FALSE(e.field().empty()) << "names the matrix: " << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
     }
   }
 }

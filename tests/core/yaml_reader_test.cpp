@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string>
 
 #include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -52,6 +53,22 @@ TEST(YamlReader, MissingFileAndBrokenYamlAreErrorsNamingTheFile) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("not valid YAML at line"), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(YamlReader, AFileBeyondTheSizeBoundIsAnErrorBeforeItIsParsed) {
+  const auto dir = testing::make_scratch_dir("yaml_reader_big");
+  {
+    std::ofstream f(dir / "big.yml");
+    f << "# ";
+    f << std::string(kMaxYamlFileBytes, 'x') << "\n";
+  }
+  try {
+    YamlReader(dir / "big.yml").load();
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at most"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
 }

@@ -87,7 +87,9 @@ TEST(MeasurementCsv, EveryFuzzRegressionInputEndsInAnErrorOrValidRows) {
     SCOPED_TRACE(file.string());
     try {
       for (const auto& m : read_text(testing::read_file_bytes(file)))
-        if (m.p_W) EXPECT_TRUE(m.p_W->allFinite());
+        if (m.p_W) {
+          EXPECT_TRUE(m.p_W->allFinite());
+        }
     } catch (const core::Error&) {
     }
   }

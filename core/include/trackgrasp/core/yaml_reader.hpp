@@ -25,6 +25,9 @@ namespace trackgrasp::core {
 
 using YamlFields = std::map<std::string, YAML::Node>;
 
+/// A scenario file is a few kB: beyond this size load() refuses it before reading it.
+inline constexpr std::uintmax_t kMaxYamlFileBytes = 16u << 20;
+
 /// "nothing", "a list", "a mapping" or the quoted scalar: how an error shows a bad value.
 std::string describe_yaml(const YAML::Node& n);
 
@@ -40,7 +43,8 @@ class YamlReader {
   /// against file's folder).
   YamlReader(std::filesystem::path file, YAML::Node document);
 
-  /// The whole file. Throws core::Error(file, "", ...) when it cannot be read or is not YAML.
+  /// The whole file. Throws core::Error(file, "", ...) when it cannot be read, is not YAML or
+  /// is larger than kMaxYamlFileBytes.
   YAML::Node load() const;
   /// The top-level section `name` of `root` (undefined when absent or the file is empty).
   /// Throws when root is not a mapping or holds `name` twice.
