@@ -124,7 +124,7 @@ for t in $FUZZ_TARGETS; do
   rc=$(cat "$logs/$t.rc" 2>/dev/null || echo 1)
   execs=$(sed -nE 's/^stat::number_of_executed_units: *([0-9]+).*/\1/p' "$log" | tail -1)
   secs=$(sed -nE 's/^Done [0-9]+ runs in ([0-9]+) second.*/\1/p' "$log" | tail -1)
-  final=$(grep -E "^#[0-9]+[[:space:]]+DONE" "$log" | tail -1 | sed 's/[[:space:]]\+/ /g')
+  final=$(grep -E "^#[0-9]+[[:space:]]+DONE" "$log" | tail -1 | sed 's/[[:space:]]\+/ /g' || true)
   nreg=$(compgen -G "fuzz/regressions/$t/*" | wc -l || true)
   corpus=$(ls "$BUILD_DIR/fuzz-work/$t" | wc -l)
   status=ok

@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -76,83 +77,92 @@ cv::Mat to_cv(const Eigen::MatrixBase<Derived>& m) {
 }
 
 // --- reading -----------------------------------------------------------------------------------
+// With yaml-cpp, not cv::FileStorage: OpenCV 4.6's YAML parser never returns on some malformed
+// text (fuzz/regressions/fuzz_rig/opencv_parser_hangs*.yml), lets std::length_error out of
+// other text, and `node >> mat` allocates rows x cols from the header before looking at the
+// data (a fuzzed "rows: ;" asked for 48 GB). The format is OpenCV's: a mapping of scalars and
+// `!!opencv-matrix` mappings {rows, cols, dt, data}, after a "%YAML:1.0" line that yaml-cpp
+// takes for an unknown directive and skips.
 
-cv::FileNode require_key(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const cv::FileNode n = fs[key];
-  if (n.empty() || n.isNone()) throw Error(file, key, "missing (a rig file needs it)");
+YAML::Node require_key(const YAML::Node& root, const std::string& file, const char* key) {
+  const YAML::Node n = root[key];
+  if (!n.IsDefined() || n.IsNull()) throw Error(file, key, "missing (a rig file needs it)");
   return n;
 }
 
+bool parse_whole(const std::string& text, long long& out) {
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, out);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
+bool parse_number(std::string text, double& out) {
+  if (!text.empty() && text.front() == '+') text.erase(0, 1);
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, out);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
 /// An image side in pixels, 1..kMaxImageSide (a size anything downstream allocates from).
-int read_image_side(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const cv::FileNode n = require_key(fs, file, key);
-  if (!n.isInt() || static_cast<int>(n) <= 0 || static_cast<int>(n) > kMaxImageSide)
+int read_image_side(const YAML::Node& root, const std::string& file, const char* key) {
+  const YAML::Node n = require_key(root, file, key);
+  long long v = 0;
+  if (!n.IsScalar() || !parse_whole(n.Scalar(), v) || v <= 0 || v > kMaxImageSide)
     throw Error(file, key,
                 "expected a whole number of pixels in 1.." + std::to_string(kMaxImageSide));
-  return static_cast<int>(n);
+  return static_cast<int>(v);
 }
 
 /// A rows x cols matrix of doubles (or floats) under `key`; `either_orientation` also accepts
-/// the transpose (vectors written as a row or a column).
-Eigen::MatrixXd read_matrix(const cv::FileStorage& fs, const std::string& file, const char* key,
+/// the transpose (vectors written as a row or a column). The header is checked before the
+/// data is read, and nothing is allocated from it.
+Eigen::MatrixXd read_matrix(const YAML::Node& root, const std::string& file, const char* key,
                             int rows, int cols, bool either_orientation = false) {
-  const cv::FileNode n = require_key(fs, file, key);
+  const YAML::Node n = require_key(root, file, key);
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
   const std::string expected = "expected a " + shape + " opencv-matrix of doubles";
-  if (!n.isMap() || n["data"].empty()) throw Error(file, key, expected);
-  // The header is checked before OpenCV allocates rows x cols x channels from it: `n >> m`
-  // trusts rows, cols and dt, and a fuzzed "rows: ;" once asked it for 48 GB
-  // (fuzz/regressions/fuzz_rig/).
-  const cv::FileNode n_rows = n["rows"], n_cols = n["cols"], n_dt = n["dt"], n_data = n["data"];
-  if (!n_rows.isInt() || !n_cols.isInt() || !n_dt.isString() || !n_data.isSeq())
+  if (!n.IsMap()) throw Error(file, key, expected);
+  const YAML::Node n_rows = n["rows"], n_cols = n["cols"], n_dt = n["dt"], n_data = n["data"];
+  long long file_rows = 0, file_cols = 0;
+  if (!n_rows.IsScalar() || !n_cols.IsScalar() || !n_dt.IsScalar() || !n_data.IsSequence() ||
+      !parse_whole(n_rows.Scalar(), file_rows) || !parse_whole(n_cols.Scalar(), file_cols))
     throw Error(file, key, expected + " (rows, cols: whole numbers; dt; data: a list)");
-  const int file_rows = static_cast<int>(n_rows);
-  const int file_cols = static_cast<int>(n_cols);
-  const bool straight_header = file_rows == rows && file_cols == cols;
-  const bool transposed_header = either_orientation && file_rows == cols && file_cols == rows;
-  if (!straight_header && !transposed_header)
+  const bool straight = file_rows == rows && file_cols == cols;
+  const bool transposed = either_orientation && file_rows == cols && file_cols == rows;
+  if (!straight && !transposed)
     throw Error(
         file, key,
         expected + ", found " + std::to_string(file_rows) + "x" + std::to_string(file_cols));
-  const std::string dt = static_cast<std::string>(n_dt);
+  const std::string dt = n_dt.Scalar();
   if (dt != "d" && dt != "f")
     throw Error(file, key, expected + " (dt: d), found dt: " + one_line(dt.substr(0, 16)));
-  if (n_data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
+  const std::size_t count = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  if (n_data.size() != count)
     throw Error(file, key, expected + ", data has " + std::to_string(n_data.size()) + " elements");
-  cv::Mat m;
-  try {
-    n >> m;
-  } catch (const cv::Exception& e) {
-    throw Error(file, key, expected + " (" + one_line(e.err) + ")");
-  } catch (const std::exception& e) {
-    throw Error(file, key, expected + " (" + one_line(e.what()) + ")");
-  }
-  if (m.empty() || m.channels() != 1 || m.dims != 2) throw Error(file, key, expected);
-  if (m.depth() != CV_64F && m.depth() != CV_32F)
-    throw Error(file, key,
-                expected + " (dt: d), found dt: " + std::string(1, "ucwsifdh"[m.depth() & 7]));
-  const bool straight = m.rows == rows && m.cols == cols;
-  const bool transposed = either_orientation && m.rows == cols && m.cols == rows;
-  if (!straight && !transposed)
-    throw Error(file, key,
-                expected + ", found " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
-  cv::Mat d;
-  m.convertTo(d, CV_64F);
-  if (transposed) d = d.t();
   Eigen::MatrixXd out(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      out(r, c) = d.at<double>(r, c);
-      if (!std::isfinite(out(r, c)))
-        throw Error(file, key,
-                    "every element must be finite (element " + std::to_string(r) + "," +
-                        std::to_string(c) + " is not)");
-    }
+  for (std::size_t k = 0; k < count; ++k) {
+    // Row-major in the file's own shape.
+    const int fr = static_cast<int>(k / static_cast<std::size_t>(file_cols));
+    const int fc = static_cast<int>(k % static_cast<std::size_t>(file_cols));
+    const int r = straight ? fr : fc;
+    const int c = straight ? fc : fr;
+    const YAML::Node e = n_data[k];
+    double v = 0.0;
+    if (!e.IsScalar() || !parse_number(e.Scalar(), v) || !std::isfinite(v))
+      throw Error(file, key,
+                  "every element must be a finite number (element " + std::to_string(r) + "," +
+                      std::to_string(c) + " is not)");
+    // dt: f holds floats: read as OpenCV does (the decimal text rounded to float).
+    out(r, c) = dt == "f" ? static_cast<double>(static_cast<float>(v)) : v;
+    if (!std::isfinite(out(r, c)))
+      throw Error(file, key,
+                  "every element must be finite (element " + std::to_string(r) + "," +
+                      std::to_string(c) + " is not)");
+  }
   return out;
 }
 
-void read_intrinsics(const cv::FileStorage& fs, const std::string& file, int i,
-                     PinholeCamera& cam) {
+void read_intrinsics(const YAML::Node& fs, const std::string& file, int i, PinholeCamera& cam) {
   const Eigen::MatrixXd K = read_matrix(fs, file, kKeyK[i], 3, 3);
   // The model has no skew and K's last row is (0 0 1): anything else would be silently wrong.
   const double scale = std::max({1.0, std::abs(K(0, 0)), std::abs(K(1, 1))});
@@ -204,11 +214,8 @@ void write_rig(const std::filesystem::path& path, const StereoRig& rig) {
 
 namespace {
 
-/// Every key of an opened rig file (read_rig and read_rig_text share it).
-StereoRig rig_from_storage(const cv::FileStorage& fs, const std::string& file) {
-  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
-  if (!fs.root().isMap()) throw Error(file, "", not_storage);
-
+/// Every key of a parsed rig file (read_rig and read_rig_text share it).
+StereoRig rig_from_yaml(const YAML::Node& fs, const std::string& file) {
   StereoRig rig;
   const int width = read_image_side(fs, file, "image_width");
   const int height = read_image_side(fs, file, "image_height");
@@ -275,29 +282,20 @@ StereoRig read_rig_text(const std::string& text, const std::string& source) {
                 "a rig file is a few kB; this one has " + std::to_string(text.size()) +
                     " bytes (limit " + std::to_string(kMaxRigFileBytes) + ")");
   const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
-  // OpenCV 4.6's YAML parser loops forever on some malformed text (fuzz/regressions/fuzz_rig/
-  // opencv_parser_hangs.yml) and lets std::length_error out of other text: only text that
-  // yaml-cpp reads as a YAML mapping reaches it. Every rig OpenCV writes is such a mapping.
+  YAML::Node root;
   try {
-    if (!YAML::Load(text).IsMap()) throw Error(source, "", not_storage + " (not a YAML mapping)");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw Error(source, "",
                 not_storage + ": not YAML at line " + std::to_string(e.mark.line + 1) +
                     ", column " + std::to_string(e.mark.column + 1) + " (" + e.msg + ")");
   }
-  cv::FileStorage fs;
+  if (!root.IsMap()) throw Error(source, "", not_storage + " (not a mapping of keys)");
   try {
-    if (!fs.open(text,
-                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
-      throw Error(source, "", not_storage);
-  } catch (const Error&) {
-    throw;
-  } catch (const cv::Exception& e) {
-    throw Error(source, "", not_storage + ": " + one_line(e.err));
-  } catch (const std::exception& e) {  // not only cv::Exception, see above
-    throw Error(source, "", not_storage + ": " + one_line(e.what()));
+    return rig_from_yaml(root, source);
+  } catch (const YAML::Exception& e) {  // the readers check types first; this is a backstop
+    throw Error(source, "", not_storage + " (" + one_line(e.what()) + ")");
   }
-  return rig_from_storage(fs, source);
 }
 
 }  // namespace trackgrasp::core

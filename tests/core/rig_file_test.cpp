@@ -257,9 +257,9 @@ TEST_F(RigFile, MatrixHeadersAreCheckedBeforeOpenCvAllocatesFromThem) {
   }
 }
 
-// fuzz/regressions/fuzz_rig/: besides the two matrix headers above, text on which OpenCV 4.6's
-// YAML parser loops forever (opencv_parser_hangs.yml) or throws std::length_error instead of
-// cv::Exception. read_rig now hands OpenCV only text yaml-cpp reads as a mapping.
+// fuzz/regressions/fuzz_rig/: besides the two matrix headers above, texts on which OpenCV 4.6's
+// YAML parser loops forever (opencv_parser_hangs*.yml, one of them well-formed YAML) or throws
+// std::length_error instead of cv::Exception. read_rig now parses rig files with yaml-cpp.
 TEST_F(RigFile, EveryFuzzRegressionInputIsRefusedWithAnError) {
   const auto inputs = testing::fuzz_regression_inputs("fuzz_rig");
   EXPECT_FALSE(inputs.empty()) << "fuzz/regressions/fuzz_rig/ holds the inputs found so far";

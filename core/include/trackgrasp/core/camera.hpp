@@ -117,6 +117,8 @@ Pose pose_from_matrix(const Mat4& M, const std::string& source, const std::strin
 /// failure, and before writing anything when the rig is not one read_rig would accept.
 void write_rig(const std::filesystem::path& path, const StereoRig& rig);
 /// Reads a rig written by write_rig or `trackgrasp calibrate`. Throws Error(file, key, ...).
+/// The file must be a regular file of at most kMaxRigFileBytes. It is parsed with yaml-cpp, not
+/// cv::FileStorage: OpenCV 4.6's parser hangs on some malformed text (docs/reliability.md).
 StereoRig read_rig(const std::filesystem::path& path);
 /// The same from the text of a rig file already in memory; errors name `source`.
 StereoRig read_rig_text(const std::string& text, const std::string& source);
