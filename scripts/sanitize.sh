@@ -9,8 +9,8 @@
 # Build: clang, -DTRACKGRASP_SANITIZE=address,undefined -DTRACKGRASP_FUZZ=ON (the libraries
 # also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks.
 # Tests: every <suite>_quick_tests binary, with LeakSanitizer on (detect_leaks=1); the suites
-# that load Mesa (render, sim) use scripts/lsan.supp for leaks inside libOSMesa, never
-# for ours. UBSan halts on the first report. Any failed test or sanitizer
+# that load Mesa (render, sim) use scripts/lsan.supp for the leaks inside libOSMesa (the file
+# says what that may hide). UBSan halts on the first report. Any failed test or sanitizer
 # report fails the script.
 # Fuzzing: each target on a copy of fuzz/corpus/<target>/ for FUZZ_SECONDS, FUZZ_PARALLEL at a
 # time, after re-running every input in fuzz/regressions/<target>/; a crash, leak, timeout
