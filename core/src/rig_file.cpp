@@ -1,8 +1,13 @@
 // Rig files: OpenCV FileStorage YAML (camera.hpp gives the keys and the tolerances).
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <string>
 #include <system_error>
@@ -49,8 +54,9 @@ void check_intrinsics(const PinholeCamera& cam, const std::string& file, int i) 
 void check_rig(const StereoRig& rig, const std::string& file) {
   const PinholeCamera& c0 = rig.cameras[0];
   const PinholeCamera& c1 = rig.cameras[1];
-  if (c0.width <= 0 || c0.height <= 0)
-    throw Error(file, "image_width", "the image size must be positive");
+  if (c0.width <= 0 || c0.height <= 0 || c0.width > kMaxImageSide || c0.height > kMaxImageSide)
+    throw Error(file, "image_width",
+                "the image size must be 1.." + std::to_string(kMaxImageSide) + " pixels a side");
   if (c1.width != c0.width || c1.height != c0.height)
     throw Error(file, "image_width",
                 "both cameras must share one image size (as cv::stereoCalibrate assumes)");
@@ -71,60 +77,92 @@ cv::Mat to_cv(const Eigen::MatrixBase<Derived>& m) {
 }
 
 // --- reading -----------------------------------------------------------------------------------
+// With yaml-cpp, not cv::FileStorage: OpenCV 4.6's YAML parser never returns on some malformed
+// text (fuzz/regressions/fuzz_rig/opencv_parser_hangs*.yml), lets std::length_error out of
+// other text, and `node >> mat` allocates rows x cols from the header before looking at the
+// data (a fuzzed "rows: ;" asked for 48 GB). The format is OpenCV's: a mapping of scalars and
+// `!!opencv-matrix` mappings {rows, cols, dt, data}, after a "%YAML:1.0" line that yaml-cpp
+// takes for an unknown directive and skips.
 
-cv::FileNode require_key(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const cv::FileNode n = fs[key];
-  if (n.empty() || n.isNone()) throw Error(file, key, "missing (a rig file needs it)");
+YAML::Node require_key(const YAML::Node& root, const std::string& file, const char* key) {
+  const YAML::Node n = root[key];
+  if (!n.IsDefined() || n.IsNull()) throw Error(file, key, "missing (a rig file needs it)");
   return n;
 }
 
-int read_positive_int(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const cv::FileNode n = require_key(fs, file, key);
-  if (!n.isInt() || static_cast<int>(n) <= 0)
-    throw Error(file, key, "expected a positive whole number of pixels");
-  return static_cast<int>(n);
+bool parse_whole(const std::string& text, long long& out) {
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, out);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
+bool parse_number(std::string text, double& out) {
+  if (!text.empty() && text.front() == '+') text.erase(0, 1);
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, out);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
+/// An image side in pixels, 1..kMaxImageSide (a size anything downstream allocates from).
+int read_image_side(const YAML::Node& root, const std::string& file, const char* key) {
+  const YAML::Node n = require_key(root, file, key);
+  long long v = 0;
+  if (!n.IsScalar() || !parse_whole(n.Scalar(), v) || v <= 0 || v > kMaxImageSide)
+    throw Error(file, key,
+                "expected a whole number of pixels in 1.." + std::to_string(kMaxImageSide));
+  return static_cast<int>(v);
 }
 
 /// A rows x cols matrix of doubles (or floats) under `key`; `either_orientation` also accepts
-/// the transpose (vectors written as a row or a column).
-Eigen::MatrixXd read_matrix(const cv::FileStorage& fs, const std::string& file, const char* key,
+/// the transpose (vectors written as a row or a column). The header is checked before the
+/// data is read, and nothing is allocated from it.
+Eigen::MatrixXd read_matrix(const YAML::Node& root, const std::string& file, const char* key,
                             int rows, int cols, bool either_orientation = false) {
-  const cv::FileNode n = require_key(fs, file, key);
+  const YAML::Node n = require_key(root, file, key);
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
   const std::string expected = "expected a " + shape + " opencv-matrix of doubles";
-  if (!n.isMap() || n["data"].empty()) throw Error(file, key, expected);
-  cv::Mat m;
-  try {
-    n >> m;
-  } catch (const cv::Exception& e) {
-    throw Error(file, key, expected + " (" + one_line(e.err) + ")");
-  }
-  if (m.empty() || m.channels() != 1 || m.dims != 2) throw Error(file, key, expected);
-  if (m.depth() != CV_64F && m.depth() != CV_32F)
-    throw Error(file, key,
-                expected + " (dt: d), found dt: " + std::string(1, "ucwsifdh"[m.depth() & 7]));
-  const bool straight = m.rows == rows && m.cols == cols;
-  const bool transposed = either_orientation && m.rows == cols && m.cols == rows;
+  if (!n.IsMap()) throw Error(file, key, expected);
+  const YAML::Node n_rows = n["rows"], n_cols = n["cols"], n_dt = n["dt"], n_data = n["data"];
+  long long file_rows = 0, file_cols = 0;
+  if (!n_rows.IsScalar() || !n_cols.IsScalar() || !n_dt.IsScalar() || !n_data.IsSequence() ||
+      !parse_whole(n_rows.Scalar(), file_rows) || !parse_whole(n_cols.Scalar(), file_cols))
+    throw Error(file, key, expected + " (rows, cols: whole numbers; dt; data: a list)");
+  const bool straight = file_rows == rows && file_cols == cols;
+  const bool transposed = either_orientation && file_rows == cols && file_cols == rows;
   if (!straight && !transposed)
-    throw Error(file, key,
-                expected + ", found " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
-  cv::Mat d;
-  m.convertTo(d, CV_64F);
-  if (transposed) d = d.t();
+    throw Error(
+        file, key,
+        expected + ", found " + std::to_string(file_rows) + "x" + std::to_string(file_cols));
+  const std::string dt = n_dt.Scalar();
+  if (dt != "d" && dt != "f")
+    throw Error(file, key, expected + " (dt: d), found dt: " + one_line(dt.substr(0, 16)));
+  const std::size_t count = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  if (n_data.size() != count)
+    throw Error(file, key, expected + ", data has " + std::to_string(n_data.size()) + " elements");
   Eigen::MatrixXd out(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      out(r, c) = d.at<double>(r, c);
-      if (!std::isfinite(out(r, c)))
-        throw Error(file, key,
-                    "every element must be finite (element " + std::to_string(r) + "," +
-                        std::to_string(c) + " is not)");
-    }
+  for (std::size_t k = 0; k < count; ++k) {
+    // Row-major in the file's own shape.
+    const int fr = static_cast<int>(k / static_cast<std::size_t>(file_cols));
+    const int fc = static_cast<int>(k % static_cast<std::size_t>(file_cols));
+    const int r = straight ? fr : fc;
+    const int c = straight ? fc : fr;
+    const YAML::Node e = n_data[k];
+    double v = 0.0;
+    if (!e.IsScalar() || !parse_number(e.Scalar(), v) || !std::isfinite(v))
+      throw Error(file, key,
+                  "every element must be a finite number (element " + std::to_string(r) + "," +
+                      std::to_string(c) + " is not)");
+    // dt: f holds floats: read as OpenCV does (the decimal text rounded to float).
+    out(r, c) = dt == "f" ? static_cast<double>(static_cast<float>(v)) : v;
+    if (!std::isfinite(out(r, c)))
+      throw Error(file, key,
+                  "every element must be finite (element " + std::to_string(r) + "," +
+                      std::to_string(c) + " is not)");
+  }
   return out;
 }
 
-void read_intrinsics(const cv::FileStorage& fs, const std::string& file, int i,
-                     PinholeCamera& cam) {
+void read_intrinsics(const YAML::Node& fs, const std::string& file, int i, PinholeCamera& cam) {
   const Eigen::MatrixXd K = read_matrix(fs, file, kKeyK[i], 3, 3);
   // The model has no skew and K's last row is (0 0 1): anything else would be silently wrong.
   const double scale = std::max({1.0, std::abs(K(0, 0)), std::abs(K(1, 1))});
@@ -174,26 +212,13 @@ void write_rig(const std::filesystem::path& path, const StereoRig& rig) {
   write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
-StereoRig read_rig(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(file, "", "no such rig file");
-  if (std::filesystem::is_directory(path, ec))
-    throw Error(file, "", "is a folder, expected a rig file");
-  if (std::filesystem::file_size(path, ec) == 0 && !ec)
-    throw Error(file, "", "empty file, expected a rig");
-  cv::FileStorage fs;
-  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
-  try {
-    if (!fs.open(file, cv::FileStorage::READ)) throw Error(file, "", not_storage);
-  } catch (const cv::Exception& e) {
-    throw Error(file, "", not_storage + ": " + one_line(e.err));
-  }
-  if (!fs.root().isMap()) throw Error(file, "", not_storage);
+namespace {
 
+/// Every key of a parsed rig file (read_rig and read_rig_text share it).
+StereoRig rig_from_yaml(const YAML::Node& fs, const std::string& file) {
   StereoRig rig;
-  const int width = read_positive_int(fs, file, "image_width");
-  const int height = read_positive_int(fs, file, "image_height");
+  const int width = read_image_side(fs, file, "image_width");
+  const int height = read_image_side(fs, file, "image_height");
   for (int i = 0; i < 2; ++i) {
     PinholeCamera& cam = rig.cameras[static_cast<std::size_t>(i)];
     cam.width = width;
@@ -224,6 +249,53 @@ StereoRig read_rig(const std::filesystem::path& path) {
                 "disagrees with X_WC1/X_WC2 by " + num(dT) + " m (tolerance " +
                     num(kRigConsistencyTolerance) + " m)");
   return rig;
+}
+
+}  // namespace
+
+StereoRig read_rig(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(file, "", "no such rig file");
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(file, "", "is a folder, expected a rig file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(file, "", "not a regular file, expected a rig file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw Error(file, "", "cannot read its size: " + ec.message());
+  if (size == 0) throw Error(file, "", "empty file, expected a rig");
+  if (size > kMaxRigFileBytes)
+    throw Error(file, "",
+                "a rig file is a few kB; this one has " + std::to_string(size) + " bytes (limit " +
+                    std::to_string(kMaxRigFileBytes) + ")");
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in.read(text.data(), static_cast<std::streamsize>(size)))
+    throw Error(file, "", "cannot read the file");
+  return read_rig_text(text, file);
+}
+
+StereoRig read_rig_text(const std::string& text, const std::string& source) {
+  if (text.empty()) throw Error(source, "", "empty text, expected a rig");
+  if (text.size() > kMaxRigFileBytes)
+    throw Error(source, "",
+                "a rig file is a few kB; this one has " + std::to_string(text.size()) +
+                    " bytes (limit " + std::to_string(kMaxRigFileBytes) + ")");
+  const std::string not_storage = "not an OpenCV FileStorage file (expected the YAML rig format)";
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source, "",
+                not_storage + ": not YAML at line " + std::to_string(e.mark.line + 1) +
+                    ", column " + std::to_string(e.mark.column + 1) + " (" + e.msg + ")");
+  }
+  if (!root.IsMap()) throw Error(source, "", not_storage + " (not a mapping of keys)");
+  try {
+    return rig_from_yaml(root, source);
+  } catch (const YAML::Exception& e) {  // the readers check types first; this is a backstop
+    throw Error(source, "", not_storage + " (" + one_line(e.what()) + ")");
+  }
 }
 
 }  // namespace trackgrasp::core
