@@ -81,14 +81,28 @@ void read_gripper(const YamlReader& r, const YAML::Node& n, GripperParams& p) {
 
 void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) {
   const std::string s = "control.grasp";
-  const YamlFields f =
-      r.mapping(n, s,
-                {"safety_height_m", "hover_along_m", "hover_cross_m", "grasp_height_m",
-                 "stable_residual_m", "stable_steps", "settle_tolerance_m", "abort_residual_m",
-                 "intercept_s", "profile", "abort_retreat_s", "lift_height_m", "lift_s",
-                 "closed_loop_intercept", "settle_jaw_tolerance_rad",
-                 "stable_heading_window_steps", "stable_heading_rad", "min_track_m",
-                 "approach_s", "q6_room_gate", "q6_room_margin_rad"});
+  const YamlFields f = r.mapping(n, s,
+                                 {"safety_height_m",
+                                  "hover_along_m",
+                                  "hover_cross_m",
+                                  "grasp_height_m",
+                                  "stable_residual_m",
+                                  "stable_steps",
+                                  "settle_tolerance_m",
+                                  "abort_residual_m",
+                                  "intercept_s",
+                                  "profile",
+                                  "abort_retreat_s",
+                                  "lift_height_m",
+                                  "lift_s",
+                                  "closed_loop_intercept",
+                                  "settle_jaw_tolerance_rad",
+                                  "stable_heading_window_steps",
+                                  "stable_heading_rad",
+                                  "min_track_m",
+                                  "approach_s",
+                                  "q6_room_gate",
+                                  "q6_room_margin_rad"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   for (const char* k : {"hover_along_m", "hover_cross_m"})
     if (const auto it = f.find(k); it != f.end())
