@@ -1,7 +1,9 @@
 // `trackgrasp sweep` and `sweep-merge` end to end, and bad plans that must leave no output.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <fstream>
+#include <sstream>
 
 #include "support/test_support.hpp"
 
@@ -48,6 +50,30 @@ TEST(SweepCli, BadPlansFailBeforeAnyRunAndWriteNothing) {
     EXPECT_FALSE(r.err.empty()) << extra.back();
     EXPECT_FALSE(std::filesystem::exists(out)) << extra.back();
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCli, SigintStopsCleanlyAndKeepsTheFinishedRuns) {
+  const auto dir = testing::make_scratch_dir("sweep_cli_sigint");
+  const auto out = dir / "sw";
+  // ~2000 runs of 30 s: far more than finish in the 1.5 s before the signal.
+  const auto r = testing::run_command_then_signal(
+      {TRACKGRASP_CLI, "sweep", "--seeds", "2000", "--threads", "2", "--out", out.string()}, 1.5,
+      SIGINT);
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
+  std::ifstream in(out / "results.csv");
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_GT(lines, 1);     // some runs finished and were kept
+  EXPECT_LT(lines, 2001);  // not all of them
+  std::ifstream js(out / "sweep.json");
+  std::stringstream text;
+  text << js.rdbuf();
+  EXPECT_NE(text.str().find("\"interrupted\": true"), std::string::npos) << text.str();
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
 }
 

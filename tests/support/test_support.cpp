@@ -6,9 +6,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace trackgrasp::testing {
 
@@ -33,6 +36,11 @@ std::optional<std::filesystem::path> test_data_dir() {
 }
 
 CommandResult run_command(const std::vector<std::string>& argv) {
+  return run_command_then_signal(argv, -1.0, 0);
+}
+
+CommandResult run_command_then_signal(const std::vector<std::string>& argv, double after_s,
+                                      int signal) {
   // stdout and stderr go to temporary files: simple, and no pipe can fill up and block. The
   // program is looked up on the PATH when argv[0] has no slash (posix_spawnp).
   const auto dir = make_scratch_dir("cmd");
@@ -50,7 +58,20 @@ CommandResult run_command(const std::vector<std::string>& argv) {
   pid_t pid = 0;
   if (posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ) == 0) {
     int status = 0;
-    waitpid(pid, &status, 0);
+    if (after_s >= 0.0) {
+      const auto deadline = std::chrono::steady_clock::now() +
+                            std::chrono::microseconds(static_cast<long long>(after_s * 1e6));
+      while (waitpid(pid, &status, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() >= deadline) {
+          ::kill(pid, signal);
+          waitpid(pid, &status, 0);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    } else {
+      waitpid(pid, &status, 0);
+    }
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
   posix_spawn_file_actions_destroy(&actions);

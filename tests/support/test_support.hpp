@@ -51,6 +51,9 @@ struct CommandResult {
 
 /// Runs `argv` (no shell: arguments are passed as they are) and collects its output.
 CommandResult run_command(const std::vector<std::string>& argv);
+/// The same, sending `signal` to the program after `after_s` seconds (if it still runs).
+CommandResult run_command_then_signal(const std::vector<std::string>& argv, double after_s,
+                                      int signal);
 
 /// A unique empty scratch folder under the build tree's temp area, removed by the caller's
 /// fixture (or left for inspection when a test fails).
