@@ -81,7 +81,10 @@ TEST(SimCli, ViewNeedsADisplayAndRunsUnderXvfb) {
   EXPECT_NE(none.exit_code, 0);
   EXPECT_NE(none.err.find("xvfb-run"), std::string::npos) << none.err;
   EXPECT_FALSE(std::filesystem::exists(out));
-  if (!core::program_on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (package xvfb)";
+  if (!core::program_on_path("xvfb-run")) {
+    GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb, scripts/setup.sh installs "
+                    "it): the --view run under a virtual display is not checked";
+  }
   const auto r = run_command({"xvfb-run", "-a", TRACKGRASP_CLI, "sim", "--view", "--set",
                               "duration=2", "--out", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;

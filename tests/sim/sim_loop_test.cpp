@@ -14,27 +14,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(SimLoop, TheSameScenarioAndSeedWriteIdenticalFiles) {
   const fs::path dir = testing::make_scratch_dir("sim_loop_det");
   const SimScenario s = load_sim_scenario("default", {"duration=9"});
   write_arm_run(run_arm(s.run), dir / "a");
   write_arm_run(run_arm(s.run), dir / "b");
   for (const char* f : {"summary.json", "timeseries.csv", "transitions.csv"}) {
-    const std::string a = slurp(dir / "a" / f);
+    const std::string a = testing::read_file_bytes(dir / "a" / f);
     EXPECT_FALSE(a.empty()) << f;
-    EXPECT_EQ(a, slurp(dir / "b" / f)) << f;
+    EXPECT_EQ(a, testing::read_file_bytes(dir / "b" / f)) << f;
   }
   // Another seed changes the noise, hence the files.
   const SimScenario s2 = load_sim_scenario("default", {"duration=9", "seed=2"});
   write_arm_run(run_arm(s2.run), dir / "c");
-  EXPECT_NE(slurp(dir / "a" / "timeseries.csv"), slurp(dir / "c" / "timeseries.csv"));
+  EXPECT_NE(testing::read_file_bytes(dir / "a" / "timeseries.csv"),
+            testing::read_file_bytes(dir / "c" / "timeseries.csv"));
   fs::remove_all(dir);
 }
 

@@ -15,13 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 SweepPlan small_plan() {
   SweepPlan p;
   p.sets = {"duration=3"};
@@ -68,8 +61,9 @@ TEST(Sweep, RunsEveryCellAndSeedInOrderWhateverTheThreads) {
   write_sweep(p, one, dir / "a");
   write_sweep(p, two, dir / "b");
   for (const char* f : {"results.csv", "sweep.json"})
-    EXPECT_EQ(slurp(dir / "a" / f), slurp(dir / "b" / f)) << f;
-  const std::string md = slurp(dir / "a" / "summary.md");
+    EXPECT_EQ(testing::read_file_bytes(dir / "a" / f), testing::read_file_bytes(dir / "b" / f))
+        << f;
+  const std::string md = testing::read_file_bytes(dir / "a" / "summary.md");
   EXPECT_NE(md.find("| 0.3 | best | 3 |"), std::string::npos) << md;
   fs::remove_all(dir);
 }
@@ -89,12 +83,15 @@ TEST(Sweep, ShardsMergeIntoTheUnshardedSweep) {
     write_sweep(p, o, shards.back());
   }
   EXPECT_EQ(merge_sweeps(shards, dir / "merged"), 12u);
-  EXPECT_EQ(slurp(dir / "merged" / "results.csv"), slurp(dir / "whole" / "results.csv"));
-  EXPECT_EQ(slurp(dir / "merged" / "sweep.json"), slurp(dir / "whole" / "sweep.json"));
+  EXPECT_EQ(testing::read_file_bytes(dir / "merged" / "results.csv"),
+            testing::read_file_bytes(dir / "whole" / "results.csv"));
+  EXPECT_EQ(testing::read_file_bytes(dir / "merged" / "sweep.json"),
+            testing::read_file_bytes(dir / "whole" / "sweep.json"));
   // A shard twice, a missing shard reported, a foreign sweep refused.
   EXPECT_THROW(merge_sweeps({shards[0], shards[0]}, dir / "m2"), core::Error);
   EXPECT_EQ(merge_sweeps({shards[0], shards[2]}, dir / "m3"), 8u);
-  EXPECT_NE(slurp(dir / "m3" / "summary.md").find("4 runs missing"), std::string::npos);
+  EXPECT_NE(testing::read_file_bytes(dir / "m3" / "summary.md").find("4 runs missing"),
+            std::string::npos);
   SweepPlan other = small_plan();
   other.seeds = 2;
   other.shard_count = 3;

@@ -83,8 +83,10 @@ inline std::string read_file_bytes(const std::filesystem::path& file) {
 
 /// Skips (with a clear reason) when TRACKGRASP_TEST_DATA is unset; fails when it is set but
 /// `file` is not in it. Binds `var` to the file's full path.
-#define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                                          \
-  const auto var##_dir = ::trackgrasp::testing::test_data_dir();                         \
-  if (!var##_dir) GTEST_SKIP() << ::trackgrasp::testing::missing_test_data_reason(file); \
-  const std::filesystem::path var = *var##_dir / (file);                                 \
+#define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                            \
+  const auto var##_dir = ::trackgrasp::testing::test_data_dir();           \
+  if (!var##_dir) {                                                        \
+    GTEST_SKIP() << ::trackgrasp::testing::missing_test_data_reason(file); \
+  }                                                                        \
+  const std::filesystem::path var = *var##_dir / (file);                   \
   ASSERT_TRUE(std::filesystem::exists(var)) << var << " is missing from TRACKGRASP_TEST_DATA"
