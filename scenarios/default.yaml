@@ -96,6 +96,10 @@ control:
     abg_theta: 0.5             # α-β-γ fading memory, over packet positions
     max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
     heading_alpha: 0.15        # heading smoothing over packets, (0, 1]; 1: the packet's as is
+    tool_max_speed_mps: 0.5    # the tool point between planner and IK (tool_shaper.hpp)
+    tool_max_accel_mps2: 1.5   # 0: targets go to the IK unshaped
+    tool_braking_fraction: 0.8
+    tool_joint_fraction: 0.8   # of joints 1-3's speed/acceleration limits the shaped motion may use
   servo:                       # PD per joint with the speed/acceleration limits
     step_us: 1000              # 1 kHz
     natural_frequency_radps: 25
@@ -124,7 +128,7 @@ control:
     stable_heading_window_steps: 0   # > 0: stable only if the heading agrees with the one
     stable_heading_rad: 0.035        #   predicted this many steps earlier, within this
     approach_s: 0.5                  # drive to the first hover over this long (0: jump)
-    min_track_m: 0.8                 # INTERCEPT only after the train ran this far (m)
+    min_track_m: 2.5                 # INTERCEPT only after the train ran this far (m): 1.6 laps
     q6_room_gate: true               # INTERCEPT only with q6 room for the turn (ours);
     q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time
 

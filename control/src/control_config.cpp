@@ -41,15 +41,21 @@ void read_link(const YamlReader& r, const YAML::Node& n, SerialLinkParams& p) {
 
 void read_trajectory(const YamlReader& r, const YAML::Node& n, TrajectoryGeneratorParams& p) {
   const std::string s = "control.trajectory";
-  const YamlFields f = r.mapping(n, s,
-                                 {"period_s", "host_horizon_s", "lead_s", "abg_theta",
-                                  "max_extrapolation_s", "heading_alpha"});
+  const YamlFields f =
+      r.mapping(n, s,
+                {"period_s", "host_horizon_s", "lead_s", "abg_theta", "max_extrapolation_s",
+                 "heading_alpha", "tool_max_speed_mps", "tool_max_accel_mps2",
+                 "tool_braking_fraction", "tool_joint_fraction"});
   r.positive(f, s, "period_s", p.period_s);
   r.non_negative(f, s, "host_horizon_s", p.host_horizon_s);
   r.non_negative(f, s, "lead_s", p.lead_s);
   r.any(f, s, "abg_theta", p.abg_theta);
   r.positive(f, s, "max_extrapolation_s", p.max_extrapolation_s);
   r.positive(f, s, "heading_alpha", p.heading_alpha);
+  r.positive(f, s, "tool_max_speed_mps", p.tool.max_speed_mps);
+  r.non_negative(f, s, "tool_max_accel_mps2", p.tool.max_accel_mps2);
+  r.positive(f, s, "tool_braking_fraction", p.tool.braking_fraction);
+  r.positive(f, s, "tool_joint_fraction", p.tool.joint_fraction);
   checked(r, s, [&] { p.validate(); });
 }
 

@@ -16,6 +16,30 @@
 namespace trackgrasp::control {
 namespace {
 constexpr double kPi = std::numbers::pi;
+
+// ToolJointMap at the joints q: the wrist centre's Jacobian in W over joints 1–3 by forward
+// differences (three FK calls), inverted with a little damping (λ = 1e-4 m/rad) so that a
+// singular arm gives huge but finite joint rates (the shaped motion then all but stops in that
+// direction) rather than NaN.
+ToolJointMap joint_map(const TransformEquation& eq, const JointVector& q, double fraction) {
+  constexpr double kStep = 1e-7, kDamping = 1e-4;
+  const core::Mat3& R_WS = eq.X_WS().linear();
+  const core::Vec3 p0 = puma560_fk(q).translation();
+  core::Mat3 J;
+  for (int i = 0; i < 3; ++i) {
+    JointVector dq = q;
+    dq[static_cast<std::size_t>(i)] += kStep;
+    J.col(i) = R_WS * (puma560_fk(dq).translation() - p0) / kStep;
+  }
+  ToolJointMap m;
+  m.dq_dx =
+      (J.transpose() * J + kDamping * kDamping * core::Mat3::Identity()).inverse() * J.transpose();
+  for (int i = 0; i < 3; ++i) {
+    m.speed_max_radps(i) = fraction * kPuma560Joints[static_cast<std::size_t>(i)].max_speed_radps;
+    m.accel_max_radps2(i) = fraction * kPuma560Joints[static_cast<std::size_t>(i)].max_accel_radps2;
+  }
+  return m;
+}
 }  // namespace
 
 void TrajectoryGeneratorParams::validate() const {
@@ -36,6 +60,7 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
   if (!(min_tool_x_m < max_tool_x_m) || !(min_tool_y_m < max_tool_y_m))
     throw core::Error("trajectory", "min_tool_x_m", "a workspace box with min < max in x and y");
+  tool.validate();
 }
 
 core::Ticks TrajectoryGeneratorParams::period_ticks() const {
@@ -80,8 +105,9 @@ void SetpointReader::poll(core::Ticks now) {
 TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
                                const TransformEquation& equation, SetpointMailbox& mailbox,
                                ToolPlanner& planner, const JointVector& q_start)
-    : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner) {
+    : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner), shaper_(params.tool) {
   p_.validate();
+  shaper_.reset(eq_.X_WT(puma560_fk(q_start)).translation());
   // The α-β-γ of the paper's trajectory generator is the tracking module's `abg` (the same
   // fixed-gain filter the host's baseline uses), here over packet positions.
   abg_ = tracking::make_filter("abg", {{"theta", p_.abg_theta}});
@@ -167,6 +193,15 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
     last_.X_WT.translation().x() = x;
     last_.X_WT.translation().y() = y;
     ++workspace_clamps_;
+  }
+  last_.X_WT_planned = last_.X_WT;
+  // The tool point moves towards the target within its speed and acceleration limits
+  // (tool_shaper.hpp); the orientation is the planner's (q6 has its own rate limit).
+  const ToolJointMap joints = joint_map(eq_, last_.q, p_.tool.joint_fraction);
+  last_.X_WT.translation() = shaper_.step(last_.X_WT.translation(), p_.period_s, &joints);
+  if (shaper_.clamp_min_z(p_.min_tool_z_m)) {
+    last_.X_WT.translation().z() = p_.min_tool_z_m;
+    ++floor_clamps_;
   }
   // The IK is seeded with the joints of the pose it solves (q6 without the jaws' half turn
   // taken below), so that its branch choice is not swayed by that half turn.

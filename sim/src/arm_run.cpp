@@ -251,7 +251,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   // (20 ms) — which meet only every 0.1 s; the servo is integrated up to each event first.
   Ticks next_vision = 0, next_period = 0;
   const Ticks horizon = core::seconds_to_ticks(c.control.trajectory.host_horizon_s);
-  double hp2 = 0.0, hc2 = 0.0;
+  double hp2 = 0.0, hc2 = 0.0, hh2 = 0.0;
   std::size_t n_hp = 0;
   const auto train_at = [&](Ticks tick) {
     return world::world_state_at(c.world, track, tick, world::ArmState{}).train.X_WTrain;
@@ -313,6 +313,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
           const Vec3 e = packet->p_W - X.translation();
           hp2 += e.squaredNorm();
           hc2 += std::pow(e.dot(X.linear().col(1)), 2);
+          // The heading as an axis (mod π: what the jaws need), against the train's x axis.
+          const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
+          hh2 += std::pow(std::remainder(packet->heading_rad - psi, std::numbers::pi), 2);
           ++n_hp;
         }
       }
@@ -422,6 +425,13 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.estimate_v_W = h.estimate_v_W;
       row.sent = h.sent;
       row.host_prediction_W = h.predicted_W;
+      if (h.sent) {
+        const core::Pose X = train_at(h.capture_tick + horizon);
+        const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
+        row.host_heading_error_deg =
+            std::remainder(h.predicted_heading_rad - psi, std::numbers::pi) * 180.0 /
+            std::numbers::pi;
+      }
     }
     row.along_mm = along_mm;
     row.cross_mm = cross_mm;
@@ -462,6 +472,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
                                           : "not lifted 0.05 m before the run ended";
   sum.host_prediction_rms_mm = 1e3 * rms(hp2, n_hp);
   sum.host_prediction_cross_rms_mm = 1e3 * rms(hc2, n_hp);
+  sum.host_heading_rms_deg = rms(hh2, n_hp) * 180.0 / std::numbers::pi;
   sum.track_cross_rms_mm = rms(tc2, n_track);
   sum.track_along_rms_mm = rms(ta2, n_track);
   sum.track_3d_rms_mm = rms(t32, n_track);
@@ -516,7 +527,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
           "host_pred_x_m,host_pred_y_m,host_pred_z_m,tg_pred_x_m,tg_pred_y_m,tg_pred_z_m,"
           "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
           "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
-          "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6\n";
+          "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6,"
+          "host_heading_error_deg\n";
     const auto vec = [&](bool valid, const Vec3& v) {
       for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
     };
@@ -557,6 +569,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                   : "");
       os << ',' << shortest_text(row.cmd_jaw_error_deg);
       for (const double q : row.q_commanded) os << ',' << shortest_text(q);
+      os << ',' << (row.sent ? shortest_text(row.host_heading_error_deg) : "");
       os << '\n';
       if (readout) prev = &row;
     }
@@ -587,6 +600,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["closure_jaw_error_deg"] = s.closure_jaw_error_deg;
     j["host_prediction_rms_mm"] = s.host_prediction_rms_mm;
     j["host_prediction_cross_rms_mm"] = s.host_prediction_cross_rms_mm;
+    j["host_heading_rms_deg"] = s.host_heading_rms_deg;
     j["closure_3d_mm"] = s.closure_3d_mm;
     j["time_to_stable_tracking_s"] = s.time_to_intercept_s;
     j["track"] = {{"cross_rms_mm", s.track_cross_rms_mm}, {"cross_max_mm", s.track_cross_max_mm},

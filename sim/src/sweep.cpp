@@ -91,6 +91,7 @@ SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uin
   r.track_cross_rms_mm = s.track_cross_rms_mm;
   r.track_cross_max_mm = s.track_cross_max_mm;
   r.host_prediction_rms_mm = s.host_prediction_rms_mm;
+  r.host_heading_rms_deg = s.host_heading_rms_deg;
   r.packets_sent = s.packets_sent;
   r.packets_lost = s.packets_lost;
   r.safety_violations = s.safety.violations();
@@ -113,6 +114,7 @@ const std::vector<std::string> kRecordColumns = {"seed",
                                                  "track_cross_rms_mm",
                                                  "track_cross_max_mm",
                                                  "host_prediction_rms_mm",
+                                                 "host_heading_rms_deg",
                                                  "packets_sent",
                                                  "packets_lost",
                                                  "safety_violations",
@@ -124,9 +126,10 @@ void write_record(std::ostream& os, const SweepRecord& r) {
   for (const auto& v : r.values) os << ',' << v;
   os << ',' << r.seed << ',' << int(r.success) << ',' << r.failure_reason << ','
      << int(r.intercepted) << ',' << int(r.closed) << ',' << int(r.lifted);
-  for (const double v : {r.time_to_stable_s, r.time_of_closure_s, r.closure_cross_mm,
-                         r.closure_along_mm, r.closure_3d_mm, r.closure_jaw_deg,
-                         r.track_cross_rms_mm, r.track_cross_max_mm, r.host_prediction_rms_mm})
+  for (const double v :
+       {r.time_to_stable_s, r.time_of_closure_s, r.closure_cross_mm, r.closure_along_mm,
+        r.closure_3d_mm, r.closure_jaw_deg, r.track_cross_rms_mm, r.track_cross_max_mm,
+        r.host_prediction_rms_mm, r.host_heading_rms_deg})
     os << ',' << shortest_text(v);
   os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << r.safety_violations << ','
      << shortest_text(r.sim_s) << ',' << r.error << '\n';
@@ -209,8 +212,8 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
   md << ".\n" << note << "\n| ";
   for (const SweepAxis& a : plan.axes) md << a.key << " | ";
   md << "runs | success | rate | 95% CI | median abs closure cross (mm) | p95 (mm) | "
-        "host pred. RMS (mm) | safety violations | failures |\n|";
-  for (std::size_t i = 0; i < plan.axes.size() + 9; ++i) md << "---|";
+        "host pred. RMS (mm) | host heading RMS (deg) | safety violations | failures |\n|";
+  for (std::size_t i = 0; i < plan.axes.size() + 10; ++i) md << "---|";
   md << '\n';
   std::ostringstream dat;
   for (std::size_t c = 0; c < cell_count(plan); ++c) {
@@ -221,13 +224,14 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
     const auto& rs = it->second;
     std::size_t ok = 0;
     std::vector<double> cross;
-    double pred = 0;
+    double pred = 0, heading = 0;
     std::uint64_t violations = 0;
     std::map<std::string, int> kinds;
     for (const SweepRecord* r : rs) {
       ok += r->success;
       if (r->closed) cross.push_back(std::abs(r->closure_cross_mm));
       pred += r->host_prediction_rms_mm;
+      heading += r->host_heading_rms_deg;
       violations += r->safety_violations;
       if (!r->success) ++kinds[r->error.empty() ? failure_kind(r->failure_reason) : "error"];
     }
@@ -245,7 +249,7 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
                     percentile(cross, 0.95));
       md << buf;
     }
-    std::snprintf(buf, sizeof buf, "%.2f | %llu | ", pred / rs.size(),
+    std::snprintf(buf, sizeof buf, "%.2f | %.2f | %llu | ", pred / rs.size(), heading / rs.size(),
                   static_cast<unsigned long long>(violations));
     md << buf;
     std::vector<std::pair<int, std::string>> sorted;
@@ -492,9 +496,10 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
       r.intercepted = count(i++) != 0;
       r.closed = count(i++) != 0;
       r.lifted = count(i++) != 0;
-      for (double* v : {&r.time_to_stable_s, &r.time_of_closure_s, &r.closure_cross_mm,
-                        &r.closure_along_mm, &r.closure_3d_mm, &r.closure_jaw_deg,
-                        &r.track_cross_rms_mm, &r.track_cross_max_mm, &r.host_prediction_rms_mm})
+      for (double* v :
+           {&r.time_to_stable_s, &r.time_of_closure_s, &r.closure_cross_mm, &r.closure_along_mm,
+            &r.closure_3d_mm, &r.closure_jaw_deg, &r.track_cross_rms_mm, &r.track_cross_max_mm,
+            &r.host_prediction_rms_mm, &r.host_heading_rms_deg})
         *v = num(i++);
       r.packets_sent = count(i++);
       r.packets_lost = count(i++);

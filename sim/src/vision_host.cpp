@@ -214,6 +214,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   p.curvature_1pm = out.curvature_1pm;
   log_.sent = true;
   log_.predicted_W = p.p_W;
+  log_.predicted_heading_rad = p.heading_rad;
   return p;
 }
 

@@ -39,6 +39,7 @@ struct HostCycleLog {
   bool gated = false;                           // the measurement fell outside the validation gate
   bool sent = false;                            // a packet went out (after the warm-up)
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
+  double predicted_heading_rad = 0.0;           // and heading
 };
 
 class VisionHost {

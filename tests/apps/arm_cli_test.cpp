@@ -13,11 +13,11 @@ using testing::run_command;
 TEST(ArmCli, RunsTheMotorProgramsAndWritesItsFiles) {
   const auto dir = testing::make_scratch_dir("arm_cli");
   const auto out = dir / "arm";
-  // 8 s: the defaults wait until the train has run 0.8 m (4 s) before the intercept.
-  const auto r = run_command({TRACKGRASP_CLI, "arm", "--out", out.string(), "--duration", "8"});
+  // 16 s: the defaults wait until the train has run 2.5 m (12.5 s) before the intercept.
+  const auto r = run_command({TRACKGRASP_CLI, "arm", "--out", out.string(), "--duration", "16"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("LIFT      -> DONE"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("m tracked (min 0.8 m)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m tracked (min 2.5 m)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("schema done;"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("SUCCESS"), std::string::npos) << r.out;  // closed loop (the default)
   for (const char* f : {"timeseries.csv", "transitions.csv", "summary.json"})

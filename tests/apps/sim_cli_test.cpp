@@ -19,7 +19,7 @@ TEST(SimCli, RunsTheDefaultScenarioAndWritesItsFiles) {
   const auto dir = testing::make_scratch_dir("sim_cli");
   const auto out = dir / "run";
   const auto r =
-      run_command({TRACKGRASP_CLI, "sim", "--set", "duration=14", "--out", out.string()});
+      run_command({TRACKGRASP_CLI, "sim", "--set", "duration=16", "--out", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("mode model, filter best, seed 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("SUCCESS"), std::string::npos) << r.out;

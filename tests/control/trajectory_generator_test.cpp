@@ -58,8 +58,17 @@ struct Circle {
 
 const JointVector kQStart = {0.0, -0.6, 2.6, 0.0, 1.1, 0.0};
 
+/// The task's parameters with the tool shaper off: these tests are about the estimate, the IK
+/// and the jaws, and want each target commanded as the planner gave it (the shaper has its own
+/// tests in tool_shaper_test.cpp and TheToolShaperBoundsTheCommandedToolMotion below).
+TrajectoryGeneratorParams unshaped_params() {
+  TrajectoryGeneratorParams p;
+  p.tool.max_accel_mps2 = 0.0;
+  return p;
+}
+
 struct Rig {
-  TrajectoryGeneratorParams params;
+  TrajectoryGeneratorParams params = unshaped_params();
   world::WorldParams w = world::default_world_params();
   TransformEquation eq = TransformEquation::with_gripper(w.X_WS, w.gripper_length_m);
   SharedLink link{SerialLinkParams{}};

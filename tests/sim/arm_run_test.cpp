@@ -34,13 +34,16 @@ TEST(ArmRun, DefaultWorldRunsEveryMotorProgramInOrderAndLifts) {
   }
   const ArmSummary& s = r.summary;
   EXPECT_TRUE(s.intercepted && s.closed && s.schema_done);
-  // The intercept spans the straight-to-bend junction: the open-loop move (the paper's) lands
-  // a few mm across — under the 10 mm goal — but the jaws close turned against the train,
-  // which DESIGN §8 counts as a failed grasp.
+  // The intercept spans the straight-to-bend junction: the open-loop move (the paper's) aims
+  // at where the train would be had it gone straight on, so it lands across the train (21 mm
+  // measured) and a finger touches it as the train turns into the bend (before the tool
+  // shaper the same move landed 7 mm across with the jaws 18° off): a failed grasp either way.
   EXPECT_FALSE(s.success);
-  EXPECT_NE(s.failure_reason.find("deg off the train's axis"), std::string::npos)
+  EXPECT_TRUE(s.failure_reason.find("deg off the train's axis") != std::string::npos ||
+              s.failure_reason.find("a finger hit the train") != std::string::npos)
       << s.failure_reason;
-  EXPECT_LT(std::abs(s.closure_cross_mm), 10.0);
+  EXPECT_GT(std::abs(s.closure_cross_mm), 5.0);
+  EXPECT_LT(std::abs(s.closure_cross_mm), 30.0);
   EXPECT_LT(std::abs(s.closure_vertical_mm), 5.0);
   EXPECT_LT(s.track_cross_rms_mm, 2.0);
   EXPECT_EQ(s.ik_failures, 0u);
@@ -54,8 +57,8 @@ TEST(ArmRun, TheDefaultsGraspOnTheDefaultWorld) {
   EXPECT_TRUE(s.success) << s.failure_reason;
   EXPECT_LT(std::abs(s.closure_cross_mm), 5.0);
   EXPECT_LT(s.closure_jaw_error_deg, 5.0);
-  // min_track_m: the train ran 0.8 m (4 s at 0.2 m/s) before the intercept.
-  EXPECT_GT(s.time_to_intercept_s, 4.0);
+  // min_track_m: the train ran 2.5 m (12.5 s at 0.2 m/s) before the intercept.
+  EXPECT_GT(s.time_to_intercept_s, 12.0);
 }
 
 TEST(ArmRun, InTheBendTheGraspIsWithinAMillimetreAndADegree) {
@@ -86,6 +89,7 @@ TEST(ArmRun, LossyLinkIsCountedAndTheGraspStillHappens) {
   c.control.link.corrupt_probability = 0.05;
   c.control.link.jitter_s = 0.004;
   c.host_noise_m = 0.001;
+  c.duration_s = 20.0;  // min_track_m: 2.5 m at 0.2 m/s before the intercept
   const ArmSummary s = run_arm(c).summary;
   EXPECT_NEAR(static_cast<double>(s.packets_dropped) / s.packets_sent, 0.2, 0.06);
   EXPECT_GT(s.packets_corrupted, 0u);

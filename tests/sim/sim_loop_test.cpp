@@ -33,9 +33,9 @@ TEST(SimLoop, TheSameScenarioAndSeedWriteIdenticalFiles) {
 }
 
 TEST(SimLoop, OneRowPerVisionCycleWithTheLatencyAndTheGraspOnTheDefault) {
-  const SimScenario s = load_sim_scenario("default", {"duration=14"});
+  const SimScenario s = load_sim_scenario("default", {"duration=16"});
   const ArmRunResult r = run_arm(s.run);
-  ASSERT_EQ(r.rows.size(), 14u * 60u + 1u);
+  ASSERT_EQ(r.rows.size(), 16u * 60u + 1u);
   EXPECT_LT(r.rows[14].capture_t_s, 0.0);  // the pipe is filling
   ASSERT_GE(r.rows[15].capture_t_s, 0.0);
   EXPECT_NEAR(r.rows[15].t_s - r.rows[15].capture_t_s, 0.25, 1e-9);

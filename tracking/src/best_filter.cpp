@@ -30,7 +30,13 @@
 //     is the 1-D filter's measurement noise: `best` needs no noise setting per cell.
 //  3. Prediction walks the path: u(t) from the IMM, position = path(u) (3-D: the path carries
 //     the height, so a tilted track is no special case), velocity = u̇ · tangent, curvature from
-//     the path's heading change over ±kCurvatureBaseM, signed along the motion.
+//     the path's heading change over ±kCurvatureBaseM, signed along the motion. The tangent is
+//     the chord over ±kTangentHalfM (7 cm): the learned nodes keep a millimetre or two of
+//     waviness, which over the first design's ±1 cm chord gave heading errors of ±7° on a
+//     straight (the jaws need < 5°); a symmetric chord of a circle is parallel to its tangent,
+//     so the bends lose nothing, and only within 7 cm of a straight/bend junction does the
+//     chord lean (up to 6° at the junction itself, the 0.15 m bends). Measured in the closed
+//     loop (docs/control.md, "Heading"): ±1 / ±2 / ±4 / ±7 / ±10 cm.
 //  Self-scoring. The path walk is not trusted blindly: a path learned from one noisy lap at
 //  low speed can predict worse than the inner ctrv, whose short-horizon extrapolation is good
 //  there. Every measurement scores the predictions both made kScoreHorizonS earlier for its
@@ -84,6 +90,7 @@ constexpr double kSigmaFloorM = 5e-4;
 constexpr int kOffPathLimit = 30;
 constexpr int kSettleOutliers = 5;
 constexpr double kCurvatureBaseM = 0.02;
+constexpr double kTangentHalfM = 0.07;    // half the chord the path's tangent is read over
 constexpr double kProjectWindowM = 0.06;  // half-width of the projection search (minimum)
 constexpr int kReparametriseEvery = 60;   // measurements (1 s at 60 Hz)
 constexpr double kScoreHorizonS = 0.35;   // self-scoring look-ahead: the system's (issue 4)
@@ -499,7 +506,7 @@ class BestFilter final : public TrackingFilter {
   }
 
   Vec3 tangent_at(double u) const {
-    const Vec3 d = path_at(u + 0.5 * kCurvatureBaseM) - path_at(u - 0.5 * kCurvatureBaseM);
+    const Vec3 d = path_at(u + kTangentHalfM) - path_at(u - kTangentHalfM);
     const double len = d.norm();
     return len > 0.0 ? Vec3(d / len) : Vec3(Vec3::UnitX());
   }

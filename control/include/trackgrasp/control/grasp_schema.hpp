@@ -132,7 +132,10 @@ struct GraspSchemaParams {
   /// Intercept timing (ours): INTERCEPT waits until the predicted object has run this far
   /// (m, arc length of the predictions since the first) — a host whose filter learns the
   /// path (tracking's `best`) predicts the heading worst on its first lap; [0, 100] m.
-  double min_track_m = 0.8;
+  /// 2.5 m: 1.6 laps of the default 1.54 m track — the lap, the second of scoring before `best`
+  /// trusts its path walk, and a few refinements of the path; measured (docs/control.md,
+  /// "Heading"): 0.8 / 1.8 / 2.5 m → 75 / 88 / 94% at 10 cm/s. A longer track needs more.
+  double min_track_m = 2.5;
   bool q6_room_gate = true;
   double q6_room_margin_rad = 0.3;  // [0, π]
 

@@ -34,6 +34,7 @@
 
 #include "trackgrasp/control/ik.hpp"
 #include "trackgrasp/control/serial_link.hpp"
+#include "trackgrasp/control/tool_shaper.hpp"
 #include "trackgrasp/control/transform_equation.hpp"
 #include "trackgrasp/core/geometry.hpp"
 #include "trackgrasp/core/ticks.hpp"
@@ -63,6 +64,11 @@ struct TrajectoryGeneratorParams {
   /// it to the table's footprint; the default leaves targets alone. A diverged estimate (after
   /// centroid outliers, say) otherwise sent the tool a metre off the table.
   double min_tool_x_m = -1e9, max_tool_x_m = 1e9, min_tool_y_m = -1e9, max_tool_y_m = 1e9;
+  /// The tool point's speed and acceleration limits between the planner and the IK
+  /// (tool_shaper.hpp; YAML tool_max_speed_mps, tool_max_accel_mps2 — 0: off —,
+  /// tool_braking_fraction). The floor and workspace clamps act on the planner's target before
+  /// it, and the floor again on the shaped point.
+  ToolShaperParams tool;
   /// Throws core::Error("trajectory", field, expected).
   void validate() const;
   core::Ticks period_ticks() const;
@@ -176,7 +182,9 @@ struct JointCommand {
   JointVector q = {0, 0, 0, 0, 0, 0};
   IkStatus status = IkStatus::kOk;
   ObjectEstimate object;
-  core::Pose X_WT = core::Pose::Identity();  // the planner's target
+  core::Pose X_WT = core::Pose::Identity();  // the pose solved: the shaped target
+  /// The planner's target after the floor and workspace clamps, before the shaper.
+  core::Pose X_WT_planned = core::Pose::Identity();
 };
 
 /// The high-priority task's body.
@@ -195,6 +203,8 @@ class TrajectoryTask {
   std::uint64_t ik_failures() const { return ik_failures_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
   std::uint64_t workspace_clamps() const { return workspace_clamps_; }
+  /// The tool-motion shaper (its limited_steps(): periods in which it changed the target).
+  const ToolMotionShaper& tool_shaper() const { return shaper_; }
   /// Half turns of the jaws taken at q6's limits, and those the planner requested.
   std::uint64_t limit_half_turns() const { return limit_half_turns_; }
   std::uint64_t requested_half_turns() const { return requested_half_turns_; }
@@ -214,6 +224,7 @@ class TrajectoryTask {
   double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
+  ToolMotionShaper shaper_;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0, workspace_clamps_ = 0;
   std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };

@@ -141,6 +141,8 @@ struct ArmRow {
   core::Vec3 estimate_W, estimate_v_W;
   bool sent = false;             // the host sent a packet this cycle
   core::Vec3 host_prediction_W;  // its position (for capture + host horizon)
+  /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
+  double host_heading_error_deg = 0.0;
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
   double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
@@ -186,6 +188,8 @@ struct ArmSummary {
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
+  /// The packets' heading against the train's axis at the instant they are for (mod π), deg.
+  double host_heading_rms_deg = 0.0;
   SafetyCounts safety;             // invariants after every servo step (safety.hpp)
   std::int64_t dumped_cycles = 0;  // kRender with a dump_dir
   double sim_over_wall = 0.0;

@@ -51,6 +51,7 @@ struct SweepRecord {
   double time_to_stable_s = -1, time_of_closure_s = -1;
   double closure_cross_mm = 0, closure_along_mm = 0, closure_3d_mm = 0, closure_jaw_deg = 0;
   double track_cross_rms_mm = 0, track_cross_max_mm = 0, host_prediction_rms_mm = 0;
+  double host_heading_rms_deg = 0;
   std::uint64_t packets_sent = 0, packets_lost = 0;
   std::uint64_t safety_violations = 0;  // servo steps with an invariant broken (safety.hpp)
   double sim_s = 0;

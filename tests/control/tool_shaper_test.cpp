@@ -1,0 +1,174 @@
+// The tool-motion shaper (control/tool_shaper.hpp): targets within the limits are followed
+// exactly, jumps are followed within the speed and acceleration limits without overshoot, the
+// joints' map holds the joint rates, the floor holds, bad parameters name their field, and a
+// step allocates nothing. Also the trajectory task with the shaper on (the default).
+#include "trackgrasp/control/tool_shaper.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "bench/alloc_counter.hpp"
+#include "trackgrasp/control/puma560.hpp"
+#include "trackgrasp/control/trajectory_generator.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/world.hpp"
+
+namespace trackgrasp::control {
+namespace {
+
+using core::Vec3;
+constexpr double kDt = 0.02;
+
+TEST(ToolShaper, OffPassesTargetsThrough) {
+  ToolShaperParams p;
+  p.max_accel_mps2 = 0.0;
+  ToolMotionShaper s(p);
+  s.reset(Vec3::Zero());
+  EXPECT_EQ(s.step(Vec3(1, 2, 3), kDt), Vec3(1, 2, 3));
+  EXPECT_EQ(s.limited_steps(), 0u);
+}
+
+TEST(ToolShaper, FollowsAFeasibleTargetExactly) {
+  // A 0.15 m circle at 0.3 m/s: 0.6 m/s² centripetal, inside 1.5 m/s². Started on the circle
+  // at rest, the shaper catches up within 0.8 s (measured: 0.7 s) and then matches every target.
+  ToolMotionShaper s;
+  const double r = 0.15, w = 0.3 / r;
+  const auto circle = [&](int k) {
+    const double a = w * kDt * k;
+    return Vec3(0.58 + r * std::cos(a), r * std::sin(a), 0.12);
+  };
+  s.reset(circle(0));
+  double worst_late = 0.0, worst_early = 0.0;
+  for (int k = 1; k <= 500; ++k) {
+    const double e = (s.step(circle(k), kDt) - circle(k)).norm();
+    (k <= 40 ? worst_early : worst_late) = std::max(k <= 40 ? worst_early : worst_late, e);
+  }
+  EXPECT_LT(worst_late, 1e-12);
+  EXPECT_GT(worst_early, 1e-4);  // it did have to catch up: the start was at rest
+}
+
+TEST(ToolShaper, AJumpIsFollowedWithinTheLimitsWithoutOvershoot) {
+  ToolShaperParams p;  // 0.5 m/s, 1.5 m/s²
+  ToolMotionShaper s(p);
+  s.reset(Vec3::Zero());
+  const Vec3 target(0.1, -0.05, 0.02);
+  const Vec3 dir = target.normalized();
+  Vec3 prev_v = Vec3::Zero();
+  double furthest = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 p_k = s.step(target, kDt);
+    EXPECT_LE(s.velocity().norm(), p.max_speed_mps + 1e-12) << k;
+    EXPECT_LE((s.velocity() - prev_v).norm() / kDt, p.max_accel_mps2 + 1e-9) << k;
+    prev_v = s.velocity();
+    furthest = std::max(furthest, p_k.dot(dir));
+  }
+  EXPECT_LE(furthest, target.norm() + 1e-9);  // never past the target along the jump
+  EXPECT_LT((s.position() - target).norm(), 1e-12);
+  EXPECT_GT(s.limited_steps(), 5u);
+}
+
+TEST(ToolShaper, TheJointsMapHoldsEachJointWithinItsRates) {
+  // x costs joint 1 ten radians per metre; its limits 0.5 rad/s and 2 rad/s² allow 0.05 m/s
+  // and 0.2 m/s² along x, far below the tool's own limits; y and z are free.
+  ToolJointMap m;
+  m.dq_dx = core::Mat3::Identity();
+  m.dq_dx(0, 0) = 10.0;
+  m.speed_max_radps = Vec3(0.5, 100, 100);
+  m.accel_max_radps2 = Vec3(2.0, 100, 100);
+  ToolMotionShaper s;
+  s.reset(Vec3::Zero());
+  Vec3 prev_v = Vec3::Zero();
+  for (int k = 0; k < 400; ++k) {
+    s.step(Vec3(0.05, 0.05, 0.0), kDt, &m);
+    const Vec3 qd = m.dq_dx * s.velocity(), qdd = m.dq_dx * (s.velocity() - prev_v) / kDt;
+    prev_v = s.velocity();
+    EXPECT_LE(std::abs(qd.x()), 0.5 + 1e-9) << k;
+    EXPECT_LE(std::abs(qdd.x()), 2.0 + 1e-9) << k;
+  }
+  EXPECT_LT((s.position() - Vec3(0.05, 0.05, 0.0)).norm(), 1e-9);
+}
+
+TEST(ToolShaper, TheFloorRaisesThePointAndDropsItsDownwardSpeed) {
+  ToolMotionShaper s;
+  s.reset(Vec3(0, 0, 0.2));
+  for (int k = 0; k < 10; ++k) s.step(Vec3(0, 0, 0.0), kDt);
+  ASSERT_LT(s.velocity().z(), 0.0);
+  EXPECT_FALSE(s.clamp_min_z(-1.0));
+  EXPECT_TRUE(s.clamp_min_z(0.19));
+  EXPECT_DOUBLE_EQ(s.position().z(), 0.19);
+  EXPECT_DOUBLE_EQ(s.velocity().z(), 0.0);
+}
+
+TEST(ToolShaper, BadParametersNameTheirField) {
+  const auto field = [](ToolShaperParams p) {
+    try {
+      p.validate();
+    } catch (const core::Error& e) {
+      return e.field();
+    }
+    return std::string("none");
+  };
+  ToolShaperParams p;
+  EXPECT_EQ(field(p), "none");
+  p.max_speed_mps = 0.0;
+  EXPECT_EQ(field(p), "tool_max_speed_mps");
+  p = {};
+  p.max_accel_mps2 = -1.0;
+  EXPECT_EQ(field(p), "tool_max_accel_mps2");
+  p = {};
+  p.max_accel_mps2 = std::nan("");
+  EXPECT_EQ(field(p), "tool_max_accel_mps2");
+  p = {};
+  p.braking_fraction = 1.5;
+  EXPECT_EQ(field(p), "tool_braking_fraction");
+  p = {};
+  p.joint_fraction = 0.0;
+  EXPECT_EQ(field(p), "tool_joint_fraction");
+}
+
+TEST(ToolShaper, AStepAllocatesNothing) {
+  ToolMotionShaper s;
+  s.reset(Vec3::Zero());
+  ToolJointMap m;
+  m.dq_dx = core::Mat3::Identity();
+  m.speed_max_radps = m.accel_max_radps2 = Vec3::Constant(1.0);
+  const auto before = bench::operator_new_calls();
+  for (int k = 0; k < 100; ++k) s.step(Vec3(0.1 * (k % 7), 0.0, 0.05), kDt, &m);
+  EXPECT_EQ(bench::operator_new_calls() - before, 0);
+}
+
+/// Always the same target: a hover 0.1 m above (0.58, y, 0.01).
+class FixedPlanner final : public ToolPlanner {
+ public:
+  core::Pose target;
+  core::Pose tool_target(core::Ticks, const ObjectEstimate&) override { return target; }
+};
+
+TEST(ToolShaper, TheTrajectoryTaskShapesATargetJumpAndSolvesTheShapedPose) {
+  const world::WorldParams w = world::default_world_params();
+  const TransformEquation eq = TransformEquation::with_gripper(w.X_WS, w.gripper_length_m);
+  const JointVector q_start = {0.0, 0.9, -2.9, 0.0, -1.2, 0.0};
+  const Vec3 start = eq.X_WT(puma560_fk(q_start)).translation();
+  FixedPlanner planner;
+  planner.target = eq.X_WT(puma560_fk(q_start));
+  planner.target.translation() = start + Vec3(0.0, 0.15, -0.05);  // a 16 cm jump
+  SetpointMailbox mailbox;
+  TrajectoryGeneratorParams params;  // the shaper on, 0.5 m/s and 1.5 m/s²
+  TrajectoryTask task(params, eq, mailbox, planner, q_start);
+  Vec3 prev = start;
+  for (int k = 0; k < 100; ++k) {
+    const JointCommand& c = task.step(k * params.period_ticks());
+    const Vec3 p = c.X_WT.translation();
+    EXPECT_LE((p - prev).norm(), params.tool.max_speed_mps * params.period_s + 1e-9) << k;
+    EXPECT_EQ(c.X_WT_planned.translation(), planner.target.translation());
+    EXPECT_LT((eq.X_WT(puma560_fk(c.q)).translation() - p).norm(), 1e-9) << k;
+    prev = p;
+  }
+  EXPECT_LT((prev - planner.target.translation()).norm(), 1e-9);  // arrived, in 2 s
+  EXPECT_GT(task.tool_shaper().limited_steps(), 5u);
+}
+
+}  // namespace
+}  // namespace trackgrasp::control
