@@ -118,6 +118,7 @@ control:
     stable_steps: 25
     settle_tolerance_m: 0.01
     abort_residual_m: 0.015
+    abort_coast_s: 0.1             # ... or when the prediction runs this far past the newest setpoint
     intercept_s: 0.6
     profile: quintic
     abort_retreat_s: 0.2

@@ -96,6 +96,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "stable_steps",
                                   "settle_tolerance_m",
                                   "abort_residual_m",
+                                  "abort_coast_s",
                                   "intercept_s",
                                   "profile",
                                   "abort_retreat_s",
@@ -120,6 +121,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
     p.stable_steps = static_cast<int>(r.integer(it->second, s + ".stable_steps", 1, 100000));
   r.positive(f, s, "settle_tolerance_m", p.settle_tolerance_m);
   r.positive(f, s, "abort_residual_m", p.abort_residual_m);
+  r.any(f, s, "abort_coast_s", p.abort_coast_s);
   r.positive(f, s, "intercept_s", p.intercept_s);
   if (const auto it = f.find("profile"); it != f.end()) {
     const std::string v = r.text(it->second, s + ".profile");

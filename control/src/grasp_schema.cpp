@@ -88,6 +88,8 @@ void GraspSchemaParams::validate() const {
     throw core::Error(kSource, "abort_residual_m",
                       "expected a finite value in [stable_residual_m, 0.5] m");
   }
+  if (!(abort_coast_s >= -1.0 && abort_coast_s <= 10.0))
+    throw core::Error(kSource, "abort_coast_s", "expected a time in [-1, 10] s");
   check_duration(intercept_s, "intercept_s", 10.0);
   if (profile != DriveProfile::kQuintic && profile != DriveProfile::kCosine) {
     throw core::Error(kSource, "profile", "expected quintic or cosine");
@@ -269,7 +271,9 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   }
   if (state_ == GraspState::kTrack) {
     const bool approaching = approach_ && t < approach_t1_;
-    bool stable = residual < params_.stable_residual_m && heading_consistent && !approaching;
+    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
+    bool stable =
+        residual < params_.stable_residual_m && heading_consistent && !approaching && !coasting;
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
@@ -336,7 +340,8 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       }
     }
   } else if (state_ == GraspState::kIntercept) {
-    if (residual > params_.abort_residual_m) {
+    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
+    if (residual > params_.abort_residual_m || coasting) {
       // Retreat from where the intercept would be now, in the latest prediction's frame.
       GraspSchemaOutput would;
       intercept_frames(t, would);
@@ -344,9 +349,12 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       drive_.emplace(X_OA, X_OH_);
       motion_t0_ = t;
       motion_t1_ = t + retreat_ticks_;
-      transition(
-          t, GraspState::kAbort,
-          format("residual %g m > abort threshold %g m", residual, params_.abort_residual_m));
+      transition(t, GraspState::kAbort,
+                 coasting ? format("prediction %.3g s past the newest setpoint > %g s: not "
+                                   "trusted",
+                                   in.prediction_age_s, params_.abort_coast_s)
+                          : format("residual %g m > abort threshold %g m", residual,
+                                   params_.abort_residual_m));
     } else if (t >= motion_t1_) {
       motion_t0_ = t;
       motion_t1_ = t + close_ticks_;

@@ -118,9 +118,7 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   ObjectEstimate e;
   e.t = t + core::seconds_to_ticks(p_.lead_s);
   if (!has_packet_) return e;
-  const tracking::FilterOutput out = abg_->predict(e.t);
   e.valid = true;
-  e.p_W = out.p_W;
   e.extrapolated_s = core::ticks_to_seconds(e.t - newest_t_);
   e.stale = e.extrapolated_s > p_.max_extrapolation_s;
   // Heading: the packet's, turned by its curvature over the distance run since its instant.
@@ -132,6 +130,23 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   // (`trackgrasp arm --vision model`: the intercept frame drifted by centimetres in z).
   const double turn = e.heading_rad - newest_.heading_rad;
   e.v_W = Eigen::AngleAxisd(turn, core::Vec3::UnitZ()) * newest_.v_W;
+  // Position: the α-β-γ. Over a gap its constant-acceleration model runs away with the
+  // packets' noise (a 1 s reader stall: the estimate fell 8 cm in 0.5 s and took the hover
+  // with it), and so does its velocity (5 cm more over the rest of the second), so beyond
+  // kGapAccelerationS past the newest packet's instant the estimate moves on in a straight
+  // line with the host's velocity as it is there: no turning on (a packet from a bend's exit
+  // would turn it 1.3 rad in a second at 20 cm/s), so the error stays the chord's.
+  constexpr double kGapAccelerationS = 0.1;
+  if (e.extrapolated_s <= kGapAccelerationS) {
+    e.p_W = abg_->predict(e.t).p_W;
+  } else {
+    const core::Vec3 knee =
+        abg_->predict(newest_t_ + core::seconds_to_ticks(kGapAccelerationS)).p_W;
+    const double gap = e.extrapolated_s - kGapAccelerationS;
+    const double knee_heading = heading_rad_ + newest_.curvature_1pm * speed * kGapAccelerationS;
+    e.p_W = knee + Eigen::AngleAxisd(knee_heading - newest_.heading_rad, core::Vec3::UnitZ()) *
+                       newest_.v_W * gap;
+  }
   e.curvature_1pm = newest_.curvature_1pm;
   e.seq = newest_.seq;
   e.residual_m = residual_m_;

@@ -90,6 +90,7 @@ struct Script {
   std::function<double(int)> residual = [](int) { return kQuiet; };
   std::function<Vec3(int)> prediction_offset = [](int) { return Vec3::Zero(); };
   std::function<std::optional<Pose>(int)> measured = [](int) { return std::nullopt; };
+  std::function<double(int)> prediction_age = [](int) { return -0.09; };  // the loop's usual
 
   GraspSchemaInput input(int k) const {
     GraspSchemaInput in;
@@ -101,6 +102,7 @@ struct Script {
     }
     in.residual_m = residual(k);
     in.X_WT_measured = measured(k);
+    in.prediction_age_s = prediction_age(k);
     return in;
   }
 };
@@ -188,6 +190,27 @@ TEST(GraspSchema, TrackHoversSafetyHeightAboveThePredictedGraspPointJawsAcrossTh
     EXPECT_EQ(o.gripper, GripperCommand::kOpen);
     EXPECT_EQ(o.stable_count, k + 1);
   }
+}
+
+TEST(GraspSchema, ACoastingPredictionAbortsTheInterceptAndIsNeverStable) {
+  // From step 30 (INTERCEPT since step 24) no setpoint: the prediction runs 20 ms further past
+  // the newest one each step; above abort_coast_s (0.1 s) the intercept aborts, and while it
+  // coasts no TRACK step counts as stable, so the next intercept waits for setpoints again.
+  Script script;
+  script.prediction_age = [](int k) { return k < 30 || k >= 60 ? -0.09 : -0.09 + 0.02 * (k - 29); };
+  GraspSchema schema(test_params(), start_pose());
+  const auto outs = run(schema, script, 120);
+  const int abort_step = first_step_in(outs, GraspState::kAbort);
+  EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), kInterceptStep);
+  EXPECT_EQ(abort_step, 39);  // −0.09 + 0.02·10 = 0.11 > 0.1; step 38: 0.09
+  bool said_why = false;
+  for (const auto& tr : schema.log())
+    said_why |=
+        tr.reason.find("past the newest setpoint > 0.1 s: not trusted") != std::string::npos;
+  EXPECT_TRUE(said_why);
+  // Back in TRACK after the retreat (10 steps), the count restarts only at step 60.
+  for (int k = abort_step; k < 60 + 24; ++k) EXPECT_NE(outs[k].state, GraspState::kIntercept) << k;
+  EXPECT_EQ(outs[60 + 24].state, GraspState::kIntercept);
 }
 
 TEST(GraspSchema, InterceptStartsExactlyAtTheNthConsecutiveStableStep) {

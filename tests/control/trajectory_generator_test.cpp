@@ -122,32 +122,52 @@ TEST(TrajectoryGenerator, TracksTheObjectAndCommandsReachableJoints) {
   EXPECT_GT(rig.task.setpoints_used(), 400u);
 }
 
-TEST(TrajectoryGenerator, AlphaBetaGammaExtrapolationOverAGapFollowsConstantAcceleration) {
+TEST(TrajectoryGenerator, OverAGapTheEstimateKeepsItsAccelerationBrieflyThenGoesStraightOn) {
+  // An object accelerating along a straight line; the packets carry its true velocity. Then
+  // no packet for 1 s: up to 0.1 s past the newest packet's instant the α-β-γ's
+  // constant-acceleration model (exact here, so to 1e-9 m), beyond that a straight line at the
+  // newest packet's velocity from where the model left off — not the model's runaway
+  // acceleration, which over a 1 s reader stall took the hover 8 cm down in 0.5 s.
   Rig rig;
-  struct Parabola : Circle {
-    Vec3 at(Ticks t) const {
-      const double s = core::ticks_to_seconds(t);
-      return Vec3(0.5, -0.1, 0.01) + s * Vec3(0.05, 0.02, 0.0) +
-             0.5 * s * s * Vec3(0.01, -0.004, 0.0);
-    }
+  const Vec3 dir = Vec3(0.05, 0.02, 0.0).normalized();
+  const double v0 = 0.05, a = 0.01;
+  const auto at = [&](Ticks t) {
+    const double s = core::ticks_to_seconds(t);
+    return Vec3(Vec3(0.5, -0.1, 0.01) + dir * (v0 * s + 0.5 * a * s * s));
   };
-  const Parabola para;
+  const auto velocity = [&](Ticks t) { return Vec3(dir * (v0 + a * core::ticks_to_seconds(t))); };
   const Ticks period = rig.params.period_ticks();
+  const Ticks knee_s = core::seconds_to_ticks(0.1);
   std::uint16_t seq = 0;
-  double worst_gap = 0.0;
+  Ticks newest = 0;
+  double worst_model = 0.0, worst_straight = 0.0;
+  int model_steps = 0, straight_steps = 0;
   for (Ticks t = 0; t <= 6 * core::kTicksPerSecond; t += period) {
     if (t < 5 * core::kTicksPerSecond) {  // then a gap: no packet for 1 s
       SetpointPacket p;
       p.seq = seq++;
       p.capture_tick = t - core::seconds_to_ticks(rig.params.host_horizon_s);
-      p.p_W = para.at(t);
+      p.p_W = at(t);
+      p.v_W = velocity(t);
+      p.heading_rad = std::atan2(dir.y(), dir.x());
       rig.mailbox.post(p);
+      newest = t;
     }
     const JointCommand& c = rig.task.step(t);
-    if (t > 5 * core::kTicksPerSecond && c.object.extrapolated_s <= rig.params.max_extrapolation_s)
-      worst_gap = std::max(worst_gap, (c.object.p_W - para.at(t)).norm());
+    if (t <= 5 * core::kTicksPerSecond) continue;
+    if (c.object.extrapolated_s <= 0.1) {
+      worst_model = std::max(worst_model, (c.object.p_W - at(c.object.t)).norm());
+      ++model_steps;
+    } else {
+      const Vec3 want = at(newest + knee_s) + velocity(newest) * (c.object.extrapolated_s - 0.1);
+      worst_straight = std::max(worst_straight, (c.object.p_W - want).norm());
+      ++straight_steps;
+    }
   }
-  EXPECT_LT(worst_gap, 1e-9);
+  EXPECT_GT(model_steps, 0);
+  EXPECT_GT(straight_steps, 40);
+  EXPECT_LT(worst_model, 1e-9);
+  EXPECT_LT(worst_straight, 1e-9);
 }
 
 TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheCommand) {

@@ -93,5 +93,30 @@ TEST(Faults, BadFaultValuesNameTheKey) {
             std::string::npos);
 }
 
+TEST(Faults, AStallDuringTheInterceptAbortsItAndTheRetryGraspsWithoutAViolation) {
+  // The trajectory generator's input stalls for 1 s from 0.1 s into the intercept (found by a
+  // clean run of the same seed): the estimate coasts, the schema aborts as soon as it runs
+  // abort_coast_s past the newest setpoint, climbs back to the hover, and grasps once setpoints
+  // flow again. Over seeds 1–6 every run aborted "not trusted" and no safety invariant broke;
+  // most grasped on the retry.
+  int grasped = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    const std::string s = "seed=" + std::to_string(seed);
+    const double t_i = run_arm(load_sim_scenario("default", {s}).run).summary.time_to_intercept_s;
+    ASSERT_GT(t_i, 0.0) << seed;
+    const ArmRunResult r = run_arm(
+        load_sim_scenario("default", {s, "sim.faults.stalls=[{start_s: " +
+                                             std::to_string(t_i + 0.1) + ", duration_s: 1.0}]"})
+            .run);
+    bool aborted_untrusted = false;
+    for (const ArmTransition& tr : r.transitions)
+      aborted_untrusted |= tr.to == "ABORT" && tr.reason.find("not trusted") != std::string::npos;
+    EXPECT_TRUE(aborted_untrusted) << seed;
+    EXPECT_EQ(r.summary.safety.violations(), 0u) << seed << ": " << r.summary.safety.first;
+    grasped += r.summary.success;
+  }
+  EXPECT_GE(grasped, 4);
+}
+
 }  // namespace
 }  // namespace trackgrasp::sim

@@ -30,7 +30,8 @@
 //             of t0 frozen (open loop). X_WT(t) = X_WO_P0(t) · X_OH · D(r(t)), the Drive from
 //             the hover to X_OG in the object frame as P0 extrapolates it along its circle to t,
 //             r(t) = profile((t − t0)/(t_c − t0)). From the step after t0: residual >
-//             abort_residual_m (checked first, the contact step included)          → ABORT;
+//             abort_residual_m, or the prediction coasting more than abort_coast_s past the
+//             newest setpoint (checked first, the contact step included)           → ABORT;
 //             else t ≥ t_c (the commanded pose is then the grasp pose predicted for t)
 //                                                                                  → GRASP
 //   ABORT     a Drive back to the hover in the *latest* prediction's frame, over abort_retreat_s,
@@ -90,6 +91,16 @@ struct GraspSchemaParams {
                                      // stable, when the caller supplies it; (0, 0.5]
   double abort_residual_m = 0.015;   // INTERCEPT aborts when residual > this;
                                      // [stable_residual_m, 0.5]
+  /// INTERCEPT aborts, and a TRACK step is not stable, when the prediction runs more than this
+  /// past the newest setpoint's instant (GraspSchemaInput::prediction_age_s; s, [−1, 10]).
+  /// Normally it is −0.09 s (the host predicts 0.35 s ahead and its packet arrives 0.26 s after
+  /// the capture): 0.1 s means ~11 setpoints in a row missing. Without it a stalled reader
+  /// (1 s, from 13 s, 20 cm/s) left the intercept descending on a coasting estimate, and a
+  /// finger hit the train in 18 of 20 runs; with it the stall postpones the intercept (20 of
+  /// 20 grasped) or, starting 0.1 s into it, aborts it (15 of 20 grasped on the retry, the other
+  /// 5 touched the train on the way up). 0.05 s did as well there but aborted more under 50 %
+  /// packet loss (10 cm/s: 45 vs 47 of 50).
+  double abort_coast_s = 0.1;
   // t_c − t0, the open-loop Drive's duration; (0, 10]. 0.6 s, not less: `trackgrasp arm`
   // measured the 8 cm descent in 0.4 s (peak 2.9 m/s²) beyond what the joints' 4 rad/s²
   // allow, and the tool overshot 22 mm below the grasp point; at 0.6 s, 1 mm.
@@ -177,6 +188,9 @@ struct GraspSchemaInput {
   /// the path predicted earlier. The caller holds the last value between measurements. A
   /// non-finite value reads as +∞ (unstable; aborts an INTERCEPT).
   double residual_m = 0.0;
+  /// How far the prediction runs past the newest setpoint's instant (s; the trajectory task's
+  /// ObjectEstimate::extrapolated_s): > abort_coast_s aborts an INTERCEPT.
+  double prediction_age_s = -1.0;
   /// Optional: the measured tool pose (FK of the actual joints). When given, a TRACK step is
   /// stable only if the tool is within settle_tolerance_m of the hover command.
   std::optional<core::Pose> X_WT_measured;

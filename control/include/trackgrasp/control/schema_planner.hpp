@@ -32,6 +32,7 @@ class GraspSchemaPlanner final : public ToolPlanner {
           ObjectPrediction{t, object.p_W, object.v_W, object.heading_rad, object.curvature_1pm};
     }
     in.residual_m = object.residual_m;
+    in.prediction_age_s = object.valid ? object.extrapolated_s : 0.0;
     in.X_WT_measured = measured_;
     if (room_.valid)
       in.jaw_room = GraspSchemaInput::JawRoom{room_.heading_ccw_rad, room_.heading_cw_rad};
