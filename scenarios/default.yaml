@@ -146,6 +146,7 @@ sim:
   filter_params: {}            # NAME: number (trackgrasp filter --help lists them)
   dropouts: []                 # occlusions: [{start_s: 10, duration_s: 0.5, camera: both}]
   gate_m: 0.05                 # validation gate: XY distance from the filter's prediction (0: none)
+  ray_gap_max_m: 0.02          # epipolar gate: the two centroids' rays at most this far apart (0: none)
   hold_altitude: true          # packets carry no vertical speed (the train runs on the table)
   altitude: filtered           # filtered: the filter's height; track: the rail top (world.track
                                # z), better for the render mode (docs/render_vision.md)

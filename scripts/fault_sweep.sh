@@ -16,7 +16,8 @@ faults=(
   "none|sim.seed|1"
   "vision dropout, both cameras (s)|sim.dropouts|[{start_s: 4, duration_s: 0.1}];[{start_s: 4, duration_s: 0.5}];[{start_s: 4, duration_s: 1.0}]"
   "vision dropout, camera 0 (s)|sim.dropouts|[{start_s: 4, duration_s: 0.5, camera: 0}];[{start_s: 4, duration_s: 1.0, camera: 0}]"
-  "spurious motion (weight)|sim.faults.distractor|{weight: 0.1, start_s: 0, duration_s: 60};{weight: 0.3, start_s: 0, duration_s: 60}"
+  "spurious motion from 0 s (weight)|sim.faults.distractor|{weight: 0.1, start_s: 0, duration_s: 60};{weight: 0.3, start_s: 0, duration_s: 60}"
+  "spurious motion from 2 s, on the track (weight)|sim.faults.distractor|{weight: 0.1, start_s: 2, duration_s: 60, centre_W: [0.43, 0.0, 0.02], radius_m: 0.05};{weight: 0.3, start_s: 2, duration_s: 60, centre_W: [0.43, 0.0, 0.02], radius_m: 0.05}"
   "centroid outliers (per centroid)|sim.faults.outlier_probability|0.02,0.1,0.3"
   "dropped frames (per cycle)|sim.faults.frame_drop_probability|0.1,0.3,0.5"
   "packet loss|control.link.drop_probability|0.1,0.3,0.5"
@@ -24,6 +25,10 @@ faults=(
   "delay burst 3-5 s (extra s)|sim.faults.link_bursts|[{start_s: 3, duration_s: 2, extra_latency_s: 0.05}];[{start_s: 3, duration_s: 2, extra_latency_s: 0.2}]"
   "loss burst 3-5 s (probability)|sim.faults.link_bursts|[{start_s: 3, duration_s: 2, drop_probability: 0.5, corrupt_probability: 0.5}]"
   "stalled trajectory-generator input (s)|sim.faults.stalls|[{start_s: 4, duration_s: 0.2}];[{start_s: 4, duration_s: 0.5}];[{start_s: 4, duration_s: 1.0}]"
+  # The default run intercepts at 13.3 s (seed 1; 13-14 s over seeds 1-20): these hit the
+  # intercept itself, or the last seconds of TRACK before it.
+  "vision dropout at 13.4 s, both cameras (s)|sim.dropouts|[{start_s: 13.4, duration_s: 0.5}];[{start_s: 13.4, duration_s: 1.0}]"
+  "stalled input at 13.4 s (s)|sim.faults.stalls|[{start_s: 13.4, duration_s: 0.5}];[{start_s: 13.4, duration_s: 1.0}]"
 )
 
 table="$out/fault_table.md"

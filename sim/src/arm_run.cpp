@@ -425,6 +425,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.estimate_v_W = h.estimate_v_W;
       row.sent = h.sent;
       row.host_prediction_W = h.predicted_W;
+      row.ray_gap_m = h.ray_gap_m;
       if (h.sent) {
         const core::Pose X = train_at(h.capture_tick + horizon);
         const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
@@ -481,6 +482,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     sum.outliers = vision->outliers();
     sum.frames_dropped = vision->frames_dropped();
     sum.measurements_gated = vision->gated();
+    sum.ray_gap_rejected = vision->ray_gap_rejected();
+    sum.distractor_cycles = vision->distractor_cycles();
     if (vision->render_source()) sum.dumped_cycles = vision->render_source()->dumped_cycles();
     sum.reacquisitions = vision->reacquisitions();
   }
@@ -528,7 +531,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
           "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
           "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
           "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6,"
-          "host_heading_error_deg\n";
+          "host_heading_error_deg,ray_gap_mm\n";
     const auto vec = [&](bool valid, const Vec3& v) {
       for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
     };
@@ -570,6 +573,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
       os << ',' << shortest_text(row.cmd_jaw_error_deg);
       for (const double q : row.q_commanded) os << ',' << shortest_text(q);
       os << ',' << (row.sent ? shortest_text(row.host_heading_error_deg) : "");
+      os << ',' << (row.ray_gap_m >= 0.0 ? shortest_text(1e3 * row.ray_gap_m) : "");
       os << '\n';
       if (readout) prev = &row;
     }
@@ -610,8 +614,10 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["faults"] = {{"burst_dropped", s.burst_dropped},
                    {"burst_corrupted", s.burst_corrupted},
                    {"outliers", s.outliers},
-                   {"frames_dropped", s.frames_dropped}};
+                   {"frames_dropped", s.frames_dropped},
+                   {"distractor_cycles", s.distractor_cycles}};
     j["host"] = {{"measurements_gated", s.measurements_gated},
+                 {"ray_gap_rejected", s.ray_gap_rejected},
                  {"reacquisitions", s.reacquisitions}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},

@@ -24,14 +24,14 @@ using core::YamlReader;
 
 const std::vector<std::string> kSections = {"world",   "render", "cameras",
                                             "control", "sim",    "vision"};
-const std::vector<std::string> kSimKeys = {"mode",        "duration_s",
-                                           "seed",        "latency_cycles",
-                                           "lookahead_s", "pixel_noise_px",
-                                           "filter",      "filter_params",
-                                           "dropouts",    "faults",
-                                           "gate_m",      "hold_altitude",
-                                           "altitude",    "warmup_measurements",
-                                           "ego_gate_mps"};
+const std::vector<std::string> kSimKeys = {"mode",         "duration_s",
+                                           "seed",         "latency_cycles",
+                                           "lookahead_s",  "pixel_noise_px",
+                                           "filter",       "filter_params",
+                                           "dropouts",     "faults",
+                                           "gate_m",       "hold_altitude",
+                                           "altitude",     "warmup_measurements",
+                                           "ego_gate_mps", "ray_gap_max_m"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -228,6 +228,7 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   read_dropouts(r, node("dropouts"), c.dropouts);
   read_faults(r, node("faults"), c.faults);
   r.in_range(f, "sim", "gate_m", 0.0, 10.0, c.gate_m);
+  r.in_range(f, "sim", "ray_gap_max_m", 0.0, 10.0, c.ray_gap_max_m);
   if (const YAML::Node v = node("hold_altitude"); v.IsDefined())
     c.hold_altitude = r.boolean(v, "sim.hold_altitude");
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())

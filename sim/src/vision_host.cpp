@@ -1,6 +1,8 @@
 // The host of the loop (vision_host.hpp).
 #include "vision_host.hpp"
 
+#include <algorithm>
+
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
 
@@ -29,6 +31,7 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       filter_(tracking::make_filter(c.filter, c.filter_params)),
       delay_(static_cast<std::size_t>(c.latency_cycles) + 1),
       tool_ring_(static_cast<std::size_t>(c.latency_cycles) + 64, Vec3::Zero()),
+      window_ring_(static_cast<std::size_t>(c.latency_cycles) + 64),
       rng_(c.seed ^ 0x9e3779b97f4a7c15ULL),
       fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {
   if (c.vision == HostVision::kRender) {
@@ -38,15 +41,17 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
   }
 }
 
-std::optional<CentroidPair> VisionHost::rendered_centroids(Ticks t, const world::WorldState& now) {
-  // The search window around the filter's prediction for now, once it is trusted.
-  std::optional<TrainPrediction> predicted;
-  if (measurements_ >= kWindowAfterMeasurements && cycles_without_readout_ < kLostCycles) {
-    const tracking::FilterOutput p = filter_->predict(t);
-    if (p.initialised)
-      predicted = TrainPrediction{p.p_W + Vec3(0, 0, 0.5 * c_.world.train.height_m), p.heading_rad};
-  }
-  const std::optional<StereoCentroids> sc = source_->cycle(t, now, predicted);
+std::optional<TrainPrediction> VisionHost::search_window(Ticks t) const {
+  if (measurements_ < kWindowAfterMeasurements || cycles_without_readout_ >= kLostCycles)
+    return std::nullopt;
+  const tracking::FilterOutput p = filter_->predict(t);
+  if (!p.initialised) return std::nullopt;
+  return TrainPrediction{p.p_W + Vec3(0, 0, 0.5 * c_.world.train.height_m), p.heading_rad};
+}
+
+std::optional<CentroidPair> VisionHost::rendered_centroids(
+    Ticks t, const world::WorldState& now, const std::optional<TrainPrediction>& window) {
+  const std::optional<StereoCentroids> sc = source_->cycle(t, now, window);
   if (!sc) return std::nullopt;
   CentroidPair pair;
   // Time-stamped at the mean capture time of the two frames the PIPE differenced.
@@ -68,11 +73,28 @@ void VisionHost::inject_faults(CentroidPair& pair) {
     const double a = s / f.distractor_radius_m;
     const Vec3 p =
         f.distractor_centre_W + f.distractor_radius_m * Vec3(std::cos(a), std::sin(a), 0.0);
-    for (int i = 0; i < 2; ++i) {
-      auto& uv = pair.uv[static_cast<std::size_t>(i)];
-      core::Vec2 d;
-      if (uv && rig_.cameras[static_cast<std::size_t>(i)].project(p, d, true))
-        *uv = (1.0 - f.distractor_weight) * *uv + f.distractor_weight * d;
+    // Its motion energy reaches the histogram only through the search window the host gave
+    // the PIPE for that frame (the render mode's capsule, vision.window_*): within
+    // window_radius_m of the segment centre ± window_half_length_m along the heading.
+    const std::int64_t cycle = pair.capture_tick / core::kTicksPerCycle;
+    const std::optional<TrainPrediction>& w =
+        window_ring_[static_cast<std::size_t>(cycle % std::ssize(window_ring_))];
+    const RenderVisionParams& rv = c_.render_vision;
+    bool inside = true;
+    if (w && rv.window_radius_m > 0.0) {
+      const Vec3 axis(std::cos(w->heading_rad), std::sin(w->heading_rad), 0.0);
+      const double along =
+          std::clamp((p - w->p_W).dot(axis), -rv.window_half_length_m, rv.window_half_length_m);
+      inside = (p - (w->p_W + along * axis)).norm() <= rv.window_radius_m;
+    }
+    if (inside) {
+      ++distractor_cycles_;
+      for (int i = 0; i < 2; ++i) {
+        auto& uv = pair.uv[static_cast<std::size_t>(i)];
+        core::Vec2 d;
+        if (uv && rig_.cameras[static_cast<std::size_t>(i)].project(p, d, true))
+          *uv = (1.0 - f.distractor_weight) * *uv + f.distractor_weight * d;
+      }
     }
   }
   if (f.outlier_probability > 0.0)
@@ -128,7 +150,11 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     tool_ring_[static_cast<std::size_t>(cycle_no % std::ssize(tool_ring_))] =
         now.arm.X_WT.translation();
   ++cycles_;
-  std::optional<CentroidPair> pair = source_ ? rendered_centroids(t, now) : model_centroids(t, now);
+  std::optional<TrainPrediction>& window =
+      window_ring_[static_cast<std::size_t>(cycle_no % std::ssize(window_ring_))];
+  window = search_window(t);
+  std::optional<CentroidPair> pair =
+      source_ ? rendered_centroids(t, now, window) : model_centroids(t, now);
   if (!pair) return std::nullopt;
   inject_faults(*pair);
   for (int i = 0; i < 2; ++i)
@@ -141,7 +167,14 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     const tracking::Triangulation tri = tracking::triangulate(
         rig_, *pair->uv[0], *pair->uv[1], tracking::TriangulationMethod::kMidpoint);
     // The centroid sits at the train's centre; the schema wants the rail top under it.
-    if (tri.ok()) m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+    if (tri.ok()) {
+      log_.ray_gap_m = tri.ray_gap_m;
+      if (c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m) {
+        ++ray_gap_rejected_;
+      } else {
+        m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+      }
+    }
   }
   // Ego-motion gate (kRender): the tool's velocity over the measurement's frames (I0 at
   // capture_tick − 1 cycle .. I2 at + 1 cycle of the measurement tick) against the filter's.

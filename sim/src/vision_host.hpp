@@ -40,6 +40,7 @@ struct HostCycleLog {
   bool sent = false;                            // a packet went out (after the warm-up)
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
   double predicted_heading_rad = 0.0;           // and heading
+  double ray_gap_m = -1.0;                      // the triangulation's ray gap (−1: none)
 };
 
 class VisionHost {
@@ -54,15 +55,24 @@ class VisionHost {
   std::uint64_t gated() const { return gated_; }
   std::uint64_t reacquisitions() const { return reacquisitions_; }
   std::uint64_t ego_gated() const { return ego_gated_; }
+  /// Centroid pairs refused by the epipolar gate (ray_gap_max_m).
+  std::uint64_t ray_gap_rejected() const { return ray_gap_rejected_; }
+  /// Readouts the distractor reached (inside the search window, or none).
+  std::uint64_t distractor_cycles() const { return distractor_cycles_; }
   const core::StereoRig& rig() const { return rig_; }
   /// kRender: the source (its frames for the video); null in the model mode.
   const RenderCentroidSource* render_source() const { return source_.get(); }
 
  private:
   std::optional<CentroidPair> model_centroids(core::Ticks t, const world::WorldState& now);
-  std::optional<CentroidPair> rendered_centroids(core::Ticks t, const world::WorldState& now);
+  std::optional<CentroidPair> rendered_centroids(core::Ticks t, const world::WorldState& now,
+                                                 const std::optional<TrainPrediction>& window);
+  /// The search window the host programs for the frame captured at t: the filter's prediction
+  /// once it is trusted and the train not lost; none (the whole image) otherwise.
+  std::optional<TrainPrediction> search_window(core::Ticks t) const;
   bool occluded(core::Ticks capture, int camera) const;
-  /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time).
+  /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time) where
+  /// it lies inside the search window of its frame (or there is none).
   void inject_faults(CentroidPair& pair);
 
   const ArmRunConfig& c_;
@@ -73,8 +83,9 @@ class VisionHost {
                                                   // kLostCycles without both centroids
   std::vector<CentroidPair> delay_;               // kModel: ring of latency + 1 captures
   std::vector<core::Vec3> tool_ring_;             // kRender: the tool per cycle (ego gate)
+  std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
-  std::uint64_t ego_gated_ = 0;
+  std::uint64_t ego_gated_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0;
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone

@@ -38,9 +38,12 @@ TEST(Faults, TheirOwnRandomStreamLeavesTheCleanCyclesAlone) {
 }
 
 TEST(Faults, ADistractorPullsTheCentroidsOnlyWhileActive) {
-  const ArmRunResult clean = run_with({});
+  // No search window (vision.window_radius_m 0): the whole image counts, so every active
+  // cycle is pulled.
+  const ArmRunResult clean = run_with({"vision.window_radius_m=0"});
   const ArmRunResult d =
-      run_with({"sim.faults.distractor={weight: 0.3, start_s: 2, duration_s: 1}"});
+      run_with({"vision.window_radius_m=0",
+                "sim.faults.distractor={weight: 0.3, start_s: 2, duration_s: 1}"});
   for (std::size_t i = 0; i < d.rows.size(); ++i) {
     const double tc = d.rows[i].capture_t_s;
     if (tc < 0) continue;
@@ -52,6 +55,28 @@ TEST(Faults, ADistractorPullsTheCentroidsOnlyWhileActive) {
       EXPECT_GT(std::abs(d.rows[i].uv_px[0] - clean.rows[i].uv_px[0]), 1.0) << tc;
     }
   }
+  EXPECT_EQ(d.summary.distractor_cycles, 60u);
+}
+
+TEST(Faults, ADistractorCountsOnlyInsideTheSearchWindow) {
+  // With the default window (a capsule round the prediction, from the 10th measurement on),
+  // switched on after the acquisition: a distractor far off the track never reaches the
+  // centroids (the run is the clean one bit for bit), one circling on the near straight does
+  // whenever the train passes it. (Active from t = 0, the far one spoils the acquisition —
+  // no window yet — and keeps the host from ever settling: 196 of 346 readouts.)
+  const auto with = [](const char* centre) {
+    return run_with({std::string("sim.faults.distractor={weight: 0.3, start_s: 1, duration_s: "
+                                 "60, radius_m: 0.05, centre_W: ") +
+                     centre + "}"});
+  };
+  const ArmRunResult clean = run_with({});
+  const ArmRunResult far = with("[1.3, 0.7, 0.02]");
+  const ArmRunResult near = with("[0.43, 0.0, 0.02]");
+  EXPECT_EQ(far.summary.distractor_cycles, 0u);
+  for (std::size_t i = 0; i < clean.rows.size(); ++i)
+    ASSERT_EQ(far.rows[i].uv_px, clean.rows[i].uv_px) << i;
+  EXPECT_GT(near.summary.distractor_cycles, 30u);
+  EXPECT_LT(near.summary.distractor_cycles, 6u * 60u - 60u - 100u);  // not all of the 5 s
 }
 
 TEST(Faults, LinkBurstsDropAndCorruptAndStallsHoldThePackets) {

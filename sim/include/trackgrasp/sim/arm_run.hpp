@@ -94,6 +94,14 @@ struct ArmRunConfig {
   // The host (kModel, kRender): a validation gate on measurements (XY distance from the
   // filter's prediction, m; 0: none) and the altitude held (the train runs on the table).
   double gate_m = 0.05;
+  /// Epipolar gate (kModel, kRender; m, 0: none): a centroid pair whose two rays pass farther
+  /// apart than this (the triangulation's ray gap) does not see one point — one centroid is an
+  /// outlier or on something else — and is no measurement. Works from the first measurement
+  /// on, unlike gate_m, which needs a warm filter. 0.02: the model's 0.5 px pairs pass
+  /// 2.4 mm apart (p99 9.7, max 16 mm), the rendered ones 3.9 mm (p90 17, p99 43 mm), a pair
+  /// with one outlier p90 0.3 m; centroid outliers 10 % / 30 %: 55 → 100 % / 0 → 75 % grasped
+  /// (20 seeds).
+  double ray_gap_max_m = 0.02;
   bool hold_altitude = true;
   /// With hold_altitude and true: the packets' height is the track's rail top (world.track.centre_W
   /// z, known from the setup: the train runs on the flat track) instead of the filtered height. The
@@ -143,6 +151,7 @@ struct ArmRow {
   core::Vec3 host_prediction_W;  // its position (for capture + host horizon)
   /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
   double host_heading_error_deg = 0.0;
+  double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
   double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
@@ -178,6 +187,8 @@ struct ArmSummary {
   std::uint64_t burst_dropped = 0, burst_corrupted = 0;      // by FaultParams::link_bursts
   std::uint64_t outliers = 0, frames_dropped = 0;            // by FaultParams
   std::uint64_t measurements_gated = 0, reacquisitions = 0;  // the host's validation gate
+  std::uint64_t ray_gap_rejected = 0;                        // … and its epipolar gate
+  std::uint64_t distractor_cycles = 0;  // readouts the distractor reached (inside the window)
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t floor_clamps = 0;      // set points raised to the table floor
   std::uint64_t workspace_clamps = 0;  // set points moved back over the table
