@@ -98,7 +98,10 @@ std::string fmt_ratio(double r) { return r < 100.0 ? fmt("%.1fx", r) : fmt("%.0f
 // OpenCV's time for the peer of (stage, threads), or nothing. cycle_stagewise is compared with
 // the OpenCV whole cycle; ramp_and and histogram alone have no peer.
 const PipeRecord* opencv_peer_of(const PipeReport& r, const PipeRecord& rec) {
-  const std::string_view stage = rec.stage == "cycle_stagewise" ? "cycle" : rec.stage;
+  // Both arms as views: `? "cycle" : rec.stage` would make a temporary std::string, and the
+  // view would dangle (clang's -Wdangling-gsl found it).
+  const std::string_view stage = rec.stage == "cycle_stagewise" ? std::string_view("cycle")
+                                                                 : std::string_view(rec.stage);
   return r.find(stage, "opencv", rec.width, rec.threads);
 }
 

@@ -26,7 +26,7 @@ JOBS=${JOBS:-2}
 FUZZ_SECONDS=${FUZZ_SECONDS:-45}
 FUZZ_PARALLEL=${FUZZ_PARALLEL:-2}
 SUITES=${SUITES:-"core world control tracking pipe_emu render sim"}
-FUZZ_TARGETS=${FUZZ_TARGETS:-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_packet"}
+FUZZ_TARGETS=${FUZZ_TARGETS-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_packet"}  # "": none
 # Left out of the sanitized pipe_emu suite to keep the script near 10 minutes: the four
 # longest tests (about 280 of its 430 s under ASan on a loaded 2-core machine). They run the
 # same kernels as the tests that stay, on more frames, speeds and sizes; the Release suite
@@ -43,8 +43,11 @@ echo "sanitize: configure $BUILD_DIR (clang, address+undefined, fuzz)"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKGRASP_SANITIZE=address,undefined \
       -DTRACKGRASP_FUZZ=ON -DTRACKGRASP_WERROR=OFF -DBUILD_BENCHMARKS=OFF > /dev/null
+# A suite's binary: <suite>_quick_tests; "apps" is apps_tests (the CLI's tests: they run the
+# sanitized `trackgrasp` itself, as a subprocess that inherits ASAN_OPTIONS and LSAN_OPTIONS).
+suite_bin() { if [ "$1" = apps ]; then echo apps_tests; else echo "${1}_quick_tests"; fi; }
 targets=()
-for s in $SUITES; do targets+=("${s}_quick_tests"); done
+for s in $SUITES; do targets+=("$(suite_bin "$s")"); done
 for f in $FUZZ_TARGETS; do targets+=("$f"); done
 echo "sanitize: build ${targets[*]}"
 cmake --build "$BUILD_DIR" -j "$JOBS" --target "${targets[@]}"
@@ -60,8 +63,9 @@ reports_in() { grep -cE "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:"
 failed=0
 rows_tests=""
 for s in $SUITES; do
-  bin="$BUILD_DIR/tests/${s}_quick_tests"
-  log="$logs/${s}_quick_tests.log"
+  name=$(suite_bin "$s")
+  bin="$BUILD_DIR/tests/$name"
+  log="$logs/$name.log"
   opts="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   lsan="" supp="" filter="*"
   if [ "$s" = pipe_emu ] && [ "$PIPE_EMU_FILTER" != "*" ]; then
@@ -71,6 +75,10 @@ for s in $SUITES; do
   case "$s" in render | sim)
     lsan="suppressions=$PWD/scripts/lsan.supp"
     supp=" (leaks inside libOSMesa suppressed: scripts/lsan.supp)" ;;
+  apps)
+    lsan="suppressions=$PWD/scripts/lsan_apps.supp"
+    opts+=":suppressions=$PWD/scripts/asan_apps.supp"
+    supp=" (third-party: leaks in OSMesa and Qt/xcb/fontconfig/D-Bus, scripts/lsan_apps.supp; libxkbcommon-x11's strndup overread, scripts/asan_apps.supp)" ;;
   esac
   ts=$(date +%s)
   rc=0
@@ -84,9 +92,9 @@ for s in $SUITES; do
   status=ok
   if [ "$rc" -ne 0 ] || [ "$reports" -ne 0 ]; then status="FAILED (exit $rc)"; failed=1; fi
   printf 'sanitize: %-22s %s: %s passed, %s failed, %s skipped, %s sanitizer reports, %ss\n' \
-    "${s}_quick_tests" "$status" "${passed:-0}" "${failed_tests:-0}" "${skipped:-0}" "$reports" \
+    "$name" "$status" "${passed:-0}" "${failed_tests:-0}" "${skipped:-0}" "$reports" \
     "$((te - ts))"
-  rows_tests+="| ${s}_quick_tests | ${passed:-0} | ${failed_tests:-0} | ${skipped:-0} | $reports | $((te - ts)) | $status$supp |"$'\n'
+  rows_tests+="| $name | ${passed:-0} | ${failed_tests:-0} | ${skipped:-0} | $reports | $((te - ts)) | $status$supp |"$'\n'
 done
 t_tests=$(date +%s)
 

@@ -39,8 +39,11 @@ class VideoSource final : public FrameSource {
     // OpenCV logs every backend it tries and fails with (GStreamer, image sequences) to stderr;
     // a bad file must give our one-line error only, so its logging is silenced while opening.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    const bool opened =
-        cap_.open(path.string(), cv::CAP_FFMPEG) || cap_.open(path.string(), cv::CAP_ANY);
+    // The file backends only: CAP_ANY would also probe the camera backends (FireWire, V4L2),
+    // which have no business with a path and leak (libdc1394 → libusb, 22 KB, under ASan).
+    const bool opened = cap_.open(path.string(), cv::CAP_FFMPEG) ||
+                        cap_.open(path.string(), cv::CAP_GSTREAMER) ||
+                        cap_.open(path.string(), cv::CAP_IMAGES);
     cv::utils::logging::setLogLevel(level);
     if (!opened || !cap_.isOpened())
       throw Error(path.string(), "",
