@@ -5,3 +5,8 @@
 world:
   train:
     s0_m: 0.30
+# With perfect vision there is no path for `best` to learn: intercept as soon as tracking is
+# stable (the default waits 2.5 m, which would carry the train past the bend).
+control:
+  grasp:
+    min_track_m: 0
