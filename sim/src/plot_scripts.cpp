@@ -31,7 +31,11 @@ bool run_plot(std::string_view name, const std::filesystem::path& dir, const std
   }
   if (!gnuplot_available()) return false;
   const std::filesystem::path tmp = png.string() + ".tmp." + std::to_string(::getpid());
-  const std::string vars = variables + "; outfile='" + tmp.string() + "'";
+  // gnuplot runs in `dir`, so the output is named by its file name alone: the directory is
+  // the user's (--out) and may hold any character — a quote in it would end the string in
+  // this -e expression and let the rest run as gnuplot commands (gnuplot has `system`).
+  // Only names made here reach the expression (the callers put `png` in `dir`).
+  const std::string vars = variables + "; outfile='" + tmp.filename().string() + "'";
   // No shell: an argument vector, run in `dir` (the script names its data files relatively).
   const bool ok =
       core::run_program({"gnuplot", "-e", vars, script.filename().string()}, dir) == 0 &&

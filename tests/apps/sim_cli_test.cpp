@@ -70,6 +70,22 @@ TEST(SimCli, VideoHasOneFramePerVisionCycleOfBothViews) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SimCli, AnOutputDirectoryWithQuotesCannotInjectGnuplotCommands) {
+  // The plots run gnuplot with an -e expression; the output directory is the user's and may
+  // hold quotes. One that would close the expression's string and call gnuplot's `system`:
+  // nothing may run, and the plots still come out (they are named inside the directory).
+  if (!core::program_on_path("gnuplot")) GTEST_SKIP() << "{gnuplot is not installed}";
+  const auto dir = testing::make_scratch_dir("sim_cli_quotes");
+  const auto pwned = dir / "PWNED";
+  const auto out = dir / ("run'; system('touch " + pwned.string() + "'); x='");
+  const auto r = run_command({TRACKGRASP_CLI, "sim", "--set", "duration=1", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(pwned));
+  for (const char* png : {"arc_length.png", "setpoints_xyz.png", "track_xy.png"})
+    EXPECT_GT(std::filesystem::file_size(out / png), 1000u) << png;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SimCli, ViewNeedsADisplayAndRunsUnderXvfb) {
   const auto dir = testing::make_scratch_dir("sim_cli_view");
   const auto out = dir / "run";
