@@ -271,6 +271,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     const core::Pose X_WT_actual = eq.X_WT(control::puma560_fk(servo.q()));
     const core::Pose X_WTrain = train_at(t);
     world::WorldState now;
+    // This cycle's packet's heading against the train's axis at the instant it is for, as an
+    // axis (mod π: what the jaws need); for the row and the RMS.
+    std::optional<double> packet_heading_error_rad;
     if (vision_tick) {
       next_vision += core::kTicksPerCycle;
       if (need_arm_state) {
@@ -308,14 +311,14 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         }
         ++seq;
         const Ticks target = packet->capture_tick + horizon;
+        const core::Pose X = train_at(target);
+        const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
+        packet_heading_error_rad = std::remainder(packet->heading_rad - psi, std::numbers::pi);
         if (target >= 2 * core::kTicksPerSecond) {
-          const core::Pose X = train_at(target);
           const Vec3 e = packet->p_W - X.translation();
           hp2 += e.squaredNorm();
           hc2 += std::pow(e.dot(X.linear().col(1)), 2);
-          // The heading as an axis (mod π: what the jaws need), against the train's x axis.
-          const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
-          hh2 += std::pow(std::remainder(packet->heading_rad - psi, std::numbers::pi), 2);
+          hh2 += std::pow(*packet_heading_error_rad, 2);
           ++n_hp;
         }
       }
@@ -426,13 +429,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.sent = h.sent;
       row.host_prediction_W = h.predicted_W;
       row.ray_gap_m = h.ray_gap_m;
-      if (h.sent) {
-        const core::Pose X = train_at(h.capture_tick + horizon);
-        const double psi = std::atan2(X.linear()(1, 0), X.linear()(0, 0));
-        row.host_heading_error_deg =
-            std::remainder(h.predicted_heading_rad - psi, std::numbers::pi) * 180.0 /
-            std::numbers::pi;
-      }
+      if (h.sent && packet_heading_error_rad)
+        row.host_heading_error_deg = *packet_heading_error_rad * 180.0 / std::numbers::pi;
     }
     row.along_mm = along_mm;
     row.cross_mm = cross_mm;

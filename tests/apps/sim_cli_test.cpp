@@ -74,7 +74,9 @@ TEST(SimCli, AnOutputDirectoryWithQuotesCannotInjectGnuplotCommands) {
   // The plots run gnuplot with an -e expression; the output directory is the user's and may
   // hold quotes. One that would close the expression's string and call gnuplot's `system`:
   // nothing may run, and the plots still come out (they are named inside the directory).
-  if (!core::program_on_path("gnuplot")) GTEST_SKIP() << "{gnuplot is not installed}";
+  if (!core::program_on_path("gnuplot")) {
+    GTEST_SKIP() << "gnuplot is not installed, so no plot runs and there is nothing to inject into";
+  }
   const auto dir = testing::make_scratch_dir("sim_cli_quotes");
   const auto pwned = dir / "PWNED";
   const auto out = dir / ("run'; system('touch " + pwned.string() + "'); x='");
@@ -98,8 +100,7 @@ TEST(SimCli, ViewNeedsADisplayAndRunsUnderXvfb) {
   EXPECT_NE(none.err.find("xvfb-run"), std::string::npos) << none.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   if (!core::program_on_path("xvfb-run")) {
-    GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb, scripts/setup.sh installs "
-                    "it): the --view run under a virtual display is not checked";
+    GTEST_SKIP() << "xvfb-run is not installed, so the --view run under Xvfb is not checked";
   }
   const auto r = run_command({"xvfb-run", "-a", TRACKGRASP_CLI, "sim", "--view", "--set",
                               "duration=2", "--out", out.string()});

@@ -86,7 +86,8 @@ inline std::string read_file_bytes(const std::filesystem::path& file) {
 #define TRACKGRASP_REQUIRE_DATA_FILE(var, file)                            \
   const auto var##_dir = ::trackgrasp::testing::test_data_dir();           \
   if (!var##_dir) {                                                        \
-    GTEST_SKIP() << ::trackgrasp::testing::missing_test_data_reason(file); \
+    GTEST_SKIP() << "skipped, no sample data: "                            \
+                 << ::trackgrasp::testing::missing_test_data_reason(file); \
   }                                                                        \
   const std::filesystem::path var = *var##_dir / (file);                   \
   ASSERT_TRUE(std::filesystem::exists(var)) << var << " is missing from TRACKGRASP_TEST_DATA"
