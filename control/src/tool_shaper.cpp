@@ -40,6 +40,13 @@ double joint_accel_along(const core::Vec3& u, const ToolJointMap& j) {
   return a;
 }
 
+// σ(d): the speed that still stops within d at deceleration a, planned per period of dt —
+// deadbeat (d/dt) within d_lin = 2·a·dt², the √ braking curve beyond.
+double braking_speed(double d, double a, double dt) {
+  const double d_lin = 2.0 * a * dt * dt;
+  return d <= d_lin ? d / dt : std::sqrt(2.0 * a * (d - 0.5 * d_lin));
+}
+
 }  // namespace
 
 void ToolShaperParams::validate() const {
@@ -87,12 +94,21 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
   const double d_lin = 2.0 * a_b * dt * dt;
   core::Vec3 v_want = v_target;
   if (d > 0.0) {
-    const double sigma = d <= d_lin ? d / dt : std::sqrt(2.0 * a_b * (d - 0.5 * d_lin));
-    v_want += e * (sigma / d);
+    v_want += e * (braking_speed(d, a_b, dt) / d);
     limited |= d > d_lin;
   }
   limited |= clamp_norm(v_want, params_.max_speed_mps);
   if (joints) limited |= clamp_joints(v_want, joints->dq_dx, joints->speed_max_radps);
+  if (std::isfinite(floor_z_)) {  // never faster down than the floor lets the point stop
+    double a_down = params_.max_accel_mps2;
+    if (joints) a_down = std::min(a_down, joint_accel_along(-core::Vec3::UnitZ(), *joints));
+    const double room = std::max(0.0, p_.z() - floor_z_);
+    const double v_down = braking_speed(room, params_.braking_fraction * a_down, dt);
+    if (v_want.z() < -v_down) {
+      v_want.z() = -v_down;
+      limited = true;
+    }
+  }
   core::Vec3 a = (v_want - v_) / dt;
   limited |= clamp_norm(a, params_.max_accel_mps2);
   if (joints) limited |= clamp_joints(a, joints->dq_dx, joints->accel_max_radps2);

@@ -108,6 +108,7 @@ TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
     : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner), shaper_(params.tool) {
   p_.validate();
   shaper_.reset(eq_.X_WT(puma560_fk(q_start)).translation());
+  shaper_.set_floor(p_.min_tool_z_m);
   // The α-β-γ of the paper's trajectory generator is the tracking module's `abg` (the same
   // fixed-gain filter the host's baseline uses), here over packet positions.
   abg_ = tracking::make_filter("abg", {{"theta", p_.abg_theta}});

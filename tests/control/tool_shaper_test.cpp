@@ -101,6 +101,36 @@ TEST(ToolShaper, TheFloorRaisesThePointAndDropsItsDownwardSpeed) {
   EXPECT_DOUBLE_EQ(s.velocity().z(), 0.0);
 }
 
+TEST(ToolShaper, BrakesForTheFloorWithinItsAcceleration) {
+  // A target that descends at 0.3 m/s and then stops dead on the floor (the intercept's
+  // descent onto a grasp height that a noisy altitude pulled down): without the floor the
+  // shaped point carries its speed past the target; with it, it brakes in time and stops on
+  // the floor, never below it, never decelerating faster than a_max.
+  const double floor = 0.025;
+  const auto descend = [&](ToolMotionShaper& s) {
+    s.reset(Vec3(0, 0, 0.12));
+    double lowest = 1.0, max_accel = 0.0;
+    Vec3 prev_v = s.velocity();
+    for (int k = 0; k < 100; ++k) {
+      const double z = std::max(floor, 0.12 - 0.3 * kDt * k);
+      s.step(Vec3(0, 0, z), kDt);
+      lowest = std::min(lowest, s.position().z());
+      max_accel = std::max(max_accel, (s.velocity() - prev_v).norm() / kDt);
+      prev_v = s.velocity();
+    }
+    return std::pair{lowest, max_accel};
+  };
+  ToolMotionShaper free_shaper;
+  EXPECT_LT(descend(free_shaper).first, floor - 0.005);  // the overshoot the floor prevents
+  ToolMotionShaper s;
+  s.set_floor(floor);
+  const auto [lowest, max_accel] = descend(s);
+  EXPECT_GE(lowest, floor - 1e-12);
+  EXPECT_LE(max_accel, ToolShaperParams{}.max_accel_mps2 + 1e-9);
+  EXPECT_NEAR(s.position().z(), floor, 1e-9);
+  EXPECT_FALSE(s.clamp_min_z(floor));  // the last resort was not needed
+}
+
 TEST(ToolShaper, BadParametersNameTheirField) {
   const auto field = [](ToolShaperParams p) {
     try {

@@ -99,6 +99,47 @@ TEST(BestFilter, NoisyOvalBeatsATunedCtrvByFarAfterTwoLaps) {
   }
 }
 
+TEST(BestFilter, LearnsThePaperTracksPathUnderOnePixelOfNoise) {
+  // The paper's track (0.3 m straights, 0.15 m bends: a 1.54 m lap) at 20 cm/s, with 10 mm of
+  // noise per axis — what 1 px per centroid triangulates to in the default rig. The lap must
+  // close (the first design restarted its trail whenever one 5 mm step of the inner filter's
+  // noisy output pointed backwards, and never closed), after which the 0.35 s prediction is
+  // far better than the inner ctrv's and the heading good enough for the jaws (< 5°).
+  world::TrackParams tp;
+  tp.straight_m = 0.3;
+  tp.radius_m = 0.15;
+  tp.centre_W = Vec3(0.58, 0.0, 0.01);
+  const world::OvalTrack track(tp);
+  const double speed = 0.2, lap_s = track.length_m() / speed;
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    auto best = make_filter("best");
+    auto ctrv = make_filter("ctrv", kInnerCtrv);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n(0.0, 0.01);
+    double e2_best = 0, e2_ctrv = 0, h2_best = 0;
+    int count = 0;
+    for (core::Cycles k = 0; core::cycles_to_seconds(k) < 30.0; ++k) {
+      const Ticks t = core::cycles_to_ticks(k);
+      const Vec3 z = track.at(speed * core::ticks_to_seconds(t)).p_W + Vec3(n(rng), n(rng), n(rng));
+      best->update(t, z);
+      ctrv->update(t, z);
+      if (core::ticks_to_seconds(t) < 2.0 * lap_s) continue;
+      const world::TrackPoint truth = track.at(speed * core::ticks_to_seconds(t + kHorizon));
+      const FilterOutput a = best->predict(t + kHorizon), b = ctrv->predict(t + kHorizon);
+      e2_best += (a.p_W - truth.p_W).head<2>().squaredNorm();
+      e2_ctrv += (b.p_W - truth.p_W).head<2>().squaredNorm();
+      const double dh = std::remainder(a.heading_rad - truth.heading_rad, 2.0 * M_PI);
+      h2_best += dh * dh;
+      ++count;
+    }
+    ASSERT_GT(count, 0);
+    const double rms_best = std::sqrt(e2_best / count), rms_ctrv = std::sqrt(e2_ctrv / count);
+    EXPECT_LT(rms_best, 0.4 * rms_ctrv)
+        << "seed " << seed << ": best " << rms_best << " ctrv " << rms_ctrv;
+    EXPECT_LT(std::sqrt(h2_best / count), 5.0 * M_PI / 180.0) << "seed " << seed;
+  }
+}
+
 TEST(BestFilter, FollowsAReversalOnTheLearnedPath) {
   const Oval oval;
   auto f = make_filter("best");

@@ -89,6 +89,8 @@ constexpr double kSigmaAverage = 0.01;  // weight of a new residual in σ̂²
 constexpr double kSigmaFloorM = 5e-4;
 constexpr int kOffPathLimit = 30;
 constexpr int kSettleOutliers = 5;
+constexpr double kTrailStepM = 0.02;     // learning: the trail's spacing (trail_step_m())
+constexpr double kReversalBaseM = 0.03;  // learning: the trail direction a reversal is judged by
 constexpr double kCurvatureBaseM = 0.02;
 constexpr double kTangentHalfM = 0.07;    // half the chord the path's tangent is read over
 constexpr double kProjectWindowM = 0.06;  // half-width of the projection search (minimum)
@@ -129,6 +131,7 @@ class BestFilter final : public TrackingFilter {
     sigma2_ = p_.r_m * p_.r_m;
     off_path_ = 0;
     learn_outliers_ = 0;
+    reversal_votes_ = 0;
     pending_head_ = pending_count_ = 0;
     mse_inner_ = mse_path_ = p_.r_m * p_.r_m;
     forget_path_scores();
@@ -266,15 +269,30 @@ class BestFilter final : public TrackingFilter {
       push_trail(p, 0.0);
       return;
     }
+    // A reversal folds the trail: start it again. The inner filter's velocity is compared
+    // with the trail's direction over its last kReversalBaseM, and only kSettleOutliers
+    // disagreements in a row count: a single 5 mm step of the filtered trail points backwards
+    // often at 1 px of noise (the first design's test, step against step, restarted the
+    // trail 21 times in 30 s at 20 cm/s and the lap never closed).
+    if (trail_p_.size() >= 2) {
+      const std::size_t back =
+          std::min(trail_p_.size() - 1,
+                   static_cast<std::size_t>(std::ceil(kReversalBaseM / trail_step_m())));
+      const Vec3 dir = trail_p_.back() - trail_p_[trail_p_.size() - 1 - back];
+      if (est.v_W.dot(dir) < 0.0) {
+        if (++reversal_votes_ >= kSettleOutliers) {
+          reversal_votes_ = 0;
+          trail_p_.clear();
+          trail_d_.clear();
+          push_trail(p, 0.0);
+        }
+        return;
+      }
+    }
+    reversal_votes_ = 0;
     const Vec3 step = p - trail_p_.back();
     const double dist = step.norm();
-    if (dist < p_.node_m) return;
-    if (trail_p_.size() >= 2 && step.dot(trail_p_.back() - trail_p_[trail_p_.size() - 2]) < 0.0) {
-      trail_p_.clear();  // reversed: start the trail again
-      trail_d_.clear();
-      push_trail(p, 0.0);
-      return;
-    }
+    if (dist < trail_step_m()) return;
     if (trail_p_.size() == trail_p_.capacity()) {  // longer than max_path_m: start again
       trail_p_.clear();
       trail_d_.clear();
@@ -284,6 +302,12 @@ class BestFilter final : public TrackingFilter {
     push_trail(p, trail_d_.back() + dist);
     try_close(est);
   }
+
+  /// The trail's spacing: coarser than the nodes, because the travelled distance is summed
+  /// over steps between noisy points, and each step's noise lengthens it (≈ σ²/step): at 1 px
+  /// (σ ≈ 5 mm in the inner filter's output) 5 mm steps made the first lap 12% long (2 px:
+  /// 33%), 2 cm steps ~2%; a 2 cm chord of the 0.15 m bends is 0.3 mm inside the arc.
+  double trail_step_m() const { return std::max(p_.node_m, kTrailStepM); }
 
   void push_trail(const Vec3& p, double d) {
     trail_p_.push_back(p);
@@ -310,11 +334,31 @@ class BestFilter final : public TrackingFilter {
       j = k;
     }
     if (best > p_.gate_m) return;
-    close_lap(best_j, i, est);
+    // Where exactly the lap began: the foot of the newest point on the trail's segments next
+    // to the nearest point (the trail is kTrailStepM coarse; the seam would otherwise be up to
+    // half a step long or short).
+    std::size_t seg = best_j;
+    double f_seg = 0.0;
+    double best_foot = std::numeric_limits<double>::infinity();
+    for (std::size_t a = best_j > 0 ? best_j - 1 : 0; a <= best_j; ++a) {
+      const Vec3 ab = trail_p_[a + 1] - trail_p_[a];
+      const double len2 = ab.squaredNorm();
+      const double f = len2 > 0.0 ? std::clamp((pi - trail_p_[a]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const double d2 = (pi - trail_p_[a] - f * ab).squaredNorm();
+      if (d2 < best_foot) {
+        best_foot = d2;
+        seg = a;
+        f_seg = f;
+      }
+    }
+    const double d_start = trail_d_[seg] + f_seg * (trail_d_[seg + 1] - trail_d_[seg]);
+    close_lap(seg, d_start, i, est);
   }
 
-  void close_lap(std::size_t j, std::size_t i, const FilterOutput& est) {
-    const double L = trail_d_[i] - trail_d_[j];
+  /// The trail from d_start (on the segment after trail point j) to its newest point i becomes
+  /// the path.
+  void close_lap(std::size_t j, double d_start, std::size_t i, const FilterOutput& est) {
+    const double L = trail_d_[i] - d_start;
     const auto n = static_cast<std::size_t>(std::max(16.0, std::round(L / p_.node_m)));
     h_ = L / static_cast<double>(n);
     since_reparametrise_ = 0;
@@ -322,7 +366,7 @@ class BestFilter final : public TrackingFilter {
     weight_.clear();
     std::size_t k = j;
     for (std::size_t m = 0; m < n; ++m) {
-      const double d = trail_d_[j] + static_cast<double>(m) * h_;
+      const double d = d_start + static_cast<double>(m) * h_;
       while (k + 1 < i && trail_d_[k + 1] < d) ++k;
       const double span = trail_d_[k + 1] - trail_d_[k];
       const double f = span > 0.0 ? (d - trail_d_[k]) / span : 0.0;
@@ -544,6 +588,7 @@ class BestFilter final : public TrackingFilter {
   double sigma2_ = 0.0;
   int off_path_ = 0;
   int learn_outliers_ = 0;  // consecutive measurements far from the inner filter (learning)
+  int reversal_votes_ = 0;  // consecutive measurements moving against the trail (learning)
 
   struct Pending {  // a prediction waiting for the measurement of its target time
     core::Ticks t_target = 0;

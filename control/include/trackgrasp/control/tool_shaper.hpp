@@ -30,6 +30,7 @@
 // jump. The first step starts from rest at the given position. Disabled (a_max = 0) the shaper
 // passes targets through unchanged. Nothing allocates.
 #include <cstdint>
+#include <limits>
 
 #include "trackgrasp/core/geometry.hpp"
 
@@ -78,8 +79,15 @@ class ToolMotionShaper {
   /// joints, the speed and acceleration are also held within the joints' (ToolJointMap).
   const core::Vec3& step(const core::Vec3& target, double dt, const ToolJointMap* joints = nullptr);
 
-  /// The floor: a shaped point below z is raised to it and its downward velocity dropped.
-  /// True if it was.
+  /// The floor the shaped point brakes for: from now on the downward speed is at most what the
+  /// braking curve to z allows (σ above, with the room p_z − z for |e| and the acceleration
+  /// the joints allow straight down), so the point stops at the floor within the limits. Why:
+  /// clamping alone stopped a 0.3 m/s descent within one period (a target that dropped with a
+  /// noisy altitude estimate, 1 px model noise, seed 7): joints 2–3 could not follow, and the
+  /// jaw tips went 2.7 cm below the command, through the table. −∞ (the default): no floor.
+  void set_floor(double z) { floor_z_ = z; }
+  /// The last resort under the braking: a shaped point below z is raised to it and its
+  /// downward velocity dropped. True if it was.
   bool clamp_min_z(double z);
 
   const core::Vec3& position() const { return p_; }
@@ -94,6 +102,7 @@ class ToolMotionShaper {
   core::Vec3 p_ = core::Vec3::Zero(), v_ = core::Vec3::Zero();
   core::Vec3 last_target_ = core::Vec3::Zero();
   bool has_target_ = false;
+  double floor_z_ = -std::numeric_limits<double>::infinity();
   std::uint64_t limited_steps_ = 0;
 };
 
