@@ -16,6 +16,9 @@
 namespace trackgrasp::control {
 namespace {
 constexpr double kPi = std::numbers::pi;
+// The largest move of a joint 1–3 one period may command, in seconds of its top speed (step():
+// a shaped step needs at most 0.016 s).
+constexpr double kMaxBranchStepS = 0.1;
 
 // ToolJointMap at the joints q: the wrist centre's Jacobian in W over joints 1–3 by forward
 // differences (three FK calls), inverted with a little damping (λ = 1e-4 m/rad) so that a
@@ -98,6 +101,12 @@ void SetpointReader::poll(core::Ticks now) {
   link_.deliver_until(now, [this](const PacketBytes& bytes) {
     if (receiver_.accept(bytes)) mailbox_.post(receiver_.latest());
   });
+}
+
+bool arm_joints_jump(const JointVector& from, const JointVector& to, double max_s) {
+  for (int i = 0; i < 3; ++i)
+    if (!(std::abs(to[i] - from[i]) <= max_s * kPuma560Joints[i].max_speed_radps)) return true;
+  return false;
 }
 
 // --- trajectory task ---
@@ -226,7 +235,18 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   seed[5] -= jaw_half_turns_;
   const IkChoice c = ik_for_tool(eq_, last_.X_WT, seed);
   last_.status = c.status;
-  if (ik_status_has_joints(c.status)) {
+  // The nearest solution may be on another branch (arm, elbow) when the current branch has
+  // none: at the edge of the reach, after a host estimate ran away and came back, the elbow-up
+  // solution went beyond q3's limit and the nearest one left was the other arm, 2.8 rad away
+  // on joint 1 — commanded, the servos swung the arm through the workspace (tool 1.3 m up;
+  // render mode, 10 cm/s, seed 1). A tracking step never needs that: a shaped step moves
+  // joints 1–3 by at most 0.016 s of their top speed. Farther than kMaxBranchStepS is refused
+  // and the last command held, like a pose with no solution. (Without the shaper the targets
+  // themselves may jump, and the servos are left to it: no check.)
+  const bool branch_jump = ik_status_has_joints(c.status) && p_.tool.enabled() &&
+                           arm_joints_jump(last_.q, c.q, kMaxBranchStepS);
+  if (branch_jump) ++branch_refusals_;  // and an ik_failure, below
+  if (ik_status_has_joints(c.status) && !branch_jump) {
     last_.q = c.q;
     // The parallel jaws are symmetric under a half turn about z_T: of q6 and q6 ± π, take the
     // one nearest the current command inside the limits (the IK only knows q6 ± 2π), so the

@@ -496,6 +496,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.packets_rejected =
       reader.receiver().rejected_corrupt() + reader.receiver().rejected_out_of_order();
   sum.ik_failures = task.ik_failures();
+  sum.ik_branch_refusals = task.branch_refusals();
   sum.floor_clamps = task.floor_clamps();
   sum.workspace_clamps = task.workspace_clamps();
   sum.q6_limit_half_turns = task.limit_half_turns();
@@ -629,6 +630,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"outside_workspace", s.safety.outside_workspace},
                    {"first", s.safety.first}};
     j["ik_failures"] = s.ik_failures;
+    j["ik_branch_refusals"] = s.ik_branch_refusals;
     j["floor_clamps"] = s.floor_clamps;
     j["workspace_clamps"] = s.workspace_clamps;
     j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},

@@ -197,7 +197,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   // Validation gate: once the filter is warm, a measurement farther than gate_m from its
   // prediction for the capture instant is an outlier (spurious motion, the arm) and is not
   // given to the filter; after kMaxGatedInARow of them the track is deemed lost: the filter
-  // restarts from the measurements (re-acquisition).
+  // restarts from the measurements (re-acquisition; `best` keeps its learned path).
   if (m && c_.gate_m > 0.0 && measurements_ >= kGateAfterMeasurements) {
     const tracking::FilterOutput expect = filter_->predict(pair->capture_tick);
     if (expect.initialised && (*m - expect.p_W).head<2>().norm() > c_.gate_m) {
@@ -206,7 +206,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       if (++gated_in_a_row_ < kMaxGatedInARow) {
         m.reset();
       } else {
-        filter_->reset();
+        filter_->reacquire();
         measurements_ = 0;
         ++reacquisitions_;
         gated_in_a_row_ = 0;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <thread>
 
@@ -193,6 +194,31 @@ TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheComm
   EXPECT_EQ(c.q, kQStart);
   EXPECT_EQ(c.status, IkStatus::kOutOfReachBeyondStretchedArm);
   EXPECT_EQ(task.ik_failures(), 1u);
+}
+
+TEST(TrajectoryGenerator, ASolutionOnAnotherBranchIsAJumpOfTheArmJoints) {
+  // Where the current branch has no solution the nearest one may be the arm's other
+  // configuration, seconds of joint travel away: commanded, the servos swing the arm through
+  // the workspace. The task refuses a solution that moves joints 1–3 by more than 0.1 s of
+  // their top speed in a period (a shaped step needs 0.016 s at most).
+  const JointVector q = {0.29, 1.0, -3.68, 0.0, -0.47, -1.45};
+  JointVector step = q, other_arm = q, wrist = q, nan = q;
+  step[0] += 0.01;
+  step[2] -= 0.01;
+  other_arm[0] += 2.0;  // as far round axis 1 as a branch change takes it
+  wrist[5] += 3.0;      // the wrist's joints are not the branch: the q6 half turns are legal
+  nan[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(arm_joints_jump(q, step, 0.1));
+  EXPECT_TRUE(arm_joints_jump(q, other_arm, 0.1));
+  EXPECT_FALSE(arm_joints_jump(q, wrist, 0.1));
+  EXPECT_TRUE(arm_joints_jump(q, nan, 0.1));
+  for (int i = 0; i < 3; ++i) {  // the bound is per joint, in seconds of its own top speed
+    JointVector just = q, beyond = q;
+    just[i] += 0.099 * kPuma560Joints[i].max_speed_radps;
+    beyond[i] -= 0.101 * kPuma560Joints[i].max_speed_radps;
+    EXPECT_FALSE(arm_joints_jump(q, just, 0.1)) << i;
+    EXPECT_TRUE(arm_joints_jump(q, beyond, 0.1)) << i;
+  }
 }
 
 TEST(TrajectoryGenerator, ResidualIsTheCrossTrackMissOfTheNewestPacket) {

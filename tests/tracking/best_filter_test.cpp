@@ -140,6 +140,60 @@ TEST(BestFilter, LearnsThePaperTracksPathUnderOnePixelOfNoise) {
   }
 }
 
+TEST(BestFilter, ReacquireKeepsTheLearnedPathAndFindsTheTrainOnIt) {
+  // The host lost the train for 0.5 s (its gate rejected the measurements) and re-acquires:
+  // reacquire() keeps the learned path, so 0.5 s later the 0.35 s prediction is back to the
+  // path walk's accuracy, while reset() is back to the learning phase (the inner ctrv's,
+  // centimetres off in the bends).
+  const Oval oval;
+  const auto error_after = [&](bool keep_path) {
+    auto f = make_filter("best");
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> n(0.0, 0.002);
+    const double speed = 0.3;
+    double e2 = 0.0;
+    int count = 0;
+    for (core::Cycles k = 0; core::cycles_to_seconds(k) < 40.0; ++k) {
+      const Ticks t = core::cycles_to_ticks(k);
+      const double ts = core::ticks_to_seconds(t);
+      if (ts >= 30.0 && ts < 30.5) {  // lost
+        f->update(t, std::nullopt);
+        continue;
+      }
+      if (k == 30 * 60 + 30) keep_path ? f->reacquire() : f->reset();
+      f->update(t, oval.at(speed * ts) + Vec3(n(rng), n(rng), 0.0));
+      if (ts > 31.0) {
+        e2 += (f->predict(t + kHorizon).p_W - oval.at(speed * (ts + 0.35))).squaredNorm();
+        ++count;
+      }
+    }
+    return std::sqrt(e2 / count);
+  };
+  const double kept = error_after(true), restarted = error_after(false);
+  EXPECT_LT(kept, 0.003);
+  EXPECT_GT(restarted, 3.0 * kept) << "kept " << kept << " restarted " << restarted;
+}
+
+TEST(BaselineFilters, ReacquireOfAFilterWithNothingLearnedIsReset) {
+  for (const std::string& name : filter_names()) {
+    if (name == "best") continue;
+    auto a = make_filter(name), b = make_filter(name);
+    for (core::Cycles k = 0; k < 120; ++k) {
+      const Ticks t = core::cycles_to_ticks(k);
+      const Vec3 z(0.5 + 0.001 * k, 0.0, 0.01);
+      a->update(t, z);
+      b->update(t, z);
+      if (k == 60) {
+        a->reacquire();
+        b->reset();
+      }
+    }
+    EXPECT_EQ(a->predict(core::cycles_to_ticks(130)).p_W,
+              b->predict(core::cycles_to_ticks(130)).p_W)
+        << name;
+  }
+}
+
 TEST(BestFilter, FollowsAReversalOnTheLearnedPath) {
   const Oval oval;
   auto f = make_filter("best");

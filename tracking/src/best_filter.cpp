@@ -89,15 +89,17 @@ constexpr double kSigmaAverage = 0.01;  // weight of a new residual in σ̂²
 constexpr double kSigmaFloorM = 5e-4;
 constexpr int kOffPathLimit = 30;
 constexpr int kSettleOutliers = 5;
+constexpr double kSettleTrailM = 0.3;    // learning: a trail this long has a settled inner filter
 constexpr double kTrailStepM = 0.02;     // learning: the trail's spacing (trail_step_m())
 constexpr double kReversalBaseM = 0.03;  // learning: the trail direction a reversal is judged by
 constexpr double kCurvatureBaseM = 0.02;
-constexpr double kTangentHalfM = 0.07;    // half the chord the path's tangent is read over
-constexpr double kProjectWindowM = 0.06;  // half-width of the projection search (minimum)
-constexpr int kReparametriseEvery = 60;   // measurements (1 s at 60 Hz)
-constexpr double kScoreHorizonS = 0.35;   // self-scoring look-ahead: the system's (issue 4)
-constexpr double kScoreAverage = 0.01;    // weight of a new squared error (~1.7 s memory)
-constexpr int kMinScores = 60;            // path predictions scored before it is trusted
+constexpr double kTangentHalfM = 0.07;         // half the chord the path's tangent is read over
+constexpr double kProjectWindowM = 0.06;       // half-width of the projection search (minimum)
+constexpr int kReparametriseEvery = 60;        // measurements (1 s at 60 Hz)
+constexpr double kScoreHorizonS = 0.35;        // self-scoring look-ahead: the system's (issue 4)
+constexpr double kScoreAverage = 0.01;         // weight of a new squared error (~1.7 s memory)
+constexpr double kColdInnerMse = 0.05 * 0.05;  // reacquire(): a cold inner ctrv's record, m²
+constexpr int kMinScores = 60;                 // path predictions scored before it is trusted
 
 class BestFilter final : public TrackingFilter {
  public:
@@ -132,9 +134,33 @@ class BestFilter final : public TrackingFilter {
     off_path_ = 0;
     learn_outliers_ = 0;
     reversal_votes_ = 0;
+    resume_speed_ = 0.0;
     pending_head_ = pending_count_ = 0;
     mse_inner_ = mse_path_ = p_.r_m * p_.r_m;
     forget_path_scores();
+  }
+
+  /// Lost and found again (TrackingFilter::reacquire): the learned path stays. The inner ctrv
+  /// and the learning trail start over; at the next measurement the arc filter finds u on the
+  /// whole path and moves on at the speed it had (the host losing the train does not change
+  /// the train's speed). The cold inner ctrv's record is set poor, so that the blend trusts
+  /// the path until the inner has earned its weight back. Measured: the render mode's host
+  /// re-acquired 6 times in a 30 s run, and each reset threw the learned path away.
+  void reacquire() override {
+    if (nodes_.empty()) {
+      reset();
+      return;
+    }
+    resume_speed_ = 0.0;
+    if (arc_running_)
+      for (int j = 0; j < 2; ++j) resume_speed_ += mu_[j] * models_[j].state()(1, 0);
+    inner_->reset();
+    trail_p_.clear();
+    trail_d_.clear();
+    arc_running_ = false;
+    off_path_ = learn_outliers_ = reversal_votes_ = 0;
+    pending_head_ = pending_count_ = 0;
+    mse_inner_ = std::max(mse_inner_, kColdInnerMse);
   }
 
   void update(core::Ticks t, const std::optional<Vec3>& z) override {
@@ -253,12 +279,15 @@ class BestFilter final : public TrackingFilter {
     if (!est.initialised) return;
     if (est.v_W.head<2>().norm() < 0.01) return;  // (nearly) standing: no direction to learn
     const Vec3& p = est.p_W;
-    // The inner filter is still settling (after its cold start, or after the train jumped to
-    // another path): a trail of its transient would be a wrong path. Start again.
-    // kSettleOutliers in a row: one alone is the noise's tail (at σ = 10 mm, 4% of residuals
-    // exceed 25 mm), five are not.
+    // The inner filter is still settling (after its cold start): a trail of its transient
+    // would be a wrong path. Start again. kSettleOutliers in a row: one alone is the noise's
+    // tail (at σ = 10 mm, 4% of residuals exceed 25 mm), five are not. Only while the trail is
+    // short (kSettleTrailM): later, a run of outliers is the measurement's, not the filter's
+    // (rendered centroids: the gripper over the train pulls them 8–10 cm off for a second),
+    // and restarting then threw away nearly whole laps (render mode, 20 cm/s: at 1.26 m of
+    // a 1.54 m lap); they are skipped instead, and the path, once closed, is refined anyway.
     if ((z - p).norm() > std::max(p_.gate_m, 5.0 * std::sqrt(sigma2_))) {
-      if (++learn_outliers_ >= kSettleOutliers) {
+      if (++learn_outliers_ >= kSettleOutliers && trail_length_m() < kSettleTrailM) {
         trail_p_.clear();
         trail_d_.clear();
       }
@@ -308,6 +337,8 @@ class BestFilter final : public TrackingFilter {
   /// (σ ≈ 5 mm in the inner filter's output) 5 mm steps made the first lap 12% long (2 px:
   /// 33%), 2 cm steps ~2%; a 2 cm chord of the 0.15 m bends is 0.3 mm inside the arc.
   double trail_step_m() const { return std::max(p_.node_m, kTrailStepM); }
+
+  double trail_length_m() const { return trail_d_.empty() ? 0.0 : trail_d_.back(); }
 
   void push_trail(const Vec3& p, double d) {
     trail_p_.push_back(p);
@@ -395,7 +426,8 @@ class BestFilter final : public TrackingFilter {
   void track(core::Ticks t, const Vec3& z) {
     if (!arc_running_) {  // after a long gap: find u on the whole path
       const double u = project(z, 0.0, 0.5 * path_length() + h_).u;
-      start_arc(t, u, 0.0);
+      start_arc(t, u, resume_speed_);
+      resume_speed_ = 0.0;
       return;
     }
     const double T = detail::seconds_between(t_arc_, t);
@@ -587,8 +619,9 @@ class BestFilter final : public TrackingFilter {
   core::Ticks t_arc_ = 0;
   double sigma2_ = 0.0;
   int off_path_ = 0;
-  int learn_outliers_ = 0;  // consecutive measurements far from the inner filter (learning)
-  int reversal_votes_ = 0;  // consecutive measurements moving against the trail (learning)
+  int learn_outliers_ = 0;     // consecutive measurements far from the inner filter (learning)
+  int reversal_votes_ = 0;     // consecutive measurements moving against the trail (learning)
+  double resume_speed_ = 0.0;  // u̇ to restart the arc filter with (after reacquire())
 
   struct Pending {  // a prediction waiting for the measurement of its target time
     core::Ticks t_target = 0;

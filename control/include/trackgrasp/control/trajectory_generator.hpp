@@ -187,6 +187,11 @@ struct JointCommand {
   core::Pose X_WT_planned = core::Pose::Identity();
 };
 
+/// True if any of joints 1–3 (the arm's, which carry the branch: arm and elbow) moves from
+/// `from` to `to` by more than max_s seconds of its top speed (or a value is not finite).
+/// The trajectory task refuses such an IK solution: it is on another branch.
+bool arm_joints_jump(const JointVector& from, const JointVector& to, double max_s);
+
 /// The high-priority task's body.
 class TrajectoryTask {
  public:
@@ -200,7 +205,10 @@ class TrajectoryTask {
   ObjectEstimate estimate_at(core::Ticks t) const;
   std::uint64_t setpoints_used() const { return used_; }
   const TrajectoryGeneratorParams& params() const { return p_; }
+  /// Periods whose pose had no solution, or only one on another branch (counted as well in
+  /// branch_refusals()): the last command was held.
   std::uint64_t ik_failures() const { return ik_failures_; }
+  std::uint64_t branch_refusals() const { return branch_refusals_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
   std::uint64_t workspace_clamps() const { return workspace_clamps_; }
   /// The tool-motion shaper (its limited_steps(): periods in which it changed the target).
@@ -225,6 +233,7 @@ class TrajectoryTask {
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
   JointCommand last_;
   ToolMotionShaper shaper_;
+  std::uint64_t branch_refusals_ = 0;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0, workspace_clamps_ = 0;
   std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };

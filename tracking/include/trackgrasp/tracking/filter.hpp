@@ -43,6 +43,11 @@ class TrackingFilter {
   virtual void update(core::Ticks t, const std::optional<core::Vec3>& p_W) = 0;
   virtual FilterOutput predict(core::Ticks t_future) const = 0;
   virtual void reset() = 0;
+  /// The track was lost (the host's validation gate rejected its measurements for a while):
+  /// start the state over from the next measurements, but keep what was learned about the
+  /// world that does not depend on where the object is now — `best` keeps its learned path
+  /// (the same oval lap after lap) and finds the object on it again. Default: reset().
+  virtual void reacquire() { reset(); }
 };
 
 /// Named numeric parameters, e.g. {"theta": 0.9}. Unknown names are errors.
