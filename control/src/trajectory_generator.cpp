@@ -63,6 +63,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
   if (!(min_tool_x_m < max_tool_x_m) || !(min_tool_y_m < max_tool_y_m))
     throw core::Error("trajectory", "min_tool_x_m", "a workspace box with min < max in x and y");
+  if (!(max_tool_radius_m > 0.0))
+    throw core::Error("trajectory", "max_tool_radius_m", "a reach radius > 0 m");
   tool.validate();
 }
 
@@ -217,6 +219,12 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   if (x != target.x() || y != target.y()) {  // never off the workspace
     last_.X_WT.translation().x() = x;
     last_.X_WT.translation().y() = y;
+    ++workspace_clamps_;
+  }
+  const Eigen::Vector2d axis1 = eq_.X_WS().translation().head<2>();
+  const Eigen::Vector2d radial = last_.X_WT.translation().head<2>() - axis1;
+  if (radial.norm() > p_.max_tool_radius_m) {  // never beyond the reach
+    last_.X_WT.translation().head<2>() = axis1 + radial * (p_.max_tool_radius_m / radial.norm());
     ++workspace_clamps_;
   }
   last_.X_WT_planned = last_.X_WT;

@@ -35,6 +35,7 @@ using core::Vec3;
 // (0.04 m over the table); 5 mm let the joint-space path between rate-limited commands dip
 // the tips under the table when a diverged estimate drove the target to the floor.
 constexpr double kToolFloorMarginM = 0.025;
+constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
 
 /// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
 /// every random source of a run (vision noise, the link) and components stay independent.
@@ -213,6 +214,10 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   tg.max_tool_x_m = c.world.table.centre_W.x() + 0.5 * c.world.table.size_x_m;
   tg.min_tool_y_m = c.world.table.centre_W.y() - 0.5 * c.world.table.size_y_m;
   tg.max_tool_y_m = c.world.table.centre_W.y() + 0.5 * c.world.table.size_y_m;
+  // ... and inside the arm's reach, away from the stretched elbow (the tool points down, so
+  // the wrist centre is right above it: the stretched arm plus the shoulder offset d3).
+  tg.max_tool_radius_m = kReachFraction * std::hypot(control::puma560_stretched_reach_m(),
+                                                     control::kPuma560ShoulderOffsetM);
   control::TrajectoryTask task(tg, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
   // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)
@@ -481,6 +486,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     sum.frames_dropped = vision->frames_dropped();
     sum.measurements_gated = vision->gated();
     sum.ray_gap_rejected = vision->ray_gap_rejected();
+    sum.packets_below_table = vision->packets_below_table();
     sum.distractor_cycles = vision->distractor_cycles();
     if (vision->render_source()) sum.dumped_cycles = vision->render_source()->dumped_cycles();
     sum.reacquisitions = vision->reacquisitions();
@@ -617,6 +623,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"distractor_cycles", s.distractor_cycles}};
     j["host"] = {{"measurements_gated", s.measurements_gated},
                  {"ray_gap_rejected", s.ray_gap_rejected},
+                 {"packets_below_table", s.packets_below_table},
                  {"reacquisitions", s.reacquisitions}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},
                     {"corrupted", s.packets_corrupted}, {"accepted", s.packets_accepted},

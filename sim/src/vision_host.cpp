@@ -243,6 +243,15 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     p.p_W.z() = c_.altitude_from_track ? c_.world.track.centre_W.z() : est.p_W.z();
     p.v_W.z() = 0.0;
   }
+  // Nothing the host tracks is under the table top: an estimate below it is the filter's
+  // error (the paper filter sent −5.5 cm at 20 cm/s, seed 41; the hover followed it down to
+  // the tool floor, and the servos' lag took the jaw tips under the table).
+  const double table_top = c_.world.table.centre_W.z();
+  if (p.p_W.z() < table_top) {
+    p.p_W.z() = table_top;
+    p.v_W.z() = std::max(0.0, p.v_W.z());
+    ++below_table_;
+  }
   p.heading_rad = out.heading_rad;
   p.curvature_1pm = out.curvature_1pm;
   log_.sent = true;

@@ -57,6 +57,8 @@ class VisionHost {
   std::uint64_t ego_gated() const { return ego_gated_; }
   /// Centroid pairs refused by the epipolar gate (ray_gap_max_m).
   std::uint64_t ray_gap_rejected() const { return ray_gap_rejected_; }
+  /// Packets whose height was raised to the table top (an estimate under the table).
+  std::uint64_t packets_below_table() const { return below_table_; }
   /// Readouts the distractor reached (inside the search window, or none).
   std::uint64_t distractor_cycles() const { return distractor_cycles_; }
   const core::StereoRig& rig() const { return rig_; }
@@ -85,7 +87,7 @@ class VisionHost {
   std::vector<core::Vec3> tool_ring_;             // kRender: the tool per cycle (ego gate)
   std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
-  std::uint64_t ego_gated_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0;
+  std::uint64_t ego_gated_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0, below_table_ = 0;
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone

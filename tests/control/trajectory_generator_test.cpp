@@ -171,6 +171,27 @@ TEST(TrajectoryGenerator, OverAGapTheEstimateKeepsItsAccelerationBrieflyThenGoes
   EXPECT_LT(worst_straight, 1e-9);
 }
 
+TEST(TrajectoryGenerator, ATargetBeyondTheReachIsPulledInRadially) {
+  Rig rig;
+  rig.params.max_tool_radius_m = 0.8;
+  struct FixedPlanner final : ToolPlanner {
+    core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+      return core::make_pose(core::Mat3::Identity(), Vec3(0.9, 0.6, 0.2));  // 1.08 m out
+    }
+  } planner;
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, planner, kQStart);
+  const JointCommand& c = task.step(0);
+  const Vec3 axis1 = rig.eq.X_WS().translation();
+  const Vec3 p = c.X_WT_planned.translation();
+  EXPECT_NEAR((p - axis1).head<2>().norm(), 0.8, 1e-12);
+  EXPECT_NEAR(std::atan2(p.y() - axis1.y(), p.x() - axis1.x()),
+              std::atan2(0.6 - axis1.y(), 0.9 - axis1.x()), 1e-12);  // radially
+  EXPECT_DOUBLE_EQ(p.z(), 0.2);
+  EXPECT_EQ(task.workspace_clamps(), 1u);
+  rig.params.max_tool_radius_m = 0.0;
+  EXPECT_THROW(rig.params.validate(), core::Error);
+}
+
 TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheCommand) {
   Rig rig;
   const Circle obj;

@@ -64,5 +64,21 @@ TEST(Safety, TheDefaultLoopChecksEveryServoStepAndViolatesNothing) {
   EXPECT_EQ(r.safety.violations(), 0u) << r.safety.first;
 }
 
+TEST(Safety, ARunawayEstimateKeepsTheToolInReachAndAboveTheTable) {
+  // The paper filter's predictions run 10–20 cm off: before the reach clamp and the table-top
+  // floor on the packets' height, these runs took the jaw tips under the table (20 cm/s seed
+  // 41: an estimate 5.5 cm below the table top; 30 cm/s seed 2: targets beyond the reach, the
+  // elbow near-stretched, 71 servo steps under the table).
+  for (const auto& [speed, seed] : {std::pair{"0.2", "41"}, std::pair{"0.3", "2"}}) {
+    const SimScenario s = load_sim_scenario(
+        "default",
+        {"sim.filter=paper", std::string("speed=") + speed, std::string("seed=") + seed});
+    const ArmSummary r = run_arm(s.run).summary;
+    EXPECT_EQ(r.safety.violations(), 0u)
+        << speed << " m/s, seed " << seed << ": " << r.safety.first;
+    EXPECT_GT(r.packets_below_table + r.workspace_clamps, 0u) << "the clamps had nothing to do";
+  }
+}
+
 }  // namespace
 }  // namespace trackgrasp::sim

@@ -64,6 +64,14 @@ struct TrajectoryGeneratorParams {
   /// it to the table's footprint; the default leaves targets alone. A diverged estimate (after
   /// centroid outliers, say) otherwise sent the tool a metre off the table.
   double min_tool_x_m = -1e9, max_tool_x_m = 1e9, min_tool_y_m = -1e9, max_tool_y_m = 1e9;
+  /// Reach: a planner target farther than this from axis 1, horizontally (W x–y distance
+  /// from the shoulder, X_WS), is pulled in radially to it and counted as a workspace clamp.
+  /// The arm loop sets it to 95% of the stretched arm's horizontal reach: targets beyond it
+  /// had no solution on the current branch or a near-singular elbow one, and a prediction
+  /// 20 cm off (the paper filter at 30 cm/s) drove the servos there — the elbow lagged, the
+  /// shoulder overshot, the jaw tips went under the table (71 servo steps, seed 2). The
+  /// default leaves targets alone.
+  double max_tool_radius_m = 1e9;
   /// The tool point's speed and acceleration limits between the planner and the IK
   /// (tool_shaper.hpp; YAML tool_max_speed_mps, tool_max_accel_mps2 — 0: off —,
   /// tool_braking_fraction). The floor and workspace clamps act on the planner's target before

@@ -187,12 +187,13 @@ struct ArmSummary {
   std::uint64_t burst_dropped = 0, burst_corrupted = 0;      // by FaultParams::link_bursts
   std::uint64_t outliers = 0, frames_dropped = 0;            // by FaultParams
   std::uint64_t measurements_gated = 0, reacquisitions = 0;  // the host's validation gate
-  std::uint64_t ray_gap_rejected = 0;                        // … and its epipolar gate
-  std::uint64_t distractor_cycles = 0;  // readouts the distractor reached (inside the window)
+  std::uint64_t packets_below_table = 0;  // … whose height it raised to the table top
+  std::uint64_t ray_gap_rejected = 0;     // … and its epipolar gate
+  std::uint64_t distractor_cycles = 0;    // readouts the distractor reached (inside the window)
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t ik_branch_refusals = 0;  // of ik_failures: a solution only on another branch
   std::uint64_t floor_clamps = 0;        // set points raised to the table floor
-  std::uint64_t workspace_clamps = 0;    // set points moved back over the table
+  std::uint64_t workspace_clamps = 0;    // set points moved back over the table or into reach
   // The jaws' half turns (trajectory task): at q6's limits, on the schema's request (q6 room
   // gate), and periods held at a limit because the schema forbade a half turn.
   std::uint64_t q6_limit_half_turns = 0, q6_requested_half_turns = 0, q6_limit_holds = 0;
