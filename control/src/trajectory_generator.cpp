@@ -65,6 +65,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "min_tool_x_m", "a workspace box with min < max in x and y");
   if (!(max_tool_radius_m > 0.0))
     throw core::Error("trajectory", "max_tool_radius_m", "a reach radius > 0 m");
+  if (!(min_tool_radius_m >= 0.0 && min_tool_radius_m < max_tool_radius_m))
+    throw core::Error("trajectory", "min_tool_radius_m", "a radius in [0, max_tool_radius_m) m");
   tool.validate();
 }
 
@@ -223,8 +225,10 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   }
   const Eigen::Vector2d axis1 = eq_.X_WS().translation().head<2>();
   const Eigen::Vector2d radial = last_.X_WT.translation().head<2>() - axis1;
-  if (radial.norm() > p_.max_tool_radius_m) {  // never beyond the reach
-    last_.X_WT.translation().head<2>() = axis1 + radial * (p_.max_tool_radius_m / radial.norm());
+  const double r = radial.norm();
+  if (r > p_.max_tool_radius_m || (r < p_.min_tool_radius_m && r > 0.0)) {  // within the reach
+    const double r_in = std::clamp(r, p_.min_tool_radius_m, p_.max_tool_radius_m);
+    last_.X_WT.translation().head<2>() = axis1 + radial * (r_in / r);
     ++workspace_clamps_;
   }
   last_.X_WT_planned = last_.X_WT;
@@ -289,6 +293,9 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
     }
   } else {
     ++ik_failures_;  // hold the last command: the arm stops rather than jumps
+    // ... and the shaped point with it: left to move on, it drifted away from the held arm
+    // until every later target was a branch jump (render mode: the arm froze for 23 s).
+    shaper_.reset(eq_.X_WT(puma560_fk(last_.q)).translation());
   }
   return last_;
 }

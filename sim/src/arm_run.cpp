@@ -36,6 +36,9 @@ using core::Vec3;
 // the tips under the table when a diverged estimate drove the target to the floor.
 constexpr double kToolFloorMarginM = 0.025;
 constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
+// The inner reach clamp: with the tool pointing down at the hover height, joint 3 reaches its
+// folded limit 0.34 m from axis 1 (measured); the track's nearest point is 0.43 m out.
+constexpr double kMinToolRadiusM = 0.36;
 
 /// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
 /// every random source of a run (vision noise, the link) and components stay independent.
@@ -218,6 +221,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   // the wrist centre is right above it: the stretched arm plus the shoulder offset d3).
   tg.max_tool_radius_m = kReachFraction * std::hypot(control::puma560_stretched_reach_m(),
                                                      control::kPuma560ShoulderOffsetM);
+  tg.min_tool_radius_m = kMinToolRadiusM;
   control::TrajectoryTask task(tg, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
   // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)

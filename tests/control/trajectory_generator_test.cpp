@@ -188,8 +188,49 @@ TEST(TrajectoryGenerator, ATargetBeyondTheReachIsPulledInRadially) {
               std::atan2(0.6 - axis1.y(), 0.9 - axis1.x()), 1e-12);  // radially
   EXPECT_DOUBLE_EQ(p.z(), 0.2);
   EXPECT_EQ(task.workspace_clamps(), 1u);
+  // ... and one too near the base pushed out.
+  rig.params.min_tool_radius_m = 0.36;
+  struct NearPlanner final : ToolPlanner {
+    core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+      return core::make_pose(core::Mat3::Identity(), Vec3(0.1, 0.1, 0.2));
+    }
+  } near_base;
+  TrajectoryTask inner(rig.params, rig.eq, rig.mailbox, near_base, kQStart);
+  EXPECT_NEAR((inner.step(0).X_WT_planned.translation() - axis1).head<2>().norm(), 0.36, 1e-12);
   rig.params.max_tool_radius_m = 0.0;
   EXPECT_THROW(rig.params.validate(), core::Error);
+  rig.params.max_tool_radius_m = 0.3;  // below the minimum
+  EXPECT_THROW(rig.params.validate(), core::Error);
+}
+
+TEST(TrajectoryGenerator, AHeldCommandHoldsTheShapedToolPointToo) {
+  // While the IK has no solution the joints hold; the shaped point must hold with them, or it
+  // drifts towards the unreachable target and every later target is a branch jump.
+  TrajectoryGeneratorParams params;  // the shaper on
+  const world::WorldParams w = world::default_world_params();
+  const TransformEquation eq = TransformEquation::with_gripper(w.X_WS, w.gripper_length_m);
+  SetpointMailbox mailbox;
+  struct SwitchPlanner final : ToolPlanner {
+    bool far = true;
+    core::Pose home;
+    core::Pose tool_target(Ticks, const ObjectEstimate&) override {
+      return far ? core::make_pose(home.linear(), Vec3(3.0, 0.0, 0.3)) : home;
+    }
+  } planner;
+  const JointVector q = {0.29, 1.0, -3.68, 0.0, -0.47, -1.45};
+  planner.home = eq.X_WT(puma560_fk(q));
+  TrajectoryTask task(params, eq, mailbox, planner, q);
+  const Ticks period = params.period_ticks();
+  int k = 0;
+  // The shaped point runs out towards the far target until the arm can follow no more.
+  for (; k < 1000 && task.ik_failures() < 10; ++k) task.step(k * period);
+  ASSERT_EQ(task.ik_failures(), 10u);
+  const JointVector held = task.last().q;
+  planner.far = false;
+  planner.home = eq.X_WT(puma560_fk(held));  // where the held arm is
+  const JointCommand& c = task.step(k * period);
+  EXPECT_LT((c.X_WT.translation() - planner.home.translation()).norm(), 1e-9);
+  EXPECT_EQ(task.ik_failures(), 10u);
 }
 
 TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheCommand) {

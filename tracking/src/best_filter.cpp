@@ -92,6 +92,7 @@ constexpr int kSettleOutliers = 5;
 constexpr double kSettleTrailM = 0.3;    // learning: a trail this long has a settled inner filter
 constexpr double kTrailStepM = 0.02;     // learning: the trail's spacing (trail_step_m())
 constexpr double kReversalBaseM = 0.03;  // learning: the trail direction a reversal is judged by
+constexpr int kReversalVotes = 30;  // learning: measurements in a row against the trail (0.5 s)
 constexpr double kCurvatureBaseM = 0.02;
 constexpr double kTangentHalfM = 0.07;         // half the chord the path's tangent is read over
 constexpr double kProjectWindowM = 0.06;       // half-width of the projection search (minimum)
@@ -299,17 +300,19 @@ class BestFilter final : public TrackingFilter {
       return;
     }
     // A reversal folds the trail: start it again. The inner filter's velocity is compared
-    // with the trail's direction over its last kReversalBaseM, and only kSettleOutliers
+    // with the trail's direction over its last kReversalBaseM, and only kReversalVotes (0.5 s)
     // disagreements in a row count: a single 5 mm step of the filtered trail points backwards
     // often at 1 px of noise (the first design's test, step against step, restarted the
-    // trail 21 times in 30 s at 20 cm/s and the lap never closed).
+    // trail 21 times in 30 s at 20 cm/s and the lap never closed), and rendered centroids
+    // that jump 5–8 cm where the parked arm hides the train turned the inner ctrv round for
+    // up to a quarter of a second (five votes restarted the trail 5 times in 30 s).
     if (trail_p_.size() >= 2) {
       const std::size_t back =
           std::min(trail_p_.size() - 1,
                    static_cast<std::size_t>(std::ceil(kReversalBaseM / trail_step_m())));
       const Vec3 dir = trail_p_.back() - trail_p_[trail_p_.size() - 1 - back];
       if (est.v_W.dot(dir) < 0.0) {
-        if (++reversal_votes_ >= kSettleOutliers) {
+        if (++reversal_votes_ >= kReversalVotes) {
           reversal_votes_ = 0;
           trail_p_.clear();
           trail_d_.clear();

@@ -72,6 +72,10 @@ struct TrajectoryGeneratorParams {
   /// shoulder overshot, the jaw tips went under the table (71 servo steps, seed 2). The
   /// default leaves targets alone.
   double max_tool_radius_m = 1e9;
+  /// ... and one nearer than this is pushed out radially: near the base the elbow folds to
+  /// joint 3's limit (−225°) and the only solutions left are on the other branch (render
+  /// mode, 20 cm/s: a target 0.34 m from axis 1). The arm loop sets 0.36 m; default 0.
+  double min_tool_radius_m = 0.0;
   /// The tool point's speed and acceleration limits between the planner and the IK
   /// (tool_shaper.hpp; YAML tool_max_speed_mps, tool_max_accel_mps2 — 0: off —,
   /// tool_braking_fraction). The floor and workspace clamps act on the planner's target before
