@@ -123,15 +123,10 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   r.positive(f, s, "abort_residual_m", p.abort_residual_m);
   r.any(f, s, "abort_coast_s", p.abort_coast_s);
   r.positive(f, s, "intercept_s", p.intercept_s);
-  if (const auto it = f.find("profile"); it != f.end()) {
-    const std::string v = r.text(it->second, s + ".profile");
-    if (v == "quintic")
-      p.profile = DriveProfile::kQuintic;
-    else if (v == "cosine")
-      p.profile = DriveProfile::kCosine;
-    else
-      r.fail(s + ".profile", "expected quintic or cosine, got \"" + v + "\"");
-  }
+  if (const auto it = f.find("profile"); it != f.end())
+    p.profile = r.one_of<DriveProfile>(
+        it->second, s + ".profile",
+        {{"quintic", DriveProfile::kQuintic}, {"cosine", DriveProfile::kCosine}});
   r.positive(f, s, "abort_retreat_s", p.abort_retreat_s);
   r.positive(f, s, "lift_height_m", p.lift_height_m);
   r.positive(f, s, "lift_s", p.lift_s);

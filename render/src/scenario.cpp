@@ -38,15 +38,9 @@ RenderParams load_render_params(const core::YamlReader& rd) {
     p.width = static_cast<int>(rd.integer(r["width_px"], key("width_px"), 8, 4096));
   if (r["height_px"])
     p.height = static_cast<int>(rd.integer(r["height_px"], key("height_px"), 8, 4096));
-  if (r["gl"]) {
-    const std::string gl = rd.text(r["gl"], key("gl"));
-    if (gl == "osmesa")
-      p.gl = GlBackend::kOsmesa;
-    else if (gl == "egl")
-      p.gl = GlBackend::kEgl;
-    else
-      rd.fail(key("gl"), "expected osmesa or egl, got \"" + gl + "\"");
-  }
+  if (r["gl"])
+    p.gl = rd.one_of<GlBackend>(r["gl"], key("gl"),
+                                {{"osmesa", GlBackend::kOsmesa}, {"egl", GlBackend::kEgl}});
   if (r["msaa_samples"])
     p.msaa_samples = static_cast<int>(rd.integer(r["msaa_samples"], key("msaa_samples"), 0, 16));
   if (r["distort"]) p.distort = rd.boolean(r["distort"], key("distort"));

@@ -437,19 +437,8 @@ YAML::Node field(const YamlFields& f, const char* k) {
 template <class E>
 void choice(const YamlReader& r, const YamlFields& f, const std::string& sec, const char* key,
             std::initializer_list<std::pair<const char*, E>> options, E& out) {
-  const YAML::Node v = field(f, key);
-  if (!v.IsDefined()) return;
-  const std::string dotted = sec + "." + key;
-  const std::string t = r.text(v, dotted);
-  std::string names;
-  for (const auto& [name, value] : options) {
-    if (t == name) {
-      out = value;
-      return;
-    }
-    names += (names.empty() ? "" : ", ") + std::string(name);
-  }
-  r.fail(dotted, "one of " + names + ", got '" + t + "'");
+  if (const YAML::Node v = field(f, key); v.IsDefined())
+    out = r.one_of<E>(v, sec + "." + key, options);
 }
 
 void read_pipe(const YamlReader& r, const YAML::Node& n, pipe_emu::PipeParams& p) {
@@ -510,18 +499,14 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                    {"acquisition", ArmMask::kAcquisition},
                    {"always", ArmMask::kAlways}},
                   p.arm_mask);
-  if (const YAML::Node v = field(f, "shadow_mask"); v.IsDefined()) {
-    // false / true are the old boolean spellings of off / full.
-    const std::string t = r.text(v, s + ".shadow_mask");
-    if (t == "off" || t == "false")
-      p.shadow_mask = ShadowMask::kOff;
-    else if (t == "full" || t == "true")
-      p.shadow_mask = ShadowMask::kFull;
-    else if (t == "edges")
-      p.shadow_mask = ShadowMask::kEdges;
-    else
-      r.fail(s + ".shadow_mask", "one of off, full, edges (false, true), got '" + t + "'");
-  }
+  // false / true are the old boolean spellings of off / full.
+  choice<ShadowMask>(r, f, s, "shadow_mask",
+                     {{"off", ShadowMask::kOff},
+                      {"full", ShadowMask::kFull},
+                      {"edges", ShadowMask::kEdges},
+                      {"false", ShadowMask::kOff},
+                      {"true", ShadowMask::kFull}},
+                     p.shadow_mask);
   r.non_negative(f, s, "shadow_band_px", p.shadow_band_px);
   if (const YAML::Node v = field(f, "ego_render"); v.IsDefined())
     p.ego_render = r.boolean(v, s + ".ego_render");

@@ -104,11 +104,10 @@ void apply_override(YAML::Node& root, const std::string& item) {
 }
 
 HostVision parse_mode(const YamlReader& r, const YAML::Node& n) {
-  const std::string m = r.text(n, "sim.mode");
-  if (m == "model") return HostVision::kModel;
-  if (m == "perfect") return HostVision::kPerfect;
-  if (m == "render") return HostVision::kRender;
-  r.fail("sim.mode", "model, render or perfect, got '" + m + "'");
+  return r.one_of<HostVision>(n, "sim.mode",
+                              {{"model", HostVision::kModel},
+                               {"render", HostVision::kRender},
+                               {"perfect", HostVision::kPerfect}});
 }
 
 void read_dropouts(const YamlReader& r, const YAML::Node& n, std::vector<Dropout>& out) {
@@ -121,15 +120,8 @@ void read_dropouts(const YamlReader& r, const YAML::Node& n, std::vector<Dropout
     if (!f.count("start_s") || !f.count("duration_s")) r.fail(key, "both start_s and duration_s");
     r.non_negative(f, key, "start_s", d.start_s);
     r.in_range(f, key, "duration_s", 1e-6, 3600.0, d.duration_s);
-    if (const auto it = f.find("camera"); it != f.end()) {
-      const std::string c = r.text(it->second, key + ".camera");
-      if (c == "both")
-        d.camera = -1;
-      else if (c == "0" || c == "1")
-        d.camera = c == "0" ? 0 : 1;
-      else
-        r.fail(key + ".camera", "0, 1 or both, got '" + c + "'");
-    }
+    if (const auto it = f.find("camera"); it != f.end())
+      d.camera = r.one_of<int>(it->second, key + ".camera", {{"0", 0}, {"1", 1}, {"both", -1}});
     out.push_back(d);
   }
 }
@@ -234,12 +226,9 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
     c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
   r.in_range(f, "sim", "ego_gate_mps", 0.0, 10.0, c.ego_gate_mps);
-  if (const YAML::Node v = node("altitude"); v.IsDefined()) {
-    const std::string t = r.text(v, "sim.altitude");
-    if (t != "track" && t != "filtered")
-      r.fail("sim.altitude", "track or filtered, got '" + t + "'");
-    c.altitude_from_track = t == "track";
-  }
+  if (const YAML::Node v = node("altitude"); v.IsDefined())
+    c.altitude_from_track =
+        r.one_of<bool>(v, "sim.altitude", {{"filtered", false}, {"track", true}});
   // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
   // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
   const YAML::Node ctl = r.section(root, "control");

@@ -44,6 +44,32 @@ TEST(YamlReader, UnknownKeyNamesTheNearestValidOneAndSectionsAreFound) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(YamlReader, ANamedChoiceTakesItsNamesAndAliasesAndListsThemWhenWrong) {
+  const YamlReader r("s.yml", YAML::Load("{a: edges, b: true, c: sideways, d: [1]}"));
+  const YAML::Node root = r.load();
+  enum class Mask { kOff, kFull, kEdges };
+  const auto mask = [&](const char* k) {
+    return r.one_of<Mask>(root[k], std::string("v.") + k,
+                          {{"off", Mask::kOff},
+                           {"full", Mask::kFull},
+                           {"edges", Mask::kEdges},
+                           {"true", Mask::kFull}});
+  };
+  EXPECT_EQ(mask("a"), Mask::kEdges);
+  EXPECT_EQ(mask("b"), Mask::kFull);  // an alias
+  try {
+    mask("c");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.source(), "s.yml");
+    EXPECT_EQ(e.field(), "v.c");
+    EXPECT_NE(std::string(e.what()).find("one of off, full, edges, true, got 'sideways'"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(mask("d"), Error);  // not text
+}
+
 TEST(YamlReader, MissingFileAndBrokenYamlAreErrorsNamingTheFile) {
   EXPECT_THROW(YamlReader("/nonexistent/x.yml").load(), Error);
   const auto dir = testing::make_scratch_dir("yaml_reader_bad");

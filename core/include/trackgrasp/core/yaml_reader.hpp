@@ -15,8 +15,10 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "trackgrasp/core/geometry.hpp"
@@ -63,6 +65,19 @@ class YamlReader {
                        std::int64_t hi) const;  // base 10 only (yaml-cpp would read 010 as octal)
   bool boolean(const YAML::Node& n, const std::string& key) const;
   std::string text(const YAML::Node& n, const std::string& key) const;  // non-empty
+  /// A named choice: the value of the option whose name n's text is; any other text fails
+  /// with "one of NAME, NAME, ..., got 'TEXT'" at `key`. Aliases are further options.
+  template <class E>
+  E one_of(const YAML::Node& n, const std::string& key,
+           std::initializer_list<std::pair<const char*, E>> options) const {
+    const std::string t = text(n, key);
+    std::string names;
+    for (const auto& [name, value] : options) {
+      if (t == name) return value;
+      names += (names.empty() ? "" : ", ") + std::string(name);
+    }
+    fail(key, "one of " + names + ", got '" + t + "'");
+  }
   std::vector<double> numbers(const YAML::Node& n, const std::string& key, std::size_t count,
                               const std::string& shape) const;
   Vec3 vec3(const YAML::Node& n, const std::string& key) const;
