@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -233,11 +234,25 @@ void upload(const detail::GlApi& gl, GLuint vbo, const std::vector<Vertex>& v, G
                 v.empty() ? nullptr : v.data(), usage);
 }
 
+// Contexts are created and destroyed one at a time in the process (Renderer's constructor and
+// destructor hold this). `trackgrasp sweep --threads 2` in the render mode creates one per run
+// on TBB workers, two at the same moment at its start; ThreadSanitizer over such a sweep
+// reported races inside LLVM's lazily built statics (llvm::ManagedStatic, reached from Mesa's
+// context creation) and one such sweep crashed once (docs/reliability.md, "An open crash").
+// Mesa's and LLVM's code is not instrumented, so the reports may be false; serialising the set-up
+// costs nothing measurable (once per run) and takes the suspect out. Drawing is not serialised:
+// each context is used by one thread at a time.
+std::mutex& gl_setup_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
                    const RenderParams& params)
     : world_(world), rig_(rig), params_(params) {
+  const std::lock_guard<std::mutex> lock(gl_setup_mutex());
   for (int i = 0; i < 2; ++i) check_camera(rig.cameras[static_cast<std::size_t>(i)], i);
   if (params.msaa_samples < 0 || params.msaa_samples > 16)
     throw core::Error("render", "msaa_samples", "expected 0..16");
@@ -434,6 +449,12 @@ Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
 }
 
 Renderer::~Renderer() {
+  const std::lock_guard<std::mutex> lock(gl_setup_mutex());
+  release_gl();
+  impl_.reset();  // the context itself, under the lock too
+}
+
+void Renderer::release_gl() {
   if (!impl_ || !impl_->ctx) return;
   Impl& r = *impl_;
   r.ctx->make_current();

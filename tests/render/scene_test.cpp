@@ -3,9 +3,11 @@
 // deterministic; the two GL backends live in one process and agree.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <thread>
 
 #include "render_test_support.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -47,6 +49,31 @@ TEST(Scene, SameSeedGivesByteIdenticalFramesAcrossRenderersAndOrder) {
   EXPECT_TRUE(core::equal_pixels<std::uint8_t>(a7.view(), b7.view()));
   EXPECT_TRUE(core::equal_pixels<std::uint8_t>(render_camera(a, s7, 1, 7).view(),
                                                render_camera(b, s7, 1, 7).view()));
+}
+
+TEST(Scene, RenderersMadeAndUsedOnTwoThreadsAtOnceDrawWhatOneDrawsAlone) {
+  // What `trackgrasp sweep --threads 2` does in the render mode: a context per run, created,
+  // used and destroyed on its worker, two at the same moment (Renderer serialises the set-up
+  // and the tear-down of contexts; docs/reliability.md).
+  const world::WorldParams w = world::default_world_params();
+  const RenderParams p;
+  const auto s = state_at(w, 7);
+  core::Plane<std::uint8_t> alone;
+  {
+    Renderer r(w, default_rig(w), p);
+    alone = render_camera(r, s, 0, 7);
+  }
+  std::array<core::Plane<std::uint8_t>, 2> out;
+  for (int round = 0; round < 3; ++round) {
+    std::array<std::thread, 2> workers;
+    for (std::size_t i = 0; i < 2; ++i)
+      workers[i] = std::thread([&, i] {
+        Renderer r(w, default_rig(w), p);
+        out[i] = render_camera(r, s, 0, 7);
+      });
+    for (auto& t : workers) t.join();
+    for (const auto& o : out) EXPECT_TRUE(core::equal_pixels<std::uint8_t>(o.view(), alone.view()));
+  }
 }
 
 TEST(Scene, AnotherSeedChangesOnlyTheNoise) {

@@ -146,6 +146,8 @@ class Renderer {
 
  private:
   struct Impl;
+  /// Deletes the GL objects (the context current); the destructor, under the set-up lock.
+  void release_gl();
   void draw_and_read(const world::WorldState& state, std::int64_t frame, bool cam0, bool cam1,
                      core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1);
 
