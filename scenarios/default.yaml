@@ -129,6 +129,8 @@ control:
     stable_heading_window_steps: 0   # > 0: stable only if the heading agrees with the one
     stable_heading_rad: 0.035        #   predicted this many steps earlier, within this
     approach_s: 0.5                  # drive to the first hover over this long (0: jump)
+    park_until_stable: false         # true: hold the start pose until the predictions are
+                                     #   stable and min_track_m is run, then approach
     min_track_m: 2.5                 # INTERCEPT only after the train ran this far (m): 1.6 laps
     q6_room_gate: true               # INTERCEPT only with q6 room for the turn (ours);
     q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time
@@ -153,6 +155,10 @@ sim:
   warmup_measurements: 30      # measurements before the first packet (the arm holds still)
   ego_gate_mps: 0              # render: skip measurements while the tool moves faster than
                                # this relative to the filtered train (0: none)
+  arm_coast_m: 0               # skip measurements while the tool is this near the filtered
+                               # train (m, horizontally; 0: none): the arm in the train's image
+  start_tool_W: null           # the start pose's tool point [x, y, z] (m, W); null: hovering
+                               # over the train's start
 
 # The render mode's vision (sim.mode: render; sim/include/trackgrasp/sim/render_vision.hpp,
 # docs/render_vision.md). Only read in that mode.

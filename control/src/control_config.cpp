@@ -108,6 +108,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "stable_heading_rad",
                                   "min_track_m",
                                   "approach_s",
+                                  "park_until_stable",
                                   "q6_room_gate",
                                   "q6_room_margin_rad"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
@@ -139,6 +140,8 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
   r.non_negative(f, s, "min_track_m", p.min_track_m);
   r.non_negative(f, s, "approach_s", p.approach_s);
+  if (const auto it = f.find("park_until_stable"); it != f.end())
+    p.park_until_stable = r.boolean(it->second, s + ".park_until_stable");
   if (const auto it = f.find("q6_room_gate"); it != f.end())
     p.q6_room_gate = r.boolean(it->second, s + ".q6_room_gate");
   r.non_negative(f, s, "q6_room_margin_rad", p.q6_room_margin_rad);

@@ -230,7 +230,13 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
 
   // Transitions, in an order that lets a state entered in this step run in this step. Every
   // motion lasts at least one tick, so a state entered here cannot also end here.
-  if (state_ == GraspState::kAcquire && has_prediction_) {
+  bool leave_acquire = has_prediction_;
+  if (state_ == GraspState::kAcquire && has_prediction_ && params_.park_until_stable) {
+    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
+    parked_count_ = residual < params_.stable_residual_m && !coasting ? parked_count_ + 1 : 0;
+    leave_acquire = parked_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m;
+  }
+  if (state_ == GraspState::kAcquire && leave_acquire) {
     stable_count_ = 0;
     if (approach_ticks_ > 0) {
       // From the held start pose to the hover, in O. Of the hover and its half turn (the same
@@ -243,7 +249,13 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       approach_t0_ = t;
       approach_t1_ = t + approach_ticks_;
     }
-    transition(t, GraspState::kTrack, "first valid prediction");
+    transition(
+        t, GraspState::kTrack,
+        params_.park_until_stable
+            ? format("parked until stable: residual < %g m for %d consecutive steps, "
+                     "%.3g m tracked (min %g m)",
+                     params_.stable_residual_m, parked_count_, tracked_m_, params_.min_track_m)
+            : std::string("first valid prediction"));
   }
   if (state_ == GraspState::kAbort && t >= motion_t1_) {
     stable_count_ = 0;

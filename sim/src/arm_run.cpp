@@ -49,6 +49,14 @@ std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
   return z ^ (z >> 31);
 }
 
+/// printf into a std::string (error messages with numbers).
+template <typename... Args>
+std::string format_text(const char* fmt, Args... args) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
 double rms(double sum2, std::size_t n) {
   return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;
 }
@@ -105,6 +113,10 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "warmup_measurements", "an integer in [1, 6000]");
   if (!(ego_gate_mps >= 0.0 && ego_gate_mps <= 10.0))
     throw core::Error("arm", "ego_gate_mps", "a speed in [0, 10] m/s (0: none)");
+  if (!(arm_coast_m >= 0.0 && arm_coast_m <= 10.0))
+    throw core::Error("arm", "arm_coast_m", "a distance in [0, 10] m (0: none)");
+  if (start_tool_W && !start_tool_W->allFinite())
+    throw core::Error("arm", "start_tool_W", "a finite point [x, y, z] in W");
   if (!(pixel_noise_px >= 0.0 && pixel_noise_px <= 50.0))
     throw core::Error("arm", "pixel_noise_px", "a noise σ in [0, 50] px");
   tracking::make_filter(filter, filter_params);  // throws for an unknown filter or parameter
@@ -160,8 +172,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   // symmetric), the one whose q6 lies nearest the middle of its range, so that following the
   // train does not soon run q6 into a limit (which forces a half turn of the wrist).
   const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
-  const Vec3 p_start = w0.train.X_WTrain.translation() +
-                       Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m);
+  const Vec3 p_start =
+      c.start_tool_W
+          ? *c.start_tool_W
+          : w0.train.X_WTrain.translation() +
+                Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m);
   control::JointVector seed{};
   std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), seed.begin());
   core::Pose X_WT_start = core::Pose::Identity();
@@ -181,9 +196,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     }
   }
   if (start.status != control::IkStatus::kOk)
-    throw core::Error("arm", "start",
-                      "a reachable hover pose above the train's start (IK: " +
-                          std::string(control::to_string(start.status)) + ")");
+    throw core::Error(
+        "arm", "start",
+        std::string(c.start_tool_W ? "a reachable start pose at start_tool_W"
+                                   : "a reachable hover pose above the train's start") +
+            " (IK: " + std::string(control::to_string(start.status)) + ")");
   // Then, of the jaw-across equivalents q6 + kπ, the one with the most room in the direction
   // the jaws will turn: the track runs counter-clockwise, so a train going forwards turns the
   // heading counter-clockwise, which turns q6 down (the tool points down). From mid-range q6
@@ -222,6 +239,20 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   tg.max_tool_radius_m = kReachFraction * std::hypot(control::puma560_stretched_reach_m(),
                                                      control::kPuma560ShoulderOffsetM);
   tg.min_tool_radius_m = kMinToolRadiusM;
+  if (c.start_tool_W) {  // a start outside the targets' workspace would be clamped, i.e. moved
+    const Vec3& p = *c.start_tool_W;
+    const double r =
+        std::hypot(p.x() - c.world.X_WS.translation().x(), p.y() - c.world.X_WS.translation().y());
+    if (p.x() < tg.min_tool_x_m || p.x() > tg.max_tool_x_m || p.y() < tg.min_tool_y_m ||
+        p.y() > tg.max_tool_y_m || p.z() < tg.min_tool_z_m || r < tg.min_tool_radius_m ||
+        r > tg.max_tool_radius_m)
+      throw core::Error(
+          "arm", "start_tool_W",
+          format_text("a point of the tool's workspace: over the table (x %.3g..%.3g, y %.3g..%.3g "
+                      "m), z >= %.3g m, %.3g..%.3g m from axis 1",
+                      tg.min_tool_x_m, tg.max_tool_x_m, tg.min_tool_y_m, tg.max_tool_y_m,
+                      tg.min_tool_z_m, tg.min_tool_radius_m, tg.max_tool_radius_m));
+  }
   control::TrajectoryTask task(tg, eq, mailbox, planner, start.q);
   control::JointServo servo(c.control.servo, start.q, 0);
   // Per joint: a half turn of q6 forced by its limit (the jaws follow the train lap after lap)
@@ -292,6 +323,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         now = world::world_state_at(c.world, track, t, arm);
       } else {
         now.train.X_WTrain = X_WTrain;
+        now.arm.X_WT = X_WT_actual;  // the host's arm-proximity coast needs the tool alone
       }
       std::optional<control::SetpointPacket> packet;
       if (vision) {
@@ -490,6 +522,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     sum.frames_dropped = vision->frames_dropped();
     sum.measurements_gated = vision->gated();
     sum.ray_gap_rejected = vision->ray_gap_rejected();
+    sum.arm_coasted = vision->arm_coasted();
     sum.packets_below_table = vision->packets_below_table();
     sum.distractor_cycles = vision->distractor_cycles();
     if (vision->render_source()) sum.dumped_cycles = vision->render_source()->dumped_cycles();
@@ -627,6 +660,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                    {"distractor_cycles", s.distractor_cycles}};
     j["host"] = {{"measurements_gated", s.measurements_gated},
                  {"ray_gap_rejected", s.ray_gap_rejected},
+                 {"arm_coasted", s.arm_coasted},
                  {"packets_below_table", s.packets_below_table},
                  {"reacquisitions", s.reacquisitions}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},

@@ -31,7 +31,8 @@ const std::vector<std::string> kSimKeys = {"mode",         "duration_s",
                                            "dropouts",     "faults",
                                            "gate_m",       "hold_altitude",
                                            "altitude",     "warmup_measurements",
-                                           "ego_gate_mps", "ray_gap_max_m"};
+                                           "ego_gate_mps", "ray_gap_max_m",
+                                           "arm_coast_m",  "start_tool_W"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -226,6 +227,10 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
     c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
   r.in_range(f, "sim", "ego_gate_mps", 0.0, 10.0, c.ego_gate_mps);
+  r.in_range(f, "sim", "arm_coast_m", 0.0, 10.0, c.arm_coast_m);
+  // A point [x, y, z], or null / absent: the hover over the train's start.
+  if (const YAML::Node v = node("start_tool_W"); v.IsDefined() && !v.IsNull())
+    c.start_tool_W = r.vec3(v, "sim.start_tool_W");
   if (const YAML::Node v = node("altitude"); v.IsDefined())
     c.altitude_from_track =
         r.one_of<bool>(v, "sim.altitude", {{"filtered", false}, {"track", true}});

@@ -2,6 +2,7 @@
 #include "vision_host.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
@@ -146,9 +147,8 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
                                                          std::uint16_t seq) {
   log_ = HostCycleLog{};
   const std::int64_t cycle_no = t / core::kTicksPerCycle;
-  if (source_)
-    tool_ring_[static_cast<std::size_t>(cycle_no % std::ssize(tool_ring_))] =
-        now.arm.X_WT.translation();
+  tool_ring_[static_cast<std::size_t>(cycle_no % std::ssize(tool_ring_))] =
+      now.arm.X_WT.translation();
   ++cycles_;
   std::optional<TrainPrediction>& window =
       window_ring_[static_cast<std::size_t>(cycle_no % std::ssize(window_ring_))];
@@ -176,21 +176,45 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       }
     }
   }
-  // Ego-motion gate (kRender): the tool's velocity over the measurement's frames (I0 at
-  // capture_tick − 1 cycle .. I2 at + 1 cycle of the measurement tick) against the filter's.
+  // The tool over the measurement's frames (I0 at capture_tick − 1 cycle .. I2 at + 1 cycle
+  // of the measurement tick), for the two ego gates; none before the ring holds them.
+  const std::int64_t k = pair->capture_tick / core::kTicksPerCycle;
+  const std::int64_t n = std::ssize(tool_ring_);
+  const bool tool_known = k - 1 >= 0 && cycle_no - (k - 1) < n && k + 1 <= cycle_no;
+  const auto tool_at = [&](std::int64_t cycle) -> const Vec3& {
+    return tool_ring_[static_cast<std::size_t>(cycle % n)];
+  };
+  // Ego-motion gate (kRender): the tool's velocity over those frames against the filter's.
   bool ego_gated = false;
-  if (m && source_ && c_.ego_gate_mps > 0.0 && measurements_ >= c_.warmup_measurements) {
-    const std::int64_t k = pair->capture_tick / core::kTicksPerCycle;
-    const std::int64_t n = std::ssize(tool_ring_);
-    if (k - 1 >= 0 && cycle_no - (k - 1) < n && k + 1 <= cycle_no) {
-      const Vec3 v_tool = (tool_ring_[static_cast<std::size_t>((k + 1) % n)] -
-                           tool_ring_[static_cast<std::size_t>((k - 1) % n)]) /
-                          (2.0 * core::ticks_to_seconds(core::kTicksPerCycle));
-      const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
-      if (f.initialised && (v_tool - Vec3(f.v_W.x(), f.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
+  if (m && source_ && tool_known && c_.ego_gate_mps > 0.0 &&
+      measurements_ >= c_.warmup_measurements) {
+    const Vec3 v_tool =
+        (tool_at(k + 1) - tool_at(k - 1)) / (2.0 * core::ticks_to_seconds(core::kTicksPerCycle));
+    const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
+    if (f.initialised && (v_tool - Vec3(f.v_W.x(), f.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
+      m.reset();
+      ego_gated = true;
+      ++ego_gated_;
+    }
+  }
+  // Arm-proximity coast: while the tool moves within arm_coast_m (horizontally) of the
+  // filter's train in any of those frames, the arm is in the train's image — its motion
+  // energy, its shadow, the gripper hiding the train — and the measurement is not trusted: the
+  // filter coasts on what it has learned (the window stays where it predicts). A still arm
+  // makes no motion energy: parked beside the track it leaves the measurements alone.
+  constexpr double kStillM = 0.5e-3;  // tool travel over the two frames' 2 cycles
+  if (m && tool_known && c_.arm_coast_m > 0.0 && measurements_ >= c_.warmup_measurements &&
+      (tool_at(k + 1) - tool_at(k - 1)).norm() > kStillM) {
+    const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
+    if (f.initialised) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (std::int64_t j = k - 1; j <= k + 1; ++j)
+        nearest = std::min(nearest, (tool_at(j) - f.p_W).head<2>().norm());
+      if (nearest < c_.arm_coast_m) {
         m.reset();
         ego_gated = true;
-        ++ego_gated_;
+        ++arm_coasted_;
+        log_.arm_coasted = true;
       }
     }
   }

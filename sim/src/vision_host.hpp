@@ -37,6 +37,7 @@ struct HostCycleLog {
   bool estimate_valid = false;              // the filter's state at the capture instant
   core::Vec3 estimate_p_W = core::Vec3::Zero(), estimate_v_W = core::Vec3::Zero();
   bool gated = false;                           // the measurement fell outside the validation gate
+  bool arm_coasted = false;                     // the arm near the train: not used (arm_coast_m)
   bool sent = false;                            // a packet went out (after the warm-up)
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
   double predicted_heading_rad = 0.0;           // and heading
@@ -55,6 +56,8 @@ class VisionHost {
   std::uint64_t gated() const { return gated_; }
   std::uint64_t reacquisitions() const { return reacquisitions_; }
   std::uint64_t ego_gated() const { return ego_gated_; }
+  /// Measurements not used because the tool was near the train (arm_coast_m).
+  std::uint64_t arm_coasted() const { return arm_coasted_; }
   /// Centroid pairs refused by the epipolar gate (ray_gap_max_m).
   std::uint64_t ray_gap_rejected() const { return ray_gap_rejected_; }
   /// Packets whose height was raised to the table top (an estimate under the table).
@@ -84,10 +87,11 @@ class VisionHost {
   int cycles_without_readout_ = 0;                // kRender: back to the whole image after
                                                   // kLostCycles without both centroids
   std::vector<CentroidPair> delay_;               // kModel: ring of latency + 1 captures
-  std::vector<core::Vec3> tool_ring_;             // kRender: the tool per cycle (ego gate)
+  std::vector<core::Vec3> tool_ring_;             // the tool per cycle (the ego gates)
   std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
-  std::uint64_t ego_gated_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0, below_table_ = 0;
+  std::uint64_t ego_gated_ = 0, arm_coasted_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0,
+                below_table_ = 0;
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone

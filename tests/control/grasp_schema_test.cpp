@@ -861,6 +861,47 @@ TEST(GraspSchema, TheFirstHoverIsReachedByADriveFromTheStartPoseNotAJump) {
   EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), 20 + kInterceptStep);
 }
 
+TEST(GraspSchema, ParkedTrackingHoldsTheStartPoseUntilThePredictionsAreStableAndFarEnough) {
+  GraspSchemaParams params = test_params();
+  params.park_until_stable = true;
+  params.approach_s = 0.4;   // 20 periods
+  params.min_track_m = 0.2;  // at 0.2 m/s: 1 s, 50 periods
+  Script script;
+  // Noisy until step 60, then quiet; a coasting prediction at steps 70..74 restarts the count.
+  script.residual = [](int k) { return k < 60 ? 0.02 : kQuiet; };
+  script.prediction_age = [](int k) { return k >= 70 && k < 75 ? 0.5 : -0.09; };
+  GraspSchema schema(params, start_pose());
+  const auto outs = run(schema, script, 200);
+  // Stable from 75 on: the 25th stable step is 99 (75 + 24); min_track was run long before.
+  const int track = first_step_in(outs, GraspState::kTrack);
+  EXPECT_EQ(track, 99);
+  for (int k = 0; k < track; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(outs[k].state, GraspState::kAcquire);
+    EXPECT_LT(pose_error(outs[k].X_WT, start_pose()), 1e-15) << "the arm stays parked";
+  }
+  ASSERT_FALSE(schema.log().empty());
+  EXPECT_EQ(schema.log()[0].from, GraspState::kAcquire);
+  EXPECT_NE(schema.log()[0].reason.find("parked until stable"), std::string::npos)
+      << schema.log()[0].reason;
+  // Then the approach (no stable step during it) and TRACK's own 25 stable steps.
+  EXPECT_EQ(first_step_in(outs, GraspState::kIntercept), track + 20 + kInterceptStep);
+
+  // Without parking the same script leaves ACQUIRE on the first valid prediction.
+  params.park_until_stable = false;
+  GraspSchema eager(params, start_pose());
+  EXPECT_EQ(first_step_in(run(eager, script, 5), GraspState::kTrack), 0);
+}
+
+TEST(GraspSchema, ParkedTrackingAlsoWaitsForTheMinimumTrackDistance) {
+  GraspSchemaParams params = test_params();
+  params.park_until_stable = true;
+  params.min_track_m = 0.49;  // at 0.2 m/s: 2.45 s, reached at step 123 (as unparked)
+  GraspSchema schema(params, start_pose());
+  const auto outs = run(schema, Script{}, 200);
+  EXPECT_EQ(first_step_in(outs, GraspState::kTrack), 123);
+}
+
 TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {
   // Approach, heading window, q6 room (refused for a while, then given), jaws settled.
   GraspSchemaParams params = test_params();

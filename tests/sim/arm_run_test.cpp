@@ -236,6 +236,52 @@ TEST(ArmRunModelVision, WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps) {
   EXPECT_GT(with_gate, without);
 }
 
+// Parked tracking (scenarios/render.yaml's strategy, here with the vision model): the arm
+// waits, still, beside the table until the predictions are stable; the host drops the
+// measurements only while the moving tool is near the train, and still grasps.
+TEST(ArmRunModelVision, ParkedTrackingWaitsStillAndTheHostCoastsOnlyWhileTheArmMovesNearTheTrain) {
+  ArmRunConfig c = model_run(1);
+  c.start_tool_W = core::Vec3(0.25, -0.45, 0.3);
+  c.control.grasp.park_until_stable = true;
+  c.control.grasp.approach_s = 1.0;
+  c.arm_coast_m = 0.3;
+  const ArmRunResult r = run_arm(c);
+  EXPECT_TRUE(r.summary.success) << r.summary.failure_reason;
+  ASSERT_FALSE(r.transitions.empty());
+  EXPECT_EQ(r.transitions[0].to, "TRACK");
+  EXPECT_NE(r.transitions[0].reason.find("parked until stable"), std::string::npos);
+  const core::Vec3 park = r.rows.front().actual_tool_W;
+  EXPECT_LT((park - *c.start_tool_W).norm(), 1e-3);
+  int parked_rows = 0, parked_measured = 0, intercept_rows = 0, intercept_measured = 0;
+  for (const ArmRow& row : r.rows) {
+    if (row.state == "ACQUIRE") {
+      ++parked_rows;
+      parked_measured += row.measured;
+      EXPECT_LT((row.actual_tool_W - park).norm(), 1e-3) << "parked, " << row.t_s;
+    } else if (row.state == "INTERCEPT") {
+      ++intercept_rows;
+      intercept_measured += row.measured;
+    }
+  }
+  // Parked: the train passes 0.3 m from the still tool and every cycle is measured (after
+  // the latency); intercepting: none is.
+  EXPECT_GT(parked_rows, 60 * 10);
+  EXPECT_GT(parked_measured, parked_rows - 20);
+  EXPECT_GT(intercept_rows, 20);
+  EXPECT_EQ(intercept_measured, 0);
+  EXPECT_GT(r.summary.arm_coasted, 60u);  // the approach, the hover and the intercept
+  // The default (no coast) drops none.
+  EXPECT_EQ(run_arm(model_run(1)).summary.arm_coasted, 0u);
+  // A start off the table's footprint would be clamped (the arm would move): an error.
+  c.start_tool_W = core::Vec3(0.2, -0.45, 0.3);
+  try {
+    run_arm(c);
+    ADD_FAILURE() << "a start outside the workspace was accepted";
+  } catch (const core::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("start_tool_W"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ArmRunModelVision, AnUnknownFilterIsAnError) {
   ArmRunConfig c;
   c.vision = HostVision::kModel;

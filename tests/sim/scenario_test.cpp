@@ -122,6 +122,36 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
             std::string::npos);
 }
 
+TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
+  const SimScenario d = load_sim_scenario("default");
+  EXPECT_EQ(d.run.arm_coast_m, 0.0);
+  EXPECT_FALSE(d.run.start_tool_W.has_value());
+  EXPECT_FALSE(d.run.control.grasp.park_until_stable);
+  const SimScenario s =
+      load_sim_scenario("default", {"sim.arm_coast_m=0.25", "sim.start_tool_W=[0.2, -0.45, 0.3]",
+                                    "control.grasp.park_until_stable=true"});
+  EXPECT_DOUBLE_EQ(s.run.arm_coast_m, 0.25);
+  ASSERT_TRUE(s.run.start_tool_W.has_value());
+  EXPECT_DOUBLE_EQ(s.run.start_tool_W->y(), -0.45);
+  EXPECT_TRUE(s.run.control.grasp.park_until_stable);
+  EXPECT_NE(error_of("default", {"sim.arm_coast_m=-0.1"}).find("sim.arm_coast_m"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.start_tool_W=[0.2, 0.1]"}).find("sim.start_tool_W"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"sim.start_tool_W=here"}).find("sim.start_tool_W"),
+            std::string::npos);
+  EXPECT_NE(error_of("default", {"control.grasp.park_until_stable=3"})
+                .find("control.grasp.park_until_stable"),
+            std::string::npos);
+  // The shipped render scenario: the render mode with parked tracking.
+  const SimScenario r = load_sim_scenario(repo_scenario("render.yaml").string());
+  EXPECT_EQ(r.run.vision, HostVision::kRender);
+  EXPECT_TRUE(r.run.control.grasp.park_until_stable);
+  EXPECT_GT(r.run.arm_coast_m, 0.0);
+  EXPECT_TRUE(r.run.start_tool_W.has_value());
+  EXPECT_TRUE(r.run.altitude_from_track);
+}
+
 TEST_F(SimScenarioFile, UnknownSectionsAndKeysAreErrorsWithTheFile) {
   const std::string f = write("sim:\n  pixel_noise: 1\n");
   const std::string e = error_of(f, {});

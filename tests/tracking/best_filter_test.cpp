@@ -237,6 +237,41 @@ TEST(BestFilter, CoastsThroughAGapAndReacquiresAfterALongOne) {
   EXPECT_LT(worst_after, 0.005);
 }
 
+TEST(BestFilter, ALongCoastTrustsTheLearnedPathMoreThanTheInnerFiltersExtrapolation) {
+  // The render mode's host drops the measurements for ~2 s while the arm is near the train
+  // (sim.arm_coast_m). The blend's self-scores are for 0.35 s ahead; further out the inner
+  // ctrv's extrapolation (a straight line into the bend here) must lose its weight faster
+  // than the path walk. The rendered points carry an along-track error that varies round the
+  // oval (±25 mm over 0.2 m, docs/render_vision.md), which spoils the path walk's 0.35 s
+  // record and gave the inner ctrv weight: 2–3 s coasts ended 85–145 mm off the train. Here:
+  // the oval at 30 cm/s, 2 mm of noise and a ±20 mm along-track error of period
+  // 0.4 m; the coast starts 5 cm before a bend and lasts 1.5 s. Measured: mean worst error
+  // 0.094 m with the horizon-aware blend, 0.141 m with the 0.35 s weights held. (What is left
+  // is the path walk's own: a constant speed along a path whose arc length the along-track
+  // error stretches and squeezes.)
+  const Oval oval;
+  const double speed = 0.3, lap_s = oval.track.length_m() / speed;
+  const double t0 = 3.0 * lap_s + 0.45 / speed, t1 = t0 + 1.5;
+  const auto seen = [&](double s) { return oval.at(s + 0.02 * std::sin(2.0 * M_PI * s / 0.4)); };
+  double sum_worst = 0.0;
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    auto best = make_filter("best");
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n(0.0, 0.002);
+    double worst = 0.0;
+    for (core::Cycles k = 0; core::cycles_to_seconds(k) <= t1; ++k) {
+      const Ticks t = core::cycles_to_ticks(k);
+      const double ts = core::ticks_to_seconds(t);
+      const Vec3 z = seen(speed * ts) + Vec3(n(rng), n(rng), n(rng));
+      best->update(t, ts < t0 ? std::optional<Vec3>(z) : std::nullopt);
+      if (ts >= t0)
+        worst = std::max(worst, (best->predict(t).p_W - seen(speed * ts)).head<2>().norm());
+    }
+    sum_worst += worst;
+  }
+  EXPECT_LT(sum_worst / 3.0, 0.13);
+}
+
 TEST(BestFilter, DropsALearnedPathThatTheTrainNoLongerFollowsAndLearnsTheNewOne) {
   Oval oval;
   auto f = make_filter("best");

@@ -187,7 +187,7 @@ class BestFilter final : public TrackingFilter {
 
   FilterOutput predict(core::Ticks t_future) const override {
     const FilterOutput inner = inner_->predict(t_future);
-    const double w = path_weight();
+    const double w = path_weight(t_future);
     if (w <= 0.0) return inner;
     const FilterOutput path = path_predict(t_future);
     FilterOutput out;
@@ -200,15 +200,25 @@ class BestFilter final : public TrackingFilter {
   }
 
  private:
-  /// The weight of the path walk in the output: inverse-MSE weighting of the two predictors'
-  /// self-scored errors (see "Self-scoring" above); 0 until the path predictor has a record.
-  double path_weight() const {
+  /// The weight of the path walk in the output for t_future: inverse-MSE weighting of the two
+  /// predictors' self-scored errors (see "Self-scoring" above); 0 until the path predictor has
+  /// a record.
+  double path_weight(core::Ticks t_future) const {
     if (nodes_.empty() || !arc_running_ || path_scores_ < kMinScores) return 0.0;
     // The scores compare with measurements, so both include the measurement noise, about
     // 2σ̂² (along + across; σ̂ is the across-track residual); take it out, or the weights
     // drift towards ½ as the noise grows. Kept below the smaller score so both stay positive.
     const double noise = std::min(2.0 * sigma2_, 0.9 * std::min(mse_inner_, mse_path_));
-    const double e_inner = mse_inner_ - noise, e_path = mse_path_ - noise;
+    double e_inner = mse_inner_ - noise;
+    const double e_path = mse_path_ - noise;
+    // The scores are for kScoreHorizonS past the newest measurement. Further out (a coast: the
+    // host drops measurements while the arm is near the train) the inner ctrv's error grows
+    // as the horizon squared (a heading or turn-rate error; a bend it does not know of), the
+    // path walk's only linearly (a speed error along a known path): in MSE the inner loses a
+    // factor (H / kScoreHorizonS)² against the path. Measured in the render mode: a 2–3 s
+    // coast on the plain blend put the estimate 85–145 mm off the train.
+    const double h = detail::seconds_between(t_meas_, t_future) / kScoreHorizonS;
+    if (h > 1.0) e_inner *= h * h * h * h;
     return e_inner / (e_inner + e_path);
   }
 

@@ -123,6 +123,14 @@ struct GraspSchemaParams {
   /// whose step command swept the open fingers 4.5 cm down across the train in one
   /// model-vision run). [0, 10] s.
   double approach_s = 0.5;
+  /// Parked tracking (ours, for vision that sees the arm): ACQUIRE holds the start pose — the
+  /// arm still, so it makes no motion energy of its own in the cameras' view — until the
+  /// predictions have been stable (residual < stable_residual_m, not coasting) for
+  /// stable_steps steps in a row and have run min_track_m; only then does TRACK drive to the
+  /// hover (approach_s) and count its own stable steps. false: TRACK on the first valid
+  /// prediction (the paper's). In the render mode the hovering arm pulled the rendered point
+  /// 40–50 mm toward itself (docs/render_vision.md).
+  bool park_until_stable = false;
   /// Jaws settled: with the measured tool pose given, a TRACK step is stable only if the
   /// measured jaws are within this of the commanded ones (about z_T, modulo the jaws' half-turn
   /// symmetry), so no INTERCEPT starts while the wrist is still turning; (0, π/2] rad.
@@ -268,6 +276,7 @@ class GraspSchema {
   int stable_count_ = 0;
   int jaw_half_turn_ = 0;
   bool refusing_ = false;   // the q6 room gate refused the last TRACK step
+  int parked_count_ = 0;    // park_until_stable: consecutive stable ACQUIRE steps
   double tracked_m_ = 0.0;  // arc length the predictions ran since the first (min_track_m)
   core::Ticks tracked_t_ = 0;
   // The last stable_heading_window_steps predictions (one per step), for the heading test.

@@ -116,6 +116,16 @@ struct ArmRunConfig {
   /// the arm swinging to the hover or descending smears motion energy the mask cannot hold;
   /// 0: none. The filter coasts meanwhile.
   double ego_gate_mps = 0.0;
+  /// Arm-proximity coast (kModel, kRender; m, 0: none): a measurement whose frames were
+  /// captured while the tool was within this horizontal distance of the filter's train is not
+  /// given to the filter — in the render mode the arm near the train pulls the rendered point
+  /// 40–50 mm toward itself (docs/render_vision.md) — and the filter coasts on its learned
+  /// path. Pairs with control.grasp.park_until_stable, which keeps the arm away until then.
+  double arm_coast_m = 0.0;
+  /// The start pose's tool point (W, m): the tool points down there, jaws across the train's
+  /// start heading; none: hovering over the train's start (grasp + safety height above it).
+  /// A park away from the track, out of the train's image, for park_until_stable.
+  std::optional<core::Vec3> start_tool_W;
   render::RenderParams render;  // the renderer (the render mode, --video, --view)
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
@@ -189,6 +199,7 @@ struct ArmSummary {
   std::uint64_t measurements_gated = 0, reacquisitions = 0;  // the host's validation gate
   std::uint64_t packets_below_table = 0;  // … whose height it raised to the table top
   std::uint64_t ray_gap_rejected = 0;     // … and its epipolar gate
+  std::uint64_t arm_coasted = 0;          // … measurements not used: the arm near the train
   std::uint64_t distractor_cycles = 0;    // readouts the distractor reached (inside the window)
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t ik_branch_refusals = 0;  // of ik_failures: a solution only on another branch

@@ -1,0 +1,19 @@
+# The closed loop on rendered frames (sim.mode: render): the default scenario, with the arm
+# kept out of the train's image until the host's tracking is stable (docs/render_vision.md,
+# "Parked tracking"). Everything else is the default scenario's.
+#
+# Why: a moving arm near the train is motion energy in the train's search window, and the
+# hovering gripper pulled the rendered point 40-50 mm toward itself; with the hover of the
+# paper's schema the render mode grasped 0 of 9 runs. Here the arm waits, still, beside the
+# table (a still arm makes no motion energy), the host learns the path from clean frames, and
+# once the predictions are stable the arm approaches, hovers and intercepts while the host
+# coasts on what it learned (it drops measurements while the moving tool is within 0.3 m).
+sim:
+  mode: render
+  altitude: track              # the rail top's height: the rendered point sits 1-3 cm low
+  arm_coast_m: 0.3
+  start_tool_W: [0.25, -0.45, 0.3]  # over the table's near corner, 0.3 m from the track
+control:
+  grasp:
+    park_until_stable: true
+    approach_s: 1.0            # 0.45 m from the park to the first hover
