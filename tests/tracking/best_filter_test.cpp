@@ -237,7 +237,7 @@ TEST(BestFilter, CoastsThroughAGapAndReacquiresAfterALongOne) {
   EXPECT_LT(worst_after, 0.005);
 }
 
-TEST(BestFilter, ALongCoastTrustsTheLearnedPathMoreThanTheInnerFiltersExtrapolation) {
+TEST(BestFilter, ALongCoastKeepsToTheLearnedPathAndItsPhase) {
   // The render mode's host drops the measurements for ~2 s while the arm is near the train
   // (sim.arm_coast_m). The blend's self-scores are for 0.35 s ahead; further out the inner
   // ctrv's extrapolation (a straight line into the bend here) must lose its weight faster
@@ -245,10 +245,10 @@ TEST(BestFilter, ALongCoastTrustsTheLearnedPathMoreThanTheInnerFiltersExtrapolat
   // oval (±25 mm over 0.2 m, docs/render_vision.md), which spoils the path walk's 0.35 s
   // record and gave the inner ctrv weight: 2–3 s coasts ended 85–145 mm off the train. Here:
   // the oval at 30 cm/s, 2 mm of noise and a ±20 mm along-track error of period
-  // 0.4 m; the coast starts 5 cm before a bend and lasts 1.5 s. Measured: mean worst error
-  // 0.094 m with the horizon-aware blend, 0.141 m with the 0.35 s weights held. (What is left
-  // is the path walk's own: a constant speed along a path whose arc length the along-track
-  // error stretches and squeezes.)
+  // 0.4 m; the coast starts 5 cm before a bend and lasts 1.5 s. Measured, mean worst error:
+  // 0.073 m; 0.094 m without the along-track map (a constant u̇ along a path whose arc length
+  // the along-track error stretches and squeezes), 0.141 m with neither the map nor the
+  // horizon-aware blend.
   const Oval oval;
   const double speed = 0.3, lap_s = oval.track.length_m() / speed;
   const double t0 = 3.0 * lap_s + 0.45 / speed, t1 = t0 + 1.5;
@@ -269,7 +269,7 @@ TEST(BestFilter, ALongCoastTrustsTheLearnedPathMoreThanTheInnerFiltersExtrapolat
     }
     sum_worst += worst;
   }
-  EXPECT_LT(sum_worst / 3.0, 0.13);
+  EXPECT_LT(sum_worst / 3.0, 0.085);
 }
 
 TEST(BestFilter, DropsALearnedPathThatTheTrainNoLongerFollowsAndLearnsTheNewOne) {

@@ -37,6 +37,18 @@
 //     so the bends lose nothing, and only within 7 cm of a straight/bend junction does the
 //     chord lean (up to 6° at the junction itself, the 0.15 m bends). Measured in the closed
 //     loop (docs/control.md, "Heading"): ±1 / ±2 / ±4 / ±7 / ±10 cm.
+//  Along-track map. The path's arc coordinate u is the measurements' — where a measurement's
+//  foot falls — and a vision error along the track that varies round the path (the rendered
+//  centroids: ±25 mm within 0.2 m, the train's shadow) stretches and squeezes it: a train at
+//  constant speed then moves at a varying u̇ (±31 % there), and a constant-speed walk drifts
+//  ahead or behind within a second of coasting. So the arc filter runs in σ = u − b(u), with b
+//  a map per node learned from the filter's own innovations in σ while the steady model
+//  dominates (the same kernel and running-mean weights as the path's nodes; its mean is kept
+//  at zero, a phase shift). The walk is linear in σ; u = σ + b(u) by fixed-point iteration,
+//  u̇ = σ̇ / (1 − b'(u)). The map's reference, the "clock", is a third Kalman filter of σ at
+//  near-constant speed; beyond one score horizon past the newest measurement (a coast) the
+//  walk takes its σ and σ̇ from the clock, not from the IMM, whose manoeuvre model follows
+//  the noise.
 //  Self-scoring. The path walk is not trusted blindly: a path learned from one noisy lap at
 //  low speed can predict worse than the inner ctrv, whose short-horizon extrapolation is good
 //  there. Every measurement scores the predictions both made kScoreHorizonS earlier for its
@@ -54,6 +66,7 @@
 // points); update() and predict() allocate nothing. A path longer than max_path_m never
 // closes, and `best` stays the inner ctrv.
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -85,6 +98,16 @@ struct BestParams {
 };
 
 constexpr double kMaxNodeWeight = 200.0;
+// The along-track map (see "Along-track map" above; its kernel is the path's, kernel_m).
+constexpr double kAlongSlopeBaseM = 0.02;  // b'(u) over ±2 cm
+constexpr double kMinAlongStretch = 0.5;   // 1 − b' is kept above this
+// A node's starting weight: the first lap's innovations (10–15 mm of render noise each) move
+// it slowly. Render mode, 20 cm/s, seeds 1–6: weight 1: 3/6 grasped, 10: 3/6 (with the clock's
+// q 1e-7) — 10 also kept the 1 px oval test's 0.35 s error at 4.3–4.9 mm (1: 4.6–6.3 mm).
+constexpr double kAlongStartWeight = 10.0;
+// The clock: σ at a near-constant speed (m²/s³). 1e-7: 3/6, 1e-8: 4/6 grasped (as above).
+constexpr double kClockQ = 1e-8;
+constexpr double kAlongGateM = 0.05;    // a clock innovation beyond this is not learned
 constexpr double kSigmaAverage = 0.01;  // weight of a new residual in σ̂²
 constexpr double kSigmaFloorM = 5e-4;
 constexpr int kOffPathLimit = 30;
@@ -109,14 +132,19 @@ class BestFilter final : public TrackingFilter {
         inner_(make_ctrv_filter({{"q_a", p.ctrv_q_a}, {"q_w", p.ctrv_q_w}, {"r_m", p.r_m}})),
         models_{detail::PolyKalman<2, 1>(p.q_steady, p.r_m),
                 detail::PolyKalman<2, 1>(p.q_manoeuvre, p.r_m)},
+        clock_(kClockQ, p.r_m),
         rate_per_s_(detail::imm_rate_per_s(p.p_stay)) {
     const auto capacity = static_cast<std::size_t>(std::ceil(p.max_path_m / p.node_m)) + 2;
     trail_p_.reserve(capacity);
     trail_d_.reserve(capacity);
     nodes_.reserve(capacity);
     weight_.reserve(capacity);
+    along_.reserve(capacity);
+    along_weight_.reserve(capacity);
     scratch_nodes_.reserve(capacity);
     scratch_weight_.reserve(capacity);
+    scratch_along_.reserve(capacity);
+    scratch_along_weight_.reserve(capacity);
     cum_.reserve(capacity + 1);
     reset();
   }
@@ -130,6 +158,8 @@ class BestFilter final : public TrackingFilter {
     trail_d_.clear();
     nodes_.clear();
     weight_.clear();
+    along_.clear();
+    along_weight_.clear();
     arc_running_ = false;
     sigma2_ = p_.r_m * p_.r_m;
     off_path_ = 0;
@@ -225,12 +255,30 @@ class BestFilter final : public TrackingFilter {
   /// The path walk alone.
   FilterOutput path_predict(core::Ticks t_future) const {
     const double tau = detail::seconds_between(t_arc_, t_future);
-    double u = 0.0, v = 0.0;
+    double sigma = 0.0, sigma_dot = 0.0;
     for (int j = 0; j < 2; ++j) {
       const auto x = models_[j].extrapolated(tau);
-      u += mu_[j] * x(0, 0);
-      v += mu_[j] * x(1, 0);
+      sigma += mu_[j] * x(0, 0);
+      sigma_dot += mu_[j] * x(1, 0);
     }
+    // Beyond the score horizon past the newest measurement (a coast), the clock's steady speed
+    // takes over from the IMM's, whose manoeuvre model follows the noise: at 10 cm/s with
+    // rendered points its speed wandered by ±30 % and 1.5 s coasts ended ±40–50 mm off along
+    // the track. Blended in over one more score horizon; not while the clock is restarting.
+    if (clock_misses_ == 0 && has_meas_) {
+      const double h = detail::seconds_between(t_meas_, t_future) / kScoreHorizonS;
+      const double c = std::clamp(h - 1.0, 0.0, 1.0);
+      if (c > 0.0) {
+        const auto x = clock_.extrapolated(tau);
+        sigma = (1.0 - c) * sigma + c * x(0, 0);
+        sigma_dot = (1.0 - c) * sigma_dot + c * x(1, 0);
+      }
+    }
+    // σ = u − b(u): u̇ = σ̇ / (1 − b'(u)), b' over ±kAlongSlopeBaseM (bounded: b is smooth).
+    const double u = path_u(sigma);
+    const double slope = (along_at(u + kAlongSlopeBaseM) - along_at(u - kAlongSlopeBaseM)) /
+                         (2.0 * kAlongSlopeBaseM);
+    const double v = sigma_dot / std::max(1.0 - slope, kMinAlongStretch);
     FilterOutput out;
     out.initialised = true;
     out.p_W = path_at(u);
@@ -408,6 +456,8 @@ class BestFilter final : public TrackingFilter {
     since_reparametrise_ = 0;
     nodes_.clear();
     weight_.clear();
+    along_.clear();
+    along_weight_.clear();
     std::size_t k = j;
     for (std::size_t m = 0; m < n; ++m) {
       const double d = d_start + static_cast<double>(m) * h_;
@@ -416,6 +466,8 @@ class BestFilter final : public TrackingFilter {
       const double f = span > 0.0 ? (d - trail_d_[k]) / span : 0.0;
       nodes_.push_back((1.0 - f) * trail_p_[k] + f * trail_p_[k + 1]);
       weight_.push_back(1.0);
+      along_.push_back(0.0);
+      along_weight_.push_back(kAlongStartWeight);
     }
     trail_p_.clear();
     trail_d_.clear();
@@ -425,12 +477,15 @@ class BestFilter final : public TrackingFilter {
   }
 
   // --- tracking ---
+  /// u on the path; the arc filter runs in σ = u − b(u) (see "Along-track map").
   void start_arc(core::Ticks t, double u, double v) {
-    Eigen::Matrix<double, 2, 1> x(u, v);
+    Eigen::Matrix<double, 2, 1> x(u - along_at(u), v);
     Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
     P(0, 0) = sigma2_ + 1e-4;
     P(1, 1) = 0.05 * 0.05;
     for (auto& m : models_) m.set(x, P);
+    clock_.set(x, P);
+    clock_misses_ = 0;
     mu_ = {0.5, 0.5};
     t_arc_ = t;
     arc_running_ = true;
@@ -450,10 +505,11 @@ class BestFilter final : public TrackingFilter {
       models_[j].advance(T);
     }
     t_arc_ = t;
-    double u_pred = 0.0, var_pred = 0.0;
-    for (int j = 0; j < 2; ++j) u_pred += mix.cbar[j] * models_[j].state()(0, 0);
+    double sigma_pred = 0.0, var_pred = 0.0;
+    for (int j = 0; j < 2; ++j) sigma_pred += mix.cbar[j] * models_[j].state()(0, 0);
     for (int j = 0; j < 2; ++j) var_pred = std::max(var_pred, models_[j].covariance()(0, 0));
-    const Projection pr = project(z, u_pred, std::max(kProjectWindowM, 4.0 * std::sqrt(var_pred)));
+    const Projection pr =
+        project(z, path_u(sigma_pred), std::max(kProjectWindowM, 4.0 * std::sqrt(var_pred)));
     const double off = pr.residual.norm();
     if (off > std::max(p_.gate_m, 5.0 * std::sqrt(sigma2_))) {
       if (++off_path_ > kOffPathLimit) drop_path();
@@ -464,13 +520,27 @@ class BestFilter final : public TrackingFilter {
                        kSigmaFloorM * kSigmaFloorM);
     const double r = std::sqrt(sigma2_);
     std::array<double, 2> log_l{};
-    const Eigen::Matrix<double, 1, 1> zu(pr.u);
+    const double sigma_m = pr.u - along_at(pr.u);
+    const Eigen::Matrix<double, 1, 1> zu(sigma_m);
     for (int j = 0; j < 2; ++j) {
       models_[j].set_measurement_sigma(r);
       log_l[j] = models_[j].correct(zu);
     }
+    // The along-track map learns from the clock: a near-constant-speed filter of σ whose
+    // innovation is σ's deviation from steady running (the IMM follows part of it).
+    clock_.advance(T);
+    const double clock_innovation = sigma_m - clock_.state()(0, 0);
+    const bool learn_along = std::abs(clock_innovation) < kAlongGateM;
+    if (learn_along) {
+      clock_misses_ = 0;
+    } else if (++clock_misses_ > kOffPathLimit) {  // the speed changed: restart the clock
+      clock_.set(models_[0].state(), models_[0].covariance());
+      clock_misses_ = 0;
+    }
+    clock_.set_measurement_sigma(r);
+    clock_.correct(Eigen::Matrix<double, 1, 1>(sigma_m));
     mu_ = detail::posterior_two_models(mix.cbar, log_l);
-    refine(pr);
+    refine(pr, learn_along ? clock_innovation : 0.0);
     if (++since_reparametrise_ >= kReparametriseEvery) reparametrise();
   }
 
@@ -492,6 +562,8 @@ class BestFilter final : public TrackingFilter {
     const double h_new = L / static_cast<double>(n);
     scratch_nodes_.resize(n);
     scratch_weight_.resize(n);
+    scratch_along_.resize(n);
+    scratch_along_weight_.resize(n);
     std::size_t k = 0;
     for (std::size_t m = 0; m < n; ++m) {
       const double c = static_cast<double>(m) * h_new;
@@ -500,28 +572,38 @@ class BestFilter final : public TrackingFilter {
       const double f = seg > 0.0 ? (c - cum_[k]) / seg : 0.0;
       scratch_nodes_[m] = (1.0 - f) * nodes_[k] + f * nodes_[(k + 1) % n];
       scratch_weight_[m] = weight_[f < 0.5 ? k : (k + 1) % n];
+      scratch_along_[m] = (1.0 - f) * along_[k] + f * along_[(k + 1) % n];
+      scratch_along_weight_[m] = along_weight_[f < 0.5 ? k : (k + 1) % n];
     }
+    // The map's mean is a phase shift of σ against u, nothing learned: keep it at zero, and
+    // move σ by what is taken out (σ = u − b), so that u stays where it was.
+    double mean = 0.0;
+    for (const double b : scratch_along_) mean += b;
+    mean /= static_cast<double>(n);
+    for (double& b : scratch_along_) b -= mean;
     // Map each model's u: q whole laps plus the arc length at the remainder. u̇ and the
     // covariances scale with the whole path's stretch L/L_old, not the local segment's: a
     // single 5 mm segment's length is as noisy as the nodes, and the speed is a property of
     // the whole lap.
     const double L_old = path_length();
     const double stretch = L / L_old;
-    for (auto& model : models_) {
-      auto x = model.state();
-      auto P = model.covariance();
+    for (detail::PolyKalman<2, 1>* model : {&models_[0], &models_[1], &clock_}) {
+      auto x = model->state();
+      auto P = model->covariance();
       const double u = x(0, 0);
       const double laps = std::floor(u / L_old);
       const double r = (u - laps * L_old) / h_;
       const auto seg = std::min(static_cast<std::size_t>(r), n - 1);
       const double f = r - static_cast<double>(seg);
-      x(0, 0) = laps * L + cum_[seg] + f * (cum_[seg + 1] - cum_[seg]);
+      x(0, 0) = laps * L + cum_[seg] + f * (cum_[seg + 1] - cum_[seg]) + mean;
       x(1, 0) *= stretch;
       P *= stretch * stretch;
-      model.set(x, P);
+      model->set(x, P);
     }
     nodes_.swap(scratch_nodes_);
     weight_.swap(scratch_weight_);
+    along_.swap(scratch_along_);
+    along_weight_.swap(scratch_along_weight_);
     h_ = h_new;
   }
 
@@ -556,7 +638,10 @@ class BestFilter final : public TrackingFilter {
     return best;
   }
 
-  void refine(const Projection& pr) {
+  /// The nodes within 3 kernels of the measurement's foot move by the residual across the
+  /// path, and their along-track offsets b by the clock's innovation (0: none), each with
+  /// its running-mean weight.
+  void refine(const Projection& pr, double along_innovation) {
     const Vec3 r_perp = pr.residual - pr.residual.dot(pr.tangent) * pr.tangent;
     const long kc = static_cast<long>(std::floor(pr.u / h_));
     const long K = static_cast<long>(std::ceil(3.0 * p_.kernel_m / h_));
@@ -568,13 +653,40 @@ class BestFilter final : public TrackingFilter {
       const double g = w / (weight_[i] + w);
       nodes_[i] += g * r_perp;
       weight_[i] = std::min(weight_[i] + w, kMaxNodeWeight);
+      if (along_innovation != 0.0) {
+        along_[i] += w / (along_weight_[i] + w) * along_innovation;
+        along_weight_[i] = std::min(along_weight_[i] + w, kMaxNodeWeight);
+      }
     }
+  }
+
+  /// A per-node quantity at arc coordinate u, linear between nodes (periodic).
+  template <typename T>
+  T interpolate(const std::vector<T>& per_node, double u) const {
+    const double x = u / h_;
+    const double fl = std::floor(x);
+    const auto k = static_cast<long>(fl);
+    const double f = x - fl;
+    return (1.0 - f) * per_node[wrap_index(k)] + f * per_node[wrap_index(k + 1)];
+  }
+
+  /// b(u); 0 without a path.
+  double along_at(double u) const { return along_.empty() ? 0.0 : interpolate(along_, u); }
+
+  /// The path coordinate u of the arc filter's σ: u = σ + b(u), by fixed-point iteration (b
+  /// varies by far less than the node spacing per node: |b'| < 1, a contraction).
+  double path_u(double sigma) const {
+    double u = sigma;
+    for (int it = 0; it < 3; ++it) u = sigma + along_at(u);
+    return u;
   }
 
   void drop_path() {
     forget_path_scores();
     nodes_.clear();
     weight_.clear();
+    along_.clear();
+    along_weight_.clear();
     arc_running_ = false;
     off_path_ = 0;
   }
@@ -586,13 +698,7 @@ class BestFilter final : public TrackingFilter {
     return static_cast<std::size_t>(((k % n) + n) % n);
   }
 
-  Vec3 path_at(double u) const {
-    const double x = u / h_;
-    const double fl = std::floor(x);
-    const auto k = static_cast<long>(fl);
-    const double f = x - fl;
-    return (1.0 - f) * nodes_[wrap_index(k)] + f * nodes_[wrap_index(k + 1)];
-  }
+  Vec3 path_at(double u) const { return interpolate(nodes_, u); }
 
   Vec3 tangent_at(double u) const {
     const Vec3 d = path_at(u + kTangentHalfM) - path_at(u - kTangentHalfM);
@@ -617,15 +723,20 @@ class BestFilter final : public TrackingFilter {
   std::vector<Vec3> trail_p_;    // learning: filtered positions ...
   std::vector<double> trail_d_;  // ... and the travelled distance at each
 
-  std::vector<Vec3> nodes_;     // the learned closed path (empty: not learned)
-  std::vector<double> weight_;  // accumulated kernel weight per node
-  double h_ = 0.0;              // node spacing; the path's length is h_ · nodes_.size()
+  std::vector<Vec3> nodes_;           // the learned closed path (empty: not learned)
+  std::vector<double> weight_;        // accumulated kernel weight per node
+  std::vector<double> along_;         // along-track map b per node (σ = u − b(u)), m
+  std::vector<double> along_weight_;  // its accumulated kernel weight per node
+  double h_ = 0.0;                    // node spacing; the path's length is h_ · nodes_.size()
   int since_reparametrise_ = 0;
   std::vector<Vec3> scratch_nodes_;  // reparametrise(): the new nodes, swapped in
   std::vector<double> scratch_weight_;
+  std::vector<double> scratch_along_, scratch_along_weight_;
   std::vector<double> cum_;  // reparametrise(): arc length at each node
 
-  std::array<detail::PolyKalman<2, 1>, 2> models_;  // steady, manoeuvre: (u, u̇)
+  std::array<detail::PolyKalman<2, 1>, 2> models_;  // steady, manoeuvre: (σ, σ̇)
+  detail::PolyKalman<2, 1> clock_;  // the along-track map's reference: σ at near-constant speed
+  int clock_misses_ = 0;
   std::array<double, 2> mu_{0.5, 0.5};
   double rate_per_s_;
   bool arc_running_ = false;
