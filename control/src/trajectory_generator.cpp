@@ -167,6 +167,26 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   return e;
 }
 
+bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Vector2d& axis1_W,
+                        core::Vec3& p) {
+  bool moved = false;
+  const double x = std::clamp(p.x(), params.min_tool_x_m, params.max_tool_x_m);
+  const double y = std::clamp(p.y(), params.min_tool_y_m, params.max_tool_y_m);
+  if (x != p.x() || y != p.y()) {
+    p.x() = x;
+    p.y() = y;
+    moved = true;
+  }
+  const Eigen::Vector2d radial = p.head<2>() - axis1_W;
+  const double r = radial.norm();
+  if (r > params.max_tool_radius_m || (r < params.min_tool_radius_m && r > 0.0)) {
+    const double r_in = std::clamp(r, params.min_tool_radius_m, params.max_tool_radius_m);
+    p.head<2>() = axis1_W + radial * (r_in / r);
+    moved = true;
+  }
+  return moved;
+}
+
 const JointCommand& TrajectoryTask::step(core::Ticks t) {
   SetpointPacket p;
   if (mailbox_.take(p)) {
@@ -215,20 +235,9 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
     last_.X_WT.translation().z() = p_.min_tool_z_m;
     ++floor_clamps_;
   }
-  const core::Vec3 target = last_.X_WT.translation();
-  const double x = std::clamp(target.x(), p_.min_tool_x_m, p_.max_tool_x_m);
-  const double y = std::clamp(target.y(), p_.min_tool_y_m, p_.max_tool_y_m);
-  if (x != target.x() || y != target.y()) {  // never off the workspace
-    last_.X_WT.translation().x() = x;
-    last_.X_WT.translation().y() = y;
-    ++workspace_clamps_;
-  }
-  const Eigen::Vector2d axis1 = eq_.X_WS().translation().head<2>();
-  const Eigen::Vector2d radial = last_.X_WT.translation().head<2>() - axis1;
-  const double r = radial.norm();
-  if (r > p_.max_tool_radius_m || (r < p_.min_tool_radius_m && r > 0.0)) {  // within the reach
-    const double r_in = std::clamp(r, p_.min_tool_radius_m, p_.max_tool_radius_m);
-    last_.X_WT.translation().head<2>() = axis1 + radial * (r_in / r);
+  core::Vec3 target = last_.X_WT.translation();
+  if (clamp_to_workspace(p_, eq_.X_WS().translation().head<2>(), target)) {
+    last_.X_WT.translation() = target;  // never off the table, never out of reach
     ++workspace_clamps_;
   }
   last_.X_WT_planned = last_.X_WT;

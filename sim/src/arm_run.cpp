@@ -240,12 +240,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
                                                      control::kPuma560ShoulderOffsetM);
   tg.min_tool_radius_m = kMinToolRadiusM;
   if (c.start_tool_W) {  // a start outside the targets' workspace would be clamped, i.e. moved
-    const Vec3& p = *c.start_tool_W;
-    const double r =
-        std::hypot(p.x() - c.world.X_WS.translation().x(), p.y() - c.world.X_WS.translation().y());
-    if (p.x() < tg.min_tool_x_m || p.x() > tg.max_tool_x_m || p.y() < tg.min_tool_y_m ||
-        p.y() > tg.max_tool_y_m || p.z() < tg.min_tool_z_m || r < tg.min_tool_radius_m ||
-        r > tg.max_tool_radius_m)
+    Vec3 p = *c.start_tool_W;
+    if (control::clamp_to_workspace(tg, c.world.X_WS.translation().head<2>(), p) ||
+        p.z() < tg.min_tool_z_m)
       throw core::Error(
           "arm", "start_tool_W",
           format_text("a point of the tool's workspace: over the table (x %.3g..%.3g, y %.3g..%.3g "

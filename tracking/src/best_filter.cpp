@@ -152,21 +152,14 @@ class BestFilter final : public TrackingFilter {
   std::string_view name() const override { return "best"; }
 
   void reset() override {
-    inner_->reset();
+    restart_learning();
     has_last_ = false;
-    trail_p_.clear();
-    trail_d_.clear();
     nodes_.clear();
     weight_.clear();
     along_.clear();
     along_weight_.clear();
-    arc_running_ = false;
     sigma2_ = p_.r_m * p_.r_m;
-    off_path_ = 0;
-    learn_outliers_ = 0;
-    reversal_votes_ = 0;
     resume_speed_ = 0.0;
-    pending_head_ = pending_count_ = 0;
     mse_inner_ = mse_path_ = p_.r_m * p_.r_m;
     forget_path_scores();
   }
@@ -185,12 +178,7 @@ class BestFilter final : public TrackingFilter {
     resume_speed_ = 0.0;
     if (arc_running_)
       for (int j = 0; j < 2; ++j) resume_speed_ += mu_[j] * models_[j].state()(1, 0);
-    inner_->reset();
-    trail_p_.clear();
-    trail_d_.clear();
-    arc_running_ = false;
-    off_path_ = learn_outliers_ = reversal_votes_ = 0;
-    pending_head_ = pending_count_ = 0;
+    restart_learning();
     mse_inner_ = std::max(mse_inner_, kColdInnerMse);
   }
 
@@ -230,6 +218,17 @@ class BestFilter final : public TrackingFilter {
   }
 
  private:
+  /// What reset() and reacquire() both start over: the inner ctrv, the learning trail and its
+  /// counters, the arc filter (it finds u again on the whole path) and the pending scores.
+  void restart_learning() {
+    inner_->reset();
+    trail_p_.clear();
+    trail_d_.clear();
+    arc_running_ = false;
+    off_path_ = learn_outliers_ = reversal_votes_ = 0;
+    pending_head_ = pending_count_ = 0;
+  }
+
   /// The weight of the path walk in the output for t_future: inverse-MSE weighting of the two
   /// predictors' self-scored errors (see "Self-scoring" above); 0 until the path predictor has
   /// a record.

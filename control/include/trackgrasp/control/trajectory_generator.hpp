@@ -86,6 +86,12 @@ struct TrajectoryGeneratorParams {
   core::Ticks period_ticks() const;
 };
 
+/// The planner targets' workspace of `params` — the box over the table (x, y) and the reach
+/// ring round axis 1 (horizontal distance from axis1_W, radially) — with p moved to its nearest
+/// point inside; true when p moved. The floor (min_tool_z_m) is not part of it.
+bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Vector2d& axis1_W,
+                        core::Vec3& p);
+
 /// The newest setpoint, shared by the two tasks under a mutex. post() keeps only the newest
 /// (the reader has already rejected older sequence numbers); take() hands it out once.
 class SetpointMailbox {
