@@ -8,8 +8,11 @@ option(TRACKGRASP_WERROR "Warnings as errors on project targets" ON)
 # A sanitizer for every target of this build (e.g. thread: .ci/run builds the trajectory
 # generator's tests with it in build-tsan). Empty: none.
 set(TRACKGRASP_SANITIZE "" CACHE STRING "Sanitizer for all targets: thread, address, undefined or empty")
+# -g1 (line tables only, after the build type's -g) is all a sanitizer report needs for file:line
+# stacks; full debug info made the sanitizer builds' objects 5x larger and their compile about
+# 22 % slower (CI time, docs/reliability.md).
 if(TRACKGRASP_SANITIZE)
-  add_compile_options(-fsanitize=${TRACKGRASP_SANITIZE} -g -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=${TRACKGRASP_SANITIZE} -g1 -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${TRACKGRASP_SANITIZE})
 endif()
 # libFuzzer targets (fuzz/): clang only. The project's libraries get the coverage

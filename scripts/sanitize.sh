@@ -8,7 +8,8 @@
 #
 # Build: clang, -DTRACKGRASP_SANITIZE=address,undefined -DTRACKGRASP_FUZZ=ON (the libraries
 # also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks.
-# Tests: every <suite>_quick_tests binary, with LeakSanitizer on (detect_leaks=1); the suites
+# Tests: every <suite>_quick_tests binary (less the tests <SUITE>_FILTER leaves out, below),
+# TEST_PARALLEL suites at a time, with LeakSanitizer on (detect_leaks=1); the suites
 # that load Mesa (render, sim) use scripts/lsan.supp for the leaks inside libOSMesa (the file
 # says what that may hide). UBSan halts on the first report. Any failed test or sanitizer
 # report fails the script.
@@ -27,11 +28,21 @@ FUZZ_SECONDS=${FUZZ_SECONDS:-45}
 FUZZ_PARALLEL=${FUZZ_PARALLEL:-2}
 SUITES=${SUITES:-"core world control tracking pipe_emu render sim"}
 FUZZ_TARGETS=${FUZZ_TARGETS-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_packet"}  # "": none
-# Left out of the sanitized pipe_emu suite to keep the script near 10 minutes: the four
-# longest tests (about 280 of its 430 s under ASan on a loaded 2-core machine). They run the
-# same kernels as the tests that stay, on more frames, speeds and sizes; the Release suite
-# (scripts/test.sh) runs them. PIPE_EMU_FILTER="*" runs everything.
-PIPE_EMU_FILTER=${PIPE_EMU_FILTER:-"-PipeEmulatorAccuracy.CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirections:PipeEmulatorLatency.ChangingOneStageLatencyShiftsTheOutputByThatAmount:FusedBackend.EqualsScalarAt2048SquareForAFewParameterSets:FusedBackend.EqualsScalarWhenEachParameterVariesAloneAtEverySize"}
+# Tests left out of the sanitized suites to keep CI inside 30 minutes (about 10 of the 18 min
+# these suites took under ASan on a slow day, docs/reliability.md "In CI"). Each runs code that
+# tests kept here also run, on more seeds, frames, speeds or sizes; the Release suite
+# (scripts/test.sh) runs them all. "*" for a suite runs everything.
+#   pipe_emu: the accuracy sweep over speeds and directions, the latency shift per stage, the
+#     fused backend at 2048 px and per parameter at every size, the histogram on many random
+#     arrays, the threshold LUT over every threshold, the allocation count over many cycles.
+#   sim: the three 10-20-seed closed-loop statistics, the stall-and-retry fault run, the
+#     filter-evaluation grid, the second arm-mask run (the first stays).
+#   apps: the quick bench of every mode and the byte-identical CSV of every pipe backend.
+PIPE_EMU_FILTER=${PIPE_EMU_FILTER:-"-PipeEmulatorAccuracy.CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirections:PipeEmulatorLatency.ChangingOneStageLatencyShiftsTheOutputByThatAmount:FusedBackend.EqualsScalarAt2048SquareForAFewParameterSets:FusedBackend.EqualsScalarWhenEachParameterVariesAloneAtEverySize:SimdKernels.HistogramEqualsScalarOnRampImagesRandomValuesAndShortBinArrays:FusedBackend.ThresholdFoldedIntoTheLutMatchesForEveryThresholdAndManyGains:PipeEmulatorHotPath.StepAllocatesNothingAfterConstruction"}
+SIM_FILTER=${SIM_FILTER:-"-ArmRunModelVision.WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps:ArmRunModelVision.TheClosedLoopInterceptGraspsMoreSeedsThanTheOpenLoop:ArmRunModelVision.TheJawsNeverSwingHalfATurnDuringAGrasp:Faults.AStallDuringTheInterceptAbortsItAndTheRetryGraspsWithoutAViolation:FilterEval.RowsCoverTheGridInOrderAndAreDeterministic:RenderVisionArmMask.WithoutAWindowTheMaskKeepsTheFollowingGripperOut"}
+APPS_FILTER=${APPS_FILTER:-"-BenchSimCli.QuickRunReportsEveryModeAgainstItsTarget:PipeCli.SameInputGivesByteIdenticalCsvOnEveryBackend"}
+# Suites run this many at a time (most tests are single-threaded; the longest suites go first).
+TEST_PARALLEL=${TEST_PARALLEL:-2}
 if [ -z "${TRACKGRASP_TEST_DATA:-}" ] && [ -d ../shared/data ]; then
   export TRACKGRASP_TEST_DATA="$(cd ../shared/data && pwd)"
 fi
@@ -60,28 +71,45 @@ export OPENCV_LOG_LEVEL=SILENT  # OpenCV's parse-error log lines would drown the
 # Sanitizer reports in a log: ASan/LSan errors and UBSan's "runtime error:" lines.
 reports_in() { grep -cE "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$1" || true; }
 
-failed=0
-rows_tests=""
-for s in $SUITES; do
+# in_parallel N FUNCTION ITEM...: FUNCTION ITEM for every item, N at a time, in the background;
+# returns when all have ended (each reports through its files, not its exit status).
+in_parallel() {
+  local n=$1 fn=$2 running=0 item
+  shift 2
+  for item in "$@"; do
+    "$fn" "$item" &
+    running=$((running + 1))
+    if [ "$running" -ge "$n" ]; then
+      wait -n || true
+      running=$((running - 1))
+    fi
+  done
+  wait
+}
+
+# One suite: its binary under ASan + UBSan with LeakSanitizer, the filter above; writes its
+# report row to $logs/<binary>.row and its status line to $logs/<binary>.status.
+run_suite() {
+  local s=$1 name bin log opts lsan="" supp="" filter="*" var
   name=$(suite_bin "$s")
   bin="$BUILD_DIR/tests/$name"
   log="$logs/$name.log"
   opts="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
-  lsan="" supp="" filter="*"
-  if [ "$s" = pipe_emu ] && [ "$PIPE_EMU_FILTER" != "*" ]; then
-    filter="$PIPE_EMU_FILTER"
-    supp=" ($(tr -cd ':' <<< "$filter" | wc -c | awk '{print $1 + 1}') longest tests left out: PIPE_EMU_FILTER)"
+  var="$(tr 'a-z' 'A-Z' <<< "$s")_FILTER"
+  if [ -n "${!var:-}" ] && [ "${!var}" != "*" ]; then
+    filter="${!var}"
+    supp=" ($(tr -cd ':' <<< "$filter" | wc -c | awk '{print $1 + 1}') longest tests left out: $var)"
   fi
   case "$s" in render | sim)
     lsan="suppressions=$PWD/scripts/lsan.supp"
-    supp=" (leaks inside libOSMesa suppressed: scripts/lsan.supp)" ;;
+    supp+=" (leaks inside libOSMesa suppressed: scripts/lsan.supp)" ;;
   apps)
     lsan="suppressions=$PWD/scripts/lsan_apps.supp"
     opts+=":suppressions=$PWD/scripts/asan_apps.supp"
-    supp=" (third-party: leaks in OSMesa and Qt/xcb/fontconfig/D-Bus, scripts/lsan_apps.supp; libxkbcommon-x11's strndup overread, scripts/asan_apps.supp)" ;;
+    supp+=" (third-party: leaks in OSMesa and Qt/xcb/fontconfig/D-Bus, scripts/lsan_apps.supp; libxkbcommon-x11's strndup overread, scripts/asan_apps.supp)" ;;
   esac
+  local ts te rc=0 passed failed_tests skipped reports status=ok
   ts=$(date +%s)
-  rc=0
   ASAN_OPTIONS="$opts" LSAN_OPTIONS="$lsan" "$bin" --gtest_color=no --gtest_filter="$filter" > "$log" 2>&1 ||
     rc=$?
   te=$(date +%s)
@@ -89,12 +117,26 @@ for s in $SUITES; do
   failed_tests=$(sed -nE 's/^\[  FAILED  \] ([0-9]+) tests?, listed below.*/\1/p' "$log" | tail -1)
   skipped=$(sed -nE 's/^\[  SKIPPED \] ([0-9]+) tests?, listed below.*/\1/p' "$log" | tail -1)
   reports=$(reports_in "$log")
-  status=ok
-  if [ "$rc" -ne 0 ] || [ "$reports" -ne 0 ]; then status="FAILED (exit $rc)"; failed=1; fi
+  if [ "$rc" -ne 0 ] || [ "$reports" -ne 0 ]; then status="FAILED (exit $rc)"; fi
   printf 'sanitize: %-22s %s: %s passed, %s failed, %s skipped, %s sanitizer reports, %ss\n' \
     "$name" "$status" "${passed:-0}" "${failed_tests:-0}" "${skipped:-0}" "$reports" \
-    "$((te - ts))"
-  rows_tests+="| $name | ${passed:-0} | ${failed_tests:-0} | ${skipped:-0} | $reports | $((te - ts)) | $status$supp |"$'\n'
+    "$((te - ts))" | tee "$logs/$name.status"
+  echo "| $name | ${passed:-0} | ${failed_tests:-0} | ${skipped:-0} | $reports | $((te - ts)) | $status$supp |" \
+    > "$logs/$name.row"
+}
+
+# Longest suites first, TEST_PARALLEL at a time.
+order=""
+for s in sim pipe_emu apps; do case " $SUITES " in *" $s "*) order+=" $s" ;; esac; done
+for s in $SUITES; do case " sim pipe_emu apps " in *" $s "*) ;; *) order+=" $s" ;; esac; done
+in_parallel "$TEST_PARALLEL" run_suite $order
+failed=0
+rows_tests=""
+for s in $SUITES; do
+  name=$(suite_bin "$s")
+  row=$(cat "$logs/$name.row" 2>/dev/null || echo "| $name | 0 | 0 | 0 | 0 | 0 | FAILED (no result) |")
+  case "$row" in *"| ok"*) ;; *) failed=1 ;; esac
+  rows_tests+="$row"$'\n'
 done
 t_tests=$(date +%s)
 
@@ -114,16 +156,7 @@ fuzz_one() {
   echo "$rc" > "$logs/$t.rc"
 }
 
-running=0
-for t in $FUZZ_TARGETS; do
-  fuzz_one "$t" &
-  running=$((running + 1))
-  if [ "$running" -ge "$FUZZ_PARALLEL" ]; then
-    wait -n || true
-    running=$((running - 1))
-  fi
-done
-wait
+in_parallel "$FUZZ_PARALLEL" fuzz_one $FUZZ_TARGETS
 t_fuzz=$(date +%s)
 
 rows_fuzz=""
@@ -156,7 +189,7 @@ report="$BUILD_DIR/fuzz_report.md"
        "$(clang++ --version | head -1), commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
   echo
   echo "Wall time: $((t_end - t0)) s (configure + build $((t_built - t0)) s, tests $((t_tests - t_built)) s," \
-       "fuzzing $((t_fuzz - t_tests)) s: $FUZZ_SECONDS s a target, $FUZZ_PARALLEL at a time)."
+       "fuzzing $((t_fuzz - t_tests)) s: $FUZZ_SECONDS s a target, $FUZZ_PARALLEL at a time; suites $TEST_PARALLEL at a time)."
   echo
   echo "## Test suites under ASan + UBSan (LeakSanitizer on)"
   echo

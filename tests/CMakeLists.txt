@@ -50,6 +50,22 @@ foreach(m world control tracking render sim)
   endif()
 endforeach()
 
+# The trajectory generator's threaded tests alone, for the ThreadSanitizer build of .ci/run
+# (issue 5): the same two files as in control_quick_tests, so TSan builds two test files rather
+# than the whole control suite. Not built by default, not registered with ctest.
+if(TARGET trackgrasp_control)
+  add_executable(control_thread_tests EXCLUDE_FROM_ALL
+                 ${CMAKE_CURRENT_SOURCE_DIR}/control/trajectory_generator_test.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/control/serial_link_test.cpp)
+  target_link_libraries(control_thread_tests PRIVATE trackgrasp_test_support trackgrasp::control
+                                                     trackgrasp::world trackgrasp_alloc_counter
+                                                     GTest::gtest_main)
+  target_include_directories(control_thread_tests PRIVATE ${CMAKE_SOURCE_DIR}/control/src)
+  target_compile_definitions(control_thread_tests PRIVATE
+                             TRACKGRASP_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/fuzz/regressions")
+  trackgrasp_warnings(control_thread_tests)
+endif()
+
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*_test.cpp)
 if(cli_tests)
   add_executable(apps_tests ${cli_tests})

@@ -467,6 +467,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.sent = h.sent;
       row.host_prediction_W = h.predicted_W;
       row.ray_gap_m = h.ray_gap_m;
+      row.host_dropped = h.dropped;
       if (h.sent && packet_heading_error_rad)
         row.host_heading_error_deg = *packet_heading_error_rad * 180.0 / std::numbers::pi;
     }
@@ -570,7 +571,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
           "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
           "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
           "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6,"
-          "host_heading_error_deg,ray_gap_mm\n";
+          "host_heading_error_deg,ray_gap_mm,host_dropped\n";
     const auto vec = [&](bool valid, const Vec3& v) {
       for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
     };
@@ -613,7 +614,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
       for (const double q : row.q_commanded) os << ',' << shortest_text(q);
       os << ',' << (row.sent ? shortest_text(row.host_heading_error_deg) : "");
       os << ',' << (row.ray_gap_m >= 0.0 ? shortest_text(1e3 * row.ray_gap_m) : "");
-      os << '\n';
+      os << ',' << row.host_dropped << '\n';
       if (readout) prev = &row;
     }
     f.commit();

@@ -171,6 +171,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       log_.ray_gap_m = tri.ray_gap_m;
       if (c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m) {
         ++ray_gap_rejected_;
+        log_.dropped = "ray_gap";
       } else {
         m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
       }
@@ -184,17 +185,21 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   const auto tool_at = [&](std::int64_t cycle) -> const Vec3& {
     return tool_ring_[static_cast<std::size_t>(cycle % n)];
   };
+  // The filter's prediction for the capture instant, before this measurement: the three gates
+  // below test the measurement against it (predict has no side effect; computed once).
+  const tracking::FilterOutput prior = filter_->predict(pair->capture_tick);
   // Ego-motion gate (kRender): the tool's velocity over those frames against the filter's.
   bool ego_gated = false;
   if (m && source_ && tool_known && c_.ego_gate_mps > 0.0 &&
       measurements_ >= c_.warmup_measurements) {
     const Vec3 v_tool =
         (tool_at(k + 1) - tool_at(k - 1)) / (2.0 * core::ticks_to_seconds(core::kTicksPerCycle));
-    const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
-    if (f.initialised && (v_tool - Vec3(f.v_W.x(), f.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
+    if (prior.initialised &&
+        (v_tool - Vec3(prior.v_W.x(), prior.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
       m.reset();
       ego_gated = true;
       ++ego_gated_;
+      log_.dropped = "ego";
     }
   }
   // Arm-proximity coast: while the tool moves within arm_coast_m (horizontally) of the
@@ -204,18 +209,15 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   // makes no motion energy: parked beside the track it leaves the measurements alone.
   constexpr double kStillM = 0.5e-3;  // tool travel over the two frames' 2 cycles
   if (m && tool_known && c_.arm_coast_m > 0.0 && measurements_ >= c_.warmup_measurements &&
-      (tool_at(k + 1) - tool_at(k - 1)).norm() > kStillM) {
-    const tracking::FilterOutput f = filter_->predict(pair->capture_tick);
-    if (f.initialised) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (std::int64_t j = k - 1; j <= k + 1; ++j)
-        nearest = std::min(nearest, (tool_at(j) - f.p_W).head<2>().norm());
-      if (nearest < c_.arm_coast_m) {
-        m.reset();
-        ego_gated = true;
-        ++arm_coasted_;
-        log_.arm_coasted = true;
-      }
+      (tool_at(k + 1) - tool_at(k - 1)).norm() > kStillM && prior.initialised) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::int64_t j = k - 1; j <= k + 1; ++j)
+      nearest = std::min(nearest, (tool_at(j) - prior.p_W).head<2>().norm());
+    if (nearest < c_.arm_coast_m) {
+      m.reset();
+      ego_gated = true;
+      ++arm_coasted_;
+      log_.dropped = "arm";
     }
   }
   // Validation gate: once the filter is warm, a measurement farther than gate_m from its
@@ -223,12 +225,11 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   // given to the filter; after kMaxGatedInARow of them the track is deemed lost: the filter
   // restarts from the measurements (re-acquisition; `best` keeps its learned path).
   if (m && c_.gate_m > 0.0 && measurements_ >= kGateAfterMeasurements) {
-    const tracking::FilterOutput expect = filter_->predict(pair->capture_tick);
-    if (expect.initialised && (*m - expect.p_W).head<2>().norm() > c_.gate_m) {
+    if (prior.initialised && (*m - prior.p_W).head<2>().norm() > c_.gate_m) {
       ++gated_;
-      log_.gated = true;
       if (++gated_in_a_row_ < kMaxGatedInARow) {
         m.reset();
+        log_.dropped = "gate";
       } else {
         filter_->reacquire();
         measurements_ = 0;

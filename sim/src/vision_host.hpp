@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string_view>
 #include <vector>
 
 #include "trackgrasp/control/serial_link.hpp"
@@ -36,8 +37,10 @@ struct HostCycleLog {
   std::optional<core::Vec3> measurement_W;  // triangulated, rail top below the centroid
   bool estimate_valid = false;              // the filter's state at the capture instant
   core::Vec3 estimate_p_W = core::Vec3::Zero(), estimate_v_W = core::Vec3::Zero();
-  bool gated = false;                           // the measurement fell outside the validation gate
-  bool arm_coasted = false;                     // the arm near the train: not used (arm_coast_m)
+  /// Why a triangulated pair was not given to the filter: "" (used, or no pair), "ray_gap"
+  /// (ray_gap_max_m), "ego" (ego_gate_mps), "arm" (arm_coast_m), "gate" (gate_m; the cycle
+  /// that re-acquires gives it to the restarted filter). Literals: logging allocates nothing.
+  std::string_view dropped;
   bool sent = false;                            // a packet went out (after the warm-up)
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
   double predicted_heading_rad = 0.0;           // and heading

@@ -253,7 +253,12 @@ TEST(ArmRunModelVision, ParkedTrackingWaitsStillAndTheHostCoastsOnlyWhileTheArmM
   const core::Vec3 park = r.rows.front().actual_tool_W;
   EXPECT_LT((park - *c.start_tool_W).norm(), 1e-3);
   int parked_rows = 0, parked_measured = 0, intercept_rows = 0, intercept_measured = 0;
+  std::uint64_t rows_dropped_for_the_arm = 0;
   for (const ArmRow& row : r.rows) {
+    rows_dropped_for_the_arm += row.host_dropped == "arm";
+    if (row.state == "INTERCEPT" && row.capture_t_s >= 0.0 && !row.measured) {
+      EXPECT_EQ(row.host_dropped, "arm") << "intercepting, " << row.t_s;
+    }
     if (row.state == "ACQUIRE") {
       ++parked_rows;
       parked_measured += row.measured;
@@ -270,8 +275,14 @@ TEST(ArmRunModelVision, ParkedTrackingWaitsStillAndTheHostCoastsOnlyWhileTheArmM
   EXPECT_GT(intercept_rows, 20);
   EXPECT_EQ(intercept_measured, 0);
   EXPECT_GT(r.summary.arm_coasted, 60u);  // the approach, the hover and the intercept
-  // The default (no coast) drops none.
-  EXPECT_EQ(run_arm(model_run(1)).summary.arm_coasted, 0u);
+  // Each drop is logged in its cycle's row (timeseries.csv's host_dropped).
+  EXPECT_EQ(rows_dropped_for_the_arm, r.summary.arm_coasted);
+  // The default (no coast) drops none: 10 s take the arm over the train.
+  ArmRunConfig plain = model_run(1);
+  plain.duration_s = 10.0;
+  const ArmRunResult p = run_arm(plain);
+  EXPECT_EQ(p.summary.arm_coasted, 0u);
+  for (const ArmRow& row : p.rows) EXPECT_NE(row.host_dropped, "arm") << row.t_s;
   // A start off the table's footprint would be clamped (the arm would move): an error.
   c.start_tool_W = core::Vec3(0.2, -0.45, 0.3);
   try {

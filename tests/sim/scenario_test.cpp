@@ -28,6 +28,14 @@ std::string error_of(const std::string& file, const std::vector<std::string>& se
   return "";
 }
 
+// The error that these overrides of the default scenario give names `part` (a field, a hint).
+::testing::AssertionResult default_error_names(const std::vector<std::string>& sets,
+                                               const std::string& part) {
+  const std::string e = error_of("default", sets);
+  if (e.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "the error \"" << e << "\" does not name " << part;
+}
+
 class SimScenarioFile : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::make_scratch_dir("sim_scenario"); }
@@ -77,15 +85,15 @@ TEST(SimScenario, ShortAndDottedOverridesApplyBeforeValidation) {
 }
 
 TEST(SimScenario, OverrideErrorsNameTheKey) {
-  EXPECT_NE(error_of("default", {"sim.filtr=best"}).find("sim.filtr"), std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.filtr=best"}).find("filter"), std::string::npos);
-  EXPECT_NE(error_of("default", {"simm.seed=1"}).find("did you mean 'sim'"), std::string::npos);
-  EXPECT_NE(error_of("default", {"speed"}).find("KEY=VALUE"), std::string::npos);
-  EXPECT_NE(error_of("default", {"speed=fast"}).find("v_mps"), std::string::npos);
-  EXPECT_NE(error_of("default", {"filter=kalmann"}).find("sim.filter"), std::string::npos);
-  EXPECT_NE(error_of("default", {"mode=dream"}).find("sim.mode"), std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.duration_s=-1"}).find("sim.duration_s"), std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.seed.x=1"}).find("parents are mappings"), std::string::npos);
+  EXPECT_TRUE(default_error_names({"sim.filtr=best"}, "sim.filtr"));
+  EXPECT_TRUE(default_error_names({"sim.filtr=best"}, "filter"));
+  EXPECT_TRUE(default_error_names({"simm.seed=1"}, "did you mean 'sim'"));
+  EXPECT_TRUE(default_error_names({"speed"}, "KEY=VALUE"));
+  EXPECT_TRUE(default_error_names({"speed=fast"}, "v_mps"));
+  EXPECT_TRUE(default_error_names({"filter=kalmann"}, "sim.filter"));
+  EXPECT_TRUE(default_error_names({"mode=dream"}, "sim.mode"));
+  EXPECT_TRUE(default_error_names({"sim.duration_s=-1"}, "sim.duration_s"));
+  EXPECT_TRUE(default_error_names({"sim.seed.x=1"}, "parents are mappings"));
 }
 
 TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
@@ -109,17 +117,12 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   EXPECT_DOUBLE_EQ(s.run.control.grasp.hover_cross_m, 0.05);
   EXPECT_FALSE(s.run.render_vision.ego_render);
   EXPECT_EQ(s.run.render_vision.shadow_mask, ShadowMask::kEdges);
-  EXPECT_NE(error_of("default", {"sim.altitude=sky"}).find("sim.altitude"), std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.warmup_measurements=0"}).find("sim.warmup_measurements"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.ego_gate_mps=-1"}).find("sim.ego_gate_mps"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"control.grasp.hover_along_m=0.9"}).find("hover_along_m"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"vision.shadow_mask=maybe"}).find("vision.shadow_mask"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"vision.ego_dilate_px=99"}).find("vision.ego_dilate_px"),
-            std::string::npos);
+  EXPECT_TRUE(default_error_names({"sim.altitude=sky"}, "sim.altitude"));
+  EXPECT_TRUE(default_error_names({"sim.warmup_measurements=0"}, "sim.warmup_measurements"));
+  EXPECT_TRUE(default_error_names({"sim.ego_gate_mps=-1"}, "sim.ego_gate_mps"));
+  EXPECT_TRUE(default_error_names({"control.grasp.hover_along_m=0.9"}, "hover_along_m"));
+  EXPECT_TRUE(default_error_names({"vision.shadow_mask=maybe"}, "vision.shadow_mask"));
+  EXPECT_TRUE(default_error_names({"vision.ego_dilate_px=99"}, "vision.ego_dilate_px"));
 }
 
 TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
@@ -134,15 +137,11 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   ASSERT_TRUE(s.run.start_tool_W.has_value());
   EXPECT_DOUBLE_EQ(s.run.start_tool_W->y(), -0.45);
   EXPECT_TRUE(s.run.control.grasp.park_until_stable);
-  EXPECT_NE(error_of("default", {"sim.arm_coast_m=-0.1"}).find("sim.arm_coast_m"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.start_tool_W=[0.2, 0.1]"}).find("sim.start_tool_W"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"sim.start_tool_W=here"}).find("sim.start_tool_W"),
-            std::string::npos);
-  EXPECT_NE(error_of("default", {"control.grasp.park_until_stable=3"})
-                .find("control.grasp.park_until_stable"),
-            std::string::npos);
+  EXPECT_TRUE(default_error_names({"sim.arm_coast_m=-0.1"}, "sim.arm_coast_m"));
+  EXPECT_TRUE(default_error_names({"sim.start_tool_W=[0.2, 0.1]"}, "sim.start_tool_W"));
+  EXPECT_TRUE(default_error_names({"sim.start_tool_W=here"}, "sim.start_tool_W"));
+  EXPECT_TRUE(default_error_names({"control.grasp.park_until_stable=3"},
+                                  "control.grasp.park_until_stable"));
   // The shipped render scenario: the render mode with parked tracking.
   const SimScenario r = load_sim_scenario(repo_scenario("render.yaml").string());
   EXPECT_EQ(r.run.vision, HostVision::kRender);

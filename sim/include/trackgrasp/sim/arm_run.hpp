@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trackgrasp/control/control_config.hpp"
@@ -162,6 +163,8 @@ struct ArmRow {
   /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
   double host_heading_error_deg = 0.0;
   double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
+  /// Why the host did not use this cycle's pair: "", "ray_gap", "ego", "arm" or "gate".
+  std::string_view host_dropped;
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
   double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
