@@ -234,15 +234,17 @@ void upload(const detail::GlApi& gl, GLuint vbo, const std::vector<Vertex>& v, G
                 v.empty() ? nullptr : v.data(), usage);
 }
 
-// Contexts are created and destroyed one at a time in the process (Renderer's constructor and
-// destructor hold this). `trackgrasp sweep --threads 2` in the render mode creates one per run
-// on TBB workers, two at the same moment at its start; ThreadSanitizer over such a sweep
-// reported races inside LLVM's lazily built statics (llvm::ManagedStatic, reached from Mesa's
-// context creation) and one such sweep crashed once (docs/reliability.md, "An open crash").
-// Mesa's and LLVM's code is not instrumented, so the reports may be false; serialising the set-up
-// costs nothing measurable (once per run) and takes the suspect out. Drawing is not serialised:
-// each context is used by one thread at a time.
-std::mutex& gl_setup_mutex() {
+// All GL work in the process, one renderer at a time: every Renderer function that makes its
+// context current holds this. `trackgrasp sweep --threads 2` in the render mode runs one
+// renderer per run on each TBB worker. Serialising only the set-up (contexts created and
+// destroyed one at a time: ThreadSanitizer had reported races inside LLVM's lazily built
+// statics reached from Mesa's context creation) was not enough: such sweeps still crashed about
+// once in 50–250 runs, inside libOSMesa, with both workers drawing (session 7's core dump:
+// Renderer::draw_and_read on both threads, the fault in OSMesa's code; docs/reliability.md).
+// Each context was only ever used by its own thread, so the fault is in the state Mesa's OSMesa
+// contexts share. The lock costs the render mode's two-worker sweeps part of their speed-up
+// (docs/reliability.md has the figures); one run on one thread loses nothing.
+std::mutex& gl_mutex() {
   static std::mutex m;
   return m;
 }
@@ -252,7 +254,7 @@ std::mutex& gl_setup_mutex() {
 Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
                    const RenderParams& params)
     : world_(world), rig_(rig), params_(params) {
-  const std::lock_guard<std::mutex> lock(gl_setup_mutex());
+  const std::lock_guard<std::mutex> lock(gl_mutex());
   for (int i = 0; i < 2; ++i) check_camera(rig.cameras[static_cast<std::size_t>(i)], i);
   if (params.msaa_samples < 0 || params.msaa_samples > 16)
     throw core::Error("render", "msaa_samples", "expected 0..16");
@@ -449,7 +451,7 @@ Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
 }
 
 Renderer::~Renderer() {
-  const std::lock_guard<std::mutex> lock(gl_setup_mutex());
+  const std::lock_guard<std::mutex> lock(gl_mutex());
   release_gl();
   impl_.reset();  // the context itself, under the lock too
 }
@@ -483,6 +485,7 @@ bool Renderer::shadow_point(const core::Vec3& p_W, core::Vec3& on_table_W) const
 }
 
 void Renderer::set_markers(std::span<const Marker> markers) {
+  const std::lock_guard<std::mutex> lock(gl_mutex());
   Impl& r = *impl_;
   MeshBuilder m;
   detail::build_markers(m, markers);
@@ -492,6 +495,7 @@ void Renderer::set_markers(std::span<const Marker> markers) {
 }
 
 void Renderer::set_chessboard(const std::optional<Chessboard>& board) {
+  const std::lock_guard<std::mutex> lock(gl_mutex());
   Impl& r = *impl_;
   if (!board) {
     r.board_spec.reset();
@@ -564,6 +568,7 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
           "render", "camera" + std::to_string(i) + " image",
           "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
   }
+  std::unique_lock<std::mutex> lock(gl_mutex());  // released before the sensor model
   r.ctx->make_current();
   const detail::GlApi& gl = r.gl;
   const SceneLayers& L = layers_;
@@ -797,6 +802,7 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
   if (const GLenum e = gl.GetError(); e != GL_NO_ERROR)
     throw core::Error("--gl", std::string(gl_backend_name(params_.gl)),
                       "GL error " + std::to_string(e) + " while rendering");
+  lock.unlock();
   for (std::size_t i = 0; i < 2; ++i)
     if (want[i]) r.sensor.apply(static_cast<int>(i), frame, outs[i]);
 }

@@ -468,6 +468,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       row.host_prediction_W = h.predicted_W;
       row.ray_gap_m = h.ray_gap_m;
       row.host_dropped = h.dropped;
+      row.bias_valid = h.bias_valid;
+      row.bias_W = h.bias_W;
       if (h.sent && packet_heading_error_rad)
         row.host_heading_error_deg = *packet_heading_error_rad * 180.0 / std::numbers::pi;
     }
@@ -521,6 +523,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     sum.measurements_gated = vision->gated();
     sum.ray_gap_rejected = vision->ray_gap_rejected();
     sum.arm_coasted = vision->arm_coasted();
+    sum.bias_corrected = vision->bias_corrected();
     sum.packets_below_table = vision->packets_below_table();
     sum.distractor_cycles = vision->distractor_cycles();
     if (vision->render_source()) sum.dumped_cycles = vision->render_source()->dumped_cycles();
@@ -571,7 +574,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
           "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
           "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
           "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6,"
-          "host_heading_error_deg,ray_gap_mm,host_dropped\n";
+          "host_heading_error_deg,ray_gap_mm,host_dropped,bias_x_mm,bias_y_mm,bias_z_mm\n";
     const auto vec = [&](bool valid, const Vec3& v) {
       for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
     };
@@ -614,7 +617,9 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
       for (const double q : row.q_commanded) os << ',' << shortest_text(q);
       os << ',' << (row.sent ? shortest_text(row.host_heading_error_deg) : "");
       os << ',' << (row.ray_gap_m >= 0.0 ? shortest_text(1e3 * row.ray_gap_m) : "");
-      os << ',' << row.host_dropped << '\n';
+      os << ',' << row.host_dropped;
+      vec(row.bias_valid, 1e3 * row.bias_W);
+      os << '\n';
       if (readout) prev = &row;
     }
     f.commit();
@@ -659,6 +664,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["host"] = {{"measurements_gated", s.measurements_gated},
                  {"ray_gap_rejected", s.ray_gap_rejected},
                  {"arm_coasted", s.arm_coasted},
+                 {"bias_corrected", s.bias_corrected},
                  {"packets_below_table", s.packets_below_table},
                  {"reacquisitions", s.reacquisitions}};
     j["packets"] = {{"sent", s.packets_sent},           {"dropped", s.packets_dropped},

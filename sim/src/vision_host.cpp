@@ -39,7 +39,78 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
     source_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, c.render_vision);
     if (!c.dump_dir.empty())
       source_->set_stage_dump(c.dump_dir, c.dump_first_cycle, c.dump_last_cycle);
+    if (c.bias_synthesis) {
+      // The host's model of the scene: the same PIPE program and window, but its own sensor
+      // noise (it cannot know the real frames' noise) and no ego render (the arm that matters
+      // is still: a moving arm near the train drops the measurement, sim.arm_coast_m).
+      RenderVisionParams v = c.render_vision;
+      v.sensor.seed ^= 0x5eed5eed5eedULL;
+      v.ego_render = false;
+      synth_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, v);
+      synth_ring_.resize(window_ring_.size());
+    }
   }
+}
+
+void VisionHost::synthesize_bias(Ticks t, const world::WorldState& now,
+                                 const std::optional<TrainPrediction>& window) {
+  const std::int64_t n = std::ssize(synth_ring_);
+  const std::int64_t cycle_no = t / core::kTicksPerCycle;
+  std::optional<Vec3>& put = synth_ring_[static_cast<std::size_t>(cycle_no % n)];
+  world::WorldState w = now;
+  const double half_height = 0.5 * c_.world.train.height_m;
+  const tracking::FilterOutput f = filter_->predict(t);
+  if (window && f.initialised) {
+    // The train where the host predicts it for this frame, on the rail top (world.cpp's frame:
+    // x along the track, z up). Not the prediction itself: that moves by each measurement's
+    // correction, a few mm a cycle against the train's 2–5 mm, and a train that jitters makes
+    // other motion energy than one running smoothly (its bias along the track was off by up
+    // to +19 mm on the straights). The synthetic train runs at the predicted velocity and is
+    // pulled onto the prediction with a time constant of kFollowCycles. It faces the way the
+    // filter says it moves: a heading smoothed by the follower lagged 13–35° in the bends,
+    // and a turned train has another outline and shadow (its cross-track bias followed it).
+    constexpr double kFollowCycles = 20.0;
+    constexpr double kSnapM = 0.05;  // farther off (a re-acquisition): put it there
+    Vec3 target = window->p_W - Vec3(0, 0, half_height);
+    if (c_.altitude_from_track) target.z() = c_.world.track.centre_W.z();
+    if (!synth_on_track_ || (synth_p_W_ - target).norm() > kSnapM) {
+      synth_p_W_ = target;
+    } else {
+      synth_p_W_ += Vec3(f.v_W.x(), f.v_W.y(), 0.0) * core::ticks_to_seconds(core::kTicksPerCycle);
+      synth_p_W_ += (target - synth_p_W_) / kFollowCycles;
+    }
+    const double heading = std::atan2(f.v_W.y(), f.v_W.x());
+    synth_on_track_ = true;
+    const double ch = std::cos(heading), sh = std::sin(heading);
+    core::Mat3 R;
+    R << ch, -sh, 0.0, sh, ch, 0.0, 0.0, 0.0, 1.0;
+    w.train.X_WTrain = core::make_pose(R, synth_p_W_);
+    put = synth_p_W_;
+  } else {
+    // No prediction yet: no train in the synthetic scene (far below the table, out of view).
+    w.train.X_WTrain = core::make_pose(core::Mat3::Identity(), Vec3(0, 0, -100.0));
+    put.reset();
+    synth_on_track_ = false;
+  }
+  const std::optional<StereoCentroids> sc = synth_->cycle(t, w, window);
+  if (!sc || !sc->uv[0] || !sc->uv[1]) return;
+  // The synthetic train must have been in all three frames of that measurement.
+  const std::int64_t k = sc->measurement_tick / core::kTicksPerCycle;
+  if (cycle_no - (k - 1) >= n) return;
+  for (std::int64_t j = k - 1; j <= k + 1; ++j)
+    if (!synth_ring_[static_cast<std::size_t>(j % n)]) return;
+  const tracking::Triangulation tri =
+      tracking::triangulate(rig_, *sc->uv[0], *sc->uv[1], tracking::TriangulationMethod::kMidpoint);
+  if (!tri.ok() || (c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m)) return;
+  const Vec3 b = tri.p_W - Vec3(0, 0, half_height) - *synth_ring_[static_cast<std::size_t>(k % n)];
+  // A synthetic point far off its train saw something else (the predicted train jumped, the
+  // window cut it): not a bias.
+  constexpr double kMaxBiasM = 0.08;
+  if (b.norm() > kMaxBiasM) return;
+  const double a = 1.0 / c_.bias_smoothing_cycles;
+  bias_W_ = bias_valid_ ? Vec3(bias_W_ + a * (b - bias_W_)) : b;
+  bias_valid_ = true;
+  bias_tick_ = sc->measurement_tick;
 }
 
 std::optional<TrainPrediction> VisionHost::search_window(Ticks t) const {
@@ -155,6 +226,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   window = search_window(t);
   std::optional<CentroidPair> pair =
       source_ ? rendered_centroids(t, now, window) : model_centroids(t, now);
+  if (synth_) synthesize_bias(t, now, window);
   if (!pair) return std::nullopt;
   inject_faults(*pair);
   for (int i = 0; i < 2; ++i)
@@ -174,6 +246,16 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
         log_.dropped = "ray_gap";
       } else {
         m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+        // The synthesis' bias, if its latest sample is of these frames or at most a few
+        // cycles older (a synthetic readout can be missing where the real one is not).
+        constexpr std::int64_t kBiasMaxAgeCycles = 10;
+        if (bias_valid_ &&
+            pair->capture_tick - bias_tick_ <= kBiasMaxAgeCycles * core::kTicksPerCycle) {
+          *m -= bias_W_;
+          log_.bias_valid = true;
+          log_.bias_W = bias_W_;
+          ++bias_corrected_;
+        }
       }
     }
   }

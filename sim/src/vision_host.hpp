@@ -45,6 +45,8 @@ struct HostCycleLog {
   core::Vec3 predicted_W = core::Vec3::Zero();  // its position: capture + host horizon
   double predicted_heading_rad = 0.0;           // and heading
   double ray_gap_m = -1.0;                      // the triangulation's ray gap (−1: none)
+  bool bias_valid = false;  // bias synthesis: bias_W was subtracted from the measurement
+  core::Vec3 bias_W = core::Vec3::Zero();
 };
 
 class VisionHost {
@@ -61,6 +63,7 @@ class VisionHost {
   std::uint64_t ego_gated() const { return ego_gated_; }
   /// Measurements not used because the tool was near the train (arm_coast_m).
   std::uint64_t arm_coasted() const { return arm_coasted_; }
+  std::uint64_t bias_corrected() const { return bias_corrected_; }
   /// Centroid pairs refused by the epipolar gate (ray_gap_max_m).
   std::uint64_t ray_gap_rejected() const { return ray_gap_rejected_; }
   /// Packets whose height was raised to the table top (an estimate under the table).
@@ -79,6 +82,10 @@ class VisionHost {
   /// once it is trusted and the train not lost; none (the whole image) otherwise.
   std::optional<TrainPrediction> search_window(core::Ticks t) const;
   bool occluded(core::Ticks capture, int camera) const;
+  /// Bias synthesis: renders this cycle's synthetic frame (the train where `window` predicts
+  /// it, or out of sight) and folds the synthetic readout that comes out into bias_W_.
+  void synthesize_bias(core::Ticks t, const world::WorldState& now,
+                       const std::optional<TrainPrediction>& window);
   /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time) where
   /// it lies inside the search window of its frame (or there is none).
   void inject_faults(CentroidPair& pair);
@@ -93,6 +100,17 @@ class VisionHost {
   std::vector<core::Vec3> tool_ring_;             // the tool per cycle (the ego gates)
   std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
+  // Bias synthesis (ArmRunConfig::bias_synthesis): the source of the synthetic scene, the
+  // rail-top point its train was put at per cycle (nullopt: no train), the smoothed bias and
+  // the measurement tick of its latest sample.
+  std::unique_ptr<RenderCentroidSource> synth_;
+  std::vector<std::optional<core::Vec3>> synth_ring_;
+  core::Vec3 synth_p_W_ = core::Vec3::Zero();  // the synthetic train's rail-top point
+  bool synth_on_track_ = false;
+  core::Vec3 bias_W_ = core::Vec3::Zero();
+  bool bias_valid_ = false;
+  core::Ticks bias_tick_ = -1;
+  std::uint64_t bias_corrected_ = 0;
   std::uint64_t ego_gated_ = 0, arm_coasted_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0,
                 below_table_ = 0;
   std::uint64_t count_ = 0;

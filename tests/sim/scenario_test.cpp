@@ -15,9 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path repo_scenario(const std::string& name) {
-  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" / name;
-}
+using testing::repo_scenario;
 
 std::string error_of(const std::string& file, const std::vector<std::string>& sets) {
   try {
@@ -142,6 +140,14 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   EXPECT_TRUE(default_error_names({"sim.start_tool_W=here"}, "sim.start_tool_W"));
   EXPECT_TRUE(default_error_names({"control.grasp.park_until_stable=3"},
                                   "control.grasp.park_until_stable"));
+  // The bias synthesis (off by default, on in the render scenario).
+  EXPECT_FALSE(d.run.bias_synthesis);
+  const SimScenario b =
+      load_sim_scenario("default", {"sim.bias_synthesis=true", "sim.bias_smoothing_cycles=12"});
+  EXPECT_TRUE(b.run.bias_synthesis);
+  EXPECT_EQ(b.run.bias_smoothing_cycles, 12);
+  EXPECT_TRUE(default_error_names({"sim.bias_synthesis=2"}, "sim.bias_synthesis"));
+  EXPECT_TRUE(default_error_names({"sim.bias_smoothing_cycles=0"}, "sim.bias_smoothing_cycles"));
   // The shipped render scenario: the render mode with parked tracking.
   const SimScenario r = load_sim_scenario(repo_scenario("render.yaml").string());
   EXPECT_EQ(r.run.vision, HostVision::kRender);

@@ -73,6 +73,13 @@ inline std::vector<std::filesystem::path> fuzz_regression_inputs(const std::stri
 }
 #endif
 
+/// A shipped scenario, scenarios/<name> in the source tree (this header's folder is tests/support;
+/// CMake passes absolute source paths).
+inline std::filesystem::path repo_scenario(const std::string& name) {
+  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" /
+         name;
+}
+
 /// The bytes of `file` as a string (empty when it cannot be read).
 inline std::string read_file_bytes(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);

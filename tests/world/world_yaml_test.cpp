@@ -18,11 +18,7 @@ using core::kTicksPerSecond;
 // X_WS goes through roll-pitch-yaw and back: a few ulps of O(1) trigonometry.
 constexpr double kRotationTol = 1e-14;
 
-fs::path default_scenario() {
-  // tests/world/world_yaml_test.cpp → the source root (CMake passes absolute source paths).
-  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios" /
-         "default.yaml";
-}
+fs::path default_scenario() { return testing::repo_scenario("default.yaml"); }
 
 class WorldYaml : public ::testing::Test {
  protected:

@@ -127,6 +127,16 @@ struct ArmRunConfig {
   /// start heading; none: hovering over the train's start (grasp + safety height above it).
   /// A park away from the track, out of the train's image, for park_until_stable.
   std::optional<core::Vec3> start_tool_W;
+  /// kRender bias synthesis: each cycle the host renders its own model of the scene (table,
+  /// track, light, the arm at its known q) with the train where its filter predicts it, runs
+  /// that through a second PIPE (same program, window and latency, its own sensor noise, no
+  /// ego render), and subtracts the point this synthetic train triangulates to, minus where it
+  /// was put, from the real measurement of the same cycle: the rendered point's systematic error
+  /// (the train's own shadow, the centroid below its centre) is the same for a train a few cm
+  /// away. Averaged over bias_smoothing_cycles (an exponential time constant, cycles) against
+  /// the synthetic point's own noise. Costs a third render per cycle. docs/render_vision.md.
+  bool bias_synthesis = false;
+  int bias_smoothing_cycles = 8;
   render::RenderParams render;  // the renderer (the render mode, --video, --view)
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
@@ -165,6 +175,8 @@ struct ArmRow {
   double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
   /// Why the host did not use this cycle's pair: "", "ray_gap", "ego", "arm" or "gate".
   std::string_view host_dropped;
+  bool bias_valid = false;  // the synthesis' bias subtracted from this cycle's measurement
+  core::Vec3 bias_W = core::Vec3::Zero();
   double cross_mm = 0.0, along_mm = 0.0, vertical_mm = 0.0;  // actual tool − true grasp point
   double jaw_error_deg = 0.0;      // tool x against the train's tangent, modulo 180°
   double cmd_jaw_error_deg = 0.0;  // the commanded tool's x against it (the heading's error)
@@ -203,6 +215,7 @@ struct ArmSummary {
   std::uint64_t packets_below_table = 0;  // … whose height it raised to the table top
   std::uint64_t ray_gap_rejected = 0;     // … and its epipolar gate
   std::uint64_t arm_coasted = 0;          // … measurements not used: the arm near the train
+  std::uint64_t bias_corrected = 0;       // … measurements corrected by the bias synthesis
   std::uint64_t distractor_cycles = 0;    // readouts the distractor reached (inside the window)
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
   std::uint64_t ik_branch_refusals = 0;  // of ik_failures: a solution only on another branch
