@@ -79,12 +79,8 @@ void VisionHost::synthesize_bias(Ticks t, const world::WorldState& now,
       synth_p_W_ += Vec3(f.v_W.x(), f.v_W.y(), 0.0) * core::ticks_to_seconds(core::kTicksPerCycle);
       synth_p_W_ += (target - synth_p_W_) / kFollowCycles;
     }
-    const double heading = std::atan2(f.v_W.y(), f.v_W.x());
     synth_on_track_ = true;
-    const double ch = std::cos(heading), sh = std::sin(heading);
-    core::Mat3 R;
-    R << ch, -sh, 0.0, sh, ch, 0.0, 0.0, 0.0, 1.0;
-    w.train.X_WTrain = core::make_pose(R, synth_p_W_);
+    w.train.X_WTrain = world::train_pose(synth_p_W_, std::atan2(f.v_W.y(), f.v_W.x()));
     put = synth_p_W_;
   } else {
     // No prediction yet: no train in the synthetic scene (far below the table, out of view).
@@ -99,10 +95,9 @@ void VisionHost::synthesize_bias(Ticks t, const world::WorldState& now,
   if (cycle_no - (k - 1) >= n) return;
   for (std::int64_t j = k - 1; j <= k + 1; ++j)
     if (!synth_ring_[static_cast<std::size_t>(j % n)]) return;
-  const tracking::Triangulation tri =
-      tracking::triangulate(rig_, *sc->uv[0], *sc->uv[1], tracking::TriangulationMethod::kMidpoint);
-  if (!tri.ok() || (c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m)) return;
-  const Vec3 b = tri.p_W - Vec3(0, 0, half_height) - *synth_ring_[static_cast<std::size_t>(k % n)];
+  const RailTopPoint r = rail_top_point(*sc->uv[0], *sc->uv[1]);
+  if (!r.p_W) return;
+  const Vec3 b = *r.p_W - *synth_ring_[static_cast<std::size_t>(k % n)];
   // A synthetic point far off its train saw something else (the predicted train jumped, the
   // window cut it): not a bias.
   constexpr double kMaxBiasM = 0.08;
@@ -111,6 +106,19 @@ void VisionHost::synthesize_bias(Ticks t, const world::WorldState& now,
   bias_W_ = bias_valid_ ? Vec3(bias_W_ + a * (b - bias_W_)) : b;
   bias_valid_ = true;
   bias_tick_ = sc->measurement_tick;
+}
+
+VisionHost::RailTopPoint VisionHost::rail_top_point(const core::Vec2& uv0,
+                                                    const core::Vec2& uv1) const {
+  RailTopPoint r;
+  const tracking::Triangulation tri =
+      tracking::triangulate(rig_, uv0, uv1, tracking::TriangulationMethod::kMidpoint);
+  if (!tri.ok()) return r;
+  r.ray_gap_m = tri.ray_gap_m;
+  r.gap_rejected = c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m;
+  // The centroid sits at the train's centre; the schema wants the rail top under it.
+  if (!r.gap_rejected) r.p_W = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+  return r;
 }
 
 std::optional<TrainPrediction> VisionHost::search_window(Ticks t) const {
@@ -236,27 +244,22 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   log_.uv = pair->uv;
   std::optional<Vec3> m;
   if (pair->uv[0] && pair->uv[1]) {
-    const tracking::Triangulation tri = tracking::triangulate(
-        rig_, *pair->uv[0], *pair->uv[1], tracking::TriangulationMethod::kMidpoint);
-    // The centroid sits at the train's centre; the schema wants the rail top under it.
-    if (tri.ok()) {
-      log_.ray_gap_m = tri.ray_gap_m;
-      if (c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m) {
-        ++ray_gap_rejected_;
-        log_.dropped = "ray_gap";
-      } else {
-        m = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
-        // The synthesis' bias, if its latest sample is of these frames or at most a few
-        // cycles older (a synthetic readout can be missing where the real one is not).
-        constexpr std::int64_t kBiasMaxAgeCycles = 10;
-        if (bias_valid_ &&
-            pair->capture_tick - bias_tick_ <= kBiasMaxAgeCycles * core::kTicksPerCycle) {
-          *m -= bias_W_;
-          log_.bias_valid = true;
-          log_.bias_W = bias_W_;
-          ++bias_corrected_;
-        }
-      }
+    const RailTopPoint r = rail_top_point(*pair->uv[0], *pair->uv[1]);
+    log_.ray_gap_m = r.ray_gap_m;
+    if (r.gap_rejected) {
+      ++ray_gap_rejected_;
+      log_.dropped = "ray_gap";
+    }
+    m = r.p_W;
+    // The synthesis' bias, if its latest sample is of these frames or at most a few cycles
+    // older (a synthetic readout can be missing where the real one is not).
+    constexpr std::int64_t kBiasMaxAgeCycles = 10;
+    if (m && bias_valid_ &&
+        pair->capture_tick - bias_tick_ <= kBiasMaxAgeCycles * core::kTicksPerCycle) {
+      *m -= bias_W_;
+      log_.bias_valid = true;
+      log_.bias_W = bias_W_;
+      ++bias_corrected_;
     }
   }
   // The tool over the measurement's frames (I0 at capture_tick − 1 cycle .. I2 at + 1 cycle

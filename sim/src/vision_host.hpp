@@ -82,6 +82,14 @@ class VisionHost {
   /// once it is trusted and the train not lost; none (the whole image) otherwise.
   std::optional<TrainPrediction> search_window(core::Ticks t) const;
   bool occluded(core::Ticks capture, int camera) const;
+  /// A centroid pair's midpoint triangulation as a rail-top point, through the epipolar gate
+  /// (ray_gap_max_m); the real readout and the bias synthesis' use the same.
+  struct RailTopPoint {
+    std::optional<core::Vec3> p_W;  // none: no triangulation, or refused by the gate
+    double ray_gap_m = -1.0;        // −1: no triangulation
+    bool gap_rejected = false;
+  };
+  RailTopPoint rail_top_point(const core::Vec2& uv0, const core::Vec2& uv1) const;
   /// Bias synthesis: renders this cycle's synthetic frame (the train where `window` predicts
   /// it, or out of sight) and folds the synthetic readout that comes out into bias_W_.
   void synthesize_bias(core::Ticks t, const world::WorldState& now,

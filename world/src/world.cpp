@@ -37,14 +37,18 @@ WorldState world_state_at(const WorldParams& params, const OvalTrack& track, cor
   train.s_m = track.wrap(params.train.s0_m + train.travelled_m);
   train.track_point = track.at(train.s_m);
   // The body faces +s whatever the sign of the speed (world.hpp, frame Train).
-  const double c = std::cos(train.track_point.heading_rad);
-  const double s = std::sin(train.track_point.heading_rad);
+  train.X_WTrain = train_pose(train.track_point.p_W, train.track_point.heading_rad);
+  return w;
+}
+
+Pose train_pose(const Vec3& p_W, double heading_rad) {
+  const double c = std::cos(heading_rad);
+  const double s = std::sin(heading_rad);
   core::Mat3 R_WTrain;
   R_WTrain << c, -s, 0.0,  //
       s, c, 0.0,           //
       0.0, 0.0, 1.0;
-  train.X_WTrain = core::make_pose(R_WTrain, train.track_point.p_W);
-  return w;
+  return core::make_pose(R_WTrain, p_W);
 }
 
 WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmState& arm) {

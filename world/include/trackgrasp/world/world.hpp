@@ -173,6 +173,9 @@ struct TrainState {
   Pose X_WTrain = Pose::Identity();
 };
 
+/// The Train frame at rail-top point p_W facing heading_rad (about W z; world.hpp, frame Train).
+Pose train_pose(const Vec3& p_W, double heading_rad);
+
 struct WorldState {
   core::Ticks t = 0;
   TrainState train;
