@@ -134,6 +134,11 @@ control:
     min_track_m: 2.5                 # INTERCEPT only after the train ran this far (m): 1.6 laps
     q6_room_gate: true               # INTERCEPT only with q6 room for the turn (ours);
     q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time
+    straight_curvature_1pm: 0        # > 0: plan the contact onto a straight (|curvature| <=
+                                     #   this a lap earlier); 0: wherever (the paper's)
+    close_jaw_tolerance_rad: 0       # > 0: close only once the measured jaws are within this
+    close_wait_s: 0.3                #   of the command (and the tool within settle_tolerance_m);
+                                     #   abort after waiting this long past the contact time
 
 # The closed loop (`trackgrasp sim`; sim/include/trackgrasp/sim/scenario.hpp).
 sim:

@@ -8,6 +8,10 @@
 # table (a still arm makes no motion energy), the host learns the path from clean frames, and
 # once the predictions are stable the arm approaches, hovers and intercepts while the host
 # coasts on what it learned (it drops measurements while the moving tool is within 0.3 m).
+# At the contact time the jaws close only once the measured wrist has caught up with the
+# commanded heading (docs/grasp_schema.md, "Where and when to close"). Planning the contact
+# onto a straight (`--set control.grasp.straight_curvature_1pm=3`) helps at 20 cm/s and is off:
+# at 10 cm/s no straight is reachable within the 30 s run.
 sim:
   mode: render
   altitude: track              # the rail top's height: the rendered point sits 1-3 cm low
@@ -17,3 +21,5 @@ control:
   grasp:
     park_until_stable: true
     approach_s: 1.0            # 0.45 m from the park to the first hover
+    close_jaw_tolerance_rad: 0.07  # close only once the wrist has caught up with the heading
+                                   # (4°): at 30 cm/s q6 overshoots at the bend exits

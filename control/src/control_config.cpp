@@ -110,7 +110,10 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "approach_s",
                                   "park_until_stable",
                                   "q6_room_gate",
-                                  "q6_room_margin_rad"});
+                                  "q6_room_margin_rad",
+                                  "straight_curvature_1pm",
+                                  "close_jaw_tolerance_rad",
+                                  "close_wait_s"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   for (const char* k : {"hover_along_m", "hover_cross_m"})
     if (const auto it = f.find(k); it != f.end())
@@ -139,6 +142,9 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
         static_cast<int>(r.integer(it->second, s + ".stable_heading_window_steps", 0, 50));
   r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
   r.non_negative(f, s, "min_track_m", p.min_track_m);
+  r.non_negative(f, s, "straight_curvature_1pm", p.straight_curvature_1pm);
+  r.non_negative(f, s, "close_jaw_tolerance_rad", p.close_jaw_tolerance_rad);
+  r.non_negative(f, s, "close_wait_s", p.close_wait_s);
   r.non_negative(f, s, "approach_s", p.approach_s);
   if (const auto it = f.find("park_until_stable"); it != f.end())
     p.park_until_stable = r.boolean(it->second, s + ".park_until_stable");

@@ -21,6 +21,15 @@ using core::Vec3;
 
 constexpr const char* kSource = "grasp";
 
+// The measured jaws against a reference frame's: the angle about z from the reference's x axis
+// to the measured tool's x_T in the table plane, modulo the jaws' half-turn symmetry (π).
+double jaw_error_rad(const Pose& X_WT_measured, const Pose& X_W_reference) {
+  const Vec3 x_m = X_WT_measured.linear().col(0);
+  const Vec3 x_c = X_W_reference.linear().col(0);
+  return std::remainder(std::atan2(x_m.y(), x_m.x()) - std::atan2(x_c.y(), x_c.x()),
+                        std::numbers::pi);
+}
+
 // lo_open: the range is (lo, hi], else [lo, hi].
 void check_range(double v, const char* field, double lo, bool lo_open, double hi,
                  const char* unit) {
@@ -107,6 +116,10 @@ void GraspSchemaParams::validate() const {
   check_range(approach_s, "approach_s", 0.0, false, 10.0, "s");
   check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
   check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
+  check_range(straight_curvature_1pm, "straight_curvature_1pm", 0.0, false, 100.0, "1/m");
+  check_range(close_jaw_tolerance_rad, "close_jaw_tolerance_rad", 0.0, false,
+              0.5 * std::numbers::pi, "rad");
+  check_range(close_wait_s, "close_wait_s", 0.0, false, 5.0, "s");
 }
 
 ObjectPrediction extrapolate_prediction(const ObjectPrediction& p, Ticks t) {
@@ -184,6 +197,7 @@ GraspSchema::GraspSchema(const GraspSchemaParams& params, const Pose& X_WT_start
   retreat_ticks_ = core::seconds_to_ticks(params_.abort_retreat_s);
   close_ticks_ = core::seconds_to_ticks(params_.close_s);
   lift_ticks_ = core::seconds_to_ticks(params_.lift_s);
+  close_wait_ticks_ = core::seconds_to_ticks(params_.close_wait_s);
   approach_ticks_ = core::seconds_to_ticks(params_.approach_s);
   X_WT_hold_ = X_WT_start;
   log_.reserve(16);  // a full run has 7 transitions; more only after aborts
@@ -197,6 +211,15 @@ std::optional<Ticks> GraspSchema::contact_tick() const {
 void GraspSchema::transition(Ticks t, GraspState to, std::string reason) {
   log_.push_back(GraspTransition{t, state_, to, std::move(reason)});
   state_ = to;
+}
+
+bool GraspSchema::contact_on_straight(double ahead_s) const {
+  if (params_.straight_curvature_1pm <= 0.0 || lap_.lap_m() <= 0.0) return true;
+  constexpr double kMarginM = 0.02;  // the train's centre this far inside the straight
+  const double v = latest_.v_W.head<2>().norm();
+  return lap_.straight(tracked_m_ + v * ahead_s - kMarginM,
+                       tracked_m_ + v * (ahead_s + params_.close_s) + kMarginM,
+                       params_.straight_curvature_1pm);
 }
 
 void GraspSchema::intercept_frames(Ticks t, GraspSchemaOutput& out) const {
@@ -217,6 +240,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   if (has_prediction_) {  // the distance run since the last step, at the latest speed
     tracked_m_ += latest_.v_W.head<2>().norm() * core::ticks_to_seconds(t - tracked_t_);
   }
+  if (t > tracked_t_) period_ = t - tracked_t_;
   tracked_t_ = t;
   if (in.prediction && finite(*in.prediction)) {
     latest_ = *in.prediction;
@@ -234,10 +258,15 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   if (state_ == GraspState::kAcquire && has_prediction_ && params_.park_until_stable) {
     const bool coasting = in.prediction_age_s > params_.abort_coast_s;
     parked_count_ = residual < params_.stable_residual_m && !coasting ? parked_count_ + 1 : 0;
-    leave_acquire = parked_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m;
+    leave_acquire = parked_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m &&
+                    !(returning_ && t < motion_t1_) &&
+                    contact_on_straight(params_.approach_s +
+                                        params_.stable_steps * core::ticks_to_seconds(period_) +
+                                        params_.intercept_s);
   }
   if (state_ == GraspState::kAcquire && leave_acquire) {
     stable_count_ = 0;
+    returning_ = false;
     if (approach_ticks_ > 0) {
       // From the held start pose to the hover, in O. Of the hover and its half turn (the same
       // jaws) the one nearer the start's x_T, so the drive does not twist the wrist by π.
@@ -280,6 +309,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     }
     heading_ring_[static_cast<std::size_t>(heading_steps_ % kHeadingRing)] = now;
     ++heading_steps_;
+    if (params_.straight_curvature_1pm > 0.0) lap_.add(tracked_m_, now.heading_rad);
   }
   if (state_ == GraspState::kTrack) {
     const bool approaching = approach_ && t < approach_t1_;
@@ -289,12 +319,9 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
-      // The jaws settled too: x_T of the measured tool against the heading, modulo π.
-      const Vec3 x_m = in.X_WT_measured->linear().col(0);
-      const Vec3 x_c = X_WO_now.linear().col(0);
-      const double jaw_err = std::remainder(
-          std::atan2(x_m.y(), x_m.x()) - std::atan2(x_c.y(), x_c.x()), std::numbers::pi);
-      stable = stable && std::abs(jaw_err) <= params_.settle_jaw_tolerance_rad;
+      // The jaws settled too.
+      stable = stable && std::abs(jaw_error_rad(*in.X_WT_measured, X_WO_now)) <=
+                             params_.settle_jaw_tolerance_rad;
     }
     stable_count_ = stable ? stable_count_ + 1 : 0;
     if (params_.q6_room_gate && in.jaw_room) {
@@ -329,7 +356,32 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
         refusing_ = false;
       }
     }
-    if (stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m) {
+    const bool ready = stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m;
+    const bool planned = !ready || contact_on_straight(params_.intercept_s);
+    if (!planned && params_.park_until_stable) {
+      // The straight is missed. Wait over the train for the next one only if it comes sooner
+      // than a return to the park and a new approach would take; else go back.
+      constexpr double kMarginM = 0.02;
+      const double v = latest_.v_W.head<2>().norm();
+      const double cycle_s = 2.0 * params_.approach_s +
+                             params_.stable_steps * core::ticks_to_seconds(period_) +
+                             params_.intercept_s;
+      const double next_m = lap_.distance_to_straight(
+          tracked_m_ + v * params_.intercept_s - kMarginM, v * params_.close_s + 2.0 * kMarginM,
+          params_.straight_curvature_1pm);
+      if (next_m > v * cycle_s) {
+        drive_.emplace(X_WO_now * X_OH_, X_WT_hold_);
+        motion_t0_ = t;
+        motion_t1_ = t + std::max<Ticks>(approach_ticks_, 1);
+        returning_ = true;
+        parked_count_ = 0;
+        transition(t, GraspState::kAcquire,
+                   format("back to the park: the next straight for the contact is %.3g m "
+                          "ahead, a return and a new approach take %.3g m",
+                          next_m, v * cycle_s));
+      }
+    }
+    if (state_ == GraspState::kTrack && ready && planned) {
       // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
       frozen_ = extrapolate_prediction(latest_, t);
       motion_t0_ = t;
@@ -353,7 +405,24 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     }
   } else if (state_ == GraspState::kIntercept) {
     const bool coasting = in.prediction_age_s > params_.abort_coast_s;
-    if (residual > params_.abort_residual_m || coasting) {
+    // The close gate: at the contact time, are the measured jaws and tool where the grasp
+    // pose is? (Always ready when the gate is off or the tool is not measured.)
+    bool ready = true;
+    double jaw_off = 0.0, tool_off = 0.0;
+    if (t >= motion_t1_ && params_.close_jaw_tolerance_rad > 0.0 && in.X_WT_measured) {
+      GraspSchemaOutput would;
+      intercept_frames(t, would);
+      const Pose X_WT_cmd = would.X_WF * would.X_FT;
+      jaw_off = std::abs(jaw_error_rad(*in.X_WT_measured, X_WT_cmd));
+      // Across the heading only: along it the tool trails a moving command by the servos'
+      // lag (25 mm at 30 cm/s), which the fingers' length forgives; across it is the jaws'
+      // clearance.
+      tool_off = std::abs(
+          X_WO_now.linear().col(1).dot(in.X_WT_measured->translation() - X_WT_cmd.translation()));
+      ready = jaw_off <= params_.close_jaw_tolerance_rad && tool_off <= params_.settle_tolerance_m;
+    }
+    const bool waited_out = !ready && t >= motion_t1_ + close_wait_ticks_;
+    if (residual > params_.abort_residual_m || coasting || waited_out) {
       // Retreat from where the intercept would be now, in the latest prediction's frame.
       GraspSchemaOutput would;
       intercept_frames(t, would);
@@ -361,18 +430,28 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
       drive_.emplace(X_OA, X_OH_);
       motion_t0_ = t;
       motion_t1_ = t + retreat_ticks_;
-      transition(t, GraspState::kAbort,
-                 coasting ? format("prediction %.3g s past the newest setpoint > %g s: not "
-                                   "trusted",
-                                   in.prediction_age_s, params_.abort_coast_s)
-                          : format("residual %g m > abort threshold %g m", residual,
-                                   params_.abort_residual_m));
-    } else if (t >= motion_t1_) {
+      transition(
+          t, GraspState::kAbort,
+          coasting ? format("prediction %.3g s past the newest setpoint > %g s: not "
+                            "trusted",
+                            in.prediction_age_s, params_.abort_coast_s)
+          : waited_out
+              ? format("jaws %.3g rad and tool %.3g m across off the grasp pose %g s "
+                       "after the contact time (> %g rad or %g m): not closed",
+                       jaw_off, tool_off, params_.close_wait_s, params_.close_jaw_tolerance_rad,
+                       params_.settle_tolerance_m)
+              : format("residual %g m > abort threshold %g m", residual, params_.abort_residual_m));
+    } else if (t >= motion_t1_ && ready) {
+      const Ticks late = t - contact_tick_;
       motion_t0_ = t;
       motion_t1_ = t + close_ticks_;
       transition(t, GraspState::kGrasp,
-                 format("contact time reached (tick %lld); closing the jaws",
-                        static_cast<long long>(contact_tick_)));
+                 late > 0
+                     ? format("contact time reached (tick %lld), jaws and tool on the grasp "
+                              "pose %.3g s after it; closing the jaws",
+                              static_cast<long long>(contact_tick_), core::ticks_to_seconds(late))
+                     : format("contact time reached (tick %lld); closing the jaws",
+                              static_cast<long long>(contact_tick_)));
     }
   }
   if (state_ == GraspState::kGrasp && t >= motion_t1_) {
@@ -400,6 +479,12 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
                                  state_ == GraspState::kLift || state_ == GraspState::kDone);
   switch (state_) {
     case GraspState::kAcquire:
+      out.X_FT = X_WT_hold_;
+      if (returning_) {  // the drive back from the hover, in W
+        out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
+        out.X_FT = drive_->X_FT(out.r);
+      }
+      break;
     case GraspState::kDone:
       out.X_FT = X_WT_hold_;
       break;

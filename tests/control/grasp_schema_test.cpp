@@ -612,6 +612,9 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"lift_s", [](auto& p) { p.lift_s = kNaN; }},
       {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 0.0; }},
       {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 2.0; }},
+      {"straight_curvature_1pm", [](auto& p) { p.straight_curvature_1pm = -1.0; }},
+      {"close_jaw_tolerance_rad", [](auto& p) { p.close_jaw_tolerance_rad = 2.0; }},
+      {"close_wait_s", [](auto& p) { p.close_wait_s = kNaN; }},
       {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = -1; }},
       {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = 51; }},
       {"stable_heading_rad", [](auto& p) { p.stable_heading_rad = kNaN; }},
@@ -900,6 +903,200 @@ TEST(GraspSchema, ParkedTrackingAlsoWaitsForTheMinimumTrackDistance) {
   GraspSchema schema(params, start_pose());
   const auto outs = run(schema, Script{}, 200);
   EXPECT_EQ(first_step_in(outs, GraspState::kTrack), 123);
+}
+
+// Contact on a straight: the schema records the predictions' heading per cm run, and once it
+// has a lap it starts the INTERCEPT only when the contact, and the closing after it, fall on a
+// straight of the lap before. A stadium (two 0.3 m straights, half circles of 0.15 m) at
+// 0.2 m/s: unplanned, the contact lands in a bend; planned, on the next straight.
+struct StadiumObject {
+  static constexpr double kStraight = 0.3, kRadius = 0.15, kSpeed = 0.2;
+  static double lap() { return 2.0 * kStraight + 2.0 * std::numbers::pi * kRadius; }
+  /// Where arc length s lies: 0 / 2 the straights, 1 / 3 the bends, and how far into it.
+  static int part(double s, double& into) {
+    const double lengths[4] = {kStraight, std::numbers::pi * kRadius, kStraight,
+                               std::numbers::pi * kRadius};
+    into = std::fmod(s, lap());
+    for (int i = 0; i < 4; ++i) {
+      if (into < lengths[i]) return i;
+      into -= lengths[i];
+    }
+    return 3;
+  }
+  static ObjectPrediction at(Ticks t) {
+    const double s = kSpeed * core::ticks_to_seconds(t);
+    double into = 0.0;
+    const int i = part(s, into);
+    // Straight 0 runs along +x from (0, −R); bend 1 turns about (L, 0); and so on.
+    Vec3 p;
+    double heading = 0.0, kappa = 0.0;
+    switch (i) {
+      case 0:
+        p = Vec3(into, -kRadius, 0.0);
+        break;
+      case 1:
+        heading = into / kRadius;
+        kappa = 1.0 / kRadius;
+        p = Vec3(kStraight + kRadius * std::sin(heading), -kRadius * std::cos(heading), 0.0);
+        break;
+      case 2:
+        heading = std::numbers::pi;
+        p = Vec3(kStraight - into, kRadius, 0.0);
+        break;
+      default:
+        heading = std::numbers::pi + into / kRadius;
+        kappa = 1.0 / kRadius;
+        p = Vec3(-kRadius * std::sin(into / kRadius), kRadius * std::cos(into / kRadius), 0.0);
+        break;
+    }
+    ObjectPrediction o;
+    o.t = t;
+    o.p_W = Vec3(0.45, 0.0, 0.01) + p;
+    o.v_W = kSpeed * Vec3(std::cos(heading), std::sin(heading), 0.0);
+    o.heading_rad = std::remainder(heading, 2.0 * std::numbers::pi);
+    o.curvature_1pm = kappa;
+    return o;
+  }
+};
+
+TEST(GraspSchema, ThePlannedContactFallsOnAStraightOfTheRecordedLap) {
+  // The contact's arc length, and where on the stadium it lies.
+  auto contact_s = [](double straight_curvature_1pm) {
+    GraspSchemaParams params = test_params();
+    params.min_track_m = 1.9;  // 9.5 s: unplanned, the contact (+0.4 s) is 0.44 m into a lap
+    params.straight_curvature_1pm = straight_curvature_1pm;
+    GraspSchema schema(params, start_pose());
+    for (int k = 0; k < 1500; ++k) {
+      GraspSchemaInput in;
+      in.t = k * kPeriod;
+      in.prediction = StadiumObject::at(in.t);
+      in.residual_m = kQuiet;
+      if (schema.step(in).state == GraspState::kIntercept)
+        return StadiumObject::kSpeed * core::ticks_to_seconds(in.t + core::seconds_to_ticks(0.4));
+    }
+    return -1.0;
+  };
+  double into = 0.0;
+  const double unplanned = contact_s(0.0);
+  ASSERT_GT(unplanned, 1.9);
+  EXPECT_EQ(StadiumObject::part(unplanned, into), 1) << "unplanned: in the first bend";
+  const double planned = contact_s(3.0);
+  ASSERT_GT(planned, unplanned);
+  EXPECT_LT(planned, unplanned + StadiumObject::lap()) << "the next straight, not a lap later";
+  EXPECT_EQ(StadiumObject::part(planned, into), 2) << "planned: on the second straight";
+  EXPECT_GE(into, 0.02 - 0.01);  // the margin, to a bin
+  EXPECT_LE(into + StadiumObject::kSpeed * 0.15, StadiumObject::kStraight - 0.02 + 0.01);
+}
+
+// A parked arm that misses its straight drives back to the park rather than hover (the host
+// coasts while the arm is near) and plans again. The stadium at 0.2 m/s, parked: the first
+// planned approach is spoilt by an unsteady second in TRACK (the stable count restarts, the
+// straight passes); the arm returns to the park over approach_s, leaves it again for a later
+// straight, and its contact falls on that one.
+TEST(GraspSchema, AMissedStraightSendsTheParkedArmBackToItsPark) {
+  GraspSchemaParams params = test_params();
+  params.park_until_stable = true;
+  params.min_track_m = 1.9;
+  params.approach_s = 0.4;
+  params.straight_curvature_1pm = 3.0;
+  GraspSchema schema(params, start_pose());
+  int first_track = -1, back = -1, second_track = -1, intercept = -1;
+  double max_return_step_m = 0.0;
+  Pose previous = start_pose();
+  for (int k = 0; k < 2000 && intercept < 0; ++k) {
+    GraspSchemaInput in;
+    in.t = k * kPeriod;
+    in.prediction = StadiumObject::at(in.t);
+    // Unsteady for 1 s from 0.4 s after the approach (20 steps): the count restarts and the
+    // planned straight (30 cm, 1.5 s at 0.2 m/s) passes.
+    const bool unsteady =
+        first_track >= 0 && back < 0 && k >= first_track + 40 && k < first_track + 90;
+    in.residual_m = unsteady ? 0.05 : kQuiet;
+    const GraspSchemaOutput o = schema.step(in);
+    if (o.state == GraspState::kTrack && first_track < 0) first_track = k;
+    if (o.state == GraspState::kAcquire && first_track >= 0 && back < 0) back = k;
+    if (o.state == GraspState::kAcquire && back >= 0)
+      max_return_step_m =
+          std::max(max_return_step_m, (o.X_WT.translation() - previous.translation()).norm());
+    if (o.state == GraspState::kTrack && back >= 0 && second_track < 0) {
+      second_track = k;
+      EXPECT_LT((previous.translation() - start_pose().translation()).norm(), 1e-9)
+          << "parked again before the second approach";
+    }
+    if (o.state == GraspState::kIntercept) intercept = k;
+    previous = o.X_WT;
+  }
+  ASSERT_GE(first_track, 0);
+  ASSERT_GT(back, first_track) << "the missed straight sends the arm back";
+  ASSERT_GT(second_track, back);
+  ASSERT_GT(intercept, second_track);
+  // The return is a drive, not a jump: the park is ~0.4 m from the hover, and a quintic over
+  // 0.4 s moves at most 1.875 × 0.4 m / 0.4 s × 20 ms ≈ 3.8 cm per period.
+  EXPECT_LT(max_return_step_m, 0.05);
+  const auto& log = schema.log();
+  const auto it = std::find_if(log.begin(), log.end(), [](const GraspTransition& tr) {
+    return tr.from == GraspState::kTrack && tr.to == GraspState::kAcquire;
+  });
+  ASSERT_NE(it, log.end());
+  EXPECT_NE(it->reason.find("back to the park"), std::string::npos) << it->reason;
+  double into = 0.0;
+  const double contact = StadiumObject::kSpeed *
+                         core::ticks_to_seconds(intercept * kPeriod + core::seconds_to_ticks(0.4));
+  const int part = StadiumObject::part(contact, into);
+  EXPECT_TRUE(part == 0 || part == 2) << "contact " << contact << " m, part " << part;
+}
+
+// The close gate: at the contact time the jaws close only once the measured jaws are within
+// close_jaw_tolerance_rad of the command; until then INTERCEPT holds the grasp pose, and
+// close_wait_s after the contact time it aborts. The measured tool is the previous step's
+// command (one period behind: ≤ 4 mm at 0.2 m/s) turned about z_T by `offset(k)`.
+TEST(GraspSchema, TheCloseGateWaitsForTheJawsAndAbortsWhenTheyNeverAlign) {
+  struct Result {
+    int grasp = -1, abort = -1;
+    std::string abort_reason;
+  };
+  auto run_gate = [](double tolerance_rad, const std::function<double(int)>& offset) {
+    GraspSchemaParams params = test_params();
+    params.close_jaw_tolerance_rad = tolerance_rad;
+    params.close_wait_s = 0.3;  // 15 periods
+    const Script script;
+    GraspSchema schema(params, start_pose());
+    std::optional<Pose> measured;
+    Result r;
+    for (int k = 0; k < 80; ++k) {
+      GraspSchemaInput in = script.input(k);
+      in.X_WT_measured = measured;
+      const GraspSchemaOutput o = schema.step(in);
+      if (o.state == GraspState::kGrasp && r.grasp < 0) r.grasp = k;
+      if (o.state == GraspState::kAbort && r.abort < 0) {
+        r.abort = k;
+        r.abort_reason = schema.log().back().reason;
+      }
+      if (o.state == GraspState::kIntercept && k > kContactStep) {
+        // Waiting: the grasp pose on the moving object, fingers still open.
+        EXPECT_LT(pose_error(o.X_WT, X_WO_of(script.object.at(o.t)) * X_OG_of(params)), 1e-6)
+            << "step " << k;
+        EXPECT_EQ(o.gripper, GripperCommand::kOpen);
+      }
+      measured = o.X_WT;
+      measured->linear() =
+          measured->linear() * Eigen::AngleAxisd(offset(k), Vec3::UnitZ()).matrix();
+    }
+    return r;
+  };
+  const auto aligned = [](int) { return 0.0; };
+  const auto late = [](int k) { return k < kContactStep + 5 ? 0.1 : 0.0; };
+  const auto never = [](int) { return 0.1; };
+  EXPECT_EQ(run_gate(0.05, aligned).grasp, kContactStep);
+  EXPECT_EQ(run_gate(0.05, [](int) { return std::numbers::pi; }).grasp, kContactStep);
+  // Aligned from step contact + 5 on: measured one step later, the close on the step after.
+  EXPECT_EQ(run_gate(0.05, late).grasp, kContactStep + 6);
+  const Result r = run_gate(0.05, never);
+  EXPECT_EQ(r.grasp, -1);
+  EXPECT_EQ(r.abort, kContactStep + 15);
+  EXPECT_NE(r.abort_reason.find("not closed"), std::string::npos) << r.abort_reason;
+  EXPECT_EQ(run_gate(0.0, never).grasp, kContactStep);  // off: closes at the contact time
+  EXPECT_EQ(run_gate(0.2, never).grasp, kContactStep);  // 0.1 rad is within 0.2
 }
 
 TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {

@@ -21,11 +21,15 @@
 // output is that of the state it ends in, and a state entered in a step runs in that step):
 //
 //   ACQUIRE   holds X_WT_start, jaws open, until the first valid prediction      → TRACK
+//             (park_until_stable: until stable, min_track_m run and, with
+//             straight_curvature_1pm, the planned contact on a straight)
 //   TRACK     hovers X_OH = Tz(grasp_height + safety_height)·R_down above the predicted object,
 //             x_T along the predicted heading, z_T down; counts consecutive "stable" steps
 //             (residual < stable_residual_m, and the measured tool within settle_tolerance_m
 //             of the command when the caller supplies it); the step that makes the count
 //             reach stable_steps                                                  → INTERCEPT
+//             (straight_curvature_1pm: when the contact falls on a straight; a parked arm
+//             whose next straight is far drives back to the park                  → ACQUIRE)
 //   INTERCEPT at its first step t0: contact tick t_c = t0 + intercept_s and the prediction P0
 //             of t0 frozen (open loop). X_WT(t) = X_WO_P0(t) · X_OH · D(r(t)), the Drive from
 //             the hover to X_OG in the object frame as P0 extrapolates it along its circle to t,
@@ -59,6 +63,7 @@
 
 #include "trackgrasp/control/drive.hpp"
 #include "trackgrasp/control/jaw_alignment.hpp"  // R_O_tool_down
+#include "trackgrasp/control/lap_record.hpp"
 #include "trackgrasp/core/geometry.hpp"
 #include "trackgrasp/core/ticks.hpp"
 
@@ -157,6 +162,30 @@ struct GraspSchemaParams {
   double min_track_m = 2.5;
   bool q6_room_gate = true;
   double q6_room_margin_rad = 0.3;  // [0, π]
+  /// Contact on a straight (ours): > 0 plans the contact onto a straight of the path — where
+  /// the heading the jaws must match holds still through the closing, and a heading or
+  /// along-track error of the host cannot turn the jaws as a bend does. The schema records
+  /// the predictions' curvature per centimetre run (LapRecord: the lap is where the heading
+  /// has turned 2π) and forecasts the curvature at a distance by the one a lap before. The
+  /// parked arm leaves its park (park_until_stable) only when the earliest contact —
+  /// approach_s + stable_steps periods + intercept_s ahead at the latest speed — and the
+  /// closing after it fall on a straight (|curvature| ≤ this, 2 cm of margin each side), and
+  /// INTERCEPT starts only when its contact and closing do; the stable count still runs
+  /// meanwhile. When a parked arm's TRACK misses its straight (the stable count restarted, a
+  /// half turn of the jaws) and the next one is too far to wait for over the train — the
+  /// host coasts while the arm is near — the arm drives back to its park (TRACK → ACQUIRE,
+  /// over approach_s) and plans again. Before the first lap is recorded the plan cannot be
+  /// made and is not asked for. 0: off (contact wherever stable tracking puts it, the paper's). [0,
+  /// 100] 1/m. docs/grasp_schema.md, "Where and when to close".
+  double straight_curvature_1pm = 0.0;
+  /// Close gate (ours): with the measured tool pose given, GRASP starts at the contact time only
+  /// if the measured jaws are within this of the commanded ones (about z_T, modulo π) and the
+  /// tool within settle_tolerance_m of it across the heading; until then INTERCEPT holds the grasp
+  /// pose on the moving train (fingers spread), and after close_wait_s more it aborts. A wrist that
+  /// is still turning out of a bend then does not close 10° off. 0: off (close at the contact
+  /// time, the paper's). [0, π/2] rad; close_wait_s [0, 5] s.
+  double close_jaw_tolerance_rad = 0.0;
+  double close_wait_s = 0.3;
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.
@@ -258,6 +287,9 @@ class GraspSchema {
  private:
   void transition(core::Ticks t, GraspState to, std::string reason);
   void intercept_frames(core::Ticks t, GraspSchemaOutput& out) const;  // r, X_WF, X_FT
+  /// straight_curvature_1pm: whether a contact `ahead_s` from now, and the closing after it,
+  /// fall on a straight of the lap record (true when the plan is off or cannot be made yet).
+  bool contact_on_straight(double ahead_s) const;
   /// The prediction INTERCEPT and GRASP move with: frozen_ (open loop) or latest_.
   const ObjectPrediction& motion_prediction() const {
     return params_.closed_loop_intercept ? latest_ : frozen_;
@@ -265,7 +297,7 @@ class GraspSchema {
 
   GraspSchemaParams params_;
   core::Pose X_OG_, X_OH_;
-  core::Ticks intercept_ticks_, retreat_ticks_, close_ticks_, lift_ticks_;
+  core::Ticks intercept_ticks_, retreat_ticks_, close_ticks_, lift_ticks_, close_wait_ticks_;
 
   GraspState state_ = GraspState::kAcquire;
   std::vector<GraspTransition> log_;
@@ -279,6 +311,9 @@ class GraspSchema {
   int parked_count_ = 0;    // park_until_stable: consecutive stable ACQUIRE steps
   double tracked_m_ = 0.0;  // arc length the predictions ran since the first (min_track_m)
   core::Ticks tracked_t_ = 0;
+  core::Ticks period_ = 0;  // the last step-to-step interval (the trajectory period)
+  LapRecord lap_;           // straight_curvature_1pm: the predictions' heading per cm run
+  bool returning_ = false;  // ACQUIRE after TRACK: driving back to the park (drive_, in W)
   // The last stable_heading_window_steps predictions (one per step), for the heading test.
   static constexpr int kHeadingRing = 51;
   std::array<ObjectPrediction, kHeadingRing> heading_ring_{};

@@ -1,0 +1,66 @@
+#pragma once
+// The lap record (ours, past the paper): what the predictions said about the path, per
+// centimetre of distance run, so that the grasp schema can plan its contact onto a straight.
+//
+// The train runs round one closed path again and again (DESIGN §8). The trajectory generator
+// does not know the path, but it sees the host's predictions: heading and curvature as the
+// train runs. Recorded against the distance run, one lap of them tells where the straights
+// are, and the lap's length is where the unwrapped heading has turned by a full 2π (a closed
+// path run one way round turns its tangent by ±2π per lap). How the heading turned one lap
+// before a future distance is the forecast of how it turns there.
+//
+//     LapRecord lap;
+//     lap.add(tracked_m, heading_rad);                          // every trajectory step
+//     if (lap.straight(d0, d1, 3.0)) …                          // [d0, d1] on a straight?
+//
+// Fixed memory (kBins centimetre bins, 40.96 m of distance), no allocation; a reversal (the
+// heading flips by π) starts the record again.
+#include <array>
+#include <cstdint>
+
+namespace trackgrasp::control {
+
+class LapRecord {
+ public:
+  static constexpr double kBinM = 0.01;  // one bin per centimetre run
+  static constexpr int kBins = 4096;     // the distance remembered: 40.96 m
+  /// The lap is measured only where the heading turned at least this much (1/m, a radius of
+  /// 0.5 m) over the last 14 cm: there the bin a full turn back is sharply placed.
+  static constexpr double kTurningCurvature1pm = 2.0;
+  /// straight() reads the heading's turn over ±kWindowBins around each bin (±7 cm).
+  static constexpr int kWindowBins = 7;
+  /// A heading turn of more than π/2 within this many bins (5 cm) is a reversal: the record
+  /// starts again (lap_m() 0 until a full turn more).
+  static constexpr int kReversalBins = 5;
+
+  /// One prediction at `tracked_m` (non-decreasing from call to call) with its heading
+  /// (direction of motion, rad). Bins skipped since the last call take this call's heading;
+  /// a non-finite argument is ignored.
+  void add(double tracked_m, double heading_rad);
+
+  /// The distance of the last full turn of the heading (m): from the newest bin back to the
+  /// newest bin whose unwrapped heading differs from the newest by at least 2π, measured at
+  /// the last bin written while the heading turned (kTurningCurvature1pm); 0 until there is one
+  /// (the first lap, and after a reversal).
+  double lap_m() const;
+
+  /// Whether every bin of [d0_m, d1_m] (distances run, d0 ≤ d1, future ones allowed) one lap
+  /// earlier lay on a straight: the heading turned by at most max_curvature_1pm × 14 cm over
+  /// the 14 cm around it. False while there is no lap or when a bin needed is not remembered.
+  bool straight(double d0_m, double d1_m, double max_curvature_1pm) const;
+
+  /// The least x ≥ 0 (to a bin) for which [d_m + x, d_m + x + length_m] is straight(), within
+  /// one lap ahead; +∞ when none is (or there is no lap).
+  double distance_to_straight(double d_m, double length_m, double max_curvature_1pm) const;
+
+ private:
+  std::int64_t bin_of(double d_m) const;
+
+  std::array<double, kBins> unwrapped_{};  // the heading, unwrapped from the first call on
+  std::int64_t newest_ = -1;               // the newest bin written; −1: none
+  std::int64_t oldest_ = 0;                // the oldest bin still remembered
+  std::int64_t lap_bins_ = 0;              // lap_m() in bins, found when a bin is written
+  double heading_prev_ = 0.0, unwrapped_now_ = 0.0;
+};
+
+}  // namespace trackgrasp::control
