@@ -23,3 +23,5 @@ control:
     approach_s: 1.0            # 0.45 m from the park to the first hover
     close_jaw_tolerance_rad: 0.07  # close only once the wrist has caught up with the heading
                                    # (4°): at 30 cm/s q6 overshoots at the bend exits
+    close_wait_s: 0.5              # ... waiting up to 0.5 s past the contact time (0.3: the
+                                   # aborted intercepts' retries hit the train in the bend)
