@@ -213,13 +213,16 @@ void GraspSchema::transition(Ticks t, GraspState to, std::string reason) {
   state_ = to;
 }
 
-bool GraspSchema::contact_on_straight(double ahead_s) const {
-  if (params_.straight_curvature_1pm <= 0.0 || lap_.lap_m() <= 0.0) return true;
+GraspSchema::ContactSpan GraspSchema::contact_span(double ahead_s) const {
   constexpr double kMarginM = 0.02;  // the train's centre this far inside the straight
   const double v = latest_.v_W.head<2>().norm();
-  return lap_.straight(tracked_m_ + v * ahead_s - kMarginM,
-                       tracked_m_ + v * (ahead_s + params_.close_s) + kMarginM,
-                       params_.straight_curvature_1pm);
+  return {tracked_m_ + v * ahead_s - kMarginM, v * params_.close_s + 2.0 * kMarginM};
+}
+
+bool GraspSchema::contact_on_straight(double ahead_s) const {
+  if (params_.straight_curvature_1pm <= 0.0 || lap_.lap_m() <= 0.0) return true;
+  const ContactSpan c = contact_span(ahead_s);
+  return lap_.straight(c.d0_m, c.d0_m + c.length_m, params_.straight_curvature_1pm);
 }
 
 void GraspSchema::intercept_frames(Ticks t, GraspSchemaOutput& out) const {
@@ -361,14 +364,13 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     if (!planned && params_.park_until_stable) {
       // The straight is missed. Wait over the train for the next one only if it comes sooner
       // than a return to the park and a new approach would take; else go back.
-      constexpr double kMarginM = 0.02;
       const double v = latest_.v_W.head<2>().norm();
       const double cycle_s = 2.0 * params_.approach_s +
                              params_.stable_steps * core::ticks_to_seconds(period_) +
                              params_.intercept_s;
-      const double next_m = lap_.distance_to_straight(
-          tracked_m_ + v * params_.intercept_s - kMarginM, v * params_.close_s + 2.0 * kMarginM,
-          params_.straight_curvature_1pm);
+      const ContactSpan c = contact_span(params_.intercept_s);
+      const double next_m =
+          lap_.distance_to_straight(c.d0_m, c.length_m, params_.straight_curvature_1pm);
       if (next_m > v * cycle_s) {
         drive_.emplace(X_WO_now * X_OH_, X_WT_hold_);
         motion_t0_ = t;
@@ -407,12 +409,12 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     const bool coasting = in.prediction_age_s > params_.abort_coast_s;
     // The close gate: at the contact time, are the measured jaws and tool where the grasp
     // pose is? (Always ready when the gate is off or the tool is not measured.)
+    GraspSchemaOutput would;  // the pose the intercept commands now
+    intercept_frames(t, would);
+    const Pose X_WT_cmd = would.X_WF * would.X_FT;
     bool ready = true;
     double jaw_off = 0.0, tool_off = 0.0;
     if (t >= motion_t1_ && params_.close_jaw_tolerance_rad > 0.0 && in.X_WT_measured) {
-      GraspSchemaOutput would;
-      intercept_frames(t, would);
-      const Pose X_WT_cmd = would.X_WF * would.X_FT;
       jaw_off = std::abs(jaw_error_rad(*in.X_WT_measured, X_WT_cmd));
       // Across the heading only: along it the tool trails a moving command by the servos'
       // lag (25 mm at 30 cm/s), which the fingers' length forgives; across it is the jaws'
@@ -424,9 +426,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     const bool waited_out = !ready && t >= motion_t1_ + close_wait_ticks_;
     if (residual > params_.abort_residual_m || coasting || waited_out) {
       // Retreat from where the intercept would be now, in the latest prediction's frame.
-      GraspSchemaOutput would;
-      intercept_frames(t, would);
-      const Pose X_OA = X_WO_now.inverse() * (would.X_WF * would.X_FT);
+      const Pose X_OA = X_WO_now.inverse() * X_WT_cmd;
       drive_.emplace(X_OA, X_OH_);
       motion_t0_ = t;
       motion_t1_ = t + retreat_ticks_;

@@ -290,6 +290,12 @@ class GraspSchema {
   /// straight_curvature_1pm: whether a contact `ahead_s` from now, and the closing after it,
   /// fall on a straight of the lap record (true when the plan is off or cannot be made yet).
   bool contact_on_straight(double ahead_s) const;
+  /// The distances run that a contact `ahead_s` from now and its closing cover, with the
+  /// straight's margin each side: [d0_m, d0_m + length_m].
+  struct ContactSpan {
+    double d0_m = 0.0, length_m = 0.0;
+  };
+  ContactSpan contact_span(double ahead_s) const;
   /// The prediction INTERCEPT and GRASP move with: frozen_ (open loop) or latest_.
   const ObjectPrediction& motion_prediction() const {
     return params_.closed_loop_intercept ? latest_ : frozen_;
