@@ -136,6 +136,7 @@ control:
     q6_room_margin_rad: 0.3          #   false: the 1993 half turn at the limit, any time
     straight_curvature_1pm: 0        # > 0: plan the contact onto a straight (|curvature| <=
                                      #   this a lap earlier); 0: wherever (the paper's)
+    straight_entry_s: 0              # the plan's contact at least this long into the straight
     close_jaw_tolerance_rad: 0       # > 0: close only once the measured jaws are within this
     close_wait_s: 0.3                #   of the command (and the tool within settle_tolerance_m);
                                      #   abort after waiting this long past the contact time

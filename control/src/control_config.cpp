@@ -112,6 +112,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "q6_room_gate",
                                   "q6_room_margin_rad",
                                   "straight_curvature_1pm",
+                                  "straight_entry_s",
                                   "close_jaw_tolerance_rad",
                                   "close_wait_s"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
@@ -143,6 +144,7 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
   r.non_negative(f, s, "min_track_m", p.min_track_m);
   r.non_negative(f, s, "straight_curvature_1pm", p.straight_curvature_1pm);
+  r.non_negative(f, s, "straight_entry_s", p.straight_entry_s);
   r.non_negative(f, s, "close_jaw_tolerance_rad", p.close_jaw_tolerance_rad);
   r.non_negative(f, s, "close_wait_s", p.close_wait_s);
   r.non_negative(f, s, "approach_s", p.approach_s);

@@ -117,6 +117,7 @@ void GraspSchemaParams::validate() const {
   check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
   check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
   check_range(straight_curvature_1pm, "straight_curvature_1pm", 0.0, false, 100.0, "1/m");
+  check_range(straight_entry_s, "straight_entry_s", 0.0, false, 5.0, "s");
   check_range(close_jaw_tolerance_rad, "close_jaw_tolerance_rad", 0.0, false,
               0.5 * std::numbers::pi, "rad");
   check_range(close_wait_s, "close_wait_s", 0.0, false, 5.0, "s");
@@ -216,7 +217,8 @@ void GraspSchema::transition(Ticks t, GraspState to, std::string reason) {
 GraspSchema::ContactSpan GraspSchema::contact_span(double ahead_s) const {
   constexpr double kMarginM = 0.02;  // the train's centre this far inside the straight
   const double v = latest_.v_W.head<2>().norm();
-  return {tracked_m_ + v * ahead_s - kMarginM, v * params_.close_s + 2.0 * kMarginM};
+  const double before = std::max(kMarginM, v * params_.straight_entry_s);
+  return {tracked_m_ + v * ahead_s - before, v * params_.close_s + before + kMarginM};
 }
 
 bool GraspSchema::contact_on_straight(double ahead_s) const {
@@ -312,7 +314,7 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     }
     heading_ring_[static_cast<std::size_t>(heading_steps_ % kHeadingRing)] = now;
     ++heading_steps_;
-    if (params_.straight_curvature_1pm > 0.0) lap_.add(tracked_m_, now.heading_rad);
+    if (params_.straight_curvature_1pm > 0.0) lap_.add(tracked_m_, now.p_W.x(), now.p_W.y());
   }
   if (state_ == GraspState::kTrack) {
     const bool approaching = approach_ && t < approach_t1_;

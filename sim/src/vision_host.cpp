@@ -327,7 +327,15 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   }
   // An ego-gated measurement is not a lost train: the window stays.
   cycles_without_readout_ = m || ego_gated ? 0 : cycles_without_readout_ + 1;
-  filter_->update(pair->capture_tick, m);
+  // With altitude_from_track the filter tracks in the track's plane: its height is the train's
+  // centre over the rail top, known from the setup, not the triangulated one (σ 13 mm at
+  // 10 cm/s in the render mode), whose noise `best` learned into its path as vertical jitter —
+  // a lap 12–16 % too long, unevenly, and a coast that ran ahead or behind by up to 0.1 m in
+  // 2 s (offline coasts cut into parked render runs, docs/render_vision.md).
+  std::optional<Vec3> m_filter = m;
+  if (m_filter && c_.altitude_from_track)
+    m_filter->z() = c_.world.track.centre_W.z() + 0.5 * c_.world.train.height_m;
+  filter_->update(pair->capture_tick, m_filter);
   log_.measurement_W = m;
   if (m) ++measurements_;
   const tracking::FilterOutput est = filter_->predict(pair->capture_tick);

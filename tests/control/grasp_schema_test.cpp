@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bench/alloc_counter.hpp"
+#include "support/stadium.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::control {
@@ -613,6 +614,8 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 0.0; }},
       {"settle_jaw_tolerance_rad", [](auto& p) { p.settle_jaw_tolerance_rad = 2.0; }},
       {"straight_curvature_1pm", [](auto& p) { p.straight_curvature_1pm = -1.0; }},
+      {"straight_entry_s", [](auto& p) { p.straight_entry_s = 6.0; }},
+      {"straight_entry_s", [](auto& p) { p.straight_entry_s = kNaN; }},
       {"close_jaw_tolerance_rad", [](auto& p) { p.close_jaw_tolerance_rad = 2.0; }},
       {"close_wait_s", [](auto& p) { p.close_wait_s = kNaN; }},
       {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = -1; }},
@@ -905,66 +908,39 @@ TEST(GraspSchema, ParkedTrackingAlsoWaitsForTheMinimumTrackDistance) {
   EXPECT_EQ(first_step_in(outs, GraspState::kTrack), 123);
 }
 
-// Contact on a straight: the schema records the predictions' heading per cm run, and once it
+// Contact on a straight: the schema records the predictions' positions per cm run, and once it
 // has a lap it starts the INTERCEPT only when the contact, and the closing after it, fall on a
 // straight of the lap before. A stadium (two 0.3 m straights, half circles of 0.15 m) at
 // 0.2 m/s: unplanned, the contact lands in a bend; planned, on the next straight.
+/// The stadium (tests/support/stadium.hpp) run at 0.2 m/s from t = 0, placed on the table.
 struct StadiumObject {
-  static constexpr double kStraight = 0.3, kRadius = 0.15, kSpeed = 0.2;
-  static double lap() { return 2.0 * kStraight + 2.0 * std::numbers::pi * kRadius; }
+  static constexpr double kSpeed = 0.2, kStraight = testing::Stadium::kStraightM;
+  static double lap() { return testing::Stadium::kLapM; }
   /// Where arc length s lies: 0 / 2 the straights, 1 / 3 the bends, and how far into it.
   static int part(double s, double& into) {
-    const double lengths[4] = {kStraight, std::numbers::pi * kRadius, kStraight,
-                               std::numbers::pi * kRadius};
-    into = std::fmod(s, lap());
-    for (int i = 0; i < 4; ++i) {
-      if (into < lengths[i]) return i;
-      into -= lengths[i];
-    }
-    return 3;
+    const testing::Stadium::Point o = testing::Stadium::at(s);
+    into = o.into_m;
+    return o.part;
   }
   static ObjectPrediction at(Ticks t) {
-    const double s = kSpeed * core::ticks_to_seconds(t);
-    double into = 0.0;
-    const int i = part(s, into);
-    // Straight 0 runs along +x from (0, −R); bend 1 turns about (L, 0); and so on.
-    Vec3 p;
-    double heading = 0.0, kappa = 0.0;
-    switch (i) {
-      case 0:
-        p = Vec3(into, -kRadius, 0.0);
-        break;
-      case 1:
-        heading = into / kRadius;
-        kappa = 1.0 / kRadius;
-        p = Vec3(kStraight + kRadius * std::sin(heading), -kRadius * std::cos(heading), 0.0);
-        break;
-      case 2:
-        heading = std::numbers::pi;
-        p = Vec3(kStraight - into, kRadius, 0.0);
-        break;
-      default:
-        heading = std::numbers::pi + into / kRadius;
-        kappa = 1.0 / kRadius;
-        p = Vec3(-kRadius * std::sin(into / kRadius), kRadius * std::cos(into / kRadius), 0.0);
-        break;
-    }
-    ObjectPrediction o;
-    o.t = t;
-    o.p_W = Vec3(0.45, 0.0, 0.01) + p;
-    o.v_W = kSpeed * Vec3(std::cos(heading), std::sin(heading), 0.0);
-    o.heading_rad = std::remainder(heading, 2.0 * std::numbers::pi);
-    o.curvature_1pm = kappa;
-    return o;
+    const testing::Stadium::Point o = testing::Stadium::at(kSpeed * core::ticks_to_seconds(t));
+    ObjectPrediction p;
+    p.t = t;
+    p.p_W = Vec3(0.45, 0.0, 0.01) + o.p;
+    p.v_W = kSpeed * Vec3(std::cos(o.heading_rad), std::sin(o.heading_rad), 0.0);
+    p.heading_rad = std::remainder(o.heading_rad, 2.0 * std::numbers::pi);
+    p.curvature_1pm = o.curvature_1pm;
+    return p;
   }
 };
 
 TEST(GraspSchema, ThePlannedContactFallsOnAStraightOfTheRecordedLap) {
   // The contact's arc length, and where on the stadium it lies.
-  auto contact_s = [](double straight_curvature_1pm) {
+  auto contact_s = [](double straight_curvature_1pm, double straight_entry_s = 0.0) {
     GraspSchemaParams params = test_params();
-    params.min_track_m = 1.9;  // 9.5 s: unplanned, the contact (+0.4 s) is 0.44 m into a lap
+    params.min_track_m = 2.0;  // 10 s: unplanned, the contact (+0.4 s) is 0.54 m into a lap
     params.straight_curvature_1pm = straight_curvature_1pm;
+    params.straight_entry_s = straight_entry_s;
     GraspSchema schema(params, start_pose());
     for (int k = 0; k < 1500; ++k) {
       GraspSchemaInput in;
@@ -986,6 +962,13 @@ TEST(GraspSchema, ThePlannedContactFallsOnAStraightOfTheRecordedLap) {
   EXPECT_EQ(StadiumObject::part(planned, into), 2) << "planned: on the second straight";
   EXPECT_GE(into, 0.02 - 0.01);  // the margin, to a bin
   EXPECT_LE(into + StadiumObject::kSpeed * 0.15, StadiumObject::kStraight - 0.02 + 0.01);
+  // With an entry time the contact waits until the train is that long into the straight:
+  // 0.5 s at 0.2 m/s = 10 cm, on the same straight.
+  const double entered = contact_s(3.0, 0.5);
+  EXPECT_EQ(StadiumObject::part(entered, into), 2) << "entered: on the second straight";
+  EXPECT_GE(into, 0.10 - 0.01);
+  EXPECT_LE(into, 0.10 + 0.02);
+  EXPECT_LE(into + StadiumObject::kSpeed * 0.15, StadiumObject::kStraight - 0.02 + 0.01);
 }
 
 // A parked arm that misses its straight drives back to the park rather than hover (the host
@@ -996,7 +979,7 @@ TEST(GraspSchema, ThePlannedContactFallsOnAStraightOfTheRecordedLap) {
 TEST(GraspSchema, AMissedStraightSendsTheParkedArmBackToItsPark) {
   GraspSchemaParams params = test_params();
   params.park_until_stable = true;
-  params.min_track_m = 1.9;
+  params.min_track_m = 2.0;
   params.approach_s = 0.4;
   params.straight_curvature_1pm = 3.0;
   GraspSchema schema(params, start_pose());

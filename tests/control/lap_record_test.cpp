@@ -1,52 +1,41 @@
-// The lap record (control/lap_record.hpp): a heading run round the default stadium (two 0.3 m
-// straights, two half circles of 0.15 m: 1.542 m a lap) gives the lap's length and where its
-// straights are, with or without heading noise of the rendered loop's size.
+// The lap record (control/lap_record.hpp): positions run round the default stadium (two 0.3 m
+// straights, two half circles of 0.15 m: 1.542 m a lap) give the lap's length and where its
+// straights are, with or without position noise of the rendered loop's size.
 #include "trackgrasp/control/lap_record.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <random>
 
+#include "support/stadium.hpp"
+
 namespace trackgrasp::control {
 namespace {
 
-constexpr double kStraightM = 0.3;
-constexpr double kRadiusM = 0.15;
-constexpr double kLapM = 2.0 * kStraightM + 2.0 * std::numbers::pi * kRadiusM;  // 1.5425 m
+using testing::Stadium;
+constexpr double kLapM = Stadium::kLapM;  // 1.5425 m
 
-/// The stadium's tangent heading at arc length s (s = 0: the first straight's start, heading
-/// 0, counter-clockwise).
-double stadium_heading(double s) {
-  double u = std::fmod(s, kLapM);
-  const double bend = std::numbers::pi * kRadiusM;
-  if (u < kStraightM) return 0.0;
-  u -= kStraightM;
-  if (u < bend) return u / kRadiusM;
-  u -= bend;
-  if (u < kStraightM) return std::numbers::pi;
-  u -= kStraightM;
-  return std::numbers::pi + u / kRadiusM;
-}
 /// Whether arc length s lies on a straight (inside by `margin`).
-bool on_straight(double s, double margin) {
-  const double u = std::fmod(s, kLapM);
-  const double s2 = kStraightM + std::numbers::pi * kRadiusM;
-  return (u >= margin && u <= kStraightM - margin) ||
-         (u >= s2 + margin && u <= s2 + kStraightM - margin);
+bool on_straight(double s, double margin) { return Stadium::on_straight(s, margin); }
+
+/// Records the position at arc length s, moved by `noise` across and along.
+void add_at(LapRecord& lap, double tracked_m, double s, core::Vec3 noise = core::Vec3::Zero()) {
+  const Stadium::Point o = Stadium::at(s);
+  lap.add(tracked_m, o.p.x() + noise.x(), o.p.y() + noise.y());
 }
 
-/// Runs `laps` laps in steps of `step_m` (0.2 cm: 10 cm/s at 50 steps/s), heading noise
-/// uniform in ±noise_rad.
-LapRecord run(double laps, double step_m, double noise_rad, unsigned seed = 1) {
+/// Runs `laps` laps in steps of `step_m` (0.2 cm: 10 cm/s at 50 steps/s), position noise
+/// uniform in ±noise_m in x and y.
+LapRecord run(double laps, double step_m, double noise_m, unsigned seed = 1) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> noise(-noise_rad, noise_rad);
+  std::uniform_real_distribution<double> noise(-noise_m, noise_m);
   LapRecord lap;
   for (double s = 0.0; s < laps * kLapM; s += step_m)
-    lap.add(s, std::remainder(stadium_heading(s) + (noise_rad > 0 ? noise(rng) : 0.0),
-                              2.0 * std::numbers::pi));
+    add_at(lap, s, s, noise_m > 0 ? core::Vec3(noise(rng), noise(rng), 0.0) : core::Vec3::Zero());
   return lap;
 }
 
@@ -58,7 +47,7 @@ TEST(LapRecord, NoLapBeforeTheHeadingHasTurnedAFullTurnThenTheLapsLength) {
 }
 
 TEST(LapRecord, ForecastsTheStraightsAndBendsOfTheNextLap) {
-  for (const double noise : {0.0, 0.15}) {  // 0.15 rad: the rendered loop's at 10 cm/s
+  for (const double noise : {0.0, 0.01}) {  // 1 cm: the rendered loop's at 10 cm/s
     SCOPED_TRACE(noise);
     const LapRecord lap = run(2.3, 0.002, noise);
     const double now = 2.3 * kLapM;  // 3.55 m: in the first bend of the third lap
@@ -79,6 +68,36 @@ TEST(LapRecord, ForecastsTheStraightsAndBendsOfTheNextLap) {
   }
 }
 
+// The distance run is the integral of the predicted speed, which wanders against the path; a
+// lap of it is then not the path's lap. The forecast reads the lap before where the positions
+// match: here the distance run gains 8 cm on the path during the second straight of the third
+// lap, after the last bend measured the lap (the render mode's predicted speed wanders by
+// ±30 % within a second at 10 cm/s), and the straight's end and the bend after it are still
+// forecast where they are.
+TEST(LapRecord, TheForecastIsAnchoredAtThePositionNotAtTheDistanceRun) {
+  const double s2_start = 2.0 * kLapM + Stadium::kStraightM + Stadium::kBendM;  // 3.856 m
+  const auto drift = [&](double s) {
+    return 0.08 * std::clamp((s - s2_start - 0.01) / 0.12, 0.0, 1.0);
+  };
+  LapRecord lap;
+  const double now = s2_start + 0.15;  // mid-straight; the lap was last measured in the bend
+  for (double s = 0.0; s < now; s += 0.002) add_at(lap, s + drift(s), s);
+  const double tracked_now = now + drift(now);
+  int checked = 0;
+  for (double x = 0.0; x < 0.4; x += 0.01) {  // ahead, with the distance run and the path 1:1
+    const bool forecast = lap.straight(tracked_now + x, tracked_now + x + 0.03, 3.0);
+    const double end = now + x + 0.03, s2_end = s2_start + Stadium::kStraightM;
+    if (end <= s2_end - 0.02) {
+      EXPECT_TRUE(forecast) << "at " << now + x;
+      ++checked;
+    } else if (end >= s2_end + 0.02) {
+      EXPECT_FALSE(forecast) << "at " << now + x;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 30);
+}
+
 TEST(LapRecord, WhatItNoLongerRemembersOrAReversedIntervalIsNotStraight) {
   const LapRecord lap = run(2.3, 0.002, 0.0);
   const double now = 2.3 * kLapM;
@@ -86,29 +105,26 @@ TEST(LapRecord, WhatItNoLongerRemembersOrAReversedIntervalIsNotStraight) {
   EXPECT_FALSE(lap.straight(now + 0.1, now + 0.05, 3.0)) << "d0 > d1";
   // Ignored: a non-finite distance or heading.
   LapRecord copy = lap;
-  copy.add(std::numeric_limits<double>::quiet_NaN(), 0.0);
-  copy.add(now + 0.001, std::numeric_limits<double>::infinity());
+  copy.add(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+  copy.add(now + 0.001, std::numeric_limits<double>::infinity(), 0.0);
+  copy.add(now + 0.002, 0.0, std::numeric_limits<double>::quiet_NaN());
   EXPECT_EQ(copy.lap_m(), lap.lap_m());
 }
 
 TEST(LapRecord, AReversalStartsTheRecordAgain) {
   LapRecord lap;
   double s = 0.0;
-  for (; s < 1.8 * kLapM; s += 0.002) lap.add(s, stadium_heading(s));
+  for (; s < 1.8 * kLapM; s += 0.002) add_at(lap, s, s);
   ASSERT_NEAR(lap.lap_m(), kLapM, 0.015);
   // Backing up along the same path: the direction of motion is the tangent's opposite, and the
   // distance run keeps growing.
   const double s_turn = s;
   double back = 0.0;
-  for (; back < 0.5; back += 0.002)
-    lap.add(s_turn + back, std::remainder(stadium_heading(s_turn - back) + std::numbers::pi,
-                                          2.0 * std::numbers::pi));
+  for (; back < 0.5; back += 0.002) add_at(lap, s_turn + back, s_turn - back);
   EXPECT_EQ(lap.lap_m(), 0.0) << "what lay ahead before the reversal is behind now";
   EXPECT_FALSE(lap.straight(s_turn + back + 0.1, s_turn + back + 0.12, 3.0));
   // A full lap backwards: a lap again (the heading turns −2π).
-  for (; back < 0.5 + 1.2 * kLapM; back += 0.002)
-    lap.add(s_turn + back, std::remainder(stadium_heading(s_turn - back) + std::numbers::pi,
-                                          2.0 * std::numbers::pi));
+  for (; back < 0.5 + 1.2 * kLapM; back += 0.002) add_at(lap, s_turn + back, s_turn - back);
   EXPECT_NEAR(lap.lap_m(), kLapM, 0.015);
 }
 

@@ -70,6 +70,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "ctrv_filter.hpp"
@@ -107,7 +108,18 @@ constexpr double kMinAlongStretch = 0.5;   // 1 − b' is kept above this
 constexpr double kAlongStartWeight = 10.0;
 // The clock: σ at a near-constant speed (m²/s³). 1e-7: 3/6, 1e-8: 4/6 grasped (as above).
 constexpr double kClockQ = 1e-8;
-constexpr double kAlongGateM = 0.05;    // a clock innovation beyond this is not learned
+constexpr double kAlongGateM = 0.05;  // a clock innovation beyond this is not learned
+// The coast's phase: the recent mean of the clock's innovations (weight of a new one; 0.05:
+// ~0.3 s at 60 Hz). Offline coasts of 2 s cut into parked render runs (10 / 20 / 30 cm/s):
+// 1/60 and 0.05 gave the same at 20 and 30 cm/s and 0.05 the least at 10 cm/s.
+constexpr double kCoastPhaseAverage = 0.05;
+// reparametrise(): the arc length is measured along the nodes smoothed by this many passes of
+// a [1 2 1]/4 kernel (a Gaussian of σ = 4 node spacings, 2 cm). The nodes themselves are not
+// smoothed (that shrinks the bends); only the arc coordinate u is spread along the path as the
+// smoothed path runs. Node-to-node jitter of a millimetre or two (the rendered points at
+// 10 cm/s) made the learned lap 12–16 % longer than the track's, unevenly, and a train at
+// constant speed moved at a u̇ that varied from place to place.
+constexpr int kArcSmoothPasses = 32;
 constexpr double kSigmaAverage = 0.01;  // weight of a new residual in σ̂²
 constexpr double kSigmaFloorM = 5e-4;
 constexpr int kOffPathLimit = 30;
@@ -117,7 +129,12 @@ constexpr double kTrailStepM = 0.02;     // learning: the trail's spacing (trail
 constexpr double kReversalBaseM = 0.03;  // learning: the trail direction a reversal is judged by
 constexpr int kReversalVotes = 30;  // learning: measurements in a row against the trail (0.5 s)
 constexpr double kCurvatureBaseM = 0.02;
-constexpr double kTangentHalfM = 0.07;         // half the chord the path's tangent is read over
+constexpr double kTangentHalfM = 0.07;  // half the chord the path's tangent is read over
+// ... and on a straight (tangent_at()): closed loop, render mode, 30 seeds, the contact planned
+// onto straights (docs/render_vision.md): ±15 cm within 4° grasped 23 / 29 of 30 at 20 /
+// 30 cm/s against 20 / 27 with ±7 cm everywhere.
+constexpr double kStraightTangentHalfM = 0.15;
+constexpr double kStraightChordRad = 4.0 * std::numbers::pi / 180.0;
 constexpr double kProjectWindowM = 0.06;       // half-width of the projection search (minimum)
 constexpr int kReparametriseEvery = 60;        // measurements (1 s at 60 Hz)
 constexpr double kScoreHorizonS = 0.35;        // self-scoring look-ahead: the system's (issue 4)
@@ -142,6 +159,8 @@ class BestFilter final : public TrackingFilter {
     along_.reserve(capacity);
     along_weight_.reserve(capacity);
     scratch_nodes_.reserve(capacity);
+    smooth_a_.reserve(capacity);
+    smooth_b_.reserve(capacity);
     scratch_weight_.reserve(capacity);
     scratch_along_.reserve(capacity);
     scratch_along_weight_.reserve(capacity);
@@ -264,12 +283,15 @@ class BestFilter final : public TrackingFilter {
     // takes over from the IMM's, whose manoeuvre model follows the noise: at 10 cm/s with
     // rendered points its speed wandered by ±30 % and 1.5 s coasts ended ±40–50 mm off along
     // the track. Blended in over one more score horizon; not while the clock is restarting.
+    // Its σ is the clock's plus the recent mean of the clock's innovations: the stiff clock
+    // sits behind or ahead of the measurements wherever the along-track map is not yet right
+    // (30 mm at 10 cm/s), and a coast that took the clock's σ alone jumped by that much.
     if (clock_misses_ == 0 && has_meas_) {
       const double h = detail::seconds_between(t_meas_, t_future) / kScoreHorizonS;
       const double c = std::clamp(h - 1.0, 0.0, 1.0);
       if (c > 0.0) {
         const auto x = clock_.extrapolated(tau);
-        sigma = (1.0 - c) * sigma + c * x(0, 0);
+        sigma = (1.0 - c) * sigma + c * (x(0, 0) + coast_phase_);
         sigma_dot = (1.0 - c) * sigma_dot + c * x(1, 0);
       }
     }
@@ -484,6 +506,7 @@ class BestFilter final : public TrackingFilter {
     P(1, 1) = 0.05 * 0.05;
     for (auto& m : models_) m.set(x, P);
     clock_.set(x, P);
+    coast_phase_ = 0.0;
     clock_misses_ = 0;
     mu_ = {0.5, 0.5};
     t_arc_ = t;
@@ -534,10 +557,13 @@ class BestFilter final : public TrackingFilter {
       clock_misses_ = 0;
     } else if (++clock_misses_ > kOffPathLimit) {  // the speed changed: restart the clock
       clock_.set(models_[0].state(), models_[0].covariance());
+      coast_phase_ = 0.0;
       clock_misses_ = 0;
     }
     clock_.set_measurement_sigma(r);
     clock_.correct(Eigen::Matrix<double, 1, 1>(sigma_m));
+    if (learn_along)
+      coast_phase_ += kCoastPhaseAverage * (sigma_m - clock_.state()(0, 0) - coast_phase_);
     mu_ = detail::posterior_two_models(mix.cbar, log_l);
     refine(pr, learn_along ? clock_innovation : 0.0);
     if (++since_reparametrise_ >= kReparametriseEvery) reparametrise();
@@ -552,10 +578,18 @@ class BestFilter final : public TrackingFilter {
   void reparametrise() {
     since_reparametrise_ = 0;
     const std::size_t n = nodes_.size();
+    smooth_a_.assign(nodes_.begin(), nodes_.end());
+    smooth_b_.resize(n);
+    for (int pass = 0; pass < kArcSmoothPasses; ++pass) {
+      for (std::size_t k = 0; k < n; ++k)
+        smooth_b_[k] =
+            0.25 * (smooth_a_[(k + n - 1) % n] + 2.0 * smooth_a_[k] + smooth_a_[(k + 1) % n]);
+      smooth_a_.swap(smooth_b_);
+    }
     cum_.resize(n + 1);
     cum_[0] = 0.0;
     for (std::size_t k = 0; k < n; ++k)
-      cum_[k + 1] = cum_[k] + (nodes_[(k + 1) % n] - nodes_[k]).norm();
+      cum_[k + 1] = cum_[k] + (smooth_a_[(k + 1) % n] - smooth_a_[k]).norm();
     const double L = cum_[n];
     if (!(L > 0.0)) return;
     const double h_new = L / static_cast<double>(n);
@@ -700,6 +734,18 @@ class BestFilter final : public TrackingFilter {
   Vec3 path_at(double u) const { return interpolate(nodes_, u); }
 
   Vec3 tangent_at(double u) const {
+    // On a straight — the two halves of the long chord within kStraightChordRad of each
+    // other — the tangent is read over the long chord: there the learned path keeps a few
+    // millimetres of the rendered points' waviness, which over ±7 cm turned the heading by
+    // up to ±4° during a coast (the jaws need < 5°).
+    const Vec3 c = path_at(u);
+    const Vec3 back = c - path_at(u - kStraightTangentHalfM);
+    const Vec3 ahead = path_at(u + kStraightTangentHalfM) - c;
+    const double nb = back.norm(), na = ahead.norm();
+    if (nb > 0.0 && na > 0.0 && back.dot(ahead) > std::cos(kStraightChordRad) * nb * na) {
+      const Vec3 d = back + ahead;
+      return Vec3(d / d.norm());
+    }
     const Vec3 d = path_at(u + kTangentHalfM) - path_at(u - kTangentHalfM);
     const double len = d.norm();
     return len > 0.0 ? Vec3(d / len) : Vec3(Vec3::UnitX());
@@ -728,7 +774,8 @@ class BestFilter final : public TrackingFilter {
   std::vector<double> along_weight_;  // its accumulated kernel weight per node
   double h_ = 0.0;                    // node spacing; the path's length is h_ · nodes_.size()
   int since_reparametrise_ = 0;
-  std::vector<Vec3> scratch_nodes_;  // reparametrise(): the new nodes, swapped in
+  std::vector<Vec3> scratch_nodes_;        // reparametrise(): the new nodes, swapped in
+  std::vector<Vec3> smooth_a_, smooth_b_;  // reparametrise(): the smoothed nodes (arc length)
   std::vector<double> scratch_weight_;
   std::vector<double> scratch_along_, scratch_along_weight_;
   std::vector<double> cum_;  // reparametrise(): arc length at each node
@@ -736,6 +783,7 @@ class BestFilter final : public TrackingFilter {
   std::array<detail::PolyKalman<2, 1>, 2> models_;  // steady, manoeuvre: (σ, σ̇)
   detail::PolyKalman<2, 1> clock_;  // the along-track map's reference: σ at near-constant speed
   int clock_misses_ = 0;
+  double coast_phase_ = 0.0;  // the recent mean of the clock's innovations (kCoastPhaseAverage)
   std::array<double, 2> mu_{0.5, 0.5};
   double rate_per_s_;
   bool arc_running_ = false;

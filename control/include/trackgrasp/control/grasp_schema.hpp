@@ -178,6 +178,11 @@ struct GraspSchemaParams {
   /// made and is not asked for. 0: off (contact wherever stable tracking puts it, the paper's). [0,
   /// 100] 1/m. docs/grasp_schema.md, "Where and when to close".
   double straight_curvature_1pm = 0.0;
+  /// With the plan: the contact falls at least this long after the straight's start, at the
+  /// latest speed (and never less than 2 cm into it) — time for the wrist, which turned with the
+  /// heading through the bend, to settle, and for the host's coast running a few centimetres
+  /// ahead of the train. [0, 5] s; 0: 2 cm.
+  double straight_entry_s = 0.0;
   /// Close gate (ours): with the measured tool pose given, GRASP starts at the contact time only
   /// if the measured jaws are within this of the commanded ones (about z_T, modulo π) and the
   /// tool within settle_tolerance_m of it across the heading; until then INTERCEPT holds the grasp

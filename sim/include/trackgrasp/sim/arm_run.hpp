@@ -107,7 +107,9 @@ struct ArmRunConfig {
   /// With hold_altitude and true: the packets' height is the track's rail top (world.track.centre_W
   /// z, known from the setup: the train runs on the flat track) instead of the filtered height. The
   /// rendered centroids triangulate 13–30 mm below the train's centre (its shadow, the masked
-  /// gripper over its top), which put the jaws into the table (docs/render_vision.md).
+  /// gripper over its top), which put the jaws into the table (docs/render_vision.md). Also,
+  /// in any case, the height of the measurements given to the filter: the train's centre over
+  /// the rail top, so that the filter's path lies in the track's plane.
   bool altitude_from_track = false;
   /// The host sends no packet before its filter has this many measurements (the arm holds
   /// its start pose meanwhile, so a rendered warm-up is free of the arm's motion); [1, 6000].
