@@ -29,9 +29,9 @@ std::vector<core::Vec3> trajectory(int n) {
   return p;
 }
 
-void BM_UpdatePredict(benchmark::State& state, const char* name) {
+void BM_UpdatePredict(benchmark::State& state, const char* name, const FilterParams& params) {
   const auto points = trajectory(5655);
-  auto filter = make_filter(name);
+  auto filter = make_filter(name, params);
   const core::Ticks horizon = 35 * core::kTicksPerSecond / 100;
   core::Ticks t = 0;
   std::size_t k = 0;
@@ -51,13 +51,15 @@ void BM_UpdatePredict(benchmark::State& state, const char* name) {
       benchmark::Counter(static_cast<double>(allocs) / static_cast<double>(state.iterations()));
 }
 
-BENCHMARK_CAPTURE(BM_UpdatePredict, abg, "abg");
-BENCHMARK_CAPTURE(BM_UpdatePredict, cv, "cv");
-BENCHMARK_CAPTURE(BM_UpdatePredict, ca, "ca");
-BENCHMARK_CAPTURE(BM_UpdatePredict, ctrv, "ctrv");
-BENCHMARK_CAPTURE(BM_UpdatePredict, imm, "imm");
-BENCHMARK_CAPTURE(BM_UpdatePredict, paper, "paper");
-BENCHMARK_CAPTURE(BM_UpdatePredict, best, "best");
+BENCHMARK_CAPTURE(BM_UpdatePredict, abg, "abg", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, cv, "cv", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, ca, "ca", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, ctrv, "ctrv", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, imm, "imm", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, paper, "paper", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, best, "best", FilterParams{});
+// `best` walking its nodes rather than their local quadratic fit (fit_m = 0): the fit's cost.
+BENCHMARK_CAPTURE(BM_UpdatePredict, best_nodes, "best", FilterParams{{"fit_m", 0.0}});
 
 }  // namespace
 }  // namespace trackgrasp::tracking

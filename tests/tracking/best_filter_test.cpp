@@ -31,6 +31,15 @@ struct Oval {
   Vec3 at(double s) const { return track.at(s).p_W + offset; }
 };
 
+/// The paper's track (the default scenario's): 0.3 m straights, 0.15 m bends, a 1.54 m lap.
+world::OvalTrack paper_track() {
+  world::TrackParams tp;
+  tp.straight_m = 0.3;
+  tp.radius_m = 0.15;
+  tp.centre_W = Vec3(0.58, 0.0, 0.01);
+  return world::OvalTrack(tp);
+}
+
 const FilterParams kInnerCtrv = {{"q_a", 1e-5}, {"q_w", 0.3}, {"r_m", 0.005}};
 
 TEST(BestFilter, UntilTheLapClosesItIsExactlyItsInnerCtrv) {
@@ -105,11 +114,7 @@ TEST(BestFilter, LearnsThePaperTracksPathUnderOnePixelOfNoise) {
   // close (the first design restarted its trail whenever one 5 mm step of the inner filter's
   // noisy output pointed backwards, and never closed), after which the 0.35 s prediction is
   // far better than the inner ctrv's and the heading good enough for the jaws (< 5°).
-  world::TrackParams tp;
-  tp.straight_m = 0.3;
-  tp.radius_m = 0.15;
-  tp.centre_W = Vec3(0.58, 0.0, 0.01);
-  const world::OvalTrack track(tp);
+  const world::OvalTrack track = paper_track();
   const double speed = 0.2, lap_s = track.length_m() / speed;
   for (const unsigned seed : {1u, 2u, 3u}) {
     auto best = make_filter("best");
@@ -138,6 +143,60 @@ TEST(BestFilter, LearnsThePaperTracksPathUnderOnePixelOfNoise) {
         << "seed " << seed << ": best " << rms_best << " ctrv " << rms_ctrv;
     EXPECT_LT(std::sqrt(h2_best / count), 5.0 * M_PI / 180.0) << "seed " << seed;
   }
+}
+
+struct WaveScore {
+  double straight_cross_rms_m = 0.0;  // across the true straights
+  double bend_radial_mean_m = 0.0;    // signed: + outwards of the true bends
+};
+
+/// The paper's track at 20 cm/s seen with a systematic cross-track wave (a fixed function of
+/// the place, as the rendered points' bias is: 6 mm at a wavelength of 8 cm) and 2 mm of noise;
+/// after 3 laps, the walk's position for now (horizon 0) against the true centre line.
+WaveScore walk_through_a_wave(const FilterParams& params) {
+  const world::OvalTrack track = paper_track();
+  const double speed = 0.2, lap_s = track.length_m() / speed;
+  auto best = make_filter("best", params);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> n(0.0, 0.002);
+  double cross2 = 0.0, radial = 0.0;
+  int n_straight = 0, n_bend = 0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 4.0 * lap_s; ++k) {
+    const Ticks t = core::cycles_to_ticks(k);
+    const double s = speed * core::ticks_to_seconds(t);
+    const world::TrackPoint truth = track.at(s);
+    const Vec3 left(-std::sin(truth.heading_rad), std::cos(truth.heading_rad), 0.0);
+    const Vec3 z =
+        truth.p_W + 0.006 * std::sin(2.0 * M_PI * s / 0.08) * left + Vec3(n(rng), n(rng), n(rng));
+    best->update(t, z);
+    if (core::ticks_to_seconds(t) < 3.0 * lap_s) continue;
+    const double off = (best->predict(t).p_W - truth.p_W).dot(left);  // + to the left
+    if (truth.curvature_1pm == 0.0) {
+      cross2 += off * off;
+      ++n_straight;
+    } else {
+      radial -= off;  // the bends turn left: outwards is to the right
+      ++n_bend;
+    }
+  }
+  WaveScore w;
+  w.straight_cross_rms_m = std::sqrt(cross2 / std::max(n_straight, 1));
+  w.bend_radial_mean_m = radial / std::max(n_bend, 1);
+  return w;
+}
+
+TEST(BestFilter, TheWalkSmoothsASystematicWaveAwayAndKeepsTheBendsRadius) {
+  // The path learns what the measurements repeat lap after lap, a systematic wave included;
+  // the walk reports the path's local quadratic fit (fit_m, σ 5 cm), which a straight and a
+  // circle pass and a short wave does not. Measured: 3.9 mm RMS across the straights with the
+  // nodes themselves (fit_m = 0), 0.5 mm with the fit; on the bends the fit's mean radial
+  // error is −0.3 mm (a Gaussian smoothing of the same σ would pull them in by σ²/2R ≈ 8 mm).
+  const WaveScore nodes = walk_through_a_wave({{"fit_m", 0.0}});
+  const WaveScore fit = walk_through_a_wave({});
+  EXPECT_GT(nodes.straight_cross_rms_m, 0.003);  // the wave is learned into the nodes
+  EXPECT_LT(fit.straight_cross_rms_m, 0.3 * nodes.straight_cross_rms_m)
+      << "nodes " << nodes.straight_cross_rms_m << " fit " << fit.straight_cross_rms_m;
+  EXPECT_LT(std::abs(fit.bend_radial_mean_m), 0.0015);
 }
 
 TEST(BestFilter, ReacquireKeepsTheLearnedPathAndFindsTheTrainOnIt) {

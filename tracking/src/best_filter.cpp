@@ -94,6 +94,7 @@ struct BestParams {
   double p_stay = 0.995;       // per cycle
   double r_m = 0.005;          // initial measurement noise guess (σ̂ takes over)
   double max_path_m = 40.0;    // longest learnable lap
+  double fit_m = 0.05;         // σ of the walk's local quadratic fit (0: the nodes themselves)
   // The inner ctrv (learning phase and fallback).
   double ctrv_q_a = 1e-5, ctrv_q_w = 0.3;
 };
@@ -142,6 +143,30 @@ constexpr double kScoreAverage = 0.01;         // weight of a new squared error 
 constexpr double kColdInnerMse = 0.05 * 0.05;  // reacquire(): a cold inner ctrv's record, m²
 constexpr int kMinScores = 60;                 // path predictions scored before it is trusted
 
+/// The taps c_j, j = −K..K (K = ⌈3 σ⌉), that give the value at 0 of the least-squares
+/// quadratic through samples at the integers j weighted by a Gaussian of σ samples: with
+/// symmetric weights w_j and moments S0 = Σw, S2 = Σw j², S4 = Σw j⁴,
+/// c_j = w_j (S4 − S2 j²) / (S0 S4 − S2²). A straight and a circle's arc pass unchanged (to
+/// second order); a wave of wavelength λ is scaled by about e^{−x}(1 + x), x = 2π²σ²/λ².
+/// Empty for σ = 0.
+std::vector<double> detail_local_quadratic_weights(double sigma) {
+  if (!(sigma > 0.0)) return {};
+  const auto half = static_cast<long>(std::ceil(3.0 * sigma));
+  std::vector<double> w(static_cast<std::size_t>(2 * half + 1));
+  double s0 = 0.0, s2 = 0.0, s4 = 0.0;
+  for (long j = -half; j <= half; ++j) {
+    const double wj = std::exp(-0.5 * static_cast<double>(j * j) / (sigma * sigma));
+    w[static_cast<std::size_t>(j + half)] = wj;
+    s0 += wj;
+    s2 += wj * static_cast<double>(j * j);
+    s4 += wj * static_cast<double>(j * j * j * j);
+  }
+  const double det = s0 * s4 - s2 * s2;
+  for (long j = -half; j <= half; ++j)
+    w[static_cast<std::size_t>(j + half)] *= (s4 - s2 * static_cast<double>(j * j)) / det;
+  return w;
+}
+
 class BestFilter final : public TrackingFilter {
  public:
   explicit BestFilter(const BestParams& p)
@@ -165,6 +190,8 @@ class BestFilter final : public TrackingFilter {
     scratch_along_.reserve(capacity);
     scratch_along_weight_.reserve(capacity);
     cum_.reserve(capacity + 1);
+    fitted_.reserve(capacity);
+    fit_coeff_ = detail_local_quadratic_weights(p.fit_m / p.node_m);
     reset();
   }
 
@@ -174,6 +201,7 @@ class BestFilter final : public TrackingFilter {
     restart_learning();
     has_last_ = false;
     nodes_.clear();
+    fitted_.clear();
     weight_.clear();
     along_.clear();
     along_weight_.clear();
@@ -492,6 +520,7 @@ class BestFilter final : public TrackingFilter {
     }
     trail_p_.clear();
     trail_d_.clear();
+    refit();
     // The train is at the end of the trail: u = L (≡ 0), moving forward at the inner speed.
     start_arc(t_meas_, L, est.v_W.head<2>().norm());
     forget_path_scores();
@@ -638,6 +667,7 @@ class BestFilter final : public TrackingFilter {
     along_.swap(scratch_along_);
     along_weight_.swap(scratch_along_weight_);
     h_ = h_new;
+    refit();
   }
 
   struct Projection {
@@ -717,6 +747,7 @@ class BestFilter final : public TrackingFilter {
   void drop_path() {
     forget_path_scores();
     nodes_.clear();
+    fitted_.clear();
     weight_.clear();
     along_.clear();
     along_weight_.clear();
@@ -731,7 +762,37 @@ class BestFilter final : public TrackingFilter {
     return static_cast<std::size_t>(((k % n) + n) % n);
   }
 
-  Vec3 path_at(double u) const { return interpolate(nodes_, u); }
+  /// The path the walk reports: the nodes, or (fit_m > 0) their local quadratic fit as of
+  /// the latest refit().
+  Vec3 path_at(double u) const {
+    return fitted_.size() == nodes_.size() ? interpolate(fitted_, u) : interpolate(nodes_, u);
+  }
+
+  /// fitted_[k] = Σ_j c_j · node(k + j), j = −K..K: the walk's path, recomputed when the lap
+  /// closes and at every reparametrise() (1 s) rather than per prediction — 61 taps at each
+  /// of the ~16 path points a prediction reads cost 15 µs per update (filter_bench), the
+  /// whole path once a second 0.3 µs. The refinement moves a converged path's nodes by
+  /// 1/200 of a residual per measurement, so a second's lag of the fit is negligible there.
+  void refit() {
+    const auto n = static_cast<long>(nodes_.size());
+    const auto taps = static_cast<long>(fit_coeff_.size());
+    if (taps == 0 || taps > n) {
+      fitted_.clear();
+      return;
+    }
+    const long half = taps / 2;
+    fitted_.resize(nodes_.size());
+    for (long k = 0; k < n; ++k) {
+      Vec3 sum = Vec3::Zero();
+      for (long j = -half; j <= half; ++j) {
+        long i = k + j;
+        if (i < 0) i += n;
+        if (i >= n) i -= n;
+        sum += fit_coeff_[static_cast<std::size_t>(j + half)] * nodes_[static_cast<std::size_t>(i)];
+      }
+      fitted_[static_cast<std::size_t>(k)] = sum;
+    }
+  }
 
   Vec3 tangent_at(double u) const {
     // On a straight — the two halves of the long chord within kStraightChordRad of each
@@ -778,7 +839,9 @@ class BestFilter final : public TrackingFilter {
   std::vector<Vec3> smooth_a_, smooth_b_;  // reparametrise(): the smoothed nodes (arc length)
   std::vector<double> scratch_weight_;
   std::vector<double> scratch_along_, scratch_along_weight_;
-  std::vector<double> cum_;  // reparametrise(): arc length at each node
+  std::vector<double> cum_;        // reparametrise(): arc length at each node
+  std::vector<double> fit_coeff_;  // refit(): the local quadratic fit's taps (empty: off)
+  std::vector<Vec3> fitted_;       // refit(): the walk's path (empty: the nodes themselves)
 
   std::array<detail::PolyKalman<2, 1>, 2> models_;  // steady, manoeuvre: (σ, σ̇)
   detail::PolyKalman<2, 1> clock_;  // the along-track map's reference: σ at near-constant speed
@@ -820,6 +883,7 @@ std::unique_ptr<TrackingFilter> make_best_filter(const FilterParams& params) {
   p.p_stay = r.get("p_stay", p.p_stay, 0.5, 1.0, false, true);
   p.r_m = r.get("r_m", p.r_m, 0.0, 1.0, true);
   p.max_path_m = r.get("max_path_m", p.max_path_m, 0.5, 1000.0);
+  p.fit_m = r.get("fit_m", p.fit_m, 0.0, 0.5);
   p.ctrv_q_a = r.get("ctrv_q_a", p.ctrv_q_a, 0.0, 1e6, true);
   p.ctrv_q_w = r.get("ctrv_q_w", p.ctrv_q_w, 0.0, 1e6, true);
   r.finish();
