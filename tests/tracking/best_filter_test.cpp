@@ -384,6 +384,15 @@ TEST(BestFilter, BadParametersAreErrorsNamingThem) {
   }
   EXPECT_THROW(make_filter("best", {{"node_m", 0.0}}), core::Error);
   EXPECT_NO_THROW(make_filter("best", {{"node_m", 0.01}, {"q_steady", 1e-4}}));
+  // The walk's fit: 0 (off) to 0.5 m.
+  EXPECT_NO_THROW(make_filter("best", {{"fit_m", 0.0}}));
+  try {
+    make_filter("best", {{"fit_m", -0.01}});
+    FAIL();
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.field(), "fit_m");
+  }
+  EXPECT_THROW(make_filter("best", {{"fit_m", 0.6}}), core::Error);
 }
 
 }  // namespace
