@@ -29,7 +29,8 @@
 //     same residuals estimate the measurement noise σ̂ (exponential average of |r⊥|²), which
 //     is the 1-D filter's measurement noise: `best` needs no noise setting per cell.
 //  3. Prediction walks the path: u(t) from the IMM, position = path(u) (3-D: the path carries
-//     the height, so a tilted track is no special case), velocity = u̇ · tangent, curvature from
+//     the height, so a tilted track is no special case; the walk's path is the nodes' local
+//     quadratic fit, fit_m, see refit()), velocity = u̇ · tangent, curvature from
 //     the path's heading change over ±kCurvatureBaseM, signed along the motion. The tangent is
 //     the chord over ±kTangentHalfM (7 cm): the learned nodes keep a millimetre or two of
 //     waviness, which over the first design's ±1 cm chord gave heading errors of ±7° on a
@@ -149,7 +150,7 @@ constexpr int kMinScores = 60;                 // path predictions scored before
 /// c_j = w_j (S4 − S2 j²) / (S0 S4 − S2²). A straight and a circle's arc pass unchanged (to
 /// second order); a wave of wavelength λ is scaled by about e^{−x}(1 + x), x = 2π²σ²/λ².
 /// Empty for σ = 0.
-std::vector<double> detail_local_quadratic_weights(double sigma) {
+std::vector<double> local_quadratic_taps(double sigma) {
   if (!(sigma > 0.0)) return {};
   const auto half = static_cast<long>(std::ceil(3.0 * sigma));
   std::vector<double> w(static_cast<std::size_t>(2 * half + 1));
@@ -191,7 +192,7 @@ class BestFilter final : public TrackingFilter {
     scratch_along_weight_.reserve(capacity);
     cum_.reserve(capacity + 1);
     fitted_.reserve(capacity);
-    fit_coeff_ = detail_local_quadratic_weights(p.fit_m / p.node_m);
+    fit_coeff_ = local_quadratic_taps(p.fit_m / p.node_m);
     reset();
   }
 
