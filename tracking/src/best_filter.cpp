@@ -771,9 +771,10 @@ class BestFilter final : public TrackingFilter {
 
   /// fitted_[k] = Σ_j c_j · node(k + j), j = −K..K: the walk's path, recomputed when the lap
   /// closes and at every reparametrise() (1 s) rather than per prediction — 61 taps at each
-  /// of the ~16 path points a prediction reads cost 15 µs per update (filter_bench), the
-  /// whole path once a second 0.3 µs. The refinement moves a converged path's nodes by
-  /// 1/200 of a residual per measurement, so a second's lag of the fit is negligible there.
+  /// of the ~16 path points a prediction reads cost 15 µs per update + predict
+  /// (filter_bench: 18.0 against 2.7 µs), the whole path once a second 0.4–0.5 µs (3.24
+  /// against 2.74–2.82). The refinement moves a converged path's nodes by 1/200 of a residual
+  /// per measurement, so a second's lag of the fit is negligible there.
   void refit() {
     const auto n = static_cast<long>(nodes_.size());
     const auto taps = static_cast<long>(fit_coeff_.size());
