@@ -72,6 +72,15 @@ void LapRecord::anchor(std::int64_t b) {
   if (!(best < std::numeric_limits<double>::infinity())) anchor_bins_ = lap_bins_;
 }
 
+double LapRecord::turn_across(std::int64_t k) const {
+  return unwrapped_[static_cast<std::size_t>((k + kWindowBins) % kBins)] -
+         unwrapped_[static_cast<std::size_t>((k - kWindowBins) % kBins)];
+}
+
+bool LapRecord::turning_at(std::int64_t k) const {
+  return std::abs(turn_across(k)) >= kTurningCurvature1pm * 2.0 * kWindowBins * kBinM;
+}
+
 void LapRecord::add_heading(std::int64_t b, double heading_rad) {
   if (newest_ >= 0 && b <= newest_) return;
   // Unwrap bin to bin: a train turns far less than π over a centimetre.
@@ -100,20 +109,13 @@ void LapRecord::add_heading(std::int64_t b, double heading_rad) {
   // measured only while the heading turns, where that bin is sharply placed (a bend: a few
   // centimetres per 0.1 rad of heading noise); on a straight the noise would put it anywhere
   // along the straight a lap back, so the last bend's lap stands there.
-  if (newest_ - 2 * kWindowBins < oldest_) return;
-  const double recent_turn =
-      now - unwrapped_[static_cast<std::size_t>((newest_ - 2 * kWindowBins) % kBins)];
-  if (!(std::abs(recent_turn) >= kTurningCurvature1pm * 2.0 * kWindowBins * kBinM)) return;
+  if (newest_ - 2 * kWindowBins < oldest_ || !turning_at(newest_ - kWindowBins)) return;
   // The bin a full turn back must lie where the heading turns too: the recent window can
   // reach back into a bend while the newest bin is already on the straight after it, where
   // the heading a lap before matches to within rounding anywhere along the straight.
   for (std::int64_t k = newest_ - 1; k >= oldest_; --k) {
     if (std::abs(now - unwrapped_[static_cast<std::size_t>(k % kBins)]) >= 2.0 * std::numbers::pi) {
-      if (k - kWindowBins >= oldest_ &&
-          std::abs(unwrapped_[static_cast<std::size_t>((k + kWindowBins) % kBins)] -
-                   unwrapped_[static_cast<std::size_t>((k - kWindowBins) % kBins)]) >=
-              kTurningCurvature1pm * 2.0 * kWindowBins * kBinM)
-        lap_bins_ = newest_ - k;
+      if (k - kWindowBins >= oldest_ && turning_at(k)) lap_bins_ = newest_ - k;
       return;
     }
   }
@@ -129,11 +131,8 @@ bool LapRecord::straight(double d0_m, double d1_m, double max_curvature_1pm) con
   // predictions' own curvature is too noisy to read a bin at a time (±10 1/m at 10 cm/s on
   // rendered straights), their heading over 15 cm is not (±0.2 rad against a bend's 1 rad).
   const double max_turn = max_curvature_1pm * 2.0 * kWindowBins * kBinM;
-  for (std::int64_t k = b0; k <= b1; ++k) {
-    const double turn = unwrapped_[static_cast<std::size_t>((k + kWindowBins) % kBins)] -
-                        unwrapped_[static_cast<std::size_t>((k - kWindowBins) % kBins)];
-    if (!(std::abs(turn) <= max_turn)) return false;
-  }
+  for (std::int64_t k = b0; k <= b1; ++k)
+    if (!(std::abs(turn_across(k)) <= max_turn)) return false;
   return true;
 }
 

@@ -75,6 +75,11 @@ class LapRecord {
   void anchor(std::int64_t b);
   /// Heading bin `b` (the next after newest_) is written: reversal and lap.
   void add_heading(std::int64_t b, double heading_rad);
+  /// The unwrapped heading's turn across ±kWindowBins of heading bin k (both ends remembered:
+  /// the caller checks).
+  double turn_across(std::int64_t k) const;
+  /// Whether the heading turns at bin k at least as a kTurningCurvature1pm bend would.
+  bool turning_at(std::int64_t k) const;
 
   // Positions: the newest bin's running sum, and the complete bins.
   std::array<double, kBins> x_{}, y_{};
