@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "bench/machine_info.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
@@ -21,11 +23,22 @@ SimReport run_sim_bench(const SimBenchOptions& o, std::ostream* progress) {
   const int runs = o.quick ? 1 : std::max(1, o.runs);
   struct Mode {
     const char* name;
+    const char* mode;
     double target;
+    std::vector<std::string> sets;
   };
-  for (const Mode m : {Mode{"model", 500.0}, Mode{"render", 5.0}, Mode{"perfect", 500.0}}) {
-    const sim::SimScenario s = sim::load_sim_scenario(
-        "default", {std::string("mode=") + m.name, "duration=" + fmt("%.17g", duration)});
+  // render+cal: the render mode with scenarios/render.yaml's bias calibration, its synthetic
+  // lap after 1 m of tracking so that the quick run (10 s) has it too.
+  const std::vector<Mode> modes = {
+      {"model", "model", 500.0, {}},
+      {"render", "render", 5.0, {}},
+      {"render+cal", "render", 5.0, {"sim.bias_synthesis=true", "sim.bias_calibrate_after_m=1"}},
+      {"perfect", "perfect", 500.0, {}}};
+  for (const Mode& m : modes) {
+    std::vector<std::string> sets = {std::string("mode=") + m.mode,
+                                     "duration=" + fmt("%.17g", duration)};
+    sets.insert(sets.end(), m.sets.begin(), m.sets.end());
+    const sim::SimScenario s = sim::load_sim_scenario("default", sets);
     std::vector<double> walls;
     SimBenchRecord rec;
     for (int i = 0; i < runs; ++i) {

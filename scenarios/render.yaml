@@ -8,6 +8,8 @@
 # table (a still arm makes no motion energy), the host learns the path from clean frames, and
 # once the predictions are stable the arm approaches, hovers and intercepts while the host
 # coasts on what it learned (it drops measurements while the moving tool is within 0.3 m).
+# What the rendered point gets wrong in the same way lap after lap (the train's shadow, the
+# table it uncovers) the host takes out with a map it makes from a synthetic lap.
 # At the contact time the jaws close only once the measured wrist has caught up with the
 # commanded heading (docs/grasp_schema.md, "Where and when to close"). The contact is planned
 # onto a straight of the lap the schema recorded, half a second into it, after the host has
@@ -19,6 +21,10 @@ sim:
   altitude: track              # the rail top's height: the rendered point sits 1-3 cm low
   arm_coast_m: 0.3
   start_tool_W: [0.25, -0.45, 0.3]  # over the table's near corner, 0.3 m from the track
+  bias_synthesis: true         # after 2 m tracked, a synthetic lap through the host's model of
+                               # the scene maps the rendered point's error per place (10-20 mm,
+                               # the same lap after lap) and the host subtracts it (docs/
+                               # render_vision.md, "Bias calibration")
 control:
   grasp:
     park_until_stable: true

@@ -24,16 +24,28 @@ using core::YamlReader;
 
 const std::vector<std::string> kSections = {"world",   "render", "cameras",
                                             "control", "sim",    "vision"};
-const std::vector<std::string> kSimKeys = {"mode",           "duration_s",
-                                           "seed",           "latency_cycles",
-                                           "lookahead_s",    "pixel_noise_px",
-                                           "filter",         "filter_params",
-                                           "dropouts",       "faults",
-                                           "gate_m",         "hold_altitude",
-                                           "altitude",       "warmup_measurements",
-                                           "ego_gate_mps",   "ray_gap_max_m",
-                                           "arm_coast_m",    "start_tool_W",
-                                           "bias_synthesis", "bias_smoothing_cycles"};
+const std::vector<std::string> kSimKeys = {"mode",
+                                           "duration_s",
+                                           "seed",
+                                           "latency_cycles",
+                                           "lookahead_s",
+                                           "pixel_noise_px",
+                                           "filter",
+                                           "filter_params",
+                                           "dropouts",
+                                           "faults",
+                                           "gate_m",
+                                           "hold_altitude",
+                                           "altitude",
+                                           "warmup_measurements",
+                                           "ego_gate_mps",
+                                           "ray_gap_max_m",
+                                           "arm_coast_m",
+                                           "start_tool_W",
+                                           "bias_synthesis",
+                                           "bias_calibrate_after_m",
+                                           "bias_calibration_m",
+                                           "bias_cell_m"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -231,8 +243,9 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   r.in_range(f, "sim", "arm_coast_m", 0.0, 10.0, c.arm_coast_m);
   if (const YAML::Node v = node("bias_synthesis"); v.IsDefined())
     c.bias_synthesis = r.boolean(v, "sim.bias_synthesis");
-  if (const YAML::Node v = node("bias_smoothing_cycles"); v.IsDefined())
-    c.bias_smoothing_cycles = static_cast<int>(r.integer(v, "sim.bias_smoothing_cycles", 1, 600));
+  r.in_range(f, "sim", "bias_calibrate_after_m", 0.0, 100.0, c.bias_calibrate_after_m);
+  r.in_range(f, "sim", "bias_calibration_m", 0.1, 10.0, c.bias_calibration_m);
+  r.in_range(f, "sim", "bias_cell_m", 0.005, 0.2, c.bias_cell_m);
   // A point [x, y, z], or null / absent: the hover over the train's start.
   if (const YAML::Node v = node("start_tool_W"); v.IsDefined() && !v.IsNull())
     c.start_tool_W = r.vec3(v, "sim.start_tool_W");

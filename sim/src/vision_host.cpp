@@ -2,7 +2,9 @@
 #include "vision_host.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
@@ -24,6 +26,15 @@ constexpr int kMaxGatedInARow = 30;  // 0.5 s of measurements off the track: los
 // The gate works from this many measurements on (a young filter's prediction is rough, but an
 // outlier among the first measurements spoils its start).
 constexpr int kGateAfterMeasurements = 10;
+// The bias calibration's synthetic lap: at most a minute of cycles (bias_calibration_m at
+// kMinCalibrationMps and more), and not for a train slower than that (its forecast says little
+// about the path).
+constexpr std::size_t kMaxCalibrationCycles = 3600;
+constexpr double kMinCalibrationMps = 0.03;
+// The forecast is a lap when it comes back within this of its start after half the distance
+// (the default oval's lap: 1.54 m); if not, the calibration is tried again this much later.
+constexpr double kLapClosedM = 0.05;
+constexpr double kCalibrationRetryM = 0.25;
 }  // namespace
 
 VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
@@ -47,65 +58,86 @@ VisionHost::VisionHost(const ArmRunConfig& c, const world::OvalTrack&)
       v.sensor.seed ^= 0x5eed5eed5eedULL;
       v.ego_render = false;
       synth_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, v);
-      synth_ring_.resize(window_ring_.size());
+      synth_puts_.reserve(kMaxCalibrationCycles);
+      synth_headings_.reserve(kMaxCalibrationCycles);
+      next_calibration_m_ = c.bias_calibrate_after_m;
+      bias_map_ = std::make_unique<BiasMap>(c.world.table, c.bias_cell_m);
     }
   }
 }
 
-void VisionHost::synthesize_bias(Ticks t, const world::WorldState& now,
-                                 const std::optional<TrainPrediction>& window) {
-  const std::int64_t n = std::ssize(synth_ring_);
-  const std::int64_t cycle_no = t / core::kTicksPerCycle;
-  std::optional<Vec3>& put = synth_ring_[static_cast<std::size_t>(cycle_no % n)];
-  world::WorldState w = now;
-  const double half_height = 0.5 * c_.world.train.height_m;
-  const tracking::FilterOutput f = filter_->predict(t);
-  if (window && f.initialised) {
-    // The train where the host predicts it for this frame, on the rail top (world.cpp's frame:
-    // x along the track, z up). Not the prediction itself: that moves by each measurement's
-    // correction, a few mm a cycle against the train's 2–5 mm, and a train that jitters makes
-    // other motion energy than one running smoothly (its bias along the track was off by up
-    // to +19 mm on the straights). The synthetic train runs at the predicted velocity and is
-    // pulled onto the prediction with a time constant of kFollowCycles. It faces the way the
-    // filter says it moves: a heading smoothed by the follower lagged 13–35° in the bends,
-    // and a turned train has another outline and shadow (its cross-track bias followed it).
-    constexpr double kFollowCycles = 20.0;
-    constexpr double kSnapM = 0.05;  // farther off (a re-acquisition): put it there
-    Vec3 target = window->p_W - Vec3(0, 0, half_height);
-    if (c_.altitude_from_track) target.z() = c_.world.track.centre_W.z();
-    if (!synth_on_track_ || (synth_p_W_ - target).norm() > kSnapM) {
-      synth_p_W_ = target;
-    } else {
-      synth_p_W_ += Vec3(f.v_W.x(), f.v_W.y(), 0.0) * core::ticks_to_seconds(core::kTicksPerCycle);
-      synth_p_W_ += (target - synth_p_W_) / kFollowCycles;
+Vec3 VisionHost::centre_over_rail(const Vec3& rail_top_W) const {
+  return rail_top_W + Vec3(0, 0, 0.5 * c_.world.train.height_m);
+}
+
+Vec3 VisionHost::rail_under_centre(const Vec3& centre_W) const {
+  return centre_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+}
+
+void VisionHost::calibrate_bias(Ticks t, const world::WorldState& now) {
+  const double cycle_s = core::ticks_to_seconds(core::kTicksPerCycle);
+  const double speed = filter_->predict(t).v_W.head<2>().norm();
+  if (!(speed >= kMinCalibrationMps)) return;  // a standing train: later
+  // The lap, and the PIPE's latency for its last readouts to come out.
+  const std::size_t cycles =
+      std::min(kMaxCalibrationCycles,
+               static_cast<std::size_t>(std::ceil(c_.bias_calibration_m / speed / cycle_s)) +
+                   static_cast<std::size_t>(c_.latency_cycles) + 2);
+  // The train where the filter forecasts it k cycles on, facing the way it forecasts it to
+  // move (for `best`: the learned path walked at the estimated speed): a train that runs
+  // smoothly, as the real one does, not the jitter of the corrections.
+  synth_puts_.clear();
+  synth_headings_.clear();
+  double run_m = 0.0, turn_rad = 0.0;
+  bool closed = false, came_back = false;
+  for (std::size_t k = 0; k < cycles; ++k) {
+    const tracking::FilterOutput f =
+        filter_->predict(t + static_cast<Ticks>(k) * core::kTicksPerCycle);
+    Vec3 put = f.p_W;
+    if (c_.altitude_from_track) put.z() = c_.world.track.centre_W.z();
+    if (k > 0) {
+      run_m += (put - synth_puts_.back()).head<2>().norm();
+      turn_rad += std::remainder(f.heading_rad - synth_headings_.back(), 2.0 * std::numbers::pi);
     }
-    synth_on_track_ = true;
-    w.train.X_WTrain = world::train_pose(synth_p_W_, std::atan2(f.v_W.y(), f.v_W.x()));
-    put = synth_p_W_;
-  } else {
-    // No prediction yet: no train in the synthetic scene (far below the table, out of view).
-    w.train.X_WTrain = core::make_pose(core::Mat3::Identity(), Vec3(0, 0, -100.0));
-    put.reset();
-    synth_on_track_ = false;
+    synth_puts_.push_back(put);
+    synth_headings_.push_back(f.heading_rad);
+    // The first return to the start, half the distance on: a lap if the heading turned once
+    // round on the way (a forecast circling on the spot also comes back, turning many times).
+    if (!came_back && run_m >= 0.5 * c_.bias_calibration_m &&
+        (put - synth_puts_.front()).head<2>().norm() <= kLapClosedM) {
+      came_back = true;
+      closed = std::abs(std::abs(turn_rad) - 2.0 * std::numbers::pi) <= 0.25 * std::numbers::pi;
+    }
   }
-  const std::optional<StereoCentroids> sc = synth_->cycle(t, w, window);
-  if (!sc || !sc->uv[0] || !sc->uv[1]) return;
-  // The synthetic train must have been in all three frames of that measurement.
-  const std::int64_t k = sc->measurement_tick / core::kTicksPerCycle;
-  if (cycle_no - (k - 1) >= n) return;
-  for (std::int64_t j = k - 1; j <= k + 1; ++j)
-    if (!synth_ring_[static_cast<std::size_t>(j % n)]) return;
-  const RailTopPoint r = rail_top_point(*sc->uv[0], *sc->uv[1]);
-  if (!r.p_W) return;
-  const Vec3 b = *r.p_W - *synth_ring_[static_cast<std::size_t>(k % n)];
-  // A synthetic point far off its train saw something else (the predicted train jumped, the
-  // window cut it): not a bias.
-  constexpr double kMaxBiasM = 0.08;
-  if (b.norm() > kMaxBiasM) return;
-  const double a = 1.0 / c_.bias_smoothing_cycles;
-  bias_W_ = bias_valid_ ? Vec3(bias_W_ + a * (b - bias_W_)) : b;
-  bias_valid_ = true;
-  bias_tick_ = sc->measurement_tick;
+  // Only a forecast that comes round to where it began, turning once, is a lap of the path:
+  // before `best` has closed its lap (or with a filter that learns no path) it runs off the
+  // track or circles (at 10 cm/s, seed 1: a 5 cm circle), and a map of that would be a map of
+  // places the train never passes. Try again a little later.
+  if (!closed) {
+    next_calibration_m_ = tracked_m_ + kCalibrationRetryM;
+    return;
+  }
+  calibrated_ = true;
+  const Ticks base = synth_tick_;
+  world::WorldState w = now;
+  for (std::size_t k = 0; k < cycles; ++k) {
+    const Vec3& put = synth_puts_[k];
+    const double heading = synth_headings_[k];
+    w.train.X_WTrain = world::train_pose(put, heading);
+    const std::optional<StereoCentroids> sc =
+        synth_->cycle(synth_tick_, w, TrainPrediction{centre_over_rail(put), heading});
+    synth_tick_ += core::kTicksPerCycle;
+    if (!sc || !sc->uv[0] || !sc->uv[1]) continue;
+    // The measurement's middle frame; the frames either side must be of the lap too.
+    const std::int64_t m = (sc->measurement_tick - base) / core::kTicksPerCycle;
+    if (m < 1 || m + 1 > static_cast<std::int64_t>(k)) continue;
+    const RailTopPoint r = rail_top_point(*sc->uv[0], *sc->uv[1]);
+    if (!r.p_W) continue;
+    const Vec3& at = synth_puts_[static_cast<std::size_t>(m)];
+    // A synthetic point far off its train saw something else: not a bias.
+    constexpr double kMaxBiasM = 0.08;
+    if ((*r.p_W - at).norm() <= kMaxBiasM) bias_map_->add(at, *r.p_W - at);
+  }
 }
 
 VisionHost::RailTopPoint VisionHost::rail_top_point(const core::Vec2& uv0,
@@ -117,7 +149,7 @@ VisionHost::RailTopPoint VisionHost::rail_top_point(const core::Vec2& uv0,
   r.ray_gap_m = tri.ray_gap_m;
   r.gap_rejected = c_.ray_gap_max_m > 0.0 && tri.ray_gap_m > c_.ray_gap_max_m;
   // The centroid sits at the train's centre; the schema wants the rail top under it.
-  if (!r.gap_rejected) r.p_W = tri.p_W - Vec3(0, 0, 0.5 * c_.world.train.height_m);
+  if (!r.gap_rejected) r.p_W = rail_under_centre(tri.p_W);
   return r;
 }
 
@@ -126,7 +158,7 @@ std::optional<TrainPrediction> VisionHost::search_window(Ticks t) const {
     return std::nullopt;
   const tracking::FilterOutput p = filter_->predict(t);
   if (!p.initialised) return std::nullopt;
-  return TrainPrediction{p.p_W + Vec3(0, 0, 0.5 * c_.world.train.height_m), p.heading_rad};
+  return TrainPrediction{centre_over_rail(p.p_W), p.heading_rad};
 }
 
 std::optional<CentroidPair> VisionHost::rendered_centroids(
@@ -234,7 +266,6 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   window = search_window(t);
   std::optional<CentroidPair> pair =
       source_ ? rendered_centroids(t, now, window) : model_centroids(t, now);
-  if (synth_) synthesize_bias(t, now, window);
   if (!pair) return std::nullopt;
   inject_faults(*pair);
   for (int i = 0; i < 2; ++i)
@@ -242,6 +273,10 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   log_.readout = true;
   log_.capture_tick = pair->capture_tick;
   log_.uv = pair->uv;
+  // The filter's prediction for the capture instant, before this measurement: the bias map's
+  // place and the three gates below test the measurement against it (predict has no side
+  // effect; computed once).
+  const tracking::FilterOutput prior = filter_->predict(pair->capture_tick);
   std::optional<Vec3> m;
   if (pair->uv[0] && pair->uv[1]) {
     const RailTopPoint r = rail_top_point(*pair->uv[0], *pair->uv[1]);
@@ -251,16 +286,14 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       log_.dropped = "ray_gap";
     }
     m = r.p_W;
-    // The synthesis' bias, if its latest sample is of these frames or at most a few cycles
-    // older (a synthetic readout can be missing where the real one is not).
-    constexpr std::int64_t kBiasMaxAgeCycles = 10;
-    if (m && bias_valid_ &&
-        pair->capture_tick - bias_tick_ <= kBiasMaxAgeCycles * core::kTicksPerCycle) {
-      *m -= bias_W_;
-      log_.bias_valid = true;
-      log_.bias_W = bias_W_;
-      ++bias_corrected_;
-    }
+    // The calibrated error of a point measured there (none before the calibration).
+    if (m && calibrated_ && prior.initialised)
+      if (const std::optional<Vec3> b = bias_map_->at(prior.p_W)) {
+        *m -= *b;
+        log_.bias_valid = true;
+        log_.bias_W = *b;
+        ++bias_corrected_;
+      }
   }
   // The tool over the measurement's frames (I0 at capture_tick − 1 cycle .. I2 at + 1 cycle
   // of the measurement tick), for the two ego gates; none before the ring holds them.
@@ -270,9 +303,6 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   const auto tool_at = [&](std::int64_t cycle) -> const Vec3& {
     return tool_ring_[static_cast<std::size_t>(cycle % n)];
   };
-  // The filter's prediction for the capture instant, before this measurement: the three gates
-  // below test the measurement against it (predict has no side effect; computed once).
-  const tracking::FilterOutput prior = filter_->predict(pair->capture_tick);
   // Ego-motion gate (kRender): the tool's velocity over those frames against the filter's.
   bool ego_gated = false;
   if (m && source_ && tool_known && c_.ego_gate_mps > 0.0 &&
@@ -333,8 +363,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
   // a lap 12–16 % too long, unevenly, and a coast that ran ahead or behind by up to 0.1 m in
   // 2 s (offline coasts cut into parked render runs, docs/render_vision.md).
   std::optional<Vec3> m_filter = m;
-  if (m_filter && c_.altitude_from_track)
-    m_filter->z() = c_.world.track.centre_W.z() + 0.5 * c_.world.train.height_m;
+  if (m_filter && c_.altitude_from_track) m_filter->z() = c_.world.track.centre_W.z();
   filter_->update(pair->capture_tick, m_filter);
   log_.measurement_W = m;
   if (m) ++measurements_;
@@ -343,6 +372,19 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
     log_.estimate_valid = true;
     log_.estimate_p_W = est.p_W;
     log_.estimate_v_W = est.v_W;
+  }
+  if (synth_ && !calibrated_) {
+    // The path tracked: the estimated speed over the cycles with a measurement (the
+    // estimate's own steps jitter: at 10 cm/s their sum ran 38 % ahead of the train).
+    if (m && est.initialised && measurements_ >= c_.warmup_measurements)
+      tracked_m_ += est.v_W.head<2>().norm() * core::ticks_to_seconds(core::kTicksPerCycle);
+    if (tracked_m_ >= next_calibration_m_) {
+      calibrate_bias(t, now);
+      // What the filter learned from the uncorrected measurements gives way: without this the
+      // path on the straight nearest the cameras kept 9 of its 11 mm of offset over the 2 m
+      // before the grasp (20 cm/s; closure cross median 7.9 → 4.9 mm, seeds 1–10).
+      if (calibrated_) filter_->measurements_recalibrated();
+    }
   }
   if (measurements_ < c_.warmup_measurements) return std::nullopt;
   const tracking::FilterOutput out = filter_->predict(

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "bias_map.hpp"
 #include "trackgrasp/control/serial_link.hpp"
 #include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
@@ -90,10 +91,14 @@ class VisionHost {
     bool gap_rejected = false;
   };
   RailTopPoint rail_top_point(const core::Vec2& uv0, const core::Vec2& uv1) const;
-  /// Bias synthesis: renders this cycle's synthetic frame (the train where `window` predicts
-  /// it, or out of sight) and folds the synthetic readout that comes out into bias_W_.
-  void synthesize_bias(core::Ticks t, const world::WorldState& now,
-                       const std::optional<TrainPrediction>& window);
+  /// The bias calibration (ArmRunConfig::bias_synthesis): runs the synthetic train along the
+  /// filter's forecast from tick t for bias_calibration_m through the host's own scene and
+  /// PIPE, in the world as it is now (the arm still), and fills bias_map_ — if that forecast
+  /// is a lap (it comes round to its start); if not, it sets the next try.
+  void calibrate_bias(core::Ticks t, const world::WorldState& now);
+  /// The train's centre, where its centroids triangulate, over a rail-top point, and back.
+  core::Vec3 centre_over_rail(const core::Vec3& rail_top_W) const;
+  core::Vec3 rail_under_centre(const core::Vec3& centre_W) const;
   /// FaultParams: frame drops, outliers, the distractor's motion mixed in (capture time) where
   /// it lies inside the search window of its frame (or there is none).
   void inject_faults(CentroidPair& pair);
@@ -108,16 +113,18 @@ class VisionHost {
   std::vector<core::Vec3> tool_ring_;             // the tool per cycle (the ego gates)
   std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
-  // Bias synthesis (ArmRunConfig::bias_synthesis): the source of the synthetic scene, the
-  // rail-top point its train was put at per cycle (nullopt: no train), the smoothed bias and
-  // the measurement tick of its latest sample.
+  // Bias calibration (ArmRunConfig::bias_synthesis): the source of the synthetic scene and
+  // its next tick (its own time base, one call per cycle), the rail-top point the synthetic
+  // train was put at per cycle of the calibration lap (reserved), the map, and the path the
+  // host has tracked (the estimated speed's integral) towards bias_calibrate_after_m.
   std::unique_ptr<RenderCentroidSource> synth_;
-  std::vector<std::optional<core::Vec3>> synth_ring_;
-  core::Vec3 synth_p_W_ = core::Vec3::Zero();  // the synthetic train's rail-top point
-  bool synth_on_track_ = false;
-  core::Vec3 bias_W_ = core::Vec3::Zero();
-  bool bias_valid_ = false;
-  core::Ticks bias_tick_ = -1;
+  core::Ticks synth_tick_ = 0;
+  std::vector<core::Vec3> synth_puts_;
+  std::vector<double> synth_headings_;
+  std::unique_ptr<BiasMap> bias_map_;
+  bool calibrated_ = false;
+  double tracked_m_ = 0.0;
+  double next_calibration_m_ = 0.0;  // tracked_m_ at which the calibration is (re)tried
   std::uint64_t bias_corrected_ = 0;
   std::uint64_t ego_gated_ = 0, arm_coasted_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0,
                 below_table_ = 0;

@@ -30,6 +30,7 @@ TEST(BenchSimCli, QuickRunReportsEveryModeAgainstItsTarget) {
   }
   EXPECT_TRUE(modes.count("model"));
   EXPECT_TRUE(modes.count("render"));
+  EXPECT_TRUE(modes.count("render+cal"));
   std::filesystem::remove_all(dir);
 }
 

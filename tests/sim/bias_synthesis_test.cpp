@@ -1,6 +1,7 @@
-// The render mode's bias synthesis (ArmRunConfig::bias_synthesis, docs/render_vision.md): the
-// host renders its own model of the scene with the train where it predicts it and subtracts
-// the error of that synthetic point from the real measurement.
+// The render mode's bias calibration (ArmRunConfig::bias_synthesis, docs/render_vision.md):
+// once it has tracked bias_calibrate_after_m of path the host runs a synthetic train along its
+// own forecast through its model of the scene, maps the synthetic point's error per place, and
+// subtracts the map's value from each real measurement from then on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,7 +16,9 @@ namespace {
 
 struct MeasuredError {
   int n = 0;
-  std::uint64_t rows_corrected = 0;
+  int corrected = 0;                 // of those, rows whose measurement the map corrected
+  std::uint64_t rows_corrected = 0;  // the whole run
+  double first_corrected_s = -1.0;   // the capture time of the first corrected row
   double vertical_mean_mm = 0.0, xy_rms_mm = 0.0;
 };
 
@@ -25,10 +28,12 @@ MeasuredError measured_error(const ArmRunResult& r, double from_s) {
   double vz = 0.0, xy2 = 0.0;
   for (const ArmRow& row : r.rows) {
     e.rows_corrected += row.bias_valid;
+    if (row.bias_valid && e.first_corrected_s < 0.0) e.first_corrected_s = row.capture_t_s;
     if (!row.measured || row.capture_t_s < from_s) continue;
     const core::Vec3 d = row.measured_W - row.truth_at_capture_W;
     vz += 1e3 * d.z();
     xy2 += 1e6 * d.head<2>().squaredNorm();
+    e.corrected += row.bias_valid;
     ++e.n;
   }
   if (e.n > 0) {
@@ -38,30 +43,36 @@ MeasuredError measured_error(const ArmRunResult& r, double from_s) {
   return e;
 }
 
-// Parked beside the track (scenarios/render.yaml), the rendered points lie 13–19 mm below the
-// train's centre; the synthetic train shows the same, and subtracting it takes that away. The
-// XY error must not grow (measured over 14 s, seeds 1–5: 14.7–14.8 → 12.5–13.6 mm RMS).
-TEST(BiasSynthesis, TheSyntheticTrainsErrorIsSubtractedAndTakesTheVerticalBiasAway) {
+// Parked beside the track (scenarios/render.yaml at 30 cm/s: 2 m tracked at ~7 s), the rendered
+// points lie 11 mm below the train's centre and 12 mm off it in the table plane (RMS); the
+// map takes the vertical bias away and a third of the XY error (measured, seed 1, 10–20 s:
+// XY 12.3 → 8.5 mm RMS, vertical mean −11.4 → −0.2 mm).
+TEST(BiasSynthesis, TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway) {
   const auto run = [](bool on) {
-    ArmRunConfig c =
-        load_sim_scenario(testing::repo_scenario("render.yaml").string(), {"duration=5"}).run;
+    ArmRunConfig c = load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                                       {"duration=11", "speed=0.3"})
+                         .run;
     c.bias_synthesis = on;
     return run_arm(c);
   };
   const ArmRunResult off = run(false), on = run(true);
-  const MeasuredError e_off = measured_error(off, 1.5), e_on = measured_error(on, 1.5);
+  constexpr double kFromS = 8.0;  // after the calibration
+  const MeasuredError e_off = measured_error(off, kFromS), e_on = measured_error(on, kFromS);
   ASSERT_GT(e_off.n, 150);
   ASSERT_GT(e_on.n, 150);
   EXPECT_EQ(off.summary.bias_corrected, 0u);
   EXPECT_EQ(e_off.rows_corrected, 0u);
-  // Nearly every measurement once the window is on (the synthetic readout needs its frames).
-  EXPECT_GT(on.summary.bias_corrected, static_cast<std::uint64_t>(0.9 * e_on.n));
   EXPECT_EQ(e_on.rows_corrected, on.summary.bias_corrected);
+  // Nothing is corrected before the host has tracked 2 m (0.3 s warm-up + 6.7 s), nearly
+  // every measurement after the calibration (the map covers the path the train runs).
+  EXPECT_GT(e_on.first_corrected_s, 6.5);
+  EXPECT_LT(e_on.first_corrected_s, kFromS);
+  EXPECT_GT(e_on.corrected, static_cast<int>(0.95 * e_on.n));
   EXPECT_LT(e_off.vertical_mean_mm, -8.0) << "the rendered point's known vertical bias";
-  EXPECT_LT(std::abs(e_on.vertical_mean_mm), 0.4 * std::abs(e_off.vertical_mean_mm));
-  EXPECT_LT(e_on.xy_rms_mm, 1.1 * e_off.xy_rms_mm);
+  EXPECT_LT(std::abs(e_on.vertical_mean_mm), 0.3 * std::abs(e_off.vertical_mean_mm));
+  EXPECT_LT(e_on.xy_rms_mm, 0.85 * e_off.xy_rms_mm);
   // The scene model is a second source with its own sensor noise: deterministic all the same.
-  const MeasuredError again = measured_error(run(true), 1.5);
+  const MeasuredError again = measured_error(run(true), kFromS);
   EXPECT_EQ(again.n, e_on.n);
   EXPECT_EQ(again.xy_rms_mm, e_on.xy_rms_mm);
 }

@@ -143,16 +143,24 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   // The bias synthesis (off by default, on in the render scenario).
   EXPECT_FALSE(d.run.bias_synthesis);
   const SimScenario b =
-      load_sim_scenario("default", {"sim.bias_synthesis=true", "sim.bias_smoothing_cycles=12"});
+      load_sim_scenario("default", {"sim.bias_synthesis=true", "sim.bias_calibrate_after_m=3",
+                                    "sim.bias_calibration_m=2", "sim.bias_cell_m=0.03"});
   EXPECT_TRUE(b.run.bias_synthesis);
-  EXPECT_EQ(b.run.bias_smoothing_cycles, 12);
+  EXPECT_EQ(b.run.bias_calibrate_after_m, 3.0);
+  EXPECT_EQ(b.run.bias_calibration_m, 2.0);
+  EXPECT_EQ(b.run.bias_cell_m, 0.03);
   EXPECT_TRUE(default_error_names({"sim.bias_synthesis=2"}, "sim.bias_synthesis"));
-  EXPECT_TRUE(default_error_names({"sim.bias_smoothing_cycles=0"}, "sim.bias_smoothing_cycles"));
+  EXPECT_TRUE(default_error_names({"sim.bias_calibrate_after_m=-1"}, "sim.bias_calibrate_after_m"));
+  EXPECT_TRUE(default_error_names({"sim.bias_calibration_m=0"}, "sim.bias_calibration_m"));
+  EXPECT_TRUE(default_error_names({"sim.bias_cell_m=1"}, "sim.bias_cell_m"));
+  EXPECT_TRUE(default_error_names({"sim.bias_smoothing_cycles=8"}, "sim.bias_smoothing_cycles"))
+      << "the old synthesis' key is gone";
   // The shipped render scenario: the render mode with parked tracking.
   const SimScenario r = load_sim_scenario(repo_scenario("render.yaml").string());
   EXPECT_EQ(r.run.vision, HostVision::kRender);
   EXPECT_TRUE(r.run.control.grasp.park_until_stable);
   EXPECT_GT(r.run.arm_coast_m, 0.0);
+  EXPECT_TRUE(r.run.bias_synthesis);
   EXPECT_TRUE(r.run.start_tool_W.has_value());
   EXPECT_TRUE(r.run.altitude_from_track);
 }

@@ -233,6 +233,39 @@ TEST(BestFilter, ReacquireKeepsTheLearnedPathAndFindsTheTrainOnIt) {
   EXPECT_GT(restarted, 3.0 * kept) << "kept " << kept << " restarted " << restarted;
 }
 
+TEST(BestFilter, AfterARecalibrationTheLearnedPathGivesWayToTheNewMeasurements) {
+  // The host's bias calibration (sim/): for 3 laps the measurements were 10 mm off in x, then
+  // they are corrected. measurements_recalibrated() keeps the path but weighs its nodes as
+  // freshly learned, so one lap later the walk is back on the train; without it the nodes,
+  // averaged over 3 laps, have moved only part of the way.
+  const world::OvalTrack track = paper_track();
+  const auto error_after = [&](bool recalibrate) {
+    auto f = make_filter("best");
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n(0.0, 0.002);
+    const double speed = 0.2, lap_s = track.length_m() / speed;
+    double e2 = 0.0;
+    int count = 0;
+    for (core::Cycles k = 0; core::cycles_to_seconds(k) < 4.5 * lap_s; ++k) {
+      const Ticks t = core::cycles_to_ticks(k);
+      const double ts = core::ticks_to_seconds(t);
+      const bool corrected = ts >= 3.0 * lap_s;
+      if (k == static_cast<core::Cycles>(std::ceil(3.0 * lap_s * 60.0)) && recalibrate)
+        f->measurements_recalibrated();
+      const Vec3 offset = corrected ? Vec3::Zero() : Vec3(0.01, 0.0, 0.0);
+      f->update(t, track.at(speed * ts).p_W + offset + Vec3(n(rng), n(rng), 0.0));
+      if (ts > 4.0 * lap_s) {  // the fourth corrected half lap on
+        e2 += (f->predict(t).p_W - track.at(speed * ts).p_W).head<2>().squaredNorm();
+        ++count;
+      }
+    }
+    return std::sqrt(e2 / count);
+  };
+  const double relearnt = error_after(true), averaged = error_after(false);
+  EXPECT_LT(relearnt, 0.0035);
+  EXPECT_GT(averaged, 1.5 * relearnt) << "relearnt " << relearnt << " averaged " << averaged;
+}
+
 TEST(BaselineFilters, ReacquireOfAFilterWithNothingLearnedIsReset) {
   for (const std::string& name : filter_names()) {
     if (name == "best") continue;

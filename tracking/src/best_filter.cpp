@@ -230,6 +230,14 @@ class BestFilter final : public TrackingFilter {
     mse_inner_ = std::max(mse_inner_, kColdInnerMse);
   }
 
+  void measurements_recalibrated() override {
+    // The path keeps its shape as a start, but each node counts as freshly learned: the new
+    // measurements move it as the first lap's did (kAlongStartWeight), not as one more of the
+    // up to kMaxNodeWeight measurements it has averaged.
+    for (double& w : weight_) w = std::min(w, kAlongStartWeight);
+    for (double& w : along_weight_) w = std::min(w, kAlongStartWeight);
+  }
+
   void update(core::Ticks t, const std::optional<Vec3>& z) override {
     detail::check_update(name(), t_last_, has_last_, t, z);
     inner_->update(t, z);

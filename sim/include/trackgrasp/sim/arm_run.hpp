@@ -129,17 +129,24 @@ struct ArmRunConfig {
   /// start heading; none: hovering over the train's start (grasp + safety height above it).
   /// A park away from the track, out of the train's image, for park_until_stable.
   std::optional<core::Vec3> start_tool_W;
-  /// kRender bias synthesis: each cycle the host renders its own model of the scene (table,
-  /// track, light, the arm at its known q) with the train where its filter predicts it, runs
-  /// that through a second PIPE (same program, window and latency, its own sensor noise, no
-  /// ego render), and subtracts the point this synthetic train triangulates to, minus where it
-  /// was put, from the real measurement of the same cycle: the rendered point's systematic error
-  /// (the train's own shadow, the centroid below its centre) is the same for a train a few cm
-  /// away. Averaged over bias_smoothing_cycles (an exponential time constant, cycles) against
-  /// the synthetic point's own noise. Costs a third render per cycle. docs/render_vision.md.
+  /// kRender bias calibration: once the host has tracked bias_calibrate_after_m of path, it
+  /// renders its own model of the scene (table, track, light, the arm at its known q) with a
+  /// synthetic train run along its filter's forecast — for `best` a lap of the learned path —
+  /// through a second PIPE (same program, window and latency, its own sensor noise, no ego
+  /// render), and maps the synthetic point's error (where it triangulates less where the
+  /// train was put) per place of the table (bias_cell_m cells). From then on each real
+  /// measurement is corrected by the map around the filter's prediction for it: the rendered
+  /// point's systematic error (the train's shadow, the table it uncovers: 10–20 mm, the same
+  /// lap after lap) is that of a train a centimetre away. Only a forecast that comes round to
+  /// its start, turning once, is taken for a lap (else it is tried again 0.25 m later); then
+  /// the filter is told (measurements_recalibrated()) so that its learned path gives way to
+  /// the corrected measurements. Costs one synthetic lap of renders, once; uses nothing the
+  /// host would not know (its own forecast, the scene's setup). docs/render_vision.md.
   bool bias_synthesis = false;
-  int bias_smoothing_cycles = 8;
-  render::RenderParams render;  // the renderer (the render mode, --video, --view)
+  double bias_calibrate_after_m = 2.0;  // the path tracked (∫ estimated speed) before it
+  double bias_calibration_m = 1.7;      // the distance the synthetic train runs (a lap and more)
+  double bias_cell_m = 0.02;            // the map's cells
+  render::RenderParams render;          // the renderer (the render mode, --video, --view)
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
   bool view = false;                 // a live highgui window (needs a display)

@@ -48,6 +48,10 @@ class TrackingFilter {
   /// world that does not depend on where the object is now — `best` keeps its learned path
   /// (the same oval lap after lap) and finds the object on it again. Default: reset().
   virtual void reacquire() { reset(); }
+  /// The host now corrects its measurements differently (a bias calibration, sim/): what was
+  /// learned from the old ones should give way to the new ones quickly — `best` keeps its path
+  /// but weighs each node as freshly learned. Default: nothing (the state follows anyway).
+  virtual void measurements_recalibrated() {}
 };
 
 /// Named numeric parameters, e.g. {"theta": 0.9}. Unknown names are errors.
