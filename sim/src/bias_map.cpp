@@ -50,10 +50,4 @@ std::optional<core::Vec3> BiasMap::at(const core::Vec3& p_W) const {
   return core::Vec3(sum / n);
 }
 
-void BiasMap::clear() {
-  std::fill(sum_.begin(), sum_.end(), core::Vec3::Zero());
-  std::fill(n_.begin(), n_.end(), 0);
-  samples_ = 0;
-}
-
 }  // namespace trackgrasp::sim::detail

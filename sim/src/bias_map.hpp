@@ -34,7 +34,6 @@ class BiasMap {
   /// The mean error around `p_W`, or nullopt where fewer than kMinSamples were added.
   std::optional<core::Vec3> at(const core::Vec3& p_W) const;
   std::uint64_t samples() const { return samples_; }
-  void clear();
 
  private:
   /// The cell of p_W's x, y; false off the table.

@@ -44,7 +44,7 @@ TEST(BiasMap, ItAveragesTheSamplesAroundAPlaceWeightedByTheirCounts) {
   EXPECT_TRUE(map.at(Vec3(0.905, 0.005, 0.3)));
 }
 
-TEST(BiasMap, OffTheTableAndNonFiniteSamplesAreIgnoredAndClearEmptiesIt) {
+TEST(BiasMap, OffTheTableAndNonFiniteSamplesAreIgnored) {
   BiasMap map(table(), 0.02);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < 5; ++i) {
@@ -59,9 +59,6 @@ TEST(BiasMap, OffTheTableAndNonFiniteSamplesAreIgnoredAndClearEmptiesIt) {
   const auto b = map.at(Vec3(0.26, -0.79, 0.0));
   ASSERT_TRUE(b);
   EXPECT_NEAR(b->y(), 0.01, 1e-12);
-  map.clear();
-  EXPECT_EQ(map.samples(), 0u);
-  EXPECT_FALSE(map.at(Vec3(0.26, -0.79, 0.0)));
 }
 
 TEST(BiasMap, AddAndAtAllocateNothing) {
