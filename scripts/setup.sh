@@ -17,6 +17,7 @@ PACKAGES=(
   gnuplot-nox            # plots from the CSVs the commands write
   xvfb xauth             # `trackgrasp sim --view` under a virtual display (its test, headless CI)
   clang libclang-rt-14-dev clang-format  # scripts/sanitize.sh: ASan/UBSan + libFuzzer; formatting
+  python3                # .ci/run reads the benchmark JSON
 )
 
 missing=()

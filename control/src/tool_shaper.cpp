@@ -2,8 +2,10 @@
 #include "trackgrasp/control/tool_shaper.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "trackgrasp/core/error.hpp"
 
@@ -47,6 +49,37 @@ double braking_speed(double d, double a, double dt) {
   return d <= d_lin ? d / dt : std::sqrt(2.0 * a * (d - 0.5 * d_lin));
 }
 
+// One face of the workspace at p: its outward unit normal, the room left to it (≥ 0), and for
+// a plane face the coordinate its normal runs along (−1: a ring face, radial).
+struct Face {
+  core::Vec3 normal;
+  double room;
+  int axis;
+};
+
+// The faces of w that bound p (infinite bounds are none), at most 7: floor, four box sides, the
+// ring's outer and inner circles. A ring face needs a radial direction: none exactly on the axis.
+int faces_at(const ToolWorkspace& w, const core::Vec3& p, std::array<Face, 7>& out) {
+  int n = 0;
+  const auto add = [&](const core::Vec3& normal, double room, int axis) {
+    if (std::isfinite(room))
+      out[static_cast<std::size_t>(n++)] = {normal, std::max(0.0, room), axis};
+  };
+  add(-core::Vec3::UnitZ(), p.z() - w.floor_z, 2);
+  add(-core::Vec3::UnitX(), p.x() - w.x_min, 0);
+  add(core::Vec3::UnitX(), w.x_max - p.x(), 0);
+  add(-core::Vec3::UnitY(), p.y() - w.y_min, 1);
+  add(core::Vec3::UnitY(), w.y_max - p.y(), 1);
+  const Eigen::Vector2d radial = p.head<2>() - w.axis_xy;
+  const double r = radial.norm();
+  if (r > 0.0) {
+    const core::Vec3 out_dir(radial.x() / r, radial.y() / r, 0.0);
+    add(out_dir, w.r_max - r, -1);
+    if (w.r_min > 0.0) add(-out_dir, r - w.r_min, -1);
+  }
+  return n;
+}
+
 }  // namespace
 
 void ToolShaperParams::validate() const {
@@ -68,6 +101,9 @@ ToolMotionShaper::ToolMotionShaper(const ToolShaperParams& params) : params_(par
 void ToolMotionShaper::reset(const core::Vec3& p) {
   p_ = p;
   v_.setZero();
+  p_start_ = p;
+  v_start_.setZero();
+  dt_ = 0.0;
   last_target_ = p;
   has_target_ = true;
   limited_steps_ = 0;
@@ -82,6 +118,9 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
     return p_;
   }
   if (!has_target_) reset(target);
+  p_start_ = p_;
+  v_start_ = v_;
+  dt_ = dt;
   bool limited = false;
   core::Vec3 v_target = (target - last_target_) / dt;
   limited |= clamp_norm(v_target, params_.max_speed_mps);
@@ -99,13 +138,19 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
   }
   limited |= clamp_norm(v_want, params_.max_speed_mps);
   if (joints) limited |= clamp_joints(v_want, joints->dq_dx, joints->speed_max_radps);
-  if (std::isfinite(floor_z_)) {  // never faster down than the floor lets the point stop
-    double a_down = params_.max_accel_mps2;
-    if (joints) a_down = std::min(a_down, joint_accel_along(-core::Vec3::UnitZ(), *joints));
-    const double room = std::max(0.0, p_.z() - floor_z_);
-    const double v_down = braking_speed(room, params_.braking_fraction * a_down, dt);
-    if (v_want.z() < -v_down) {
-      v_want.z() = -v_down;
+  std::array<Face, 7> faces;
+  const int n_faces = faces_at(workspace_, p_, faces);
+  for (int i = 0; i < n_faces; ++i) {  // never faster towards a face than lets the point stop
+    const Face& f = faces[static_cast<std::size_t>(i)];
+    double a_face = params_.max_accel_mps2;
+    if (joints) a_face = std::min(a_face, joint_accel_along(f.normal, *joints));
+    const double v_max = braking_speed(f.room, params_.braking_fraction * a_face, dt);
+    const double towards = v_want.dot(f.normal);
+    if (towards > v_max) {
+      if (f.axis >= 0)  // a plane face: its coordinate set exactly
+        v_want[f.axis] = f.normal[f.axis] * v_max;
+      else
+        v_want -= (towards - v_max) * f.normal;
       limited = true;
     }
   }
@@ -119,11 +164,55 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
   return p_;
 }
 
-bool ToolMotionShaper::clamp_min_z(double z) {
-  if (!(p_.z() < z)) return false;
-  p_.z() = z;
-  v_.z() = std::max(0.0, v_.z());
-  return true;
+void ToolMotionShaper::scale_last_step(double s) {
+  if (!(dt_ > 0.0)) return;  // no step yet
+  const core::Vec3 coast = coast_point();
+  p_ = coast + std::clamp(s, 0.0, 1.0) * (p_ - coast);
+  v_ = (p_ - p_start_) / dt_;
+}
+
+WorkspaceMove move_into_workspace(const ToolWorkspace& w, core::Vec3& p, double side_tolerance_m) {
+  WorkspaceMove m;
+  const auto crossed = [&m](const core::Vec3& normal) {
+    m.normals[static_cast<std::size_t>(m.crossed++)] = normal;
+  };
+  if (p.z() < w.floor_z) {
+    p.z() = w.floor_z;
+    crossed(-core::Vec3::UnitZ());
+    m.clamp.floor = true;
+  }
+  for (const auto& [lo, hi, axis] : {std::tuple{w.x_min, w.x_max, 0}, {w.y_min, w.y_max, 1}}) {
+    const core::Vec3 e = core::Vec3::Unit(axis);
+    if (p[axis] < lo - side_tolerance_m) {
+      p[axis] = lo;
+      crossed(-e);
+      m.clamp.sides = true;
+    } else if (p[axis] > hi + side_tolerance_m) {
+      p[axis] = hi;
+      crossed(e);
+      m.clamp.sides = true;
+    }
+  }
+  const Eigen::Vector2d radial = p.head<2>() - w.axis_xy;
+  const double r = radial.norm();
+  if (r > 0.0 && (r > w.r_max + side_tolerance_m || r < w.r_min - side_tolerance_m)) {
+    const double r_in = std::clamp(r, w.r_min, w.r_max);
+    p.head<2>() = w.axis_xy + radial * (r_in / r);
+    const core::Vec3 out_dir(radial.x() / r, radial.y() / r, 0.0);
+    crossed(r > w.r_max ? out_dir : core::Vec3(-out_dir));
+    m.clamp.sides = true;
+  }
+  return m;
+}
+
+ToolWorkspaceClamp ToolMotionShaper::clamp_to_workspace(double side_tolerance_m) {
+  const WorkspaceMove m = move_into_workspace(workspace_, p_, side_tolerance_m);
+  for (int i = 0; i < m.crossed; ++i) {  // no speed left out through a face crossed
+    const core::Vec3& n = m.normals[static_cast<std::size_t>(i)];
+    const double out = v_.dot(n);
+    if (out > 0.0) v_ -= out * n;
+  }
+  return m.clamp;
 }
 
 }  // namespace trackgrasp::control

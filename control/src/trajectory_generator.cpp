@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "trackgrasp/control/jaw_alignment.hpp"
@@ -19,6 +20,10 @@ constexpr double kPi = std::numbers::pi;
 // The largest move of a joint 1–3 one period may command, in seconds of its top speed (step():
 // a shaped step needs at most 0.016 s).
 constexpr double kMaxBranchStepS = 0.1;
+// How far outside the targets' box or reach ring the shaped point may be before it is clamped
+// back, metres: its braking holds it to a fraction of a millimetre (tool_shaper_test); 1 mm
+// beyond the reach ring (95 % of the stretched arm) is as far from the singular elbow.
+constexpr double kShapedSideToleranceM = 1e-3;
 
 // ToolJointMap at the joints q: the wrist centre's Jacobian in W over joints 1–3 by forward
 // differences (three FK calls), inverted with a little damping (λ = 1e-4 m/rad) so that a
@@ -121,11 +126,65 @@ TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
     : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner), shaper_(params.tool) {
   p_.validate();
   shaper_.reset(eq_.X_WT(puma560_fk(q_start)).translation());
-  shaper_.set_floor(p_.min_tool_z_m);
+  shaper_.set_workspace(tool_workspace(p_, eq_.X_WS().translation().head<2>()));
   // The α-β-γ of the paper's trajectory generator is the tracking module's `abg` (the same
   // fixed-gain filter the host's baseline uses), here over packet positions.
   abg_ = tracking::make_filter("abg", {{"theta", p_.abg_theta}});
   last_.q = q_start;
+  q_prev_ = q_prev2_ = q_start;
+}
+
+double TrajectoryTask::joint_accel_ratio(const JointVector& q) const {
+  const double dt2 = p_.period_s * p_.period_s;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double qdd = (q[i] - 2.0 * q_prev_[i] + q_prev2_[i]) / dt2;
+    worst = std::max(worst,
+                     std::abs(qdd) / (p_.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2));
+  }
+  return worst;
+}
+
+IkChoice TrajectoryTask::followable_ik(const JointVector& seed) {
+  IkChoice full = ik_for_tool(eq_, last_.X_WT, seed);
+  if (!p_.tool.enabled() || !ik_status_has_joints(full.status) || joint_accel_ratio(full.q) <= 1.0)
+    return full;
+  // Where the shaper's map of tool to joint motion curves (near the stretched elbow, a tool
+  // path along the reach), a step within the map's bounds still asks joint 3 to reverse faster
+  // than it can: it then overshoots by tenths of a radian and the tool leaves the path by
+  // centimetres (30 cm/s, seed 1: the jaw tips 5 cm under a 12 cm hover). The step's
+  // acceleration is scaled back (ToolMotionShaper::scale_last_step): the largest s ∈ [0, 1]
+  // whose joints follow, by bisection; the coast (s = 0) where none does.
+  ++joint_scaled_steps_;
+  const core::Vec3 shaped = shaper_.position(), coast = shaper_.coast_point();
+  if (!(coast.z() >= p_.min_tool_z_m)) return full;  // never under the floor the shaper kept
+  core::Pose X = last_.X_WT;
+  const auto solve = [&](double s) {
+    X.translation() = coast + s * (shaped - coast);
+    return ik_for_tool(eq_, X, seed);
+  };
+  const auto follows = [&](const IkChoice& c) {
+    return ik_status_has_joints(c.status) && joint_accel_ratio(c.q) <= 1.0;
+  };
+  constexpr int kBisections = 6;  // s to 1/64
+  double lo = 0.0, hi = 1.0;
+  IkChoice best = solve(0.0);
+  if (!ik_status_has_joints(best.status)) return full;
+  if (follows(best)) {
+    for (int k = 0; k < kBisections; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      IkChoice c = solve(mid);
+      if (follows(c)) {
+        lo = mid;
+        best = c;
+      } else {
+        hi = mid;
+      }
+    }
+  }
+  shaper_.scale_last_step(lo);
+  last_.X_WT.translation() = shaper_.position();
+  return best;
 }
 
 ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
@@ -167,24 +226,25 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   return e;
 }
 
+ToolWorkspace tool_workspace(const TrajectoryGeneratorParams& params,
+                             const Eigen::Vector2d& axis1_W) {
+  ToolWorkspace w;
+  w.floor_z = params.min_tool_z_m;
+  w.x_min = params.min_tool_x_m;
+  w.x_max = params.max_tool_x_m;
+  w.y_min = params.min_tool_y_m;
+  w.y_max = params.max_tool_y_m;
+  w.axis_xy = axis1_W;
+  w.r_min = params.min_tool_radius_m;
+  w.r_max = params.max_tool_radius_m;
+  return w;
+}
+
 bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Vector2d& axis1_W,
                         core::Vec3& p) {
-  bool moved = false;
-  const double x = std::clamp(p.x(), params.min_tool_x_m, params.max_tool_x_m);
-  const double y = std::clamp(p.y(), params.min_tool_y_m, params.max_tool_y_m);
-  if (x != p.x() || y != p.y()) {
-    p.x() = x;
-    p.y() = y;
-    moved = true;
-  }
-  const Eigen::Vector2d radial = p.head<2>() - axis1_W;
-  const double r = radial.norm();
-  if (r > params.max_tool_radius_m || (r < params.min_tool_radius_m && r > 0.0)) {
-    const double r_in = std::clamp(r, params.min_tool_radius_m, params.max_tool_radius_m);
-    p.head<2>() = axis1_W + radial * (r_in / r);
-    moved = true;
-  }
-  return moved;
+  ToolWorkspace w = tool_workspace(params, axis1_W);
+  w.floor_z = -std::numeric_limits<double>::infinity();  // the floor is clamped on its own
+  return move_into_workspace(w, p).clamp.sides;
 }
 
 const JointCommand& TrajectoryTask::step(core::Ticks t) {
@@ -245,16 +305,16 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   // (tool_shaper.hpp); the orientation is the planner's (q6 has its own rate limit).
   const ToolJointMap joints = joint_map(eq_, last_.q, p_.tool.joint_fraction);
   last_.X_WT.translation() = shaper_.step(last_.X_WT.translation(), p_.period_s, &joints);
-  if (shaper_.clamp_min_z(p_.min_tool_z_m)) {
-    last_.X_WT.translation().z() = p_.min_tool_z_m;
-    ++floor_clamps_;
-  }
+  const ToolWorkspaceClamp clamp = shaper_.clamp_to_workspace(kShapedSideToleranceM);
+  if (clamp.floor || clamp.sides) last_.X_WT.translation() = shaper_.position();
+  floor_clamps_ += clamp.floor;
+  shaped_workspace_clamps_ += clamp.sides;
   // The IK is seeded with the joints of the pose it solves (q6 without the jaws' half turn
   // taken below), so that its branch choice is not swayed by that half turn.
   const double previous_q6 = last_.q[5];
   JointVector seed = last_.q;
   seed[5] -= jaw_half_turns_;
-  const IkChoice c = ik_for_tool(eq_, last_.X_WT, seed);
+  const IkChoice c = followable_ik(seed);
   last_.status = c.status;
   // The nearest solution may be on another branch (arm, elbow) when the current branch has
   // none: at the edge of the reach, after a host estimate ran away and came back, the elbow-up
@@ -306,6 +366,8 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
     // until every later target was a branch jump (render mode: the arm froze for 23 s).
     shaper_.reset(eq_.X_WT(puma560_fk(last_.q)).translation());
   }
+  q_prev2_ = q_prev_;
+  q_prev_ = last_.q;
   return last_;
 }
 

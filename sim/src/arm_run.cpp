@@ -543,6 +543,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   sum.ik_branch_refusals = task.branch_refusals();
   sum.floor_clamps = task.floor_clamps();
   sum.workspace_clamps = task.workspace_clamps();
+  sum.shaped_workspace_clamps = task.shaped_workspace_clamps();
+  sum.joint_scaled_steps = task.joint_scaled_steps();
   sum.q6_limit_half_turns = task.limit_half_turns();
   sum.q6_requested_half_turns = task.requested_half_turns();
   sum.q6_limit_holds = task.limit_holds();
@@ -682,6 +684,8 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     j["ik_branch_refusals"] = s.ik_branch_refusals;
     j["floor_clamps"] = s.floor_clamps;
     j["workspace_clamps"] = s.workspace_clamps;
+    j["shaped_workspace_clamps"] = s.shaped_workspace_clamps;
+    j["joint_scaled_steps"] = s.joint_scaled_steps;
     j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},
                           {"requested", s.q6_requested_half_turns},
                           {"held_at_limit_periods", s.q6_limit_holds},

@@ -56,18 +56,21 @@ TEST(SweepCli, BadPlansFailBeforeAnyRunAndWriteNothing) {
 TEST(SweepCli, SigintStopsCleanlyAndKeepsTheFinishedRuns) {
   const auto dir = testing::make_scratch_dir("sweep_cli_sigint");
   const auto out = dir / "sw";
-  // ~2000 runs of 30 s: far more than finish in the 1.5 s before the signal.
+  // Runs of 1 simulated second (a millisecond or two each, tens under ASan): hundreds finish
+  // before the signal at 3 s, and the one in flight ends at once — no wall-clock race with a
+  // long run. 100 000 of them are far more than finish in 3 s on any machine (≥ 0.3 ms each).
   const auto r = testing::run_command_then_signal(
-      {TRACKGRASP_CLI, "sweep", "--seeds", "2000", "--threads", "2", "--out", out.string()}, 1.5,
-      SIGINT);
+      {TRACKGRASP_CLI, "sweep", "--seeds", "100000", "--set", "duration=1", "--threads", "2",
+       "--quiet", "--out", out.string()},
+      3.0, SIGINT);
   EXPECT_EQ(r.exit_code, 130) << r.err;
   EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
   std::ifstream in(out / "results.csv");
   std::string line;
   int lines = 0;
   while (std::getline(in, line)) ++lines;
-  EXPECT_GT(lines, 1);     // some runs finished and were kept
-  EXPECT_LT(lines, 2001);  // not all of them
+  EXPECT_GT(lines, 1);       // some runs finished and were kept
+  EXPECT_LT(lines, 100001);  // not all of them
   std::ifstream js(out / "sweep.json");
   std::stringstream text;
   text << js.rdbuf();

@@ -95,10 +95,88 @@ TEST(ToolShaper, TheFloorRaisesThePointAndDropsItsDownwardSpeed) {
   s.reset(Vec3(0, 0, 0.2));
   for (int k = 0; k < 10; ++k) s.step(Vec3(0, 0, 0.0), kDt);
   ASSERT_LT(s.velocity().z(), 0.0);
-  EXPECT_FALSE(s.clamp_min_z(-1.0));
-  EXPECT_TRUE(s.clamp_min_z(0.19));
+  ToolWorkspace w;
+  w.floor_z = -1.0;
+  s.set_workspace(w);
+  EXPECT_FALSE(s.clamp_to_workspace().floor);
+  w.floor_z = 0.19;
+  s.set_workspace(w);
+  const ToolWorkspaceClamp c = s.clamp_to_workspace();
+  EXPECT_TRUE(c.floor);
+  EXPECT_FALSE(c.sides);
   EXPECT_DOUBLE_EQ(s.position().z(), 0.19);
   EXPECT_DOUBLE_EQ(s.velocity().z(), 0.0);
+}
+
+TEST(ToolShaper, OutsideTheRingThePointComesBackRadiallyAndLosesOnlyItsOutwardSpeed) {
+  ToolMotionShaper s;
+  s.reset(Vec3(0.5, 0.0, 0.1));
+  for (int k = 0; k < 10; ++k) s.step(Vec3(0.6, 0.05, 0.1), kDt);  // moving out and sideways
+  ASSERT_GT(s.velocity().x(), 0.0);
+  ASSERT_GT(s.velocity().y(), 0.0);
+  const double vy = s.velocity().y();
+  ToolWorkspace w;
+  w.r_max = 0.52;
+  s.set_workspace(w);
+  ASSERT_GT(s.position().head<2>().norm(), 0.52);
+  const ToolWorkspaceClamp c = s.clamp_to_workspace();
+  EXPECT_TRUE(c.sides);
+  EXPECT_NEAR(s.position().head<2>().norm(), 0.52, 1e-12);
+  const Eigen::Vector2d radial = s.position().head<2>().normalized();
+  EXPECT_NEAR(radial.dot(s.velocity().head<2>()), 0.0, 1e-12);  // no outward speed left
+  EXPECT_GT(s.velocity().y(), 0.0);                             // the tangential part kept
+  EXPECT_LT(s.velocity().y(), vy + 1e-12);
+}
+
+// The reach ring as the trajectory task sets it. A host estimate that flies off past the reach
+// at 0.5 m/s is clamped onto the ring, so the target slides along the rim; the shaped point,
+// chasing it, carries its outward speed past the rim (render mode, paper filter, 30 cm/s, seed
+// 52: 4 cm out, the elbow 0.1 rad from straight, no IK solution, joint 3 stopped dead and
+// overshot). With the ring as a face the point brakes radially and stays within a millimetre of
+// it (the joints' acceleration limit scales the braking together with the tangential chase, so
+// a fraction of a millimetre is left to the last-resort clamp; measured 0.54 mm, free 1 cm+).
+TEST(ToolShaper, BrakesForTheReachRingWhenTheTargetSlidesAlongItsRim) {
+  constexpr double kRim = 0.833;
+  TrajectoryGeneratorParams tg;
+  tg.max_tool_radius_m = kRim;
+  tg.min_tool_radius_m = 0.36;
+  // Joints as near the stretched arm: a radial metre costs the elbow 8 rad, a tangential one
+  // joint 1 1/r (rates limited to 1.2 rad/s, accelerations to 3.2 rad/s²): the point can brake
+  // radially at 0.4 m/s² only.
+  const auto joints_at = [](const Vec3& p) {
+    ToolJointMap m;
+    const Vec3 radial = Vec3(p.x(), p.y(), 0.0).normalized();
+    const Vec3 tangent(-radial.y(), radial.x(), 0.0);
+    m.dq_dx.row(0) = tangent.transpose() / p.head<2>().norm();
+    m.dq_dx.row(1) = 3.0 * Vec3::UnitZ().transpose();
+    m.dq_dx.row(2) = 8.0 * radial.transpose();
+    m.speed_max_radps = Vec3::Constant(1.2);
+    m.accel_max_radps2 = Vec3::Constant(3.2);
+    return m;
+  };
+  const auto chase = [&](ToolMotionShaper& s) {
+    s.reset(Vec3(0.55, 0.0, 0.12));
+    double widest = 0.0, largest_clamp = 0.0;
+    for (int k = 0; k < 150; ++k) {
+      const double phase = -0.4 / kRim * kDt * k;                       // 0.4 m/s along the rim
+      Vec3 target(1.0 * std::cos(phase), 1.0 * std::sin(phase), 0.12);  // beyond the reach
+      clamp_to_workspace(tg, Eigen::Vector2d::Zero(), target);
+      const ToolJointMap joints = joints_at(s.position());
+      s.step(target, kDt, &joints);
+      widest = std::max(widest, s.position().head<2>().norm());
+      const Vec3 before = s.position();
+      s.clamp_to_workspace();
+      largest_clamp = std::max(largest_clamp, (s.position() - before).norm());
+    }
+    return std::pair{widest, largest_clamp};
+  };
+  ToolMotionShaper free_shaper;
+  EXPECT_GT(chase(free_shaper).first, kRim + 0.01);  // the overshoot the ring prevents
+  ToolMotionShaper s;
+  s.set_workspace(tool_workspace(tg, Eigen::Vector2d::Zero()));
+  const auto [widest, largest_clamp] = chase(s);
+  EXPECT_LE(widest, kRim + 1e-3);
+  EXPECT_LT(largest_clamp, 1e-3);
 }
 
 TEST(ToolShaper, BrakesForTheFloorWithinItsAcceleration) {
@@ -123,12 +201,14 @@ TEST(ToolShaper, BrakesForTheFloorWithinItsAcceleration) {
   ToolMotionShaper free_shaper;
   EXPECT_LT(descend(free_shaper).first, floor - 0.005);  // the overshoot the floor prevents
   ToolMotionShaper s;
-  s.set_floor(floor);
+  ToolWorkspace w;
+  w.floor_z = floor;
+  s.set_workspace(w);
   const auto [lowest, max_accel] = descend(s);
   EXPECT_GE(lowest, floor - 1e-12);
   EXPECT_LE(max_accel, ToolShaperParams{}.max_accel_mps2 + 1e-9);
   EXPECT_NEAR(s.position().z(), floor, 1e-9);
-  EXPECT_FALSE(s.clamp_min_z(floor));  // the last resort was not needed
+  EXPECT_FALSE(s.clamp_to_workspace().floor);  // the last resort was not needed
 }
 
 TEST(ToolShaper, BadParametersNameTheirField) {

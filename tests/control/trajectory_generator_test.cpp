@@ -529,9 +529,14 @@ TEST(TrajectoryGenerator, ThreadedModeRunsBothTasksAgainstAClock) {
     std::this_thread::sleep_for(std::chrono::microseconds(16667));
   }
   tg.stop();
-  // 600 ms at 20 ms: about 30 periods (generous bounds: a loaded machine or TSan slows us).
-  EXPECT_GE(tg.periods(), 10u);
-  EXPECT_LE(tg.periods(), 32u);
+  // The task runs period k at t0 + k·period at the earliest (it sleeps until then, and catches
+  // up late periods back to back), so the periods it ran are bounded by the time that passed
+  // up to stop(), measured here — not by the nominal 600 ms, which a loaded machine overruns.
+  const double elapsed_periods =
+      static_cast<double>(tg.now()) / static_cast<double>(rig.params.period_ticks());
+  EXPECT_LE(static_cast<double>(tg.periods()), std::floor(elapsed_periods) + 1.0)
+      << elapsed_periods << " periods of time passed";
+  EXPECT_GE(tg.periods(), 10u);  // 600 ms is 30 periods; a third of them even under TSan
   EXPECT_GT(rig.reader.receiver().accepted(), 5u);
   const JointCommand last = tg.latest_command();
   EXPECT_TRUE(last.object.valid);

@@ -320,8 +320,14 @@ TEST(StereoCalibrationSynthetic, CornersComeBackInBoardOrderWithinATenthOfAPixel
   EXPECT_LT(worst, 0.1);
 }
 
+// The README's figures (focal within 0.1 %, baseline within 0.05 %) are these bounds; measured
+// on this seed: 0.043 % and 0.012 %, so the bounds leave ~2.3x and ~4x for OpenCV's corner
+// refinement on another machine.
+constexpr double kFocalTol = 0.001;
+constexpr double kBaselineTol = 0.0005;
+
 TEST(StereoCalibrationSynthetic,
-     RecoversTheKnownRigFocalLengthsWithinHalfAPercentBaselineWithinOne) {
+     RecoversTheKnownRigFocalLengthsWithinATenthOfAPercentBaselineWithinATwentieth) {
   SCOPED_TRACE("seed " + std::to_string(kViewSeed + 1));
   const StereoRig truth = synthetic_rig();
   const ChessboardSpec b{9, 6, 0.035};
@@ -344,8 +350,8 @@ TEST(StereoCalibrationSynthetic,
     const PinholeCamera& e = r.rig.cameras[c];
     const double dfx = std::abs(e.fx / t.fx - 1), dfy = std::abs(e.fy / t.fy - 1);
     worst_f = std::max({worst_f, dfx, dfy});
-    EXPECT_LT(dfx, 0.005) << "camera " << c << " fx " << e.fx << " truth " << t.fx;
-    EXPECT_LT(dfy, 0.005) << "camera " << c << " fy " << e.fy << " truth " << t.fy;
+    EXPECT_LT(dfx, kFocalTol) << "camera " << c << " fx " << e.fx << " truth " << t.fx;
+    EXPECT_LT(dfy, kFocalTol) << "camera " << c << " fy " << e.fy << " truth " << t.fy;
     EXPECT_NEAR(e.cx, t.cx, 2.0) << "camera " << c;
     EXPECT_NEAR(e.cy, t.cy, 2.0) << "camera " << c;
   }
@@ -361,7 +367,7 @@ TEST(StereoCalibrationSynthetic,
       "R %.4f deg, T direction %.4f deg, camera 1 position %.2f mm\n",
       r.rms_px[0], r.rms_px[1], r.stereo_rms_px, 100 * worst_f, 100 * dbase, dR, dT_dir,
       1000 * dX1);
-  EXPECT_LT(dbase, 0.01);
+  EXPECT_LT(dbase, kBaselineTol);
   EXPECT_LT(dR, 0.2);
   EXPECT_LT(dT_dir, 0.5);
   // The world pose passed in is kept for camera 0 and composed for camera 1.

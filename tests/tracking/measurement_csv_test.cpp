@@ -10,6 +10,7 @@
 
 #include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/tracking/filter.hpp"
 
 namespace trackgrasp::tracking {
 namespace {
@@ -82,17 +83,43 @@ TEST(MeasurementCsv, FileAndStreamReadersAgree) {
   std::filesystem::remove_all(dir);
 }
 
+// fuzz/regressions/fuzz_measurement_csv/: hostile inputs kept for the reader and the fuzz target
+// (scripts/sanitize.sh replays them under ASan/UBSan before fuzzing). A file named accepted_*
+// must be read, with rows in time order and finite positions, and must run through a filter
+// as `trackgrasp filter` does; refused_* must end in core::Error naming a line.
 TEST(MeasurementCsv, EveryFuzzRegressionInputEndsInAnErrorOrValidRows) {
-  for (const auto& file : testing::fuzz_regression_inputs("fuzz_measurement_csv")) {
+  const auto inputs = testing::fuzz_regression_inputs("fuzz_measurement_csv");
+  ASSERT_GE(inputs.size(), 10u) << "fuzz/regressions/fuzz_measurement_csv/ holds the inputs";
+  int accepted = 0, refused = 0;
+  for (const auto& file : inputs) {
     SCOPED_TRACE(file.string());
+    const std::string name = file.filename().string();
+    const bool expect_accept = name.rfind("accepted_", 0) == 0;
+    ASSERT_TRUE(expect_accept || name.rfind("refused_", 0) == 0) << "name it accepted_ or refused_";
     try {
-      for (const auto& m : read_text(testing::read_file_bytes(file)))
-        if (m.p_W) {
-          EXPECT_TRUE(m.p_W->allFinite());
+      const auto rows = read_text(testing::read_file_bytes(file));
+      EXPECT_TRUE(expect_accept) << "read " << rows.size() << " rows";
+      EXPECT_FALSE(rows.empty());
+      auto filter = make_filter("cv", {});
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (i > 0) {
+          EXPECT_GE(rows[i].t, rows[i - 1].t);
         }
-    } catch (const core::Error&) {
+        if (rows[i].p_W) {
+          EXPECT_TRUE(rows[i].p_W->allFinite());
+        }
+        filter->update(rows[i].t, rows[i].p_W);
+        (void)filter->predict(rows[i].t + core::seconds_to_ticks(0.35));
+      }
+      ++accepted;
+    } catch (const core::Error& e) {
+      EXPECT_FALSE(expect_accept) << e.what();
+      EXPECT_EQ(e.field().rfind("line ", 0), 0u) << e.what();
+      ++refused;
     }
   }
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(refused, 0);
 }
 
 }  // namespace

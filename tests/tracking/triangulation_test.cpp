@@ -31,10 +31,11 @@ using core::Vec3;
 constexpr std::uint32_t kSeed = 20240917;
 // Metres. Without noise both methods and OpenCV solve the same exact problem; what is left is
 // rounding (~1e-16 relative) amplified by the geometry's conditioning (rays ≥ 10° apart, points
-// ≤ 4 m away) and by undistortion converged to ~1e-15: the 1e-9 m leaves ample margin.
-constexpr double kExactTolM = 1e-9;
+// ≤ 4 m away) and by undistortion converged to ~1e-15. The README's figure: 1e-12 m holds for
+// every point of these rigs; 1e-13 does not (two points of 1000 come out just above it).
+constexpr double kExactTolM = 1e-12;
 // Noise-free ray gap: the rays meet, up to the same rounding.
-constexpr double kExactGapTolM = 1e-9;
+constexpr double kExactGapTolM = 1e-12;
 constexpr int kRigs = 40;
 constexpr int kPointsPerRig = 25;
 

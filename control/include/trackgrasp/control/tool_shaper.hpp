@@ -29,6 +29,8 @@
 // p from T_{k−1} to T_k); a jump is followed along a braking curve, without overshoot along the
 // jump. The first step starts from rest at the given position. Disabled (a_max = 0) the shaper
 // passes targets through unchanged. Nothing allocates.
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <limits>
 
@@ -70,6 +72,41 @@ struct ToolJointMap {
   core::Vec3 accel_max_radps2 = core::Vec3::Zero();
 };
 
+/// Where the shaped tool point may go (W, metres): above the floor z ≥ floor_z, inside the box
+/// x ∈ [x_min, x_max], y ∈ [y_min, y_max], and inside the ring r_min ≤ |p_xy − axis_xy| ≤ r_max
+/// round the robot's axis 1 (the reach: away from the stretched elbow outside, from joint 3's
+/// folded limit inside). The trajectory task gives it the planner targets' own workspace
+/// (TrajectoryGeneratorParams), so the shaped point never leaves where targets may be.
+/// Infinite bounds (the default) are no face.
+struct ToolWorkspace {
+  double floor_z = -std::numeric_limits<double>::infinity();
+  double x_min = -std::numeric_limits<double>::infinity();
+  double x_max = std::numeric_limits<double>::infinity();
+  double y_min = -std::numeric_limits<double>::infinity();
+  double y_max = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d axis_xy = Eigen::Vector2d::Zero();
+  double r_min = 0.0;
+  double r_max = std::numeric_limits<double>::infinity();
+};
+
+/// What ToolMotionShaper::clamp_to_workspace() moved: the point was under the floor, and/or
+/// outside the box or the ring.
+struct ToolWorkspaceClamp {
+  bool floor = false;
+  bool sides = false;
+};
+
+/// p moved to the nearest point of w: onto the floor, into the box, radially into the ring, in
+/// that order; a side face (box, ring) only once p is more than side_tolerance_m (≥ 0) outside
+/// it. `normals[0..crossed)` are the outward normals of the faces p was moved back through.
+struct WorkspaceMove {
+  ToolWorkspaceClamp clamp;
+  std::array<core::Vec3, 4> normals;
+  int crossed = 0;
+};
+WorkspaceMove move_into_workspace(const ToolWorkspace& w, core::Vec3& p,
+                                  double side_tolerance_m = 0.0);
+
 class ToolMotionShaper {
  public:
   explicit ToolMotionShaper(const ToolShaperParams& params = {});
@@ -79,16 +116,34 @@ class ToolMotionShaper {
   /// joints, the speed and acceleration are also held within the joints' (ToolJointMap).
   const core::Vec3& step(const core::Vec3& target, double dt, const ToolJointMap* joints = nullptr);
 
-  /// The floor the shaped point brakes for: from now on the downward speed is at most what the
-  /// braking curve to z allows (σ above, with the room p_z − z for |e| and the acceleration
-  /// the joints allow straight down), so the point stops at the floor within the limits. Why:
-  /// clamping alone stopped a 0.3 m/s descent within one period (a target that dropped with a
-  /// noisy altitude estimate, 1 px model noise, seed 7): joints 2–3 could not follow, and the
-  /// jaw tips went 2.7 cm below the command, through the table. −∞ (the default): no floor.
-  void set_floor(double z) { floor_z_ = z; }
-  /// The last resort under the braking: a shaped point below z is raised to it and its
-  /// downward velocity dropped. True if it was.
-  bool clamp_min_z(double z);
+  /// The region the shaped point brakes for (ToolWorkspace): from now on the speed towards
+  /// each face is at most what the braking curve to it allows (σ above, with the room left to
+  /// the face for |e| and the acceleration the joints allow along its normal), so the point
+  /// stops at a face within the limits. Why the floor: clamping alone stopped a 0.3 m/s descent
+  /// within one period (a target that dropped with a noisy altitude estimate, 1 px model noise,
+  /// seed 7): joints 2–3 could not follow, and the jaw tips went 2.7 cm below the command,
+  /// through the table. Why the reach: the targets are clamped to the reach ring, but the
+  /// shaped point carried its speed past it (0.39 m/s along the ring: 4 cm out, the elbow
+  /// 0.1 rad from straight), the IK then had no solution, the held command stopped joint 3
+  /// dead, it overshot past the stretched elbow and the jaw tips went 3 mm under the table
+  /// (render mode, paper filter, 30 cm/s, seed 52). Default: no faces.
+  void set_workspace(const ToolWorkspace& w) { workspace_ = w; }
+  const ToolWorkspace& workspace() const { return workspace_; }
+  /// The last resort under the braking: a shaped point under the floor, or farther than
+  /// side_tolerance_m (≥ 0) outside the box or the ring, is moved to the nearest point inside
+  /// and its velocity out through each face it crossed dropped. The tolerance leaves alone the
+  /// fraction of a millimetre the braking may leave (the joints' acceleration limit scales it
+  /// together with the rest of the motion): stopping the outward speed dead is a jerk the
+  /// servos then follow, and it is meant for points the braking could not hold.
+  ToolWorkspaceClamp clamp_to_workspace(double side_tolerance_m = 0.0);
+
+  /// Where the last step would have put the point with no acceleration (its start plus its
+  /// velocity there times dt), and that step redone with its acceleration scaled by s ∈ [0, 1]:
+  /// p = coast + s·(p − coast), v = (p − start)/dt. The trajectory task scales a step back
+  /// when the joints could not follow it (their commanded acceleration, through the IK, past
+  /// their limit), which the Jacobian map alone does not bound where it curves.
+  core::Vec3 coast_point() const { return p_start_ + v_start_ * dt_; }
+  void scale_last_step(double s);
 
   const core::Vec3& position() const { return p_; }
   const core::Vec3& velocity() const { return v_; }
@@ -101,8 +156,10 @@ class ToolMotionShaper {
   ToolShaperParams params_;
   core::Vec3 p_ = core::Vec3::Zero(), v_ = core::Vec3::Zero();
   core::Vec3 last_target_ = core::Vec3::Zero();
+  core::Vec3 p_start_ = core::Vec3::Zero(), v_start_ = core::Vec3::Zero();  // the last step's
+  double dt_ = 0.0;
   bool has_target_ = false;
-  double floor_z_ = -std::numeric_limits<double>::infinity();
+  ToolWorkspace workspace_;
   std::uint64_t limited_steps_ = 0;
 };
 

@@ -79,7 +79,7 @@ struct TrajectoryGeneratorParams {
   /// The tool point's speed and acceleration limits between the planner and the IK
   /// (tool_shaper.hpp; YAML tool_max_speed_mps, tool_max_accel_mps2 — 0: off —,
   /// tool_braking_fraction). The floor and workspace clamps act on the planner's target before
-  /// it, and the floor again on the shaped point.
+  /// it; the shaped point brakes for the same floor and workspace, and is clamped to them last.
   ToolShaperParams tool;
   /// Throws core::Error("trajectory", field, expected).
   void validate() const;
@@ -91,6 +91,10 @@ struct TrajectoryGeneratorParams {
 /// point inside; true when p moved. The floor (min_tool_z_m) is not part of it.
 bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Vector2d& axis1_W,
                         core::Vec3& p);
+/// The same workspace, floor included, as the region the tool shaper brakes for: the shaped
+/// point stays where the targets may be (tool_shaper.hpp, set_workspace).
+ToolWorkspace tool_workspace(const TrajectoryGeneratorParams& params,
+                             const Eigen::Vector2d& axis1_W);
 
 /// The newest setpoint, shared by the two tasks under a mutex. post() keeps only the newest
 /// (the reader has already rejected older sequence numbers); take() hands it out once.
@@ -229,6 +233,13 @@ class TrajectoryTask {
   std::uint64_t branch_refusals() const { return branch_refusals_; }
   std::uint64_t floor_clamps() const { return floor_clamps_; }
   std::uint64_t workspace_clamps() const { return workspace_clamps_; }
+  /// Periods in which the shaped point itself left the box or the ring despite its braking and
+  /// was moved back (ToolMotionShaper::clamp_to_workspace); a shaped point under the floor is
+  /// counted in floor_clamps().
+  std::uint64_t shaped_workspace_clamps() const { return shaped_workspace_clamps_; }
+  /// Periods whose shaped step was scaled back because the joint command it solved to asked
+  /// joints 1–3 for more acceleration than joint_fraction of their limit (step(), below).
+  std::uint64_t joint_scaled_steps() const { return joint_scaled_steps_; }
   /// The tool-motion shaper (its limited_steps(): periods in which it changed the target).
   const ToolMotionShaper& tool_shaper() const { return shaper_; }
   /// Half turns of the jaws taken at q6's limits, and those the planner requested.
@@ -249,10 +260,19 @@ class TrajectoryTask {
   double residual_m_ = 0.0;
   double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
+  // The shaped pose's IK, with the shaped step scaled back (towards the shaper's coast point)
+  // as far as needed for joints 1–3 to follow it within their acceleration limits.
+  IkChoice followable_ik(const JointVector& seed);
+  // The worst of |q̈_i| / (joint_fraction · max_accel_i), i = 1..3, for q after the last two
+  // commands (second difference over the period): > 1, the joints could not follow q.
+  double joint_accel_ratio(const JointVector& q) const;
   JointCommand last_;
   ToolMotionShaper shaper_;
   std::uint64_t branch_refusals_ = 0;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0, workspace_clamps_ = 0;
+  std::uint64_t shaped_workspace_clamps_ = 0, joint_scaled_steps_ = 0;
+  // The commands of the last two periods (joints 1–3 are checked against their acceleration).
+  JointVector q_prev_{}, q_prev2_{};
   std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;
 };
 

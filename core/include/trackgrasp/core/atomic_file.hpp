@@ -4,7 +4,7 @@
 // Usage:
 //     AtomicFile out("run/centroids.csv");   // opens "run/centroids.csv.tmp.<pid>"
 //     out.stream() << "cycle_out,...\n";
-//     out.commit();                           // flush, close, rename into place
+//     out.commit();                           // flush, fsync, rename, fsync the folder
 // If `commit()` is never reached (an exception, an early return) the destructor removes the
 // temporary, so a failed run leaves no half-written file behind (brief: "Nothing is lost").
 #include <cstdint>
@@ -23,7 +23,9 @@ class AtomicFile {
   ~AtomicFile();
 
   std::ostream& stream() { return out_; }
-  /// Flushes, closes and renames the temporary onto the target. Throws Error on I/O failure.
+  /// Flushes and closes the temporary, fsyncs it, renames it onto the target and fsyncs the
+  /// target's folder, so the file survives a power loss once commit() returns. Throws Error on
+  /// I/O failure (the temporary is then removed; the target keeps its old content, if any).
   void commit();
   const std::filesystem::path& target() const { return target_; }
 

@@ -227,9 +227,11 @@ struct ArmSummary {
   std::uint64_t bias_corrected = 0;       // … measurements corrected by the bias synthesis
   std::uint64_t distractor_cycles = 0;    // readouts the distractor reached (inside the window)
   std::uint64_t ik_failures = 0, servo_clipped = 0, rate_limited = 0;
-  std::uint64_t ik_branch_refusals = 0;  // of ik_failures: a solution only on another branch
-  std::uint64_t floor_clamps = 0;        // set points raised to the table floor
-  std::uint64_t workspace_clamps = 0;    // set points moved back over the table or into reach
+  std::uint64_t ik_branch_refusals = 0;       // of ik_failures: a solution only on another branch
+  std::uint64_t floor_clamps = 0;             // set points raised to the table floor
+  std::uint64_t workspace_clamps = 0;         // set points moved back over the table or into reach
+  std::uint64_t shaped_workspace_clamps = 0;  // shaped tool points moved back the same way
+  std::uint64_t joint_scaled_steps = 0;       // shaped steps scaled back for joints 1-3 to follow
   // The jaws' half turns (trajectory task): at q6's limits, on the schema's request (q6 room
   // gate), and periods held at a limit because the schema forbade a half turn.
   std::uint64_t q6_limit_half_turns = 0, q6_requested_half_turns = 0, q6_limit_holds = 0;

@@ -1,0 +1,108 @@
+// The README's headline figures, each as a check that fails when the claim breaks (issue 20).
+// Labelled slow (ctest -L slow); CI runs them with every other test.
+//   - model mode: ≥ 95 % grasped at 10, 20 and 30 cm/s over seeds 1–20, no safety violation
+//     (the README's figure is 100 % over seeds 1–100; these are the first 20 of them);
+//   - render mode (scenarios/render.yaml as committed, seed 1): a grasp at each speed with the
+//     closure under 10 mm across the train, no safety violation;
+//   - filter-eval: `best`'s RMS at 30 cm/s, 0.35 s, σ 2 / 5 / 10 mm, as the README states it;
+//   - the render-mode safety regression of the paper filter at 30 cm/s, seed 52.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "support/test_support.hpp"
+#include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/filter_eval.hpp"
+#include "trackgrasp/sim/scenario.hpp"
+#include "trackgrasp/sim/sweep.hpp"
+
+namespace trackgrasp::sim {
+namespace {
+
+constexpr int kModelSeeds = 20;
+constexpr double kModelMinSuccess = 0.95;      // the issue's floor; the README claims 100 %
+constexpr double kClosureCrossLimitMm = 10.0;  // README: every render closure under 10 mm
+
+TEST(Headline, ModelModeGraspsAtLeast95PercentAtEachSpeedWithNoSafetyViolation) {
+  SweepPlan plan;
+  plan.axes.push_back(parse_sweep_axis("speed=0.1,0.2,0.3"));
+  plan.seeds = kModelSeeds;
+  const SweepOutcome o = run_sweep(plan, 0, nullptr, nullptr);
+  ASSERT_EQ(o.records.size(), 3u * kModelSeeds);
+  for (const char* speed : {"0.1", "0.2", "0.3"}) {
+    int runs = 0, grasped = 0;
+    std::string misses;
+    for (const SweepRecord& r : o.records) {
+      if (r.values.at(0) != speed) continue;
+      ++runs;
+      grasped += r.success;
+      if (!r.success) misses += " seed " + std::to_string(r.seed) + ": " + r.failure_reason + ";";
+      EXPECT_EQ(r.safety_violations, 0u) << "speed " << speed << " seed " << r.seed;
+      EXPECT_TRUE(r.error.empty()) << r.error;
+    }
+    ASSERT_EQ(runs, kModelSeeds);
+    EXPECT_GE(grasped, static_cast<int>(std::ceil(kModelMinSuccess * runs)))
+        << "speed " << speed << ": " << grasped << " of " << runs << misses;
+  }
+}
+
+// One full render-mode run of the committed scenario at `speed`, seed 1.
+void expect_render_grasp(const std::string& speed) {
+  const ArmRunConfig c =
+      load_sim_scenario(testing::repo_scenario("render.yaml").string(), {"speed=" + speed}).run;
+  const ArmSummary s = run_arm(c).summary;
+  EXPECT_TRUE(s.success) << "speed " << speed << ": " << s.failure_reason;
+  EXPECT_TRUE(s.lifted) << "speed " << speed;
+  EXPECT_LT(std::abs(s.closure_cross_mm), kClosureCrossLimitMm) << "speed " << speed;
+  EXPECT_EQ(s.safety.violations(), 0u) << "speed " << speed << ": " << s.safety.first;
+}
+
+TEST(Headline, RenderModeGraspsAt10CmPerSecondWithTheClosureUnder10Mm) {
+  expect_render_grasp("0.1");
+}
+TEST(Headline, RenderModeGraspsAt20CmPerSecondWithTheClosureUnder10Mm) {
+  expect_render_grasp("0.2");
+}
+TEST(Headline, RenderModeGraspsAt30CmPerSecondWithTheClosureUnder10Mm) {
+  expect_render_grasp("0.3");
+}
+
+// README, `trackgrasp filter-eval`: best 4.7 / 6.2 / 9.7 mm RMS at 30 cm/s, 0.35 s, for
+// σ = 2 / 5 / 10 mm (the default grid's seeds 1–3, 60 s; best at its defaults). The bound is
+// the figure plus 0.1 mm: its last digit, rounded.
+TEST(Headline, FilterEvalBestMeetsItsStatedRmsAtEachSigma) {
+  FilterEvalConfig c;
+  c.filters = {"best"};
+  c.speeds_mps = {0.3};
+  c.cases = {EvalCaseKind::kSteady};
+  c.horizons_s = {0.35};
+  c.tune = false;
+  const FilterEvalResult r = run_filter_eval(c);
+  const struct {
+    double sigma_m, stated_mm;
+  } kStated[] = {{0.002, 4.7}, {0.005, 6.2}, {0.010, 9.7}};
+  for (const auto& k : kStated) {
+    const auto row = std::find_if(r.rows.begin(), r.rows.end(), [&](const FilterEvalRow& x) {
+      return x.filter == "best" && x.sigma_m == k.sigma_m;
+    });
+    ASSERT_NE(row, r.rows.end()) << "σ " << k.sigma_m;
+    EXPECT_LE(row->e.rms_mm, k.stated_mm + 0.1) << "σ " << 1000 * k.sigma_m << " mm";
+  }
+}
+
+// The safety violation of issue 20: the paper filter's host packets 0.5 m off drove the tool
+// target along the reach ring; the shaped point ran past it (no IK solution, joint 3 stopped
+// dead, overshot the stretched elbow) and the jaw tips went 3 mm under the table for 0.119 s.
+TEST(Headline, PaperFilterInRenderModeAt30CmPerSecondSeed52KeepsTheJawTipsAboveTheTable) {
+  const ArmRunConfig c = load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                                           {"sim.filter=paper", "speed=0.3", "seed=52"})
+                             .run;
+  const ArmSummary s = run_arm(c).summary;
+  EXPECT_EQ(s.safety.tool_below_table, 0u) << s.safety.first;
+  EXPECT_EQ(s.safety.violations(), 0u) << s.safety.first;
+}
+
+}  // namespace
+}  // namespace trackgrasp::sim
