@@ -4,6 +4,7 @@ project(trackgrasp VERSION 0.1.0 LANGUAGES CXX)
 
 option(BUILD_TESTING "Build the GoogleTest suites" ON)
 option(BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(BUILD_EXAMPLES "Build examples/ against the installed package and run them (a ctest test)" ON)
 option(TRACKGRASP_WERROR "Warnings as errors on project targets" ON)
 # A sanitizer for every target of this build (e.g. thread: .ci/run builds the trajectory
 # generator's tests with it in build-tsan). Empty: none.

@@ -201,7 +201,7 @@ std::string render_report_json(const RenderReport& r) {
                  {"quick", r.quick}};
   j["workload"] =
       "render::Renderer::render_stereo of the default scene, default rig scaled to "
-      "the size, arm at kHoverPoseQ, the train moving";
+      "the size, arm at world::kHoverPoseQ, the train moving";
   j["budget_us"] = kRenderCycleBudgetUs;
   nlohmann::json backends = nlohmann::json::array();
   for (const auto& b : r.backends)

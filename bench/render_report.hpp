@@ -11,7 +11,7 @@
 //     file.stream() << render_report_json(r);            // file: a core::AtomicFile
 //
 // Workload: render::Renderer::render_stereo for world::world_state_at(default world, cycle k)
-// with the arm at render::kHoverPoseQ and the default rig scaled to the size (fx = 300 px at
+// with the arm at world::kHoverPoseQ and the default rig scaled to the size (fx = 300 px at
 // 256, so every size sees the same scene); k advances every call, so the train moves and the
 // sensor's noise is new each cycle, as in a run. The static background is drawn once before
 // timing (as in a run: cycle 0 draws it).

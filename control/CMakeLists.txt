@@ -1,3 +1,3 @@
-# tracking: the trajectory generator's α-β-γ is tracking's `abg` filter. Threads: its
-# threaded mode.
-trackgrasp_module(control DEPS trackgrasp::core trackgrasp::tracking Threads::Threads)
+# Threads: the trajectory generator's threaded mode. (Its α-β-γ is core's, shared with
+# tracking's `abg`: control does not link tracking, DESIGN §2.)
+trackgrasp_module(control DEPS trackgrasp::core Threads::Threads)

@@ -123,13 +123,15 @@ bool arm_joints_jump(const JointVector& from, const JointVector& to, double max_
 TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
                                const TransformEquation& equation, SetpointMailbox& mailbox,
                                ToolPlanner& planner, const JointVector& q_start)
-    : p_(params), eq_(equation), mailbox_(mailbox), planner_(planner), shaper_(params.tool) {
+    : p_(params),
+      eq_(equation),
+      mailbox_(mailbox),
+      planner_(planner),
+      abg_(params.abg_theta),
+      shaper_(params.tool) {
   p_.validate();
   shaper_.reset(eq_.X_WT(puma560_fk(q_start)).translation());
   shaper_.set_workspace(tool_workspace(p_, eq_.X_WS().translation().head<2>()));
-  // The α-β-γ of the paper's trajectory generator is the tracking module's `abg` (the same
-  // fixed-gain filter the host's baseline uses), here over packet positions.
-  abg_ = tracking::make_filter("abg", {{"theta", p_.abg_theta}});
   last_.q = q_start;
   q_prev_ = q_prev2_ = q_start;
 }
@@ -211,10 +213,10 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   // would turn it 1.3 rad in a second at 20 cm/s), so the error stays the chord's.
   constexpr double kGapAccelerationS = 0.1;
   if (e.extrapolated_s <= kGapAccelerationS) {
-    e.p_W = abg_->predict(e.t).p_W;
+    e.p_W = abg_.position_at(e.t);
   } else {
     const core::Vec3 knee =
-        abg_->predict(newest_t_ + core::seconds_to_ticks(kGapAccelerationS)).p_W;
+        abg_.position_at(newest_t_ + core::seconds_to_ticks(kGapAccelerationS));
     const double gap = e.extrapolated_s - kGapAccelerationS;
     const double knee_heading = heading_rad_ + newest_.curvature_1pm * speed * kGapAccelerationS;
     e.p_W = knee + Eigen::AngleAxisd(knee_heading - newest_.heading_rad, core::Vec3::UnitZ()) *
@@ -247,33 +249,35 @@ bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Ve
   return move_into_workspace(w, p).clamp.sides;
 }
 
-const JointCommand& TrajectoryTask::step(core::Ticks t) {
+void TrajectoryTask::take_newest_packet() {
   SetpointPacket p;
-  if (mailbox_.take(p)) {
-    const core::Ticks t_ref = p.capture_tick + core::seconds_to_ticks(p_.host_horizon_s);
-    if (!has_packet_ || t_ref > newest_t_) {  // an instant the filter has not passed yet
-      if (has_packet_) {
-        const core::Vec3 miss = p.p_W - abg_->predict(t_ref).p_W;
-        const core::Vec3 across(-std::sin(p.heading_rad), std::cos(p.heading_rad), 0.0);
-        residual_m_ = std::abs(miss.dot(across));
-      }
-      abg_->update(t_ref, p.p_W);
-      if (!has_packet_ || p_.heading_alpha >= 1.0) {
-        heading_rad_ = p.heading_rad;
-      } else {
-        const double dt = core::ticks_to_seconds(t_ref - newest_t_);
-        const double predicted =
-            heading_rad_ + newest_.curvature_1pm * newest_.v_W.head<2>().norm() * dt;
-        heading_rad_ = std::remainder(
-            predicted + p_.heading_alpha * std::remainder(p.heading_rad - predicted, 2.0 * kPi),
-            2.0 * kPi);
-      }
-      newest_ = p;
-      newest_t_ = t_ref;
-      has_packet_ = true;
-      ++used_;
-    }
+  if (!mailbox_.take(p)) return;
+  const core::Ticks t_ref = p.capture_tick + core::seconds_to_ticks(p_.host_horizon_s);
+  if (has_packet_ && t_ref <= newest_t_) return;  // an instant the filter has passed already
+  if (has_packet_) {
+    const core::Vec3 miss = p.p_W - abg_.position_at(t_ref);
+    const core::Vec3 across(-std::sin(p.heading_rad), std::cos(p.heading_rad), 0.0);
+    residual_m_ = std::abs(miss.dot(across));
   }
+  abg_.update(t_ref, p.p_W);
+  if (!has_packet_ || p_.heading_alpha >= 1.0) {
+    heading_rad_ = p.heading_rad;
+  } else {
+    const double dt = core::ticks_to_seconds(t_ref - newest_t_);
+    const double predicted =
+        heading_rad_ + newest_.curvature_1pm * newest_.v_W.head<2>().norm() * dt;
+    heading_rad_ = std::remainder(
+        predicted + p_.heading_alpha * std::remainder(p.heading_rad - predicted, 2.0 * kPi),
+        2.0 * kPi);
+  }
+  newest_ = p;
+  newest_t_ = t_ref;
+  has_packet_ = true;
+  ++used_;
+}
+
+const JointCommand& TrajectoryTask::step(core::Ticks t) {
+  take_newest_packet();
   last_.t = t;
   last_.object = estimate_at(t);
   // The wrist's room, from the last command: q6's distance to each limit, read as how far the

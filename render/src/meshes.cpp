@@ -294,7 +294,8 @@ void build_train_shadow_proxy(MeshBuilder& m, const world::TrainParams& p) {
 }
 
 void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments) {
-  constexpr std::array<double, 7> kRadius = {0.09, 0.07, 0.05, 0.045, 0.038, 0.032, 0.028};
+  const std::array<double, 7>& kRadius = world::kArmLinkRadiusM;
+  constexpr double kDrum = world::kArmJointDrumExtraM;
   constexpr double kAlbedo = 0.82;  // the PUMA's cream paint
   const Pose& X_WS = arm.X_WL[0];
   // Pedestal: from the shoulder down its length along −z_S.
@@ -306,7 +307,7 @@ void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments) {
     const Vec3 mid = p0 + (p1 - p0).dot(z) * z;  // the end of the d offset (along z_{i−1})
     const double r = kRadius[i];
     // The joint's drum on its axis z_{i−1}.
-    m.cylinder(core::make_pose(frame_with_z(z), p0), r + 0.008, -(r + 0.008), r + 0.008, segments,
+    m.cylinder(core::make_pose(frame_with_z(z), p0), r + kDrum, -(r + kDrum), r + kDrum, segments,
                0.7);
     m.cylinder_between(p0, mid, r, segments, kAlbedo);
     m.cylinder_between(mid, p1, r, segments, kAlbedo);
@@ -316,10 +317,11 @@ void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments) {
 void build_gripper(MeshBuilder& m, const world::ArmState& arm) {
   const Pose& X_WT = arm.X_WT;
   const double half = 0.5 * arm.jaw_opening_m;
-  const double palm_z0 = -kFingerLengthM - 0.012, palm_z1 = -kFingerLengthM;
-  m.cylinder_between(arm.X_WL[6].translation(), X_WT * Vec3(0, 0, palm_z0), 0.022, 10, 0.5);
-  m.box(X_WT, Vec3(-0.018, -half - kFingerThicknessM, palm_z0),
-        Vec3(0.018, half + kFingerThicknessM, palm_z1), 0.35, MeshBuilder::kAllFaces);
+  const double palm_z0 = -kFingerLengthM - world::kPalmDepthM, palm_z1 = -kFingerLengthM;
+  m.cylinder_between(arm.X_WL[6].translation(), X_WT * Vec3(0, 0, palm_z0), world::kWristRadiusM,
+                     10, 0.5);
+  m.box(X_WT, Vec3(-world::kPalmHalfXM, -half - kFingerThicknessM, palm_z0),
+        Vec3(world::kPalmHalfXM, half + kFingerThicknessM, palm_z1), 0.35, MeshBuilder::kAllFaces);
   const double hx = 0.5 * kFingerWidthM;
   m.box(X_WT, Vec3(-hx, half, -kFingerLengthM), Vec3(hx, half + kFingerThicknessM, 0.0), 0.9,
         MeshBuilder::kAllFaces);

@@ -13,6 +13,7 @@
 
 #include "trackgrasp/core/geometry.hpp"
 #include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::render::detail {
@@ -94,12 +95,10 @@ void build_chessboard(MeshBuilder& m, const Chessboard& board);
 std::vector<std::uint8_t> chessboard_texels(const Chessboard& board, int& width, int& height);
 inline constexpr int kChessboardTexelsPerSquare = 16;
 
-inline constexpr double kFingerLengthM = 0.05;
-inline constexpr double kFingerThicknessM = 0.008;  // along y_T
-inline constexpr double kFingerWidthM = 0.02;       // along x_T
-/// The PUMA's pedestal (../shared/PUMA560.md); render does not include control (DESIGN §2),
-/// so the number is repeated here: control::kPuma560PedestalHeightM
-/// (tests/render/robot_constants_test.cpp keeps the two equal).
-inline constexpr double kPedestalHeightM = 0.672;
+// The arm's and gripper's shape: world data (world/arm_geometry.hpp).
+using world::kFingerLengthM;
+using world::kFingerThicknessM;
+using world::kFingerWidthM;
+using world::kPedestalHeightM;
 
 }  // namespace trackgrasp::render::detail

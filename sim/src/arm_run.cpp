@@ -20,6 +20,7 @@
 #include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 #include "trackgrasp/sim/grasp_contact.hpp"
 #include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/triangulation.hpp"
@@ -178,7 +179,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
           : w0.train.X_WTrain.translation() +
                 Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m);
   control::JointVector seed{};
-  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), seed.begin());
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), seed.begin());
   core::Pose X_WT_start = core::Pose::Identity();
   control::IkChoice start;
   start.status = control::IkStatus::kNoSolutionWithinLimits;

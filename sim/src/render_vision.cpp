@@ -11,6 +11,7 @@
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/stage_dump.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 
 namespace trackgrasp::sim {
 namespace {
@@ -18,16 +19,17 @@ namespace {
 using core::Vec2;
 using core::Vec3;
 
-// The arm's coarse shape for the mask, from render/src/meshes.cpp (build_arm, build_gripper):
-// link i's cylinder radius, plus the joint drum's 8 mm; the gripper's palm and finger sizes.
-constexpr std::array<double, 7> kLinkRadiusM = {0.09, 0.07, 0.05, 0.045, 0.038, 0.032, 0.028};
-constexpr double kDrumExtraM = 0.008;
-constexpr double kFingerLengthM = 0.05;
-constexpr double kFingerThicknessM = 0.008;
-constexpr double kPalmDepthM = 0.012;
-constexpr double kPalmHalfXM = 0.018;
-constexpr double kWristRadiusM = 0.022;
-constexpr double kFingerHalfDiagonalM = 0.0108;  // √(0.01² + 0.004²): 20 x 8 mm section
+// The arm's coarse shape for the mask: the shape the renderer draws (world/arm_geometry.hpp) —
+// link i's cylinder radius plus the joint drum's, the gripper's palm and finger sizes.
+using world::kArmJointDrumExtraM;
+using world::kArmLinkRadiusM;
+using world::kFingerLengthM;
+using world::kFingerThicknessM;
+using world::kPalmDepthM;
+using world::kPalmHalfXM;
+using world::kWristRadiusM;
+// A finger's half diagonal, rounded up: √(0.01² + 0.004²) = 0.01077 for its 20 x 8 mm section.
+constexpr double kFingerHalfDiagonalM = 0.0108;
 
 struct Capsule {
   Vec3 a, b;
@@ -41,9 +43,9 @@ int arm_capsules(const world::ArmState& arm, std::array<Capsule, 24>& out) {
     const Vec3 p0 = arm.X_WL[i - 1].translation(), p1 = arm.X_WL[i].translation();
     const Vec3 z = arm.X_WL[i - 1].linear().col(2);
     const Vec3 mid = p0 + (p1 - p0).dot(z) * z;
-    const double r = kLinkRadiusM[i];
+    const double r = kArmLinkRadiusM[i];
     // The joint's drum (radius r + 8 mm, as long as it is wide, on axis z_{i−1}): its sphere.
-    out[static_cast<std::size_t>(n++)] = {p0, p0, std::sqrt(2.0) * (r + kDrumExtraM)};
+    out[static_cast<std::size_t>(n++)] = {p0, p0, std::sqrt(2.0) * (r + kArmJointDrumExtraM)};
     out[static_cast<std::size_t>(n++)] = {p0, mid, r};
     out[static_cast<std::size_t>(n++)] = {mid, p1, r};
   }

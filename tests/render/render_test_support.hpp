@@ -21,7 +21,7 @@ inline world::ArmState arm_at(const world::WorldParams& w, const std::array<doub
 }
 
 inline world::WorldState state_at(const world::WorldParams& w, core::Cycles cycle,
-                                  const std::array<double, 6>& q = kHoverPoseQ) {
+                                  const std::array<double, 6>& q = world::kHoverPoseQ) {
   return world::world_state_at(w, core::cycles_to_ticks(cycle), arm_at(w, q));
 }
 

@@ -44,7 +44,7 @@ TEST_F(RenderScenario, AFileWithoutTheSectionsGivesTheDefaultsAndTheDefaultRig) 
   EXPECT_EQ(p.width, 256);
   EXPECT_EQ(p.gl, GlBackend::kOsmesa);
   EXPECT_EQ(p.sensor.noise_sigma_grey, 2.0);
-  EXPECT_EQ(p.arm_q_rad, kHoverPoseQ);
+  EXPECT_EQ(p.arm_q_rad, world::kHoverPoseQ);
   const auto w = world::default_world_params();
   const core::StereoRig rig = load_rig(file, w, p);
   const core::StereoRig def = default_rig(w);

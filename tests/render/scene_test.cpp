@@ -239,12 +239,12 @@ TEST(Scene, TheGripperAtQzAppearsWhereForwardKinematicsPutsIt) {
 
 TEST(Scene, TheDefaultArmPoseHoversOverTheNearStraightPointingDown) {
   const world::WorldParams w = world::default_world_params();
-  const world::ArmState arm = arm_at(w, kHoverPoseQ);
+  const world::ArmState arm = arm_at(w, world::kHoverPoseQ);
   const world::OvalTrack track(w.track);
   const double s_mid =
       w.track.straight_m + std::numbers::pi * w.track.radius_m + 0.5 * w.track.straight_m;
   const world::TrackPoint tp = track.at(s_mid);
-  const core::Vec3 want = tp.p_W + core::Vec3(0, 0, kHoverHeightM);
+  const core::Vec3 want = tp.p_W + core::Vec3(0, 0, world::kHoverHeightM);
   EXPECT_LT((arm.X_WT.translation() - want).norm(), 1e-6);
   EXPECT_NEAR(arm.X_WT.linear().col(2).dot(core::Vec3(0, 0, -1)), 1.0, 1e-9);  // z_T down
   // x_T along the track: the jaws (±y_T) close across it.
@@ -258,7 +258,7 @@ TEST(Scene, DefaultRigSeesTheWholeTrackAndPartOfTheArmFromOnePointSixMetres) {
   const core::StereoRig rig = default_rig(w);
   const world::OvalTrack track(w.track);
   EXPECT_NEAR(rig.T().norm(), 1.0, 1e-9);  // the baseline
-  const world::ArmState arm = arm_at(w, kHoverPoseQ);
+  const world::ArmState arm = arm_at(w, world::kHoverPoseQ);
   for (const auto& c : rig.cameras) {
     const double d = (c.X_WC.translation() - w.track.centre_W).norm();
     EXPECT_GE(d, 1.2);

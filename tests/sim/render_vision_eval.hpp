@@ -22,7 +22,7 @@
 namespace trackgrasp::sim::testing {
 
 enum class ArmMotion {
-  kParked,   // the arm still at render::kHoverPoseQ (in view, but not moving)
+  kParked,   // the arm still at world::kHoverPoseQ (in view, but not moving)
   kFollow,   // tool 0.08 m above the train's grasp point (its centre), jaws across the track
   kDescend,  // 120-cycle periods: 30 hovering, 60 descending to the grasp point, 30 there
 };
@@ -116,7 +116,7 @@ inline EvalResult evaluate(const EvalConfig& cfg) {
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);
   RenderCentroidSource src(wp, rig, cfg.render, cfg.vision);
   control::JointVector q{};
-  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), q.begin());
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
   EvalResult r;
   double seconds = 0.0;
   core::Vec3 sum = core::Vec3::Zero(), sum2 = core::Vec3::Zero();

@@ -21,7 +21,7 @@ using testing::EvalResult;
 
 world::ArmState parked_arm(const world::WorldParams& wp) {
   control::JointVector q{};
-  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), q.begin());
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
   return world::arm_state_from_links(wp.X_WS, control::puma560_link_poses(q), wp.gripper_length_m,
                                      q, 0.09);
 }
@@ -228,7 +228,7 @@ TEST(RenderVisionHotPath, CycleAllocatesNothingAfterTheFirstCycles) {
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);
   RenderCentroidSource src(wp, render::default_rig(wp), {}, default_render_vision_params());
   control::JointVector q{};
-  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), q.begin());
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
   std::int64_t during = 0;
   int outputs = 0;
   for (int k = 0; k < 30; ++k) {

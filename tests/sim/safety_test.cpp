@@ -13,7 +13,7 @@ namespace {
 
 control::JointVector hover() {
   control::JointVector q{};
-  std::copy(render::kHoverPoseQ.begin(), render::kHoverPoseQ.end(), q.begin());
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
   return q;
 }
 

@@ -36,9 +36,9 @@
 #include "trackgrasp/control/serial_link.hpp"
 #include "trackgrasp/control/tool_shaper.hpp"
 #include "trackgrasp/control/transform_equation.hpp"
+#include "trackgrasp/core/alpha_beta_gamma.hpp"
 #include "trackgrasp/core/geometry.hpp"
 #include "trackgrasp/core/ticks.hpp"
-#include "trackgrasp/tracking/filter.hpp"
 
 namespace trackgrasp::control {
 
@@ -253,13 +253,18 @@ class TrajectoryTask {
   TransformEquation eq_;
   SetpointMailbox& mailbox_;
   ToolPlanner& planner_;
-  std::unique_ptr<tracking::TrackingFilter> abg_;  // over packet positions at their instants
+  // The paper's gap filler over packet positions at their instants (the same fixed-gain
+  // estimator as tracking's `abg` baseline: core/alpha_beta_gamma.hpp).
+  core::AlphaBetaGamma abg_;
   bool has_packet_ = false;
   SetpointPacket newest_;
   core::Ticks newest_t_ = 0;  // capture + host horizon
   double residual_m_ = 0.0;
   double heading_rad_ = 0.0;     // the smoothed heading at newest_t_ (heading_alpha)
   double jaw_half_turns_ = 0.0;  // last command's q6 minus the IK's q6 (k·π, jaw symmetry)
+  // The newest packet from the mailbox into the α-β-γ and the heading, unless its instant is
+  // not newer than the last one's.
+  void take_newest_packet();
   // The shaped pose's IK, with the shaped step scaled back (towards the shaper's coast point)
   // as far as needed for joints 1–3 to follow it within their acceleration limits.
   IkChoice followable_ik(const JointVector& seed);

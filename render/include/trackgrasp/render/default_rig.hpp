@@ -22,15 +22,5 @@ inline constexpr double kDefaultFocalPx = 300.0;  // at a 256 px wide image
 
 core::StereoRig default_rig(const world::WorldParams& world, int width = 256, int height = 256);
 
-/// A fixed arm pose for `trackgrasp render` when the scenario gives none: the gripper pointing
-/// straight down, jaw tips 0.12 m above the rail top over the middle of the straight nearest
-/// the robot (s = straight + π·radius + straight/2), jaws opening across the track (x_T along
-/// the track's heading there). Found once by damped Gauss-Newton on control::puma560_fk for the
-/// DEFAULT world (every joint at least 14° inside its limits; q3 = −211° is the tightest); for
-/// another world it is simply a joint vector. tests/render/scene_test.cpp pins what it means.
-inline constexpr std::array<double, 6> kHoverPoseQ = {0.293639056089305,  1.00721416766597,
-                                                      -3.68361112235631,  0.0,
-                                                      -0.465195698899457, -1.45169019590507};
-inline constexpr double kHoverHeightM = 0.12;  // jaw tips above the rail top
 
 }  // namespace trackgrasp::render

@@ -35,6 +35,7 @@
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/render/gl_context.hpp"
 #include "trackgrasp/render/sensor.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::render {
@@ -102,9 +103,9 @@ struct RenderParams {
   double far_m = 20.0;
   SensorParams sensor;
   /// The arm's pose for `trackgrasp render` (a fixed pose; sim drives the arm instead): joint
-  /// angles and jaw opening. Default: kHoverPoseQ — tool pointing down 0.12 m above the
+  /// angles and jaw opening. Default: world::kHoverPoseQ — tool pointing down 0.12 m above the
   /// middle of the straight nearest the robot, jaws across the track (default_rig.hpp).
-  std::array<double, 6> arm_q_rad = kHoverPoseQ;
+  std::array<double, 6> arm_q_rad = world::kHoverPoseQ;
   double jaw_opening_m = 0.09;
 };
 
