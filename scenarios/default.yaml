@@ -92,7 +92,6 @@ control:
     # host_horizon_s: a packet's position is for capture + this. `trackgrasp sim` derives it
     # (sim.latency_cycles / 60 + sim.lookahead_s = 0.35 s) and refuses a value here;
     # `trackgrasp arm` reads it (default 0.35).
-    lead_s: 0.0                # aim this far ahead of the object
     abg_theta: 0.5             # α-β-γ fading memory, over packet positions
     max_extrapolation_s: 0.5   # then the estimate is stale and the schema holds
     heading_alpha: 0.15        # heading smoothing over packets, (0, 1]; 1: the packet's as is
@@ -111,8 +110,6 @@ control:
     closing_time_s: 0.15       # also the schema's GRASP duration
   grasp:                       # the motor programs (docs/grasp_schema.md)
     safety_height_m: 0.08
-    hover_along_m: 0.0           # TRACK's hover offset in the object frame: along the heading
-    hover_cross_m: 0.0           # (negative: behind the train) and across it (positive: left)
     grasp_height_m: 0.03
     stable_residual_m: 0.005
     stable_steps: 25
@@ -126,8 +123,6 @@ control:
     lift_s: 0.5
     closed_loop_intercept: true   # false: the paper's open-loop INTERCEPT and GRASP
     settle_jaw_tolerance_rad: 0.17   # stable only with the jaws within this of the command
-    stable_heading_window_steps: 0   # > 0: stable only if the heading agrees with the one
-    stable_heading_rad: 0.035        #   predicted this many steps earlier, within this
     approach_s: 0.5                  # drive to the first hover over this long (0: jump)
     park_until_stable: false         # true: hold the start pose until the predictions are
                                      #   stable and min_track_m is run, then approach
@@ -159,8 +154,6 @@ sim:
   altitude: filtered           # filtered: the filter's height; track: the rail top (world.track
                                # z), better for the render mode (docs/render_vision.md)
   warmup_measurements: 30      # measurements before the first packet (the arm holds still)
-  ego_gate_mps: 0              # render: skip measurements while the tool moves faster than
-                               # this relative to the filtered train (0: none)
   arm_coast_m: 0               # skip measurements while the tool is this near the filtered
                                # train (m, horizontally; 0: none): the arm in the train's image
   start_tool_W: null           # the start pose's tool point [x, y, z] (m, W); null: hovering

@@ -41,14 +41,12 @@ void read_link(const YamlReader& r, const YAML::Node& n, SerialLinkParams& p) {
 
 void read_trajectory(const YamlReader& r, const YAML::Node& n, TrajectoryGeneratorParams& p) {
   const std::string s = "control.trajectory";
-  const YamlFields f =
-      r.mapping(n, s,
-                {"period_s", "host_horizon_s", "lead_s", "abg_theta", "max_extrapolation_s",
-                 "heading_alpha", "tool_max_speed_mps", "tool_max_accel_mps2",
-                 "tool_braking_fraction", "tool_joint_fraction"});
+  const YamlFields f = r.mapping(n, s,
+                                 {"period_s", "host_horizon_s", "abg_theta", "max_extrapolation_s",
+                                  "heading_alpha", "tool_max_speed_mps", "tool_max_accel_mps2",
+                                  "tool_braking_fraction", "tool_joint_fraction"});
   r.positive(f, s, "period_s", p.period_s);
   r.non_negative(f, s, "host_horizon_s", p.host_horizon_s);
-  r.non_negative(f, s, "lead_s", p.lead_s);
   r.any(f, s, "abg_theta", p.abg_theta);
   r.positive(f, s, "max_extrapolation_s", p.max_extrapolation_s);
   r.positive(f, s, "heading_alpha", p.heading_alpha);
@@ -89,8 +87,6 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   const std::string s = "control.grasp";
   const YamlFields f = r.mapping(n, s,
                                  {"safety_height_m",
-                                  "hover_along_m",
-                                  "hover_cross_m",
                                   "grasp_height_m",
                                   "stable_residual_m",
                                   "stable_steps",
@@ -104,8 +100,6 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "lift_s",
                                   "closed_loop_intercept",
                                   "settle_jaw_tolerance_rad",
-                                  "stable_heading_window_steps",
-                                  "stable_heading_rad",
                                   "min_track_m",
                                   "approach_s",
                                   "park_until_stable",
@@ -116,10 +110,6 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "close_jaw_tolerance_rad",
                                   "close_wait_s"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
-  for (const char* k : {"hover_along_m", "hover_cross_m"})
-    if (const auto it = f.find(k); it != f.end())
-      (std::string(k) == "hover_along_m" ? p.hover_along_m : p.hover_cross_m) =
-          r.number(it->second, s + "." + k);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
   if (const auto it = f.find("stable_steps"); it != f.end())
@@ -138,10 +128,6 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   if (const auto it = f.find("closed_loop_intercept"); it != f.end())
     p.closed_loop_intercept = r.boolean(it->second, s + ".closed_loop_intercept");
   r.positive(f, s, "settle_jaw_tolerance_rad", p.settle_jaw_tolerance_rad);
-  if (const auto it = f.find("stable_heading_window_steps"); it != f.end())
-    p.stable_heading_window_steps =
-        static_cast<int>(r.integer(it->second, s + ".stable_heading_window_steps", 0, 50));
-  r.positive(f, s, "stable_heading_rad", p.stable_heading_rad);
   r.non_negative(f, s, "min_track_m", p.min_track_m);
   r.non_negative(f, s, "straight_curvature_1pm", p.straight_curvature_1pm);
   r.non_negative(f, s, "straight_entry_s", p.straight_entry_s);

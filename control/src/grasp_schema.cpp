@@ -83,10 +83,6 @@ double drive_profile_r(DriveProfile profile, double s) {
 void GraspSchemaParams::validate() const {
   check_range(safety_height_m, "safety_height_m", 0.0, true, 0.5, "m");
   check_range(grasp_height_m, "grasp_height_m", 0.0, false, 0.2, "m");
-  if (!(std::abs(hover_along_m) <= 0.5))
-    throw core::Error(kSource, "hover_along_m", "expected a value in [-0.5, 0.5] m");
-  if (!(std::abs(hover_cross_m) <= 0.5))
-    throw core::Error(kSource, "hover_cross_m", "expected a value in [-0.5, 0.5] m");
   check_range(stable_residual_m, "stable_residual_m", 0.0, true, 0.1, "m");
   if (stable_steps < 1 || stable_steps > 100000) {
     throw core::Error(kSource, "stable_steps", "expected an integer in [1, 100000]");
@@ -109,10 +105,6 @@ void GraspSchemaParams::validate() const {
   check_duration(lift_s, "lift_s", 10.0);
   check_range(settle_jaw_tolerance_rad, "settle_jaw_tolerance_rad", 0.0, true,
               0.5 * std::numbers::pi, "rad");
-  if (stable_heading_window_steps < 0 || stable_heading_window_steps > 50) {
-    throw core::Error(kSource, "stable_heading_window_steps", "expected an integer in [0, 50]");
-  }
-  check_range(stable_heading_rad, "stable_heading_rad", 0.0, true, 0.5 * std::numbers::pi, "rad");
   check_range(approach_s, "approach_s", 0.0, false, 10.0, "s");
   check_range(min_track_m, "min_track_m", 0.0, false, 100.0, "m");
   check_range(q6_room_margin_rad, "q6_room_margin_rad", 0.0, false, std::numbers::pi, "rad");
@@ -162,8 +154,8 @@ Pose X_OG_of(const GraspSchemaParams& params) {
 }
 
 Pose X_OH_of(const GraspSchemaParams& params) {
-  return core::make_pose(R_O_tool_down(), Vec3(params.hover_along_m, params.hover_cross_m,
-                                               params.grasp_height_m + params.safety_height_m));
+  return core::make_pose(R_O_tool_down(),
+                         Vec3(0.0, 0.0, params.grasp_height_m + params.safety_height_m));
 }
 
 const char* to_string(GraspState s) {
@@ -295,32 +287,14 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
     stable_count_ = 0;
     transition(t, GraspState::kTrack, "back at the hover after the abort retreat");
   }
-  // The heading test's memory: this step's prediction (carried to t), kept for W steps.
-  bool heading_consistent = true;
-  if (has_prediction_) {
+  if (has_prediction_ && params_.straight_curvature_1pm > 0.0) {
     const ObjectPrediction now = extrapolate_prediction(latest_, t);
-    const int w = params_.stable_heading_window_steps;
-    if (w > 0) {
-      if (heading_steps_ < w) {
-        heading_consistent = false;  // not enough history yet
-      } else {
-        const ObjectPrediction& old =
-            heading_ring_[static_cast<std::size_t>((heading_steps_ - w) % kHeadingRing)];
-        const double then = extrapolate_prediction(old, t).heading_rad;
-        heading_consistent =
-            std::abs(std::remainder(now.heading_rad - then, 2.0 * std::numbers::pi)) <
-            params_.stable_heading_rad;
-      }
-    }
-    heading_ring_[static_cast<std::size_t>(heading_steps_ % kHeadingRing)] = now;
-    ++heading_steps_;
-    if (params_.straight_curvature_1pm > 0.0) lap_.add(tracked_m_, now.p_W.x(), now.p_W.y());
+    lap_.add(tracked_m_, now.p_W.x(), now.p_W.y());
   }
   if (state_ == GraspState::kTrack) {
     const bool approaching = approach_ && t < approach_t1_;
     const bool coasting = in.prediction_age_s > params_.abort_coast_s;
-    bool stable =
-        residual < params_.stable_residual_m && heading_consistent && !approaching && !coasting;
+    bool stable = residual < params_.stable_residual_m && !approaching && !coasting;
     if (stable && in.X_WT_measured) {
       const Vec3 p_WH = X_WO_now * X_OH_.translation();
       stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;

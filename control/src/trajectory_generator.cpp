@@ -56,8 +56,6 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "period_s", "a whole number of milliseconds in [5, 100] ms");
   if (!(host_horizon_s >= 0.0 && host_horizon_s <= 5.0))
     throw core::Error("trajectory", "host_horizon_s", "a horizon in [0, 5] s");
-  if (!(lead_s >= 0.0 && lead_s <= 1.0))
-    throw core::Error("trajectory", "lead_s", "a lead in [0, 1] s");
   if (!(abg_theta > 0.0 && abg_theta < 1.0))
     throw core::Error("trajectory", "abg_theta", "a fading-memory parameter in (0, 1)");
   if (!(max_extrapolation_s > 0.0 && max_extrapolation_s <= 10.0))
@@ -191,7 +189,7 @@ IkChoice TrajectoryTask::followable_ik(const JointVector& seed) {
 
 ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   ObjectEstimate e;
-  e.t = t + core::seconds_to_ticks(p_.lead_s);
+  e.t = t;
   if (!has_packet_) return e;
   e.valid = true;
   e.extrapolated_s = core::ticks_to_seconds(e.t - newest_t_);

@@ -112,8 +112,6 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "gate_m", "a gate in [0, 10] m (0: none)");
   if (warmup_measurements < 1 || warmup_measurements > 6000)
     throw core::Error("arm", "warmup_measurements", "an integer in [1, 6000]");
-  if (!(ego_gate_mps >= 0.0 && ego_gate_mps <= 10.0))
-    throw core::Error("arm", "ego_gate_mps", "a speed in [0, 10] m/s (0: none)");
   if (!(arm_coast_m >= 0.0 && arm_coast_m <= 10.0))
     throw core::Error("arm", "arm_coast_m", "a distance in [0, 10] m (0: none)");
   if (start_tool_W && !start_tool_W->allFinite())

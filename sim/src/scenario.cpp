@@ -38,7 +38,6 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "hold_altitude",
                                            "altitude",
                                            "warmup_measurements",
-                                           "ego_gate_mps",
                                            "ray_gap_max_m",
                                            "arm_coast_m",
                                            "start_tool_W",
@@ -239,7 +238,6 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
     c.hold_altitude = r.boolean(v, "sim.hold_altitude");
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
     c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
-  r.in_range(f, "sim", "ego_gate_mps", 0.0, 10.0, c.ego_gate_mps);
   r.in_range(f, "sim", "arm_coast_m", 0.0, 10.0, c.arm_coast_m);
   if (const YAML::Node v = node("bias_synthesis"); v.IsDefined())
     c.bias_synthesis = r.boolean(v, "sim.bias_synthesis");

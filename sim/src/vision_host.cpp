@@ -296,27 +296,14 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       }
   }
   // The tool over the measurement's frames (I0 at capture_tick − 1 cycle .. I2 at + 1 cycle
-  // of the measurement tick), for the two ego gates; none before the ring holds them.
+  // of the measurement tick), for the arm coast; none before the ring holds them.
   const std::int64_t k = pair->capture_tick / core::kTicksPerCycle;
   const std::int64_t n = std::ssize(tool_ring_);
   const bool tool_known = k - 1 >= 0 && cycle_no - (k - 1) < n && k + 1 <= cycle_no;
   const auto tool_at = [&](std::int64_t cycle) -> const Vec3& {
     return tool_ring_[static_cast<std::size_t>(cycle % n)];
   };
-  // Ego-motion gate (kRender): the tool's velocity over those frames against the filter's.
-  bool ego_gated = false;
-  if (m && source_ && tool_known && c_.ego_gate_mps > 0.0 &&
-      measurements_ >= c_.warmup_measurements) {
-    const Vec3 v_tool =
-        (tool_at(k + 1) - tool_at(k - 1)) / (2.0 * core::ticks_to_seconds(core::kTicksPerCycle));
-    if (prior.initialised &&
-        (v_tool - Vec3(prior.v_W.x(), prior.v_W.y(), 0.0)).norm() > c_.ego_gate_mps) {
-      m.reset();
-      ego_gated = true;
-      ++ego_gated_;
-      log_.dropped = "ego";
-    }
-  }
+  bool arm_coasted = false;
   // Arm-proximity coast: while the tool moves within arm_coast_m (horizontally) of the
   // filter's train in any of those frames, the arm is in the train's image — its motion
   // energy, its shadow, the gripper hiding the train — and the measurement is not trusted: the
@@ -330,7 +317,7 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       nearest = std::min(nearest, (tool_at(j) - prior.p_W).head<2>().norm());
     if (nearest < c_.arm_coast_m) {
       m.reset();
-      ego_gated = true;
+      arm_coasted = true;
       ++arm_coasted_;
       log_.dropped = "arm";
     }
@@ -355,8 +342,8 @@ std::optional<control::SetpointPacket> VisionHost::cycle(Ticks t, const world::W
       gated_in_a_row_ = 0;
     }
   }
-  // An ego-gated measurement is not a lost train: the window stays.
-  cycles_without_readout_ = m || ego_gated ? 0 : cycles_without_readout_ + 1;
+  // A measurement dropped for the arm is not a lost train: the window stays.
+  cycles_without_readout_ = m || arm_coasted ? 0 : cycles_without_readout_ + 1;
   // With altitude_from_track the filter tracks in the track's plane: its height is the train's
   // centre over the rail top, known from the setup, not the triangulated one (σ 13 mm at
   // 10 cm/s in the render mode), whose noise `best` learned into its path as vertical jitter —

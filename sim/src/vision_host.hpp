@@ -39,7 +39,7 @@ struct HostCycleLog {
   bool estimate_valid = false;              // the filter's state at the capture instant
   core::Vec3 estimate_p_W = core::Vec3::Zero(), estimate_v_W = core::Vec3::Zero();
   /// Why a triangulated pair was not given to the filter: "" (used, or no pair), "ray_gap"
-  /// (ray_gap_max_m), "ego" (ego_gate_mps), "arm" (arm_coast_m), "gate" (gate_m; the cycle
+  /// (ray_gap_max_m), "arm" (arm_coast_m), "gate" (gate_m; the cycle
   /// that re-acquires gives it to the restarted filter). Literals: logging allocates nothing.
   std::string_view dropped;
   bool sent = false;                            // a packet went out (after the warm-up)
@@ -61,7 +61,6 @@ class VisionHost {
   std::uint64_t frames_dropped() const { return frames_dropped_; }
   std::uint64_t gated() const { return gated_; }
   std::uint64_t reacquisitions() const { return reacquisitions_; }
-  std::uint64_t ego_gated() const { return ego_gated_; }
   /// Measurements not used because the tool was near the train (arm_coast_m).
   std::uint64_t arm_coasted() const { return arm_coasted_; }
   std::uint64_t bias_corrected() const { return bias_corrected_; }
@@ -110,7 +109,7 @@ class VisionHost {
   int cycles_without_readout_ = 0;                // kRender: back to the whole image after
                                                   // kLostCycles without both centroids
   std::vector<CentroidPair> delay_;               // kModel: ring of latency + 1 captures
-  std::vector<core::Vec3> tool_ring_;             // the tool per cycle (the ego gates)
+  std::vector<core::Vec3> tool_ring_;             // the tool per cycle (the arm coast)
   std::vector<std::optional<TrainPrediction>> window_ring_;  // the search window per cycle
   std::int64_t cycles_ = 0;
   // Bias calibration (ArmRunConfig::bias_synthesis): the source of the synthetic scene and
@@ -126,7 +125,7 @@ class VisionHost {
   double tracked_m_ = 0.0;
   double next_calibration_m_ = 0.0;  // tracked_m_ at which the calibration is (re)tried
   std::uint64_t bias_corrected_ = 0;
-  std::uint64_t ego_gated_ = 0, arm_coasted_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0,
+  std::uint64_t arm_coasted_ = 0, ray_gap_rejected_ = 0, distractor_cycles_ = 0,
                 below_table_ = 0;
   std::uint64_t count_ = 0;
   std::mt19937_64 rng_;

@@ -38,7 +38,7 @@ TEST_F(ControlConfig, EveryPartIsRead) {
       write("control:\n"
             "  link: {baud: 9600, latency_s: 0.003, jitter_s: 0.001, drop_probability: 0.05,\n"
             "         corrupt_probability: 0.01, seed: 7}\n"
-            "  trajectory: {period_s: 0.03, host_horizon_s: 0.3, lead_s: 0.02, abg_theta: 0.6,\n"
+            "  trajectory: {period_s: 0.03, host_horizon_s: 0.3, abg_theta: 0.6,\n"
             "               max_extrapolation_s: 0.4}\n"
             "  servo: {step_us: 500, natural_frequency_radps: 30, damping_ratio: 1.2}\n"
             "  gripper: {open_width_m: 0.1, closing_time_s: 0.2}\n"
@@ -48,7 +48,6 @@ TEST_F(ControlConfig, EveryPartIsRead) {
   EXPECT_EQ(p.link.seed, 7u);
   EXPECT_EQ(p.link.drop_probability, 0.05);
   EXPECT_EQ(p.trajectory.period_s, 0.03);
-  EXPECT_EQ(p.trajectory.lead_s, 0.02);
   EXPECT_EQ(p.servo.step_ticks, 500 * core::kTicksPerMicrosecond);
   EXPECT_EQ(p.servo.natural_frequency_radps[5], 30.0);
   EXPECT_EQ(p.servo.damping_ratio[0], 1.2);

@@ -618,9 +618,6 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"straight_entry_s", [](auto& p) { p.straight_entry_s = kNaN; }},
       {"close_jaw_tolerance_rad", [](auto& p) { p.close_jaw_tolerance_rad = 2.0; }},
       {"close_wait_s", [](auto& p) { p.close_wait_s = kNaN; }},
-      {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = -1; }},
-      {"stable_heading_window_steps", [](auto& p) { p.stable_heading_window_steps = 51; }},
-      {"stable_heading_rad", [](auto& p) { p.stable_heading_rad = kNaN; }},
       {"approach_s", [](auto& p) { p.approach_s = -0.1; }},
       {"approach_s", [](auto& p) { p.approach_s = 11.0; }},
       {"min_track_m", [](auto& p) { p.min_track_m = -0.1; }},
@@ -808,25 +805,6 @@ TEST(GraspSchema, JawsStillTurningAreNotStableJawsHalfATurnAroundAre) {
   EXPECT_EQ(intercept_step(0.16), kInterceptStep);  // within 0.17 rad
   EXPECT_EQ(intercept_step(0.3), -1);
   EXPECT_EQ(intercept_step(std::numbers::pi), kInterceptStep);  // the jaws are symmetric
-}
-
-TEST(GraspSchema, TheHeadingTestWaitsForItsWindowAndRejectsAWobblingHeading) {
-  GraspSchemaParams params = test_params();
-  params.stable_heading_window_steps = 10;
-  params.stable_heading_rad = 0.035;
-  auto intercept_step = [&](double wobble_rad) {
-    Script script;
-    GraspSchema schema(params, start_pose());
-    for (int k = 0; k < 80; ++k) {
-      GraspSchemaInput in = script.input(k);
-      in.prediction->heading_rad += wobble_rad * std::sin(0.5 * k);  // a 0.25 s period
-      if (schema.step(in).state == GraspState::kIntercept) return k;
-    }
-    return -1;
-  };
-  // Exact predictions: stable from step 10 on (the first with a prediction 10 steps old).
-  EXPECT_EQ(intercept_step(0.0), 10 + kInterceptStep);
-  EXPECT_EQ(intercept_step(0.1), -1);
 }
 
 TEST(GraspSchema, TheInterceptWaitsUntilThePredictionsRanTheMinimumTrackDistance) {
@@ -1083,11 +1061,9 @@ TEST(GraspSchema, TheCloseGateWaitsForTheJawsAndAbortsWhenTheyNeverAlign) {
 }
 
 TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {
-  // Approach, heading window, q6 room (refused for a while, then given), jaws settled.
+  // Approach, q6 room (refused for a while, then given), jaws settled.
   GraspSchemaParams params = test_params();
   params.approach_s = 0.3;
-  params.stable_heading_window_steps = 10;
-  params.stable_heading_rad = 0.1;
   params.min_track_m = 0.2;
   Script script;
   script.measured = [&](int k) -> std::optional<Pose> {

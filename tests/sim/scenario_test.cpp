@@ -96,29 +96,26 @@ TEST(SimScenario, OverrideErrorsNameTheKey) {
 
 TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   // Defaults (scenarios/default.yaml): the filtered height in the packets, 30 warm-up
-  // measurements, no ego-motion gate, the paper's hover straight above the train.
+  // measurements.
   const SimScenario d = load_sim_scenario("default");
   EXPECT_FALSE(d.run.altitude_from_track);
   EXPECT_EQ(d.run.warmup_measurements, 30);
-  EXPECT_EQ(d.run.ego_gate_mps, 0.0);
-  EXPECT_EQ(d.run.control.grasp.hover_along_m, 0.0);
-  EXPECT_EQ(d.run.control.grasp.hover_cross_m, 0.0);
   EXPECT_TRUE(d.run.render_vision.ego_render);
-  const SimScenario s = load_sim_scenario(
-      "default", {"sim.altitude=track", "sim.warmup_measurements=45", "sim.ego_gate_mps=0.1",
-                  "control.grasp.hover_along_m=-0.2", "control.grasp.hover_cross_m=0.05",
-                  "vision.ego_render=false", "vision.shadow_mask=edges"});
+  const SimScenario s =
+      load_sim_scenario("default", {"sim.altitude=track", "sim.warmup_measurements=45",
+                                    "vision.ego_render=false", "vision.shadow_mask=edges"});
   EXPECT_TRUE(s.run.altitude_from_track);
   EXPECT_EQ(s.run.warmup_measurements, 45);
-  EXPECT_DOUBLE_EQ(s.run.ego_gate_mps, 0.1);
-  EXPECT_DOUBLE_EQ(s.run.control.grasp.hover_along_m, -0.2);
-  EXPECT_DOUBLE_EQ(s.run.control.grasp.hover_cross_m, 0.05);
   EXPECT_FALSE(s.run.render_vision.ego_render);
   EXPECT_EQ(s.run.render_vision.shadow_mask, ShadowMask::kEdges);
   EXPECT_TRUE(default_error_names({"sim.altitude=sky"}, "sim.altitude"));
   EXPECT_TRUE(default_error_names({"sim.warmup_measurements=0"}, "sim.warmup_measurements"));
-  EXPECT_TRUE(default_error_names({"sim.ego_gate_mps=-1"}, "sim.ego_gate_mps"));
-  EXPECT_TRUE(default_error_names({"control.grasp.hover_along_m=0.9"}, "hover_along_m"));
+  // Superseded and removed (issue 21): each is now an unknown key, named in the error.
+  for (const char* removed :
+       {"sim.ego_gate_mps", "control.grasp.hover_along_m", "control.grasp.hover_cross_m",
+        "control.grasp.stable_heading_window_steps", "control.grasp.stable_heading_rad",
+        "control.trajectory.lead_s"})
+    EXPECT_TRUE(default_error_names({std::string(removed) + "=0"}, removed)) << removed;
   EXPECT_TRUE(default_error_names({"vision.shadow_mask=maybe"}, "vision.shadow_mask"));
   EXPECT_TRUE(default_error_names({"vision.ego_dilate_px=99"}, "vision.ego_dilate_px"));
 }

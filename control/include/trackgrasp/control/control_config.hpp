@@ -7,7 +7,7 @@
 //     control:
 //       link:       {baud: 38400, latency_s: 0.002, jitter_s: 0.001, drop_probability: 0.0,
 //                    corrupt_probability: 0.0, seed: 1}
-//       trajectory: {period_s: 0.02, host_horizon_s: 0.35, lead_s: 0.0, abg_theta: 0.5,
+//       trajectory: {period_s: 0.02, host_horizon_s: 0.35, abg_theta: 0.5,
 //                    max_extrapolation_s: 0.5}
 //       servo:      {step_us: 1000, natural_frequency_radps: 25, damping_ratio: 1,
 //                    braking_fraction: 0.8, max_extrapolation_s: 0.1}

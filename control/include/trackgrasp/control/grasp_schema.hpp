@@ -81,13 +81,6 @@ double drive_profile_r(DriveProfile profile, double s);
 /// Every threshold, duration and height of the schema, with its default, in one place.
 struct GraspSchemaParams {
   double safety_height_m = 0.08;  // TRACK hovers this high above the grasp point; (0, 0.5]
-  // TRACK's hover offset from above the grasp point in the object frame O: along the predicted
-  // heading (negative: behind the train) and across it (positive: to the left); [−0.5, 0.5] m.
-  // 0, 0: the paper's hover straight above. Behind the train keeps the gripper out of the
-  // cameras' search window while tracking (docs/render_vision.md); INTERCEPT's straight Drive
-  // from the hover to G then comes in along the track with the fingers straddling the train.
-  double hover_along_m = 0.0;
-  double hover_cross_m = 0.0;
   double grasp_height_m = 0.03;      // G above the rail top: half the 0.06 m train; [0, 0.2]
   double stable_residual_m = 0.005;  // a step is stable when residual < this; (0, 0.1]
   int stable_steps = 25;             // consecutive stable steps before INTERCEPT (25·20 ms =
@@ -146,13 +139,6 @@ struct GraspSchemaParams {
   /// restarts the stable count and asks for a half turn of the jaws (in TRACK, where it cannot
   /// touch the train), and from INTERCEPT to DONE it forbids limit-forced half turns. false:
   /// the 1993 behaviour, where a limit reached during the intercept turns the wrist by π.
-  /// Heading consistency (ours): a TRACK step is stable only if the latest prediction's heading
-  /// agrees within stable_heading_rad with the one the prediction of stable_heading_window_steps
-  /// steps earlier extrapolates to now (along its circle). The cross-track residual misses a
-  /// heading that wobbles while the position holds, and the jaws then close turned against
-  /// the train. 0 steps: off (the 1993 test, residual only). Window [0, 50] steps; (0, π/2] rad.
-  int stable_heading_window_steps = 0;  // off; 10 = 0.2 s at 20 ms
-  double stable_heading_rad = 0.035;    // 2°
   /// Intercept timing (ours): INTERCEPT waits until the predicted object has run this far
   /// (m, arc length of the predictions since the first) — a host whose filter learns the
   /// path (tracking's `best`) predicts the heading worst on its first lap; [0, 100] m.
@@ -325,11 +311,6 @@ class GraspSchema {
   core::Ticks period_ = 0;  // the last step-to-step interval (the trajectory period)
   LapRecord lap_;           // straight_curvature_1pm: the predictions' heading per cm run
   bool returning_ = false;  // ACQUIRE after TRACK: driving back to the park (drive_, in W)
-  // The last stable_heading_window_steps predictions (one per step), for the heading test.
-  static constexpr int kHeadingRing = 51;
-  std::array<ObjectPrediction, kHeadingRing> heading_ring_{};
-  std::int64_t heading_steps_ = 0;  // predictions pushed into the ring  // the q6 room gate's
-                                    // request, handed out with this step's output
 
   // The motion of the current state.
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks

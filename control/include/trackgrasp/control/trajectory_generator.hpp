@@ -45,7 +45,6 @@ namespace trackgrasp::control {
 struct TrajectoryGeneratorParams {
   double period_s = 0.020;           // 20 ms; 30 ms option (any whole number of ms in [5, 100])
   double host_horizon_s = 0.35;      // a packet's position is for capture + this
-  double lead_s = 0.0;               // the object is wanted at t + lead
   double abg_theta = 0.5;            // fading-memory parameter of the α-β-γ extrapolator
   double max_extrapolation_s = 0.5;  // beyond this without a packet: stale
   /// Heading smoothing over packets, in (0, 1]: ψ ← ψ_pred + α·wrap(ψ_packet − ψ_pred), with

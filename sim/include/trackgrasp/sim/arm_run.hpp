@@ -114,11 +114,6 @@ struct ArmRunConfig {
   /// The host sends no packet before its filter has this many measurements (the arm holds
   /// its start pose meanwhile, so a rendered warm-up is free of the arm's motion); [1, 6000].
   int warmup_measurements = 30;
-  /// kRender ego-motion gate: a measurement whose frames were captured while the tool moved
-  /// faster than this relative to the filter's train (3-D, m/s) is not given to the filter —
-  /// the arm swinging to the hover or descending smears motion energy the mask cannot hold;
-  /// 0: none. The filter coasts meanwhile.
-  double ego_gate_mps = 0.0;
   /// Arm-proximity coast (kModel, kRender; m, 0: none): a measurement whose frames were
   /// captured while the tool was within this horizontal distance of the filter's train is not
   /// given to the filter — in the render mode the arm near the train pulls the rendered point
@@ -182,7 +177,7 @@ struct ArmRow {
   /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
   double host_heading_error_deg = 0.0;
   double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
-  /// Why the host did not use this cycle's pair: "", "ray_gap", "ego", "arm" or "gate".
+  /// Why the host did not use this cycle's pair: "", "ray_gap", "arm" or "gate".
   std::string_view host_dropped;
   bool bias_valid = false;  // the synthesis' bias subtracted from this cycle's measurement
   core::Vec3 bias_W = core::Vec3::Zero();
