@@ -128,7 +128,6 @@ class ToolMotionShaper {
   /// dead, it overshot past the stretched elbow and the jaw tips went 3 mm under the table
   /// (render mode, paper filter, 30 cm/s, seed 52). Default: no faces.
   void set_workspace(const ToolWorkspace& w) { workspace_ = w; }
-  const ToolWorkspace& workspace() const { return workspace_; }
   /// The last resort under the braking: a shaped point under the floor, or farther than
   /// side_tolerance_m (≥ 0) outside the box or the ring, is moved to the nearest point inside
   /// and its velocity out through each face it crossed dropped. The tolerance leaves alone the
