@@ -170,11 +170,6 @@ vision:
                                # pixels where that image changes (the arm and its shadow)
   ego_threshold_grey: 3          # on the 5x5-smoothed difference (the PIPE's it_floor: 3)
   ego_dilate_px: 3
-  arm_mask: never              # capsules: never | acquisition (no prediction) | always
-  shadow_mask: off             # with the capsules: off | full | edges
-  shadow_band_px: 3
-  mask_margin_m: 0
-  mask_margin_px: 1
   window_radius_m: 0.12        # search window around the prediction (0: none)
   window_half_length_m: 0.1
   min_pixels: 30               # fewer moving pixels in a camera: no measurement

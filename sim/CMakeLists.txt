@@ -1,7 +1,7 @@
 # sim/: the headless simulations: filter-eval, the closed loop (`trackgrasp sim`, `trackgrasp arm`),
 # sweeps.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
-                  trackgrasp::control trackgrasp::render trackgrasp::pipe_emu
+                  trackgrasp::control trackgrasp::render trackgrasp::pipe_emu trackgrasp::host
                   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 # The gnuplot scripts in plots/ are part of the project: compiled into the library (so the

@@ -158,56 +158,72 @@ void FilterEvalConfig::validate() const {
     throw core::Error("filter-eval", "figure case", "a positive speed and σ ≥ 0");
 }
 
-FilterEvalResult run_filter_eval(const FilterEvalConfig& config) {
-  config.validate();
-  FilterEvalResult result;
-  result.config = config;
-  const EvalTrack track(config.track);
+namespace {
 
+using ChosenParams = std::map<std::pair<std::string, std::size_t>, tracking::FilterParams>;
+
+/// The grid's cells (speed × sigma), speed-major.
+std::vector<Cell> grid_cells(const FilterEvalConfig& c) {
   std::vector<Cell> cells;
-  for (const double v : config.speeds_mps)
-    for (const double s : config.sigmas_m) cells.push_back({v, s});
+  for (const double v : c.speeds_mps)
+    for (const double s : c.sigmas_m) cells.push_back({v, s});
+  return cells;
+}
 
-  // Tuning: per (filter, cell), the candidate with the lowest RMS at the first horizon on the
-  // steady case, seed 0.
-  std::map<std::pair<std::string, std::size_t>, tracking::FilterParams> chosen;
-  if (config.tune) {
-    struct TuneJob {
-      std::string filter;
-      std::size_t cell;
-      std::vector<tracking::FilterParams> candidates;
-      tracking::FilterParams best;
-    };
-    std::vector<TuneJob> jobs;
-    for (const auto& f : config.filters)
-      for (std::size_t c = 0; c < cells.size(); ++c) {
-        auto cand = detail::tuning_candidates(f, cells[c].sigma);
-        if (!cand.empty()) jobs.push_back({f, c, std::move(cand), {}});
-      }
-    std::vector<EvalRun> tune_runs;
-    for (const auto& c : cells)
-      tune_runs.push_back(
-          make_eval_run(track, make_case(config, EvalCaseKind::kSteady, c.speed, c.sigma, 0)));
-    tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
-      TuneJob& job = jobs[j];
-      double best = std::numeric_limits<double>::infinity();
-      for (const auto& p : job.candidates) {
-        auto f = tracking::make_filter(job.filter, p);
-        const double r = rms_of(*f, tune_runs[job.cell], config.horizons_s[0], config.settle_s);
-        if (r < best) {  // strict: ties keep the earlier candidate, deterministically
-          best = r;
-          job.best = p;
-        }
-      }
-    });
-    for (auto& job : jobs) chosen[{job.filter, job.cell}] = std::move(job.best);
-  }
-  auto params_for = [&](const std::string& f, std::size_t cell) {
-    const auto it = chosen.find({f, cell});
-    return it == chosen.end() ? tracking::FilterParams{} : it->second;
+/// Tuning: per (filter, cell), the candidate with the lowest RMS at the first horizon on the
+/// steady case, seed 0.
+ChosenParams tune_filters(const FilterEvalConfig& config, const EvalTrack& track,
+                          const std::vector<Cell>& cells) {
+  ChosenParams chosen;
+  if (!config.tune) return chosen;
+  struct TuneJob {
+    std::string filter;
+    std::size_t cell;
+    std::vector<tracking::FilterParams> candidates;
+    tracking::FilterParams best;
   };
+  std::vector<TuneJob> jobs;
+  for (const auto& f : config.filters)
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      auto cand = detail::tuning_candidates(f, cells[c].sigma);
+      if (!cand.empty()) jobs.push_back({f, c, std::move(cand), {}});
+    }
+  std::vector<EvalRun> tune_runs;
+  for (const auto& c : cells)
+    tune_runs.push_back(
+        make_eval_run(track, make_case(config, EvalCaseKind::kSteady, c.speed, c.sigma, 0)));
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t j) {
+    TuneJob& job = jobs[j];
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : job.candidates) {
+      auto f = tracking::make_filter(job.filter, p);
+      const double r = rms_of(*f, tune_runs[job.cell], config.horizons_s[0], config.settle_s);
+      if (r < best) {  // strict: ties keep the earlier candidate, deterministically
+        best = r;
+        job.best = p;
+      }
+    }
+  });
+  for (auto& job : jobs) chosen[{job.filter, job.cell}] = std::move(job.best);
+  return chosen;
+}
 
-  // The evaluation runs, shared by every filter.
+tracking::FilterParams params_for(const ChosenParams& chosen, const std::string& f,
+                                  std::size_t cell) {
+  const auto it = chosen.find({f, cell});
+  return it == chosen.end() ? tracking::FilterParams{} : it->second;
+}
+
+std::size_t cell_of(const std::vector<Cell>& cells, double speed, double sigma) {
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (cells[c].speed == speed && cells[c].sigma == sigma) return c;
+  return cells.size();
+}
+
+/// The evaluation runs (shared by every filter) and every filter's error rows on them.
+void score_grid(const FilterEvalConfig& config, const EvalTrack& track,
+                const std::vector<Cell>& cells, const ChosenParams& chosen,
+                FilterEvalResult& result) {
   struct RunKey {
     EvalCaseKind kind;
     std::size_t cell;
@@ -222,14 +238,13 @@ FilterEvalResult run_filter_eval(const FilterEvalConfig& config) {
           track, make_case(config, keys[k].kind, cells[keys[k].cell].speed,
                            cells[keys[k].cell].sigma, static_cast<std::uint64_t>(seed))));
   });
-
   const std::size_t nh = config.horizons_s.size();
   const std::size_t n_jobs = config.filters.size() * keys.size();
   result.rows.resize(n_jobs * nh);
   tbb::parallel_for(std::size_t{0}, n_jobs, [&](std::size_t j) {
     const std::string& name = config.filters[j / keys.size()];
     const RunKey& key = keys[j % keys.size()];
-    const tracking::FilterParams params = params_for(name, key.cell);
+    const tracking::FilterParams params = params_for(chosen, name, key.cell);
     auto filter = tracking::make_filter(name, params);
     std::vector<std::vector<ErrorSample>> errors(nh);
     for (const EvalRun& run : runs[j % keys.size()])
@@ -245,85 +260,100 @@ FilterEvalResult run_filter_eval(const FilterEvalConfig& config) {
       row.e = summarise(errors[h]);
     }
   });
+}
 
-  // Figure data: the paper filter's arc length and Rice fit (tuned for its cell if that cell
-  // is in the grid, else its defaults).
-  auto cell_of = [&](double speed, double sigma) {
-    for (std::size_t c = 0; c < cells.size(); ++c)
-      if (cells[c].speed == speed && cells[c].sigma == sigma) return c;
-    return cells.size();
-  };
-  {
-    const EvalRun run =
-        make_eval_run(track, make_case(config, EvalCaseKind::kSteady, config.figure_speed_mps,
-                                       config.figure_sigma_m, 1));
-    auto base = tracking::make_filter(
-        "paper", params_for("paper", cell_of(config.figure_speed_mps, config.figure_sigma_m)));
-    auto& paper = dynamic_cast<tracking::PaperFilter&>(*base);
-    const double period_s = core::ticks_to_seconds(core::kTicksPerCycle);
-    result.arc.s_true_m = config.figure_speed_mps * period_s;
-    result.rice.s_true_m = result.arc.s_true_m;
-    // A chord of two points whose noise has lag-one correlation ρ: variance 2σ²(1 − ρ).
-    result.rice.sigma_true_m = std::sqrt(2.0 * (1.0 - config.correlation)) * config.figure_sigma_m;
-    const core::Ticks settle = core::seconds_to_ticks(config.settle_s);
-    bool has_prev = false;  // (not std::optional<Vec3>: GCC 12 warns maybe-uninitialized)
-    Vec3 prev = Vec3::Zero();
-    for (const EvalSample& s : run.samples) {
-      paper.update(s.t, s.meas_W);
-      if (s.meas_W && has_prev) {
-        const double chord = (*s.meas_W - prev).head<2>().norm();
-        const auto& d = paper.diagnostics();
-        result.arc.t_s.push_back(core::ticks_to_seconds(s.t));
-        result.arc.s_measured_m.push_back(chord);
-        result.arc.s0_recovered_m.push_back(d.s0_m);
-        result.arc.s1_mean_m.push_back(d.s1_m);
-        if (s.t >= settle) result.rice.s_m.push_back(chord);
-      }
-      has_prev = s.meas_W.has_value();
-      if (has_prev) prev = *s.meas_W;
+/// Figure data: the paper filter's arc length and Rice fit (tuned for its cell if that cell is
+/// in the grid, else its defaults).
+void paper_figures(const FilterEvalConfig& config, const EvalTrack& track,
+                   const tracking::FilterParams& params, FilterEvalResult& result) {
+  const EvalRun run = make_eval_run(
+      track,
+      make_case(config, EvalCaseKind::kSteady, config.figure_speed_mps, config.figure_sigma_m, 1));
+  auto base = tracking::make_filter("paper", params);
+  auto& paper = dynamic_cast<tracking::PaperFilter&>(*base);
+  const double period_s = core::ticks_to_seconds(core::kTicksPerCycle);
+  result.arc.s_true_m = config.figure_speed_mps * period_s;
+  result.rice.s_true_m = result.arc.s_true_m;
+  // A chord of two points whose noise has lag-one correlation ρ: variance 2σ²(1 − ρ).
+  result.rice.sigma_true_m = std::sqrt(2.0 * (1.0 - config.correlation)) * config.figure_sigma_m;
+  const core::Ticks settle = core::seconds_to_ticks(config.settle_s);
+  bool has_prev = false;  // (not std::optional<Vec3>: GCC 12 warns maybe-uninitialized)
+  Vec3 prev = Vec3::Zero();
+  for (const EvalSample& s : run.samples) {
+    paper.update(s.t, s.meas_W);
+    if (s.meas_W && has_prev) {
+      const double chord = (*s.meas_W - prev).head<2>().norm();
+      const auto& d = paper.diagnostics();
+      result.arc.t_s.push_back(core::ticks_to_seconds(s.t));
+      result.arc.s_measured_m.push_back(chord);
+      result.arc.s0_recovered_m.push_back(d.s0_m);
+      result.arc.s1_mean_m.push_back(d.s1_m);
+      if (s.t >= settle) result.rice.s_m.push_back(chord);
     }
-    // The fit of the whole histogram (as the paper's Figs. 7 and 9): the Rice inversion of
-    // the moments of every chord after settling.
-    double s1 = 0.0, s2 = 0.0;
-    for (const double v : result.rice.s_m) s1 += v, s2 += v * v;
-    const double n = std::max<double>(1.0, static_cast<double>(result.rice.s_m.size()));
-    const tracking::RiceEstimate fit = tracking::rice_inverter().invert(s1 / n, s2 / n);
-    result.rice.s0_m = fit.s0;
-    result.rice.sigma_m = fit.sigma;
+    has_prev = s.meas_W.has_value();
+    if (has_prev) prev = *s.meas_W;
   }
+  // The fit of the whole histogram (as the paper's Figs. 7 and 9): the Rice inversion of the
+  // moments of every chord after settling.
+  double s1 = 0.0, s2 = 0.0;
+  for (const double v : result.rice.s_m) s1 += v, s2 += v * v;
+  const double n = std::max<double>(1.0, static_cast<double>(result.rice.s_m.size()));
+  const tracking::RiceEstimate fit = tracking::rice_inverter().invert(s1 / n, s2 / n);
+  result.rice.s0_m = fit.s0;
+  result.rice.sigma_m = fit.sigma;
+}
 
-  // XY: the last full lap of the XY case, every filter's first-horizon prediction.
-  {
-    const EvalRun run = make_eval_run(
-        track, make_case(config, EvalCaseKind::kSteady, config.xy_speed_mps, config.xy_sigma_m, 1));
-    const double lap_s = track.length_m() / config.xy_speed_mps;
-    const double t0 = std::max(config.settle_s, config.duration_s - lap_s - config.horizons_s[0]);
-    const core::Ticks h = core::seconds_to_ticks(config.horizons_s[0]);
-    const std::size_t xy_cell = cell_of(config.xy_speed_mps, config.xy_sigma_m);
-    result.xy.filters = config.filters;
-    result.xy.pred_x.resize(config.filters.size());
-    result.xy.pred_y.resize(config.filters.size());
+/// XY: the last full lap of the XY case, every filter's first-horizon prediction.
+void xy_figure(const FilterEvalConfig& config, const EvalTrack& track,
+               const std::vector<Cell>& cells, const ChosenParams& chosen,
+               FilterEvalResult& result) {
+  const EvalRun run = make_eval_run(
+      track, make_case(config, EvalCaseKind::kSteady, config.xy_speed_mps, config.xy_sigma_m, 1));
+  const double lap_s = track.length_m() / config.xy_speed_mps;
+  const double t0 = std::max(config.settle_s, config.duration_s - lap_s - config.horizons_s[0]);
+  const core::Ticks h = core::seconds_to_ticks(config.horizons_s[0]);
+  const std::size_t xy_cell = cell_of(cells, config.xy_speed_mps, config.xy_sigma_m);
+  result.xy.filters = config.filters;
+  result.xy.pred_x.resize(config.filters.size());
+  result.xy.pred_y.resize(config.filters.size());
+  for (const EvalSample& s : run.samples) {
+    if (core::ticks_to_seconds(s.t) < t0) continue;
+    const TruthPoint p = run.truth_at(s.t + h);
+    result.xy.t_s.push_back(core::ticks_to_seconds(s.t + h));
+    result.xy.true_x.push_back(p.p_W.x());
+    result.xy.true_y.push_back(p.p_W.y());
+    const auto& m = s.meas_W;
+    result.xy.meas_x.push_back(m ? m->x() : std::numeric_limits<double>::quiet_NaN());
+    result.xy.meas_y.push_back(m ? m->y() : std::numeric_limits<double>::quiet_NaN());
+  }
+  tbb::parallel_for(std::size_t{0}, config.filters.size(), [&](std::size_t i) {
+    auto f =
+        tracking::make_filter(config.filters[i], params_for(chosen, config.filters[i], xy_cell));
     for (const EvalSample& s : run.samples) {
+      f->update(s.t, s.meas_W);
       if (core::ticks_to_seconds(s.t) < t0) continue;
-      const TruthPoint p = run.truth_at(s.t + h);
-      result.xy.t_s.push_back(core::ticks_to_seconds(s.t + h));
-      result.xy.true_x.push_back(p.p_W.x());
-      result.xy.true_y.push_back(p.p_W.y());
-      const auto& m = s.meas_W;
-      result.xy.meas_x.push_back(m ? m->x() : std::numeric_limits<double>::quiet_NaN());
-      result.xy.meas_y.push_back(m ? m->y() : std::numeric_limits<double>::quiet_NaN());
+      const tracking::FilterOutput out = f->predict(s.t + h);
+      result.xy.pred_x[i].push_back(out.p_W.x());
+      result.xy.pred_y[i].push_back(out.p_W.y());
     }
-    tbb::parallel_for(std::size_t{0}, config.filters.size(), [&](std::size_t i) {
-      auto f = tracking::make_filter(config.filters[i], params_for(config.filters[i], xy_cell));
-      for (const EvalSample& s : run.samples) {
-        f->update(s.t, s.meas_W);
-        if (core::ticks_to_seconds(s.t) < t0) continue;
-        const tracking::FilterOutput out = f->predict(s.t + h);
-        result.xy.pred_x[i].push_back(out.p_W.x());
-        result.xy.pred_y[i].push_back(out.p_W.y());
-      }
-    });
-  }
+  });
+}
+
+}  // namespace
+
+FilterEvalResult run_filter_eval(const FilterEvalConfig& config) {
+  config.validate();
+  FilterEvalResult result;
+  result.config = config;
+  const EvalTrack track(config.track);
+  const std::vector<Cell> cells = grid_cells(config);
+  const ChosenParams chosen = tune_filters(config, track, cells);
+  score_grid(config, track, cells, chosen, result);
+  paper_figures(
+      config, track,
+      params_for(chosen, "paper", cell_of(cells, config.figure_speed_mps, config.figure_sigma_m)),
+      result);
+  xy_figure(config, track, cells, chosen, result);
   return result;
 }
 

@@ -43,7 +43,7 @@ LoopView::~LoopView() {
   if (window_) cv::destroyAllWindows();
 }
 
-void LoopView::cycle(core::Ticks t, const world::WorldState& w, const HostCycleLog* host,
+void LoopView::cycle(core::Ticks t, const world::WorldState& w, const host::HostCycleLog* host,
                      const std::string& state, const Vec3& setpoint_W,
                      const std::array<core::ConstImageView<std::uint8_t>, 2>* frames) {
   std::array<core::ConstImageView<std::uint8_t>, 2> views;

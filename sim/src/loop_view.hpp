@@ -13,10 +13,10 @@
 #include <string>
 
 #include "trackgrasp/core/image.hpp"
+#include "trackgrasp/host/host.hpp"
 #include "trackgrasp/render/atomic_video.hpp"
 #include "trackgrasp/render/renderer.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
-#include "vision_host.hpp"
 
 namespace trackgrasp::sim::detail {
 
@@ -27,7 +27,7 @@ class LoopView {
   ~LoopView();
   /// One vision cycle: `w` is the world now (arm included); `frames` the cameras' images when
   /// the caller has them (render mode), else they are rendered here.
-  void cycle(core::Ticks t, const world::WorldState& w, const HostCycleLog* host,
+  void cycle(core::Ticks t, const world::WorldState& w, const host::HostCycleLog* host,
              const std::string& state, const core::Vec3& setpoint_W,
              const std::array<core::ConstImageView<std::uint8_t>, 2>* frames);
   /// Closes the window and moves the video into place.

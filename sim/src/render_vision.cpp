@@ -8,63 +8,16 @@
 #include <initializer_list>
 #include <limits>
 
+#include "simulator_oracle.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/stage_dump.hpp"
-#include "trackgrasp/world/arm_geometry.hpp"
 
 namespace trackgrasp::sim {
 namespace {
 
 using core::Vec2;
 using core::Vec3;
-
-// The arm's coarse shape for the mask: the shape the renderer draws (world/arm_geometry.hpp) —
-// link i's cylinder radius plus the joint drum's, the gripper's palm and finger sizes.
-using world::kArmJointDrumExtraM;
-using world::kArmLinkRadiusM;
-using world::kFingerLengthM;
-using world::kFingerThicknessM;
-using world::kPalmDepthM;
-using world::kPalmHalfXM;
-using world::kWristRadiusM;
-// A finger's half diagonal, rounded up: √(0.01² + 0.004²) = 0.01077 for its 20 x 8 mm section.
-constexpr double kFingerHalfDiagonalM = 0.0108;
-
-struct Capsule {
-  Vec3 a, b;
-  double r;
-};
-
-/// The arm (links 1..6) and gripper as capsules; returns how many were written.
-int arm_capsules(const world::ArmState& arm, std::array<Capsule, 24>& out) {
-  int n = 0;
-  for (std::size_t i = 1; i <= 6; ++i) {
-    const Vec3 p0 = arm.X_WL[i - 1].translation(), p1 = arm.X_WL[i].translation();
-    const Vec3 z = arm.X_WL[i - 1].linear().col(2);
-    const Vec3 mid = p0 + (p1 - p0).dot(z) * z;
-    const double r = kArmLinkRadiusM[i];
-    // The joint's drum (radius r + 8 mm, as long as it is wide, on axis z_{i−1}): its sphere.
-    out[static_cast<std::size_t>(n++)] = {p0, p0, std::sqrt(2.0) * (r + kArmJointDrumExtraM)};
-    out[static_cast<std::size_t>(n++)] = {p0, mid, r};
-    out[static_cast<std::size_t>(n++)] = {mid, p1, r};
-  }
-  const core::Pose& X_WT = arm.X_WT;
-  const double half = 0.5 * arm.jaw_opening_m;
-  const double palm_z = -kFingerLengthM - 0.5 * kPalmDepthM;
-  out[static_cast<std::size_t>(n++)] = {
-      arm.X_WL[6].translation(), X_WT * Vec3(0, 0, -kFingerLengthM - kPalmDepthM), kWristRadiusM};
-  const double y_out = half + kFingerThicknessM;
-  out[static_cast<std::size_t>(n++)] = {X_WT * Vec3(0, -y_out, palm_z),
-                                        X_WT * Vec3(0, y_out, palm_z),
-                                        std::hypot(kPalmHalfXM, 0.5 * kPalmDepthM)};
-  for (const double s : {-1.0, 1.0}) {
-    const double y = s * (half + 0.5 * kFingerThicknessM);
-    out[static_cast<std::size_t>(n++)] = {X_WT * Vec3(0, y, -kFingerLengthM), X_WT * Vec3(0, y, 0),
-                                          kFingerHalfDiagonalM};
-  }
-  return n;
-}
 
 /// An axis-aligned pixel rectangle [x0, x1) x [y0, y1).
 struct Rect {
@@ -94,65 +47,6 @@ void paint_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Ve
   }
 }
 
-/// ShadowMask::kEdges: clears the band along the outline of the arm's shadow (`caps`, n of
-/// them) in keep's `clip`.
-void drop_shadow_edges(const render::Renderer& renderer, const core::PinholeCamera& cam,
-                       const world::WorldParams& world, double band,
-                       const std::array<Capsule, 24>& caps, int n, const Rect& clip,
-                       core::ImageView<std::uint8_t> keep) {
-  // Each capsule's shadow on the table as an image capsule with an inner and an outer radius:
-  // the renderer's shadow stand-ins are 4-sided prisms (render/src/meshes.cpp build_arm), whose
-  // half width lies between cos 45° and 1 of the circumradius, scaled by the light's projection
-  // Lz / (Lz − h) at the capsule's mean height h. A pixel is on the union's outline when it is
-  // within the band of some capsule's outer radius and not deep inside any capsule.
-  const double f = std::max(cam.fx, cam.fy);
-  const double table_z = world.table.centre_W.z();
-  const double light_h = world.light.p_W.z() - table_z;
-  struct Shadow {
-    Vec2 a, d;
-    double len2, r_in2, r_out2;
-  };
-  std::array<Shadow, 24> sh;
-  int m = 0;
-  Rect box{clip.x1, clip.y1, clip.x0, clip.y0};
-  for (int i = 0; i < n; ++i) {
-    const Capsule& c = caps[static_cast<std::size_t>(i)];
-    Vec3 sa_W, sb_W;
-    if (!renderer.shadow_point(c.a, sa_W) || !renderer.shadow_point(c.b, sb_W)) continue;
-    Vec2 a, b;
-    if (!cam.project(sa_W, a, true) || !cam.project(sb_W, b, true)) continue;
-    const double z = std::min(cam.to_camera(sa_W).z(), cam.to_camera(sb_W).z());
-    const double h = 0.5 * (c.a.z() + c.b.z()) - table_z;
-    if (!(z > 1e-6) || !(h < light_h)) continue;
-    const double r_px = c.r * light_h / (light_h - h) * f / z;
-    const double r_out = r_px + band, r_in = std::max(0.0, std::sqrt(0.5) * r_px - band);
-    sh[static_cast<std::size_t>(m++)] = {a, b - a, (b - a).squaredNorm(), r_in * r_in,
-                                         r_out * r_out};
-    box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r_out)));
-    box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r_out)));
-    box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r_out)) + 1);
-    box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r_out)) + 1);
-  }
-  box = {std::max(box.x0, clip.x0), std::max(box.y0, clip.y0), std::min(box.x1, clip.x1),
-         std::min(box.y1, clip.y1)};
-  for (int y = box.y0; y < box.y1; ++y) {
-    std::uint8_t* row = keep.row(y);
-    for (int x = box.x0; x < box.x1; ++x) {
-      if (row[x] == 0) continue;
-      bool near_outline = false, inside = false;
-      for (int i = 0; i < m && !inside; ++i) {
-        const Shadow& s = sh[static_cast<std::size_t>(i)];
-        const Vec2 p(x - s.a.x(), y - s.a.y());
-        const double t = s.len2 > 0.0 ? std::clamp(p.dot(s.d) / s.len2, 0.0, 1.0) : 0.0;
-        const double d2 = (p - t * s.d).squaredNorm();
-        inside = d2 < s.r_in2;
-        near_outline = near_outline || d2 <= s.r_out2;
-      }
-      if (near_outline && !inside) row[x] = 0;
-    }
-  }
-}
-
 void check(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw core::Error("vision", field, expected);
 }
@@ -173,18 +67,9 @@ void RenderVisionParams::validate() const {
   check(std::isfinite(sensor.gain_flicker) && sensor.gain_flicker >= 0.0 &&
             sensor.gain_flicker <= 0.5,
         "sensor.gain_flicker", "a relative gain σ in [0, 0.5]");
-  check(shadow_mask == ShadowMask::kOff || shadow_mask == ShadowMask::kFull ||
-            shadow_mask == ShadowMask::kEdges,
-        "shadow_mask", "off, full or edges");
-  check(std::isfinite(shadow_band_px) && shadow_band_px >= 0.0 && shadow_band_px <= 64.0,
-        "shadow_band_px", "a band in [0, 64] px");
   check(ego_threshold_grey >= 0 && ego_threshold_grey <= 255, "ego_threshold_grey",
         "an integer in 0..255");
   check(ego_dilate_px >= 0 && ego_dilate_px <= 16, "ego_dilate_px", "an integer in 0..16");
-  check(std::isfinite(mask_margin_m) && mask_margin_m >= 0.0 && mask_margin_m <= 0.2,
-        "mask_margin_m", "a margin in [0, 0.2] m");
-  check(std::isfinite(mask_margin_px) && mask_margin_px >= 0.0 && mask_margin_px <= 64.0,
-        "mask_margin_px", "a margin in [0, 64] px");
   check(std::isfinite(window_radius_m) && window_radius_m >= 0.0 && window_radius_m <= 2.0,
         "window_radius_m", "a radius in [0, 2] m (0: no window)");
   check(std::isfinite(window_half_length_m) && window_half_length_m >= 0.0 &&
@@ -204,10 +89,7 @@ RenderVisionParams default_render_vision_params() {
   p.sensor.noise_sigma_grey = 1.0;
   p.sensor.gain_flicker = 0.002;
   p.sensor.seed = 1;
-  // The rendered ego-motion mask replaces the capsules (docs/render_vision.md, closed loop).
   p.ego_render = true;
-  p.arm_mask = ArmMask::kNever;
-  p.shadow_mask = ShadowMask::kOff;
   p.window_radius_m = 0.12;
   p.window_half_length_m = 0.1;
   p.min_pixels = 30;
@@ -258,37 +140,6 @@ core::ConstImageView<std::uint8_t> RenderCentroidSource::keep_mask(int camera) c
   return keep_[static_cast<std::size_t>(camera)].cview();
 }
 
-void RenderCentroidSource::drop_arm(const world::ArmState& arm, int camera, int x0, int y0, int x1,
-                                    int y1, core::ImageView<std::uint8_t> keep) const {
-  std::array<Capsule, 24> caps;
-  const int n = arm_capsules(arm, caps);
-  const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(camera)];
-  const double f = std::max(cam.fx, cam.fy);
-  const Rect clip{x0, y0, x1, y1};
-  const auto draw = [&](const Vec3& a_W, const Vec3& b_W, double r_m) {
-    Vec2 a, b;
-    if (!cam.project(a_W, a, true) || !cam.project(b_W, b, true)) return;
-    // The nearer end's depth gives the larger (conservative) radius in pixels.
-    const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
-    if (!(z > 1e-6)) return;
-    paint_capsule(keep, clip, a, b, (r_m + vision_.mask_margin_m) * f / z + vision_.mask_margin_px,
-                  0);
-  };
-  for (int i = 0; i < n; ++i) {
-    const Capsule& c = caps[static_cast<std::size_t>(i)];
-    draw(c.a, c.b, c.r);
-    if (vision_.shadow_mask == ShadowMask::kFull) {
-      // The shadow of a capsule is wider than the capsule (the light is 2 m up, so about
-      // 1/(1 − h/2) for a point h above the table; ≤ 1.2 for the arm's 0.3 m): scale r.
-      Vec3 sa, sb;
-      if (renderer_->shadow_point(c.a, sa) && renderer_->shadow_point(c.b, sb))
-        draw(sa, sb, 1.2 * c.r);
-    }
-  }
-  if (vision_.shadow_mask == ShadowMask::kEdges)
-    drop_shadow_edges(*renderer_, cam, world_, vision_.shadow_band_px, caps, n, clip, keep);
-}
-
 std::optional<StereoCentroids> RenderCentroidSource::cycle(
     core::Ticks t, const world::WorldState& w, const std::optional<TrainPrediction>& predicted) {
   if (t % core::kTicksPerCycle != 0)
@@ -301,94 +152,98 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
   const std::int64_t frame = t / core::kTicksPerCycle;
   renderer_->render_stereo(w, frame, frames_[0].view(), frames_[1].view());
   const std::size_t slot = static_cast<std::size_t>(calls_ % 3);
-  if (vision_.ego_render) {
-    // The host's own image of the scene without the train: the arm and its shadow only move.
-    const render::SceneLayers scene = renderer_->layers();
-    render::SceneLayers no_train = scene;
-    no_train.train = false;
-    renderer_->set_layers(no_train);
-    renderer_->render_stereo(w, frame, ego_[slot][0].view(), ego_[slot][1].view());
-    renderer_->set_layers(scene);
-    if (calls_ == 0)  // frames before the first: the same image
-      for (std::size_t k = 1; k < 3; ++k)
-        for (std::size_t c = 0; c < 2; ++c)
-          core::copy_pixels(ego_[0][c].cview(), ego_[k][c].view());
-  }
-
+  if (vision_.ego_render) render_ego_frames(w, frame, slot);
   // The keep mask for the measurement computed now (frames n − 2 .. n): the search window
-  // (when there is a prediction) less the arm's silhouettes in those three frames. Only the
-  // window's bounding box is drawn into, so the mask costs little once tracking.
-  arms_[static_cast<std::size_t>(calls_ % 3)] = w.arm;
-  if (calls_ == 0) arms_[1] = arms_[2] = w.arm;  // frames before the first: the same arm
-  const int w_px = keep_[0].width(), h_px = keep_[0].height();
+  // (when there is a prediction) less the arm's motion in those frames. Only the window's
+  // bounding box is drawn into, so the mask costs little once tracking.
   for (int c = 0; c < 2; ++c) {
-    core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
-    const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(c)];
-    int x0 = 0, y0 = 0, x1 = w_px, y1 = h_px;  // the box that may keep pixels
-    if (predicted && vision_.window_radius_m > 0.0) {
-      // The window: a capsule along the predicted heading, projected.
-      const Vec3 along = vision_.window_half_length_m * Vec3(std::cos(predicted->heading_rad),
-                                                             std::sin(predicted->heading_rad), 0);
-      const Vec3 a_W = predicted->p_W - along, b_W = predicted->p_W + along;
-      Vec2 a, b;
-      const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
-      for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 0, static_cast<std::size_t>(w_px));
-      if (z > 1e-6 && cam.project(a_W, a, true) && cam.project(b_W, b, true)) {
-        const double r = vision_.window_radius_m * std::max(cam.fx, cam.fy) / z;
-        x0 = std::clamp(static_cast<int>(std::floor(std::min(a.x(), b.x()) - r)), 0, w_px);
-        x1 = std::clamp(static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r)) + 1, x0, w_px);
-        y0 = std::clamp(static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)), 0, h_px);
-        y1 = std::clamp(static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)) + 1, y0, h_px);
-        paint_capsule(keep, Rect{x0, y0, x1, y1}, a, b, r, 255);
-      } else {
-        x1 = y1 = 0;  // the prediction is not in view: nothing can be kept
+    const PixelBox box = keep_window(c, predicted);
+    if (vision_.ego_render && box.x1 > box.x0 && box.y1 > box.y0) drop_ego_motion(c, slot, box);
+  }
+  return step_pipe();
+}
+
+void RenderCentroidSource::render_ego_frames(const world::WorldState& w, std::int64_t frame,
+                                             std::size_t slot) {
+  // The scene without the train: the arm and its shadow only move. Drawn by the simulator's
+  // own renderer from the true world (an oracle: simulator_oracle.hpp).
+  detail::render_without_train(*renderer_, w, frame, ego_[slot][0].view(), ego_[slot][1].view());
+  if (calls_ == 0)  // frames before the first: the same image
+    for (std::size_t k = 1; k < 3; ++k)
+      for (std::size_t c = 0; c < 2; ++c) core::copy_pixels(ego_[0][c].cview(), ego_[k][c].view());
+}
+
+RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
+    int c, const std::optional<TrainPrediction>& predicted) {
+  core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
+  const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(c)];
+  const int w_px = keep.width, h_px = keep.height;
+  PixelBox box{0, 0, w_px, h_px};  // the box that may keep pixels
+  if (!(predicted && vision_.window_radius_m > 0.0)) {
+    for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 255, static_cast<std::size_t>(w_px));
+    return box;
+  }
+  // The window: a capsule along the predicted heading, projected.
+  const Vec3 along = vision_.window_half_length_m *
+                     Vec3(std::cos(predicted->heading_rad), std::sin(predicted->heading_rad), 0);
+  const Vec3 a_W = predicted->p_W - along, b_W = predicted->p_W + along;
+  Vec2 a, b;
+  const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
+  for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 0, static_cast<std::size_t>(w_px));
+  if (!(z > 1e-6 && cam.project(a_W, a, true) && cam.project(b_W, b, true))) {
+    box.x1 = box.y1 = 0;  // the prediction is not in view: nothing can be kept
+    return box;
+  }
+  const double r = vision_.window_radius_m * std::max(cam.fx, cam.fy) / z;
+  box.x0 = std::clamp(static_cast<int>(std::floor(std::min(a.x(), b.x()) - r)), 0, w_px);
+  box.x1 = std::clamp(static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r)) + 1, box.x0, w_px);
+  box.y0 = std::clamp(static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)), 0, h_px);
+  box.y1 = std::clamp(static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)) + 1, box.y0, h_px);
+  paint_capsule(keep, Rect{box.x0, box.y0, box.x1, box.y1}, a, b, r, 255);
+  return box;
+}
+
+void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelBox& box) {
+  // I0 = frame n − 2 (slot n + 1 mod 3) against I2 = frame n (slot n mod 3), the difference
+  // smoothed as the PIPE smooths (5x5 binomial, separable, ×256) so that the threshold
+  // compares with its It (the sensor noise averages out as it does there).
+  core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
+  const int w_px = keep.width, h_px = keep.height;
+  const auto [x0, y0, x1, y1] = box;
+  const core::Plane<std::uint8_t>& a = ego_[slot][static_cast<std::size_t>(c)];
+  const core::Plane<std::uint8_t>& b = ego_[(slot + 1) % 3][static_cast<std::size_t>(c)];
+  const int r = vision_.ego_dilate_px;
+  const int thr = 256 * vision_.ego_threshold_grey;
+  constexpr int kTaps[5] = {1, 4, 6, 4, 1};
+  const int bx0 = std::max(0, x0 - r), bx1 = std::min(w_px, x1 + r);
+  const int by0 = std::max(0, y0 - r), by1 = std::min(h_px, y1 + r);
+  // Horizontal pass over the rows the vertical pass needs.
+  for (int y = std::max(0, by0 - 2); y < std::min(h_px, by1 + 2); ++y) {
+    const std::uint8_t* ra = a.row(y);
+    const std::uint8_t* rb = b.row(y);
+    std::int32_t* out = ego_tmp_.row(y);
+    for (int x = bx0; x < bx1; ++x) {
+      int sum = 0;
+      for (int k = -2; k <= 2; ++k) {
+        const int xx = std::clamp(x + k, 0, w_px - 1);
+        sum += kTaps[k + 2] * (static_cast<int>(ra[xx]) - static_cast<int>(rb[xx]));
       }
-    } else {
-      for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 255, static_cast<std::size_t>(w_px));
-    }
-    const bool windowed = predicted && vision_.window_radius_m > 0.0;
-    const bool mask = vision_.arm_mask == ArmMask::kAlways ||
-                      (vision_.arm_mask == ArmMask::kAcquisition && !windowed);
-    if (mask && x1 > x0 && y1 > y0)
-      for (const world::ArmState& arm : arms_) drop_arm(arm, c, x0, y0, x1, y1, keep);
-    if (vision_.ego_render && x1 > x0 && y1 > y0) {
-      // I0 = frame n − 2 (slot n + 1 mod 3) against I2 = frame n (slot n mod 3), the
-      // difference smoothed as the PIPE smooths (5x5 binomial, separable, ×256) so that the
-      // threshold compares with its It (the sensor noise averages out as it does there).
-      const core::Plane<std::uint8_t>& a = ego_[slot][static_cast<std::size_t>(c)];
-      const core::Plane<std::uint8_t>& b = ego_[(slot + 1) % 3][static_cast<std::size_t>(c)];
-      const int r = vision_.ego_dilate_px;
-      const int thr = 256 * vision_.ego_threshold_grey;
-      constexpr int kTaps[5] = {1, 4, 6, 4, 1};
-      const int bx0 = std::max(0, x0 - r), bx1 = std::min(w_px, x1 + r);
-      const int by0 = std::max(0, y0 - r), by1 = std::min(h_px, y1 + r);
-      // Horizontal pass over the rows the vertical pass needs.
-      for (int y = std::max(0, by0 - 2); y < std::min(h_px, by1 + 2); ++y) {
-        const std::uint8_t* ra = a.row(y);
-        const std::uint8_t* rb = b.row(y);
-        std::int32_t* out = ego_tmp_.row(y);
-        for (int x = bx0; x < bx1; ++x) {
-          int sum = 0;
-          for (int k = -2; k <= 2; ++k) {
-            const int xx = std::clamp(x + k, 0, w_px - 1);
-            sum += kTaps[k + 2] * (static_cast<int>(ra[xx]) - static_cast<int>(rb[xx]));
-          }
-          out[x] = sum;
-        }
-      }
-      for (int y = by0; y < by1; ++y)
-        for (int x = bx0; x < bx1; ++x) {
-          int sum = 0;
-          for (int k = -2; k <= 2; ++k)
-            sum += kTaps[k + 2] * ego_tmp_.row(std::clamp(y + k, 0, h_px - 1))[x];
-          if (std::abs(sum) < thr) continue;
-          for (int yy = std::max(y0, y - r); yy <= std::min(y1 - 1, y + r); ++yy)
-            std::memset(
-                keep.row(yy) + std::max(x0, x - r), 0,
-                static_cast<std::size_t>(std::min(x1 - 1, x + r) - std::max(x0, x - r) + 1));
-        }
+      out[x] = sum;
     }
   }
+  for (int y = by0; y < by1; ++y)
+    for (int x = bx0; x < bx1; ++x) {
+      int sum = 0;
+      for (int k = -2; k <= 2; ++k)
+        sum += kTaps[k + 2] * ego_tmp_.row(std::clamp(y + k, 0, h_px - 1))[x];
+      if (std::abs(sum) < thr) continue;
+      for (int yy = std::max(y0, y - r); yy <= std::min(y1 - 1, y + r); ++yy)
+        std::memset(keep.row(yy) + std::max(x0, x - r), 0,
+                    static_cast<std::size_t>(std::min(x1 - 1, x + r) - std::max(x0, x - r) + 1));
+    }
+}
+
+std::optional<StereoCentroids> RenderCentroidSource::step_pipe() {
   const std::array<core::ConstImageView<std::uint8_t>, 2> frames = {frames_[0].cview(),
                                                                     frames_[1].cview()};
   const std::array<core::ConstImageView<std::uint8_t>, 2> keep = {keep_[0].cview(),
@@ -478,9 +333,8 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
   const std::string s = "vision";
   const YamlFields f =
       r.mapping(section, s,
-                {"sensor", "pipe", "backend", "arm_mask", "shadow_mask", "shadow_band_px",
-                 "ego_render", "ego_threshold_grey", "ego_dilate_px", "mask_margin_m",
-                 "mask_margin_px", "window_radius_m", "window_half_length_m", "min_pixels"});
+                {"sensor", "pipe", "backend", "ego_render", "ego_threshold_grey", "ego_dilate_px",
+                 "window_radius_m", "window_half_length_m", "min_pixels"});
   if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
     const std::string ss = s + ".sensor";
     const YamlFields g = r.mapping(n, ss, {"noise_sigma_grey", "gain_flicker", "seed"});
@@ -496,28 +350,12 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                                  {"simd", pipe_emu::BackendKind::kSimd},
                                  {"fused", pipe_emu::BackendKind::kFused}},
                                 p.backend);
-  choice<ArmMask>(r, f, s, "arm_mask",
-                  {{"never", ArmMask::kNever},
-                   {"acquisition", ArmMask::kAcquisition},
-                   {"always", ArmMask::kAlways}},
-                  p.arm_mask);
-  // false / true are the old boolean spellings of off / full.
-  choice<ShadowMask>(r, f, s, "shadow_mask",
-                     {{"off", ShadowMask::kOff},
-                      {"full", ShadowMask::kFull},
-                      {"edges", ShadowMask::kEdges},
-                      {"false", ShadowMask::kOff},
-                      {"true", ShadowMask::kFull}},
-                     p.shadow_mask);
-  r.non_negative(f, s, "shadow_band_px", p.shadow_band_px);
   if (const YAML::Node v = field(f, "ego_render"); v.IsDefined())
     p.ego_render = r.boolean(v, s + ".ego_render");
   if (const YAML::Node v = field(f, "ego_threshold_grey"); v.IsDefined())
     p.ego_threshold_grey = static_cast<int>(r.integer(v, s + ".ego_threshold_grey", 0, 255));
   if (const YAML::Node v = field(f, "ego_dilate_px"); v.IsDefined())
     p.ego_dilate_px = static_cast<int>(r.integer(v, s + ".ego_dilate_px", 0, 16));
-  r.non_negative(f, s, "mask_margin_m", p.mask_margin_m);
-  r.non_negative(f, s, "mask_margin_px", p.mask_margin_px);
   r.non_negative(f, s, "window_radius_m", p.window_radius_m);
   r.non_negative(f, s, "window_half_length_m", p.window_half_length_m);
   if (const YAML::Node v = field(f, "min_pixels"); v.IsDefined())

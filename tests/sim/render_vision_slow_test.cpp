@@ -43,14 +43,14 @@ void check_table(const RenderVisionParams& vision, const Bounds& bounds) {
     }
 }
 
-// The open-loop tuning (the first render-vision defaults: capsule arm mask while acquiring,
-// window 0.07 / 0.09 m, min_pixels 6, no ego render) — the table of docs/render_vision.md.
-// Bounds from that table with margin: every output triangulates (measured 100 %); mean error per
-// axis within 25 mm (measured worst −15 mm vertical); RMS per axis within 25 mm (worst 19 mm).
+// The open-loop tuning (the first render-vision defaults: window 0.07 / 0.09 m, min_pixels 6,
+// no ego render; the harness always gives a prediction, so no ego-motion mask applied) — the table
+// of docs/render_vision.md. Bounds from that table with margin: every output triangulates (measured
+// 100 %); mean error per axis within 25 mm (measured worst −15 mm vertical); RMS per axis within 25
+// mm (worst 19 mm).
 TEST(RenderVisionAccuracy, OpenLoopTuningAtTenToThirtyCentimetresPerSecond) {
   RenderVisionParams p = default_render_vision_params();
   p.ego_render = false;
-  p.arm_mask = ArmMask::kAcquisition;
   p.window_radius_m = 0.07;
   p.window_half_length_m = 0.09;
   p.min_pixels = 6;

@@ -122,7 +122,6 @@ TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
   // prediction, it is the one that does not feed the prediction back.
   EvalConfig cfg;
   cfg.vision.ego_render = false;
-  cfg.vision.arm_mask = ArmMask::kAcquisition;
   cfg.vision.window_radius_m = 0.07;
   cfg.vision.window_half_length_m = 0.09;
   cfg.vision.min_pixels = 6;
@@ -140,28 +139,6 @@ TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
     EXPECT_LT(std::abs(follow.bias_mm[i] - parked.bias_mm[i]), kMaxExtraBiasMm) << "axis " << i;
     EXPECT_LT(follow.rms_mm[i], kMaxRmsMm) << "axis " << i;
   }
-}
-
-TEST(RenderVisionArmMask, WithoutAWindowTheMaskKeepsTheFollowingGripperOut) {
-  // Acquisition (no prediction, the whole image): unmasked, the following gripper pulls the
-  // point ~0.2 m up (measured +217 mm at 20 cm/s); the capsule mask keeps it within ~40 mm
-  // vertically (measured −36 mm; what is left is the arm's shadow and the upper arm's edges).
-  EvalConfig cfg;
-  cfg.speed_mps = 0.2;
-  cfg.cycles = 300;
-  cfg.arm = ArmMotion::kFollow;
-  cfg.prediction_offset_m.reset();
-  cfg.vision.ego_render = false;
-  cfg.vision.arm_mask = ArmMask::kAcquisition;
-  cfg.vision.window_radius_m = 0.07;
-  cfg.vision.window_half_length_m = 0.09;
-  cfg.vision.min_pixels = 6;
-  const EvalResult masked = testing::evaluate(cfg);
-  cfg.vision.arm_mask = ArmMask::kNever;
-  const EvalResult unmasked = testing::evaluate(cfg);
-  EXPECT_GT(unmasked.bias_mm.z(), 100.0);
-  EXPECT_LT(std::abs(masked.bias_mm.z()), 60.0);
-  EXPECT_LT(masked.rms_mm.norm(), 0.5 * unmasked.rms_mm.norm());
 }
 
 TEST(RenderVisionEgoMask, TheRenderedMaskKeepsTheFollowingArmAndItsShadowOut) {
@@ -279,14 +256,11 @@ TEST(RenderVisionParamsTest, DefaultsAreValidAndEachBadFieldIsNamed) {
   EXPECT_EQ(bad([](auto& p) { p.pipe.gradient_shift = 9; }), "pipe.gradient_shift");
   EXPECT_EQ(bad([](auto& p) { p.sensor.noise_sigma_grey = -1; }), "sensor.noise_sigma_grey");
   EXPECT_EQ(bad([](auto& p) { p.sensor.gain_flicker = std::nan(""); }), "sensor.gain_flicker");
-  EXPECT_EQ(bad([](auto& p) { p.mask_margin_m = -0.1; }), "mask_margin_m");
-  EXPECT_EQ(bad([](auto& p) { p.mask_margin_px = 100; }), "mask_margin_px");
   EXPECT_EQ(bad([](auto& p) { p.window_radius_m = 3; }), "window_radius_m");
   EXPECT_EQ(bad([](auto& p) { p.window_half_length_m = -1; }), "window_half_length_m");
   EXPECT_EQ(bad([](auto& p) { p.min_pixels = 0; }), "min_pixels");
   EXPECT_EQ(bad([](auto& p) { p.ego_threshold_grey = 300; }), "ego_threshold_grey");
   EXPECT_EQ(bad([](auto& p) { p.ego_dilate_px = -1; }), "ego_dilate_px");
-  EXPECT_EQ(bad([](auto& p) { p.shadow_band_px = -1; }), "shadow_band_px");
 }
 
 class RenderVisionYaml : public ::testing::Test {
@@ -325,14 +299,9 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
             "  pipe: {profile: wide, smooth: 3x3, border: zero, temporal: I0-I1,\n"
             "         gradient_shift: 3, lut_gain: 16, threshold: 10, it_floor: 4}\n"
             "  backend: scalar\n"
-            "  arm_mask: always\n"
-            "  shadow_mask: true\n"
-            "  shadow_band_px: 4\n"
             "  ego_render: false\n"
             "  ego_threshold_grey: 20\n"
             "  ego_dilate_px: 2\n"
-            "  mask_margin_m: 0.02\n"
-            "  mask_margin_px: 2\n"
             "  window_radius_m: 0\n"
             "  window_half_length_m: 0.2\n"
             "  min_pixels: 3\n"));
@@ -348,23 +317,29 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
   EXPECT_EQ(p.pipe.threshold, 10);
   EXPECT_EQ(p.pipe.it_floor, 4);
   EXPECT_EQ(p.backend, pipe_emu::BackendKind::kScalar);
-  EXPECT_EQ(p.arm_mask, ArmMask::kAlways);
-  EXPECT_EQ(p.shadow_mask, ShadowMask::kFull);
-  EXPECT_EQ(p.shadow_band_px, 4.0);
   EXPECT_FALSE(p.ego_render);
   EXPECT_EQ(p.ego_threshold_grey, 20);
   EXPECT_EQ(p.ego_dilate_px, 2);
-  EXPECT_EQ(p.mask_margin_m, 0.02);
-  EXPECT_EQ(p.mask_margin_px, 2.0);
   EXPECT_EQ(p.window_radius_m, 0.0);
   EXPECT_EQ(p.window_half_length_m, 0.2);
   EXPECT_EQ(p.min_pixels, 3);
 }
 
+TEST_F(RenderVisionYaml, TheCapsuleMaskKeysAreGone) {
+  // The capsule ego-motion mask and its shadow band were replaced by the rendered mask
+  // (ego_render): their keys are unknown now, not silently ignored.
+  for (const char* key : {"arm_mask: always", "shadow_mask: edges", "shadow_band_px: 3",
+                          "mask_margin_m: 0", "mask_margin_px: 1"}) {
+    const std::string e = error_of(std::string("vision:\n  ") + key + "\n");
+    const std::string name = std::string(key).substr(0, std::string(key).find(':'));
+    EXPECT_NE(e.find("vision." + name), std::string::npos) << e;
+  }
+}
+
 TEST_F(RenderVisionYaml, UnknownKeyIsNamedWithTheNearestKnownOne) {
-  const std::string e = error_of("vision:\n  arm_masc: true\n");
-  EXPECT_NE(e.find("vision.arm_masc"), std::string::npos) << e;
-  EXPECT_NE(e.find("did you mean 'arm_mask'"), std::string::npos) << e;
+  const std::string e = error_of("vision:\n  ego_rendr: true\n");
+  EXPECT_NE(e.find("vision.ego_rendr"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'ego_render'"), std::string::npos) << e;
   const std::string e2 = error_of("vision:\n  pipe: {treshold: 8}\n");
   EXPECT_NE(e2.find("vision.pipe.treshold"), std::string::npos) << e2;
   EXPECT_NE(e2.find("'threshold'"), std::string::npos) << e2;

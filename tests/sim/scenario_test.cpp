@@ -103,20 +103,20 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   EXPECT_TRUE(d.run.render_vision.ego_render);
   const SimScenario s =
       load_sim_scenario("default", {"sim.altitude=track", "sim.warmup_measurements=45",
-                                    "vision.ego_render=false", "vision.shadow_mask=edges"});
+                                    "vision.ego_render=false", "vision.ego_dilate_px=5"});
   EXPECT_TRUE(s.run.altitude_from_track);
   EXPECT_EQ(s.run.warmup_measurements, 45);
   EXPECT_FALSE(s.run.render_vision.ego_render);
-  EXPECT_EQ(s.run.render_vision.shadow_mask, ShadowMask::kEdges);
+  EXPECT_EQ(s.run.render_vision.ego_dilate_px, 5);
   EXPECT_TRUE(default_error_names({"sim.altitude=sky"}, "sim.altitude"));
   EXPECT_TRUE(default_error_names({"sim.warmup_measurements=0"}, "sim.warmup_measurements"));
   // Superseded and removed (issue 21): each is now an unknown key, named in the error.
   for (const char* removed :
        {"sim.ego_gate_mps", "control.grasp.hover_along_m", "control.grasp.hover_cross_m",
         "control.grasp.stable_heading_window_steps", "control.grasp.stable_heading_rad",
-        "control.trajectory.lead_s"})
+        "control.trajectory.lead_s", "vision.arm_mask", "vision.shadow_mask",
+        "vision.shadow_band_px", "vision.mask_margin_m", "vision.mask_margin_px"})
     EXPECT_TRUE(default_error_names({std::string(removed) + "=0"}, removed)) << removed;
-  EXPECT_TRUE(default_error_names({"vision.shadow_mask=maybe"}, "vision.shadow_mask"));
   EXPECT_TRUE(default_error_names({"vision.ego_dilate_px=99"}, "vision.ego_dilate_px"));
 }
 

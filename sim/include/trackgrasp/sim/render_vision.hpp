@@ -26,14 +26,11 @@
 //                   the pixels within window_radius_m of the segment centre ± window_half_
 //                   length_m · heading (a capsule along the track, projected) are kept;
 //                   without a prediction, all;
-//   ego-motion mask (arm_mask; by default only without a prediction) the host knows the
-//                   arm's joint angles, so it drops the arm and gripper of each of those
-//                   three frames, drawn as a coarse set of capsules (swept spheres around
-//                   each link, joint drum, the wrist, palm and fingers; radius +
-//                   mask_margin_m, projected, + mask_margin_px), and optionally their
-//                   shadow on the table (shadow_mask).
-// A 1993-plausible host computation: a few dozen projected points and a filled image handed to
-// the PIPE; drawn on the CPU (inside the window's box when there is one), independent of GL.
+//   ego-motion mask (ego_render) the host knows the arm's joint angles, so it renders the
+//                   scene without the train (the arm and its shadow at those angles) for each
+//                   frame and drops the pixels where that image changes between the
+//                   measurement's two frames (smoothed as the PIPE smooths, thresholded at
+//                   ego_threshold_grey, grown by ego_dilate_px), inside the window's box.
 // The defaults and what they achieve: docs/render_vision.md.
 //
 // Allocation: everything is sized in the constructor; cycle() allocates nothing, a moving arm
@@ -54,6 +51,7 @@
 #include "trackgrasp/core/image.hpp"
 #include "trackgrasp/core/ticks.hpp"
 #include "trackgrasp/core/yaml_reader.hpp"
+#include "trackgrasp/host/host.hpp"
 #include "trackgrasp/pipe_emu/backend.hpp"
 #include "trackgrasp/pipe_emu/params.hpp"
 #include "trackgrasp/render/renderer.hpp"
@@ -66,13 +64,8 @@ class StageDumpWriter;
 
 namespace trackgrasp::sim {
 
-/// The host's prediction of the train for the search window (its tracking filter's output
-/// for the cycle): the train's centre (rail top + half its height, where the centroids
-/// triangulate) and its heading in the table plane (atan2 in W; either direction will do).
-struct TrainPrediction {
-  core::Vec3 p_W = core::Vec3::Zero();
-  double heading_rad = 0.0;
-};
+/// The host's prediction of the train for the search window (host/host.hpp).
+using TrainPrediction = host::TrainPrediction;
 
 /// What one PIPE readout gives the host: both cameras' centroids of the same frames.
 struct StereoCentroids {
@@ -86,16 +79,6 @@ struct StereoCentroids {
   std::array<std::optional<core::Vec2>, 2> uv;
   std::array<std::int64_t, 2> pixels = {0, 0};  // moving pixels each centroid came from
 };
-
-/// When the ego-motion mask is applied (RenderVisionParams::arm_mask).
-enum class ArmMask { kNever, kAcquisition, kAlways };
-
-/// What of the arm's shadow on the table the ego-motion mask drops (RenderVisionParams::
-/// shadow_mask): kOff nothing; kFull the whole shadow (the train standing in it goes too);
-/// kEdges only a band along the shadow's outline — a moving shadow is motion energy only where
-/// its outline sweeps over the table (its inside is still, darkened table), so the train inside
-/// the shadow is kept.
-enum class ShadowMask { kOff, kFull, kEdges };
 
 /// The render mode's vision parameters. Defaults: default_render_vision_params(), chosen and
 /// measured in docs/render_vision.md. Scenario section `vision:` (read_render_vision_params).
@@ -112,23 +95,6 @@ struct RenderVisionParams {
   /// acquisition. The renderer's σ = 2, 1 % works inside the search window (with it_floor 4)
   /// but floods the whole image (docs/render_vision.md).
   render::SensorParams sensor;
-  /// Ego-motion mask: drop the arm's and gripper's silhouettes (capsules) before the
-  /// histograms. default_render_vision_params(): kNever (ego_render replaces it). kAcquisition:
-  /// only when cycle() has no prediction (no search window), where it is decisive (the following
-  /// gripper otherwise pulls the point ~0.2 m up); inside the narrow track-aligned window the arm
-  /// is mostly outside already, and the finger capsules would drop the train's top (measured: RMS
-  /// 40 mm masked vs 24 mm unmasked while following at 20 cm/s; docs/render_vision.md).
-  ArmMask arm_mask = ArmMask::kAcquisition;
-  /// Also drop the arm's and gripper's shadow on the table (the light's projection of the
-  /// same capsules onto the table plane), with the arm mask. kFull drops the whole shadow: in
-  /// the default scene it falls on and around the train, so that drops the train too. kEdges
-  /// (default) drops only the band of ± shadow_band_px around the shadow's outline (the
-  /// outline of the union of the capsules' shadows, between the coarse shadow prisms' inner and
-  /// outer radius), where a moving shadow makes motion energy.
-  ShadowMask shadow_mask = ShadowMask::kEdges;
-  /// Half width of the kEdges band, pixels (the 5x5 smoothing spreads an edge by 2 px, the
-  /// outline moves ~1 px per two frames).
-  double shadow_band_px = 3.0;
   /// Rendered ego-motion mask: the host renders its own model of the scene without the train
   /// (the static table and track, the arm at its known q, the arm's shadow) for every frame and
   /// drops the pixels where that image's difference between the measurement's two frames,
@@ -140,13 +106,6 @@ struct RenderVisionParams {
   bool ego_render = true;
   int ego_threshold_grey = 3;
   int ego_dilate_px = 3;
-  /// Added to every capsule's radius, metres (covers the coarse model and the lag of the
-  /// measured pose behind the drawn one).
-  double mask_margin_m = 0.0;
-  /// Added to every capsule's projected radius, pixels (aliased edges; the smoothing spreads
-  /// an edge's motion energy a little beyond it — larger margins eat the train under the
-  /// gripper).
-  double mask_margin_px = 1.0;
   /// Search window around the predicted image position: when cycle() is given the host's
   /// predicted train, only pixels within window_radius_m of the segment from centre −
   /// window_half_length_m · heading to centre + window_half_length_m · heading count (that
@@ -172,14 +131,9 @@ RenderVisionParams default_render_vision_params();
 ///     pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
 ///            gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
 ///     backend: fused         # scalar | simd | fused
-///     arm_mask: always       # never | acquisition (no prediction given) | always
-///     shadow_mask: edges    # off (false) | full (true) | edges
-///     shadow_band_px: 3
 ///     ego_render: true       # the rendered ego-motion mask
 ///     ego_threshold_grey: 3
 ///     ego_dilate_px: 3
-///     mask_margin_m: 0
-///     mask_margin_px: 1
 ///     window_radius_m: 0.07  # 0: no window
 ///     window_half_length_m: 0.09
 ///     min_pixels: 6
@@ -225,9 +179,17 @@ class RenderCentroidSource {
   const render::Renderer& renderer() const { return *renderer_; }
 
  private:
-  /// Clears (drops) the arm's capsules in keep's box [x0, x1) x [y0, y1).
-  void drop_arm(const world::ArmState& arm, int camera, int x0, int y0, int x1, int y1,
-                core::ImageView<std::uint8_t> keep) const;
+  struct PixelBox {  // [x0, x1) x [y0, y1)
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  /// ego_render: the train-less frames of this cycle into slot `slot`.
+  void render_ego_frames(const world::WorldState& w, std::int64_t frame, std::size_t slot);
+  /// Camera c's keep mask set to the search window (or all); returns the box that may keep.
+  PixelBox keep_window(int c, const std::optional<TrainPrediction>& predicted);
+  /// Drops from camera c's keep mask, inside box, the pixels where the ego frames change.
+  void drop_ego_motion(int c, std::size_t slot, const PixelBox& box);
+  /// The PIPE's step on this cycle's frames and keep masks (and the stage dump).
+  std::optional<StereoCentroids> step_pipe();
 
   world::WorldParams world_;
   core::StereoRig rig_;
@@ -239,9 +201,7 @@ class RenderCentroidSource {
   std::vector<pipe_emu::StageImages> stages_;
   std::int64_t dump_first_ = 0, dump_last_ = -1, dumped_ = 0;
   std::array<core::Plane<std::uint8_t>, 2> frames_;
-  // The arm of the last three frames (slot = call mod 3) and, per camera, the keep mask of
-  // the measurement computed this cycle.
-  std::array<world::ArmState, 3> arms_;
+  // Per camera, the keep mask of the measurement computed this cycle.
   // ego_render: the train-less frames of the last three cycles (slot = call mod 3), per camera.
   std::array<std::array<core::Plane<std::uint8_t>, 2>, 3> ego_;
   core::Plane<std::int32_t> ego_tmp_;  // the horizontally smoothed difference

@@ -1,12 +1,12 @@
 // The rendered point's error per place (bias_map.hpp).
-#include "bias_map.hpp"
+#include "trackgrasp/host/bias_map.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace trackgrasp::sim::detail {
+namespace trackgrasp::host {
 
-BiasMap::BiasMap(const world::TableParams& table, double cell_m)
+BiasMap::BiasMap(const TablePlane& table, double cell_m)
     : x0_m_(table.centre_W.x() - 0.5 * table.size_x_m),
       y0_m_(table.centre_W.y() - 0.5 * table.size_y_m),
       cell_m_(cell_m),
@@ -50,4 +50,4 @@ std::optional<core::Vec3> BiasMap::at(const core::Vec3& p_W) const {
   return core::Vec3(sum / n);
 }
 
-}  // namespace trackgrasp::sim::detail
+}  // namespace trackgrasp::host

@@ -1,11 +1,11 @@
 #pragma once
-// The rendered point's systematic error per place of the table (private to sim/): the host's
-// bias calibration (ArmRunConfig::bias_synthesis, docs/render_vision.md) fills it from a
+// The rendered point's systematic error per place of the table: the host's bias calibration
+// (HostParams::bias_synthesis, docs/render_vision.md) fills it from a
 // synthetic lap, and each real measurement is corrected by the mean error around where the
 // train is predicted. The error repeats lap after lap where the train passes (its shadow, the
 // table it uncovers, the cameras' view of it), so a map of place, not time, is what holds it.
 //
-//     BiasMap map(world.table, 0.02);
+//     BiasMap map(table, 0.02);                              // host::TablePlane
 //     map.add(put_W, measured_W - put_W);                   // the calibration, per sample
 //     if (const auto b = map.at(prior_W)) m_W -= *b;         // each real measurement
 //
@@ -18,16 +18,23 @@
 #include <vector>
 
 #include "trackgrasp/core/geometry.hpp"
-#include "trackgrasp/world/world.hpp"
 
-namespace trackgrasp::sim::detail {
+namespace trackgrasp::host {
+
+/// The table as the host knows it (DESIGN §10: the table plane): its top's centre (W) and its
+/// extent along x and y (m).
+struct TablePlane {
+  core::Vec3 centre_W = core::Vec3(0.9, 0.0, 0.0);
+  double size_x_m = 1.3, size_y_m = 1.6;
+};
+
 
 class BiasMap {
  public:
   /// Samples fewer than this around a point: no value there.
   static constexpr int kMinSamples = 3;
 
-  BiasMap(const world::TableParams& table, double cell_m);
+  BiasMap(const TablePlane& table, double cell_m);
   /// One sample: the error `bias_W` of a point measured for a train at `p_W` (its x, y place
   /// the cell; off the table: ignored).
   void add(const core::Vec3& p_W, const core::Vec3& bias_W);
@@ -46,4 +53,4 @@ class BiasMap {
   std::uint64_t samples_ = 0;
 };
 
-}  // namespace trackgrasp::sim::detail
+}  // namespace trackgrasp::host

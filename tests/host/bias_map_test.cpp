@@ -1,5 +1,5 @@
-// The bias calibration's map of the rendered point's error per place (sim/src/bias_map.hpp).
-#include "bias_map.hpp"
+// The bias calibration's map of the rendered point's error per place (host/bias_map.hpp).
+#include "trackgrasp/host/bias_map.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,13 +9,13 @@
 
 #include "bench/alloc_counter.hpp"
 
-namespace trackgrasp::sim::detail {
+namespace trackgrasp::host {
 namespace {
 
 using core::Vec3;
 
-world::TableParams table() {
-  world::TableParams t;  // x 0.25 .. 1.55, y −0.8 .. 0.8
+TablePlane table() {
+  TablePlane t;  // x 0.25 .. 1.55, y −0.8 .. 0.8
   return t;
 }
 
@@ -74,4 +74,4 @@ TEST(BiasMap, AddAndAtAllocateNothing) {
 }
 
 }  // namespace
-}  // namespace trackgrasp::sim::detail
+}  // namespace trackgrasp::host

@@ -1,0 +1,135 @@
+// The closed loop's set-up (arm_start.hpp).
+#include "arm_start.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "trackgrasp/control/jaw_alignment.hpp"
+#include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
+
+namespace trackgrasp::sim::detail {
+namespace {
+
+using core::Vec3;
+
+// The tips' targets stay this far above the table: the grasp puts them at rail top + 0.03 m
+// (0.04 m over the table); the joint-space path between rate-limited commands dips below the
+// straight line between targets.
+constexpr double kToolFloorMarginM = 0.025;
+constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
+// The inner reach clamp: with the tool pointing down at the hover height, joint 3 reaches its
+// folded limit 0.34 m from axis 1; the default track's nearest point is 0.43 m out.
+constexpr double kMinToolRadiusM = 0.36;
+
+/// printf into a std::string (error messages with numbers).
+template <typename... Args>
+std::string format_text(const char* fmt, Args... args) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+/// Of the two tool orientations over p_start that point down with the jaws across the
+/// heading, the reachable one whose q6 lies nearest the middle of its range.
+control::IkChoice jaws_across_nearest_mid_q6(const control::TransformEquation& eq,
+                                             const Vec3& p_start, double heading_rad,
+                                             core::Pose& X_WT) {
+  control::JointVector seed{};
+  std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), seed.begin());
+  control::IkChoice start;
+  start.status = control::IkStatus::kNoSolutionWithinLimits;
+  for (const double turn : {0.0, std::numbers::pi}) {
+    const core::Pose X =
+        core::make_pose(control::R_WT_down_jaws_across(heading_rad + turn), p_start);
+    const control::IkChoice pick = control::ik_for_tool(eq, X, seed);
+    if (pick.status != control::IkStatus::kOk) continue;
+    const double mid =
+        0.5 * (control::kPuma560Joints[5].min_rad + control::kPuma560Joints[5].max_rad);
+    if (start.status != control::IkStatus::kOk ||
+        std::abs(pick.q[5] - mid) < std::abs(start.q[5] - mid)) {
+      start = pick;
+      X_WT = X;
+    }
+  }
+  return start;
+}
+
+/// The jaw-across equivalent q6 + kπ with the most room in the direction the jaws will turn:
+/// the track runs counter-clockwise, so a train going forwards turns the heading counter-
+/// clockwise, which turns q6 down (the tool points down); from the top of its range q6 lasts
+/// the longest before a limit forces a half turn of the wrist.
+void most_q6_room(double train_speed_mps, StartPose& s) {
+  const control::JointLimits& lim = control::kPuma560Joints[5];
+  constexpr double kStartMarginRad = 0.1;  // off the limit: the servo's braking room
+  const double q6 = s.q[5];
+  const double k = train_speed_mps >= 0.0
+                       ? std::floor((lim.max_rad - kStartMarginRad - q6) / std::numbers::pi)
+                       : std::ceil((lim.min_rad + kStartMarginRad - q6) / std::numbers::pi);
+  s.q[5] = q6 + k * std::numbers::pi;
+  // R_WT(q6 + kπ) = R_WT(q6)·Rz(kπ): x_T turns by kπ, the jaws close along the same line.
+  s.X_WT.linear() =
+      s.X_WT.linear() * Eigen::AngleAxisd(k * std::numbers::pi, Vec3::UnitZ()).matrix();
+}
+
+}  // namespace
+
+std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
+  std::uint64_t z = component + 0x9e3779b97f4a7c15ULL * (run + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+StartPose choose_start_pose(const ArmRunConfig& c, const control::TransformEquation& eq) {
+  const world::OvalTrack track(c.world.track);
+  const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
+  const Vec3 p_start =
+      c.start_tool_W
+          ? *c.start_tool_W
+          : w0.train.X_WTrain.translation() +
+                Vec3(0, 0, c.control.grasp.grasp_height_m + c.control.grasp.safety_height_m);
+  StartPose s;
+  const control::IkChoice start =
+      jaws_across_nearest_mid_q6(eq, p_start, w0.train.track_point.heading_rad, s.X_WT);
+  if (start.status != control::IkStatus::kOk)
+    throw core::Error(
+        "arm", "start",
+        std::string(c.start_tool_W ? "a reachable start pose at start_tool_W"
+                                   : "a reachable hover pose above the train's start") +
+            " (IK: " + std::string(control::to_string(start.status)) + ")");
+  s.q = start.q;
+  if (c.start_q6_most_room) most_q6_room(w0.train.speed_mps, s);
+  return s;
+}
+
+control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) {
+  control::TrajectoryGeneratorParams tg = c.control.trajectory;
+  tg.min_tool_z_m = c.world.table.centre_W.z() + kToolFloorMarginM;  // never into the table
+  // Targets stay over the table (the safety box, safety.hpp, is the table grown by 0.1 m).
+  tg.min_tool_x_m = c.world.table.centre_W.x() - 0.5 * c.world.table.size_x_m;
+  tg.max_tool_x_m = c.world.table.centre_W.x() + 0.5 * c.world.table.size_x_m;
+  tg.min_tool_y_m = c.world.table.centre_W.y() - 0.5 * c.world.table.size_y_m;
+  tg.max_tool_y_m = c.world.table.centre_W.y() + 0.5 * c.world.table.size_y_m;
+  // ... and inside the arm's reach, away from the stretched elbow (the tool points down, so
+  // the wrist centre is right above it: the stretched arm plus the shoulder offset d3).
+  tg.max_tool_radius_m = kReachFraction * std::hypot(control::puma560_stretched_reach_m(),
+                                                     control::kPuma560ShoulderOffsetM);
+  tg.min_tool_radius_m = kMinToolRadiusM;
+  if (c.start_tool_W) {  // a start outside the targets' workspace would be clamped, i.e. moved
+    Vec3 p = *c.start_tool_W;
+    if (control::clamp_to_workspace(tg, c.world.X_WS.translation().head<2>(), p) ||
+        p.z() < tg.min_tool_z_m)
+      throw core::Error(
+          "arm", "start_tool_W",
+          format_text("a point of the tool's workspace: over the table (x %.3g..%.3g, y %.3g..%.3g "
+                      "m), z >= %.3g m, %.3g..%.3g m from axis 1",
+                      tg.min_tool_x_m, tg.max_tool_x_m, tg.min_tool_y_m, tg.max_tool_y_m,
+                      tg.min_tool_z_m, tg.min_tool_radius_m, tg.max_tool_radius_m));
+  }
+  return tg;
+}
+
+}  // namespace trackgrasp::sim::detail
