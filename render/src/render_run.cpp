@@ -31,9 +31,9 @@ std::string frame_name(int camera, std::int64_t cycle, std::int64_t cycles) {
   return "cam" + std::to_string(camera) + "_" + n + ".png";
 }
 
-}  // namespace
-
-RenderRunSummary run_render(const RenderRunRequest& req) {
+// What the request itself must hold (the renderer checks the rest): cycles 1..1e8, camera
+// −1..1, an output folder that is not a file.
+void check_request(const RenderRunRequest& req) {
   if (req.cycles < 1 || req.cycles > 100'000'000)
     throw core::Error("--cycles", std::to_string(req.cycles), "expected 1..100000000");
   if (req.camera < -1 || req.camera > 1)
@@ -42,10 +42,49 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
   std::error_code ec;
   if (fs::exists(req.out_dir, ec) && !fs::is_directory(req.out_dir, ec))
     throw core::Error("--out", req.out_dir.string(), "is a file (expected a folder)");
+}
 
+// Camera i's frame of cycle c: the next frame of `video` when there is one, else
+// out_dir/camI_CCCCCC.png, written atomically and appended to `pngs`.
+void write_frame(const RenderRunRequest& req, int i, std::int64_t c, const cv::Mat& grey,
+                 AtomicVideo* video, std::vector<fs::path>& pngs) {
+  if (video != nullptr) {
+    video->write(grey);
+    return;
+  }
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", grey, png))
+    throw core::Error("--out", req.out_dir.string(), "PNG encoding failed");
+  const fs::path file = req.out_dir / frame_name(i, c, req.cycles);
+  core::write_file_atomically(file, png);
+  pngs.push_back(file);
+}
+
+// Cycle c's row of ground_truth.csv: cycle, t_s, the train's position (m) and heading (rad),
+// the six joint angles (rad).
+void write_truth_row(std::ostream& csv, std::int64_t c, const world::WorldState& state) {
+  char row[512];
+  const auto& tr = state.train;
+  std::snprintf(row, sizeof row, "%lld,%.9f,%.9g,%.9g,%.9g,%.9g", static_cast<long long>(c),
+                core::cycles_to_seconds(c), tr.X_WTrain.translation().x(),
+                tr.X_WTrain.translation().y(), tr.X_WTrain.translation().z(),
+                tr.track_point.heading_rad);
+  csv << row;
+  for (const double q : state.arm.q) {
+    std::snprintf(row, sizeof row, ",%.9g", q);
+    csv << row;
+  }
+  csv << '\n';
+}
+
+}  // namespace
+
+RenderRunSummary run_render(const RenderRunRequest& req) {
+  check_request(req);
   // Everything that can fail on input fails here, before the first file.
   Renderer renderer(req.world, req.rig, req.params);
   const world::OvalTrack track(req.world.track);
+  std::error_code ec;
   fs::create_directories(req.out_dir, ec);
   if (ec)
     throw core::Error("--out", req.out_dir.string(), "cannot create the folder: " + ec.message());
@@ -87,30 +126,10 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
       const auto& f = frames[static_cast<std::size_t>(i)];
       const cv::Mat grey(f.height(), f.width(), CV_8UC1, const_cast<std::uint8_t*>(f.row(0)),
                          static_cast<std::size_t>(f.stride_bytes()));
-      if (req.video) {
-        videos[static_cast<std::size_t>(i)]->write(grey);
-      } else {
-        std::vector<std::uint8_t> png;
-        if (!cv::imencode(".png", grey, png))
-          throw core::Error("--out", req.out_dir.string(), "PNG encoding failed");
-        const fs::path file = req.out_dir / frame_name(i, c, req.cycles);
-        core::write_file_atomically(file, png);
-        pngs.push_back(file);
-      }
+      write_frame(req, i, c, grey, videos[static_cast<std::size_t>(i)].get(), pngs);
       ++summary.frames;
     }
-    char row[512];
-    const auto& tr = state.train;
-    std::snprintf(row, sizeof row, "%lld,%.9f,%.9g,%.9g,%.9g,%.9g", static_cast<long long>(c),
-                  core::cycles_to_seconds(c), tr.X_WTrain.translation().x(),
-                  tr.X_WTrain.translation().y(), tr.X_WTrain.translation().z(),
-                  tr.track_point.heading_rad);
-    csv.stream() << row;
-    for (const double q : state.arm.q) {
-      std::snprintf(row, sizeof row, ",%.9g", q);
-      csv.stream() << row;
-    }
-    csv.stream() << '\n';
+    write_truth_row(csv.stream(), c, state);
   }
   for (int i = 0; i < 2; ++i)
     if (videos[static_cast<std::size_t>(i)]) {

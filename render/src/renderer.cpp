@@ -135,6 +135,24 @@ void check_camera(const core::PinholeCamera& c, int i) {
     throw core::Error("render", key + ".K", "expected finite fx, fy > 0 and finite cx, cy");
 }
 
+// What the constructor checks before it makes a context: both cameras, msaa 0..16, near/far.
+void check_params(const core::StereoRig& rig, const RenderParams& params) {
+  for (int i = 0; i < 2; ++i) check_camera(rig.cameras[static_cast<std::size_t>(i)], i);
+  if (params.msaa_samples < 0 || params.msaa_samples > 16)
+    throw core::Error("render", "msaa_samples", "expected 0..16");
+  clip_from_camera(rig.cameras[0], params.near_m, params.far_m);  // validates near/far
+}
+
+// `out` must be a view of camera i's size (stride at least its width).
+void check_output(const core::PinholeCamera& cam, std::size_t i,
+                  const core::ImageView<std::uint8_t>& out) {
+  if (out.data == nullptr || out.width != cam.width || out.height != cam.height ||
+      out.stride_bytes < out.width)
+    throw core::Error(
+        "render", "camera" + std::to_string(i) + " image",
+        "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
+}
+
 }  // namespace
 
 // One camera's slot in the shared framebuffer.
@@ -160,6 +178,20 @@ struct Renderer::Impl {
     GLuint id = 0;
     GLint u_clip = -1, u_model = -1, u_flat = -1, u_tex = -1, u_tex_amount = -1, u_uv_scale = -1,
           u_light = -1, u_ambient = -1, u_diffuse = -1;
+
+    // The locations of the uniforms in program `id` (-1: the program has none of that name).
+    void locate_uniforms(const detail::GlApi& gl) {
+      const auto loc = [&](const char* n) { return gl.GetUniformLocation(id, n); };
+      u_clip = loc("u_clip");
+      u_model = loc("u_model");
+      u_flat = loc("u_flat");
+      u_tex = loc("u_tex");
+      u_tex_amount = loc("u_tex_amount");
+      u_uv_scale = loc("u_uv_scale");
+      u_light = loc("u_light_W");
+      u_ambient = loc("u_ambient");
+      u_diffuse = loc("u_diffuse");
+    }
   };
   enum Shading { kTextured = 0, kPlain = 1, kUnlit = 2, kShadow = 3, kUnlitTextured = 4 };
   std::array<Program, 5> programs;
@@ -195,6 +227,43 @@ struct Renderer::Impl {
   core::Mat4 shadow_matrix = core::Mat4::Identity();
 
   explicit Impl(const SensorParams& sp) : sensor(sp) {}
+
+  // The constructor's steps, in its order; the context current, under gl_mutex().
+  // Slots side by side from x = 0 (distortion maps and margins made); sets fb_width/height.
+  void lay_out_slots(const core::StereoRig& rig, const RenderParams& params);
+  // The five programs (Shading), the light's uniforms set. Throws on a compile/link error.
+  void build_programs(const world::LightParams& light);
+  // fbo_ms, fbo_bg (and fbo_resolve when multisampling); sets samples. Throws when incomplete.
+  void create_framebuffers(const RenderParams& params);
+  // The table and train textures, the VAO and the five vertex buffers (empty).
+  void create_textures_and_buffers(const world::WorldParams& world);
+  // Floor, table, ties and rails into vbo_static, the train and its stand-in into vbo_train.
+  void upload_static_meshes(const world::WorldParams& world);
+
+  // draw_and_read's steps, in its order; the context current, under gl_mutex().
+  // The arm, gripper and coarse arm for `arm_state` into vbo_arm (arm_cached := arm_state).
+  void rebuild_arm_mesh(const world::ArmState& arm_state);
+  // The state every pass starts from: VAO, back-face culling, no blend, all writes on.
+  void set_frame_state() const;
+  // Whether fbo_bg holds anything other than the static layers of `L`.
+  bool background_stale(const SceneLayers& L) const;
+  // fbo_bg's colour, depth and stencil into fbo_ms; fbo_ms bound with depth, stencil, scissor.
+  void restore_background() const;
+  // Resolve, then each wanted slot into its view (remapped when distorting).
+  void read_back(const std::array<bool, 2>& want,
+                 const std::array<core::ImageView<std::uint8_t>, 2>& outs);
+
+  struct DrawPass;
+  void create_drawing_fbo(GlBackend backend, GLuint& fbo, GLuint& color, GLuint& depth);
+  void create_resolve_fbo(GlBackend backend);
+
+  // Appends what `build` adds to `m` and records those vertices as `range`.
+  template <class Build>
+  static void mark(MeshBuilder& m, Range& range, Build&& build) {
+    range.first = static_cast<GLint>(m.size());
+    build();
+    range.count = static_cast<GLsizei>(m.size()) - range.first;
+  }
 };
 
 namespace {
@@ -211,6 +280,35 @@ GLuint compile(const detail::GlApi& gl, GLenum type, const char* src) {
     throw core::Error("--gl", "shader", std::string("does not compile: ") + log);
   }
   return s;
+}
+
+// Program `shading` (SHADING in kFragmentShader) linked with the vertex shader `vs`, attributes
+// 0..3 = a_pos, a_normal, a_uv, a_albedo; its fragment shader deleted. Throws
+// core::Error("--gl", "shader", ...) when that does not compile, or (vs deleted) does not link.
+GLuint link_program(const detail::GlApi& gl, GLuint vs, int shading) {
+  const std::string fs_src =
+      "#version 130\n#define SHADING " + std::to_string(shading) + "\n" + kFragmentShader;
+  const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fs_src.c_str());
+  const GLuint id = gl.CreateProgram();
+  gl.AttachShader(id, vs);
+  gl.AttachShader(id, fs);
+  gl.BindAttribLocation(id, 0, "a_pos");
+  gl.BindAttribLocation(id, 1, "a_normal");
+  gl.BindAttribLocation(id, 2, "a_uv");
+  gl.BindAttribLocation(id, 3, "a_albedo");
+  gl.LinkProgram(id);
+  GLint linked = 0;
+  gl.GetProgramiv(id, GL_LINK_STATUS, &linked);
+  gl.DetachShader(id, vs);
+  gl.DetachShader(id, fs);
+  gl.DeleteShader(fs);
+  if (linked != GL_TRUE) {
+    char log[2048] = {0};
+    gl.GetProgramInfoLog(id, sizeof log, nullptr, log);
+    gl.DeleteShader(vs);
+    throw core::Error("--gl", "shader", std::string("does not link: ") + log);
+  }
+  return id;
 }
 
 GLuint upload_texture(const detail::GlApi& gl, const detail::GreyTexture& t) {
@@ -234,6 +332,88 @@ void upload(const detail::GlApi& gl, GLuint vbo, const std::vector<Vertex>& v, G
                 v.empty() ? nullptr : v.data(), usage);
 }
 
+// The reach of a distorted camera's samples in its undistorted image (pixels): the image
+// itself, [0, width − 1] x [0, height − 1], widened to every source sample_sources keeps.
+struct SourceBounds {
+  double lo_x, hi_x, lo_y, hi_y;
+};
+
+// For every pixel (u, v) of `cam`'s distorted image, where it lies in the undistorted one:
+// mx, my (CV_32FC1, cam's size) := the source, or −1e6 (the constant border, black) where it
+// has none or one more than 4 image sizes away.
+SourceBounds sample_sources(const core::PinholeCamera& cam, cv::Mat& mx, cv::Mat& my) {
+  SourceBounds b{0, static_cast<double>(cam.width - 1), 0, static_cast<double>(cam.height - 1)};
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const auto src = cam.undistort_pixel(core::Vec2(u, v));
+      float sx = -1e6f, sy = -1e6f;  // no source: the constant border (black)
+      if (src && std::abs(src->x()) < 4.0 * cam.width && std::abs(src->y()) < 4.0 * cam.height) {
+        sx = static_cast<float>(src->x());
+        sy = static_cast<float>(src->y());
+        b.lo_x = std::min(b.lo_x, src->x());
+        b.hi_x = std::max(b.hi_x, src->x());
+        b.lo_y = std::min(b.lo_y, src->y());
+        b.hi_y = std::max(b.hi_y, src->y());
+      }
+      mx.at<float>(v, u) = sx;
+      my.at<float>(v, u) = sy;
+    }
+  }
+  return b;
+}
+
+// A distorting slot for `cam`: the canvas grown by the margin its samples reach (K shifted by
+// it), the remap from the canvas to the distorted image, the scratch canvas.
+void set_up_distortion(CameraSlot& s, const core::PinholeCamera& cam) {
+  cv::Mat mx(cam.height, cam.width, CV_32FC1), my(cam.height, cam.width, CV_32FC1);
+  const SourceBounds b = sample_sources(cam, mx, my);
+  // The margin: the samples' reach beyond the image plus one pixel for bilinear taps,
+  // at most half the image on each side.
+  const auto margin = [](double over, int side) {
+    return std::clamp(static_cast<int>(std::ceil(over)) + 2, 0, side / 2);
+  };
+  const int pad_x =
+      std::max(margin(-b.lo_x, cam.width), margin(b.hi_x - (cam.width - 1), cam.width));
+  const int pad_y =
+      std::max(margin(-b.lo_y, cam.height), margin(b.hi_y - (cam.height - 1), cam.height));
+  s.pad_x = pad_x;
+  s.pad_y = pad_y;
+  s.canvas.width = cam.width + 2 * pad_x;
+  s.canvas.height = cam.height + 2 * pad_y;
+  s.canvas.cx = cam.cx + pad_x;
+  s.canvas.cy = cam.cy + pad_y;
+  mx += static_cast<float>(pad_x);
+  my += static_cast<float>(pad_y);
+  cv::convertMaps(mx, my, s.map1, s.map2, CV_16SC2);
+  s.scratch.reset(s.canvas.width, s.canvas.height);
+}
+
+// Slot `s` of the bound read framebuffer into `out` (camera size), through the scratch canvas
+// and the remap when distorting. Leaves GL_PACK_ROW_LENGTH set.
+void read_slot(const detail::GlApi& gl, CameraSlot& s, const core::ImageView<std::uint8_t>& out) {
+  if (!s.distort) {
+    gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(out.stride_bytes));
+    gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE, out.data);
+    return;
+  }
+  gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(s.scratch.stride_bytes()));
+  gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE,
+                s.scratch.row(0));
+  const cv::Mat src(s.canvas.height, s.canvas.width, CV_8UC1, s.scratch.row(0),
+                    static_cast<std::size_t>(s.scratch.stride_bytes()));
+  cv::Mat dst(out.height, out.width, CV_8UC1, out.data, static_cast<std::size_t>(out.stride_bytes));
+  cv::remap(src, dst, s.map1, s.map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+}
+
+// The point light's projection onto the table plane π = (0, 0, 1, −h):
+// M = (π·l) I − l πᵀ, l = (light, 1); M p lies on π for every p below the light.
+core::Mat4 table_shadow_matrix(const world::WorldParams& world) {
+  const double h = world.table.centre_W.z();
+  const Eigen::Vector4d l = world.light.p_W.homogeneous();
+  const Eigen::Vector4d plane(0, 0, 1, -h);
+  return plane.dot(l) * core::Mat4::Identity() - l * plane.transpose();
+}
+
 // All GL work in the process, one renderer at a time: every Renderer function that makes its
 // context current holds this. `trackgrasp sweep --threads 2` in the render mode runs one
 // renderer per run on each TBB worker. Serialising only the set-up (contexts created and
@@ -251,202 +431,378 @@ std::mutex& gl_mutex() {
 
 }  // namespace
 
-Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
-                   const RenderParams& params)
-    : world_(world), rig_(rig), params_(params) {
-  const std::lock_guard<std::mutex> lock(gl_mutex());
-  for (int i = 0; i < 2; ++i) check_camera(rig.cameras[static_cast<std::size_t>(i)], i);
-  if (params.msaa_samples < 0 || params.msaa_samples > 16)
-    throw core::Error("render", "msaa_samples", "expected 0..16");
-  clip_from_camera(rig.cameras[0], params.near_m, params.far_m);  // validates near/far
-  impl_ = std::make_unique<Impl>(params.sensor);
-  Impl& r = *impl_;
-  r.ctx = GlContext::create(params.gl);
-  r.gl.load(*r.ctx);
-  const detail::GlApi& gl = r.gl;
-
-  // Camera slots: with distortion, render a margin wide enough for every source pixel.
+void Renderer::Impl::lay_out_slots(const core::StereoRig& rig, const RenderParams& params) {
+  // With distortion, render a margin wide enough for every source pixel.
   int x0 = 0;
   for (std::size_t i = 0; i < 2; ++i) {
-    CameraSlot& s = r.slots[i];
+    CameraSlot& s = slots[i];
     const core::PinholeCamera& cam = rig.cameras[i];
     s.canvas = cam;
     s.distort = params.distort && cam.has_distortion();
-    if (s.distort) {
-      cv::Mat mx(cam.height, cam.width, CV_32FC1), my(cam.height, cam.width, CV_32FC1);
-      double lo_x = 0, hi_x = cam.width - 1, lo_y = 0, hi_y = cam.height - 1;
-      for (int v = 0; v < cam.height; ++v) {
-        for (int u = 0; u < cam.width; ++u) {
-          const auto src = cam.undistort_pixel(core::Vec2(u, v));
-          float sx = -1e6f, sy = -1e6f;  // no source: the constant border (black)
-          if (src && std::abs(src->x()) < 4.0 * cam.width &&
-              std::abs(src->y()) < 4.0 * cam.height) {
-            sx = static_cast<float>(src->x());
-            sy = static_cast<float>(src->y());
-            lo_x = std::min(lo_x, src->x());
-            hi_x = std::max(hi_x, src->x());
-            lo_y = std::min(lo_y, src->y());
-            hi_y = std::max(hi_y, src->y());
-          }
-          mx.at<float>(v, u) = sx;
-          my.at<float>(v, u) = sy;
-        }
-      }
-      // The margin: the samples' reach beyond the image plus one pixel for bilinear taps,
-      // at most half the image on each side.
-      const auto margin = [](double over, int side) {
-        return std::clamp(static_cast<int>(std::ceil(over)) + 2, 0, side / 2);
-      };
-      const int pad_x =
-          std::max(margin(-lo_x, cam.width), margin(hi_x - (cam.width - 1), cam.width));
-      const int pad_y =
-          std::max(margin(-lo_y, cam.height), margin(hi_y - (cam.height - 1), cam.height));
-      s.pad_x = pad_x;
-      s.pad_y = pad_y;
-      s.canvas.width = cam.width + 2 * pad_x;
-      s.canvas.height = cam.height + 2 * pad_y;
-      s.canvas.cx = cam.cx + pad_x;
-      s.canvas.cy = cam.cy + pad_y;
-      mx += static_cast<float>(pad_x);
-      my += static_cast<float>(pad_y);
-      cv::convertMaps(mx, my, s.map1, s.map2, CV_16SC2);
-      s.scratch.reset(s.canvas.width, s.canvas.height);
-    }
+    if (s.distort) set_up_distortion(s, cam);
     s.x0 = x0;
     x0 += s.canvas.width;
     s.clip = to_gl(clip_from_world(s.canvas, params.near_m, params.far_m));
   }
-  r.fb_width = x0;
-  r.fb_height = std::max(r.slots[0].canvas.height, r.slots[1].canvas.height);
+  fb_width = x0;
+  fb_height = std::max(slots[0].canvas.height, slots[1].canvas.height);
+}
 
-  // Programs.
+void Renderer::Impl::build_programs(const world::LightParams& light) {
   const GLuint vs = compile(gl, GL_VERTEX_SHADER, kVertexShader);
   for (int k = 0; k < 5; ++k) {
-    Impl::Program& pr = r.programs[static_cast<std::size_t>(k)];
-    const std::string fs_src =
-        "#version 130\n#define SHADING " + std::to_string(k) + "\n" + kFragmentShader;
-    const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fs_src.c_str());
-    pr.id = gl.CreateProgram();
-    gl.AttachShader(pr.id, vs);
-    gl.AttachShader(pr.id, fs);
-    gl.BindAttribLocation(pr.id, 0, "a_pos");
-    gl.BindAttribLocation(pr.id, 1, "a_normal");
-    gl.BindAttribLocation(pr.id, 2, "a_uv");
-    gl.BindAttribLocation(pr.id, 3, "a_albedo");
-    gl.LinkProgram(pr.id);
-    GLint linked = 0;
-    gl.GetProgramiv(pr.id, GL_LINK_STATUS, &linked);
-    gl.DetachShader(pr.id, vs);
-    gl.DetachShader(pr.id, fs);
-    gl.DeleteShader(fs);
-    if (linked != GL_TRUE) {
-      char log[2048] = {0};
-      gl.GetProgramInfoLog(pr.id, sizeof log, nullptr, log);
-      gl.DeleteShader(vs);
-      throw core::Error("--gl", "shader", std::string("does not link: ") + log);
-    }
-    const auto loc = [&](const char* n) { return gl.GetUniformLocation(pr.id, n); };
-    pr.u_clip = loc("u_clip");
-    pr.u_model = loc("u_model");
-    pr.u_flat = loc("u_flat");
-    pr.u_tex = loc("u_tex");
-    pr.u_tex_amount = loc("u_tex_amount");
-    pr.u_uv_scale = loc("u_uv_scale");
-    pr.u_light = loc("u_light_W");
-    pr.u_ambient = loc("u_ambient");
-    pr.u_diffuse = loc("u_diffuse");
+    Program& pr = programs[static_cast<std::size_t>(k)];
+    pr.id = link_program(gl, vs, k);
+    pr.locate_uniforms(gl);
     gl.UseProgram(pr.id);
     if (pr.u_tex >= 0) gl.Uniform1i(pr.u_tex, 0);
     if (pr.u_light >= 0)
-      gl.Uniform3f(pr.u_light, static_cast<float>(world.light.p_W.x()),
-                   static_cast<float>(world.light.p_W.y()),
-                   static_cast<float>(world.light.p_W.z()));
-    if (pr.u_ambient >= 0) gl.Uniform1f(pr.u_ambient, static_cast<float>(world.light.ambient));
-    if (pr.u_diffuse >= 0) gl.Uniform1f(pr.u_diffuse, static_cast<float>(world.light.diffuse));
+      gl.Uniform3f(pr.u_light, static_cast<float>(light.p_W.x()), static_cast<float>(light.p_W.y()),
+                   static_cast<float>(light.p_W.z()));
+    if (pr.u_ambient >= 0) gl.Uniform1f(pr.u_ambient, static_cast<float>(light.ambient));
+    if (pr.u_diffuse >= 0) gl.Uniform1f(pr.u_diffuse, static_cast<float>(light.diffuse));
   }
   gl.DeleteShader(vs);
+}
 
-  // Framebuffers: colour R8 (grey), depth 24 + stencil 8.
+void Renderer::Impl::create_framebuffers(const RenderParams& params) {
+  // Colour R8 (grey), depth 24 + stencil 8.
   GLint max_samples = 0;
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  r.samples = std::min(params.msaa_samples, static_cast<int>(max_samples));
-  if (r.samples == 1) r.samples = 0;
+  samples = std::min(params.msaa_samples, static_cast<int>(max_samples));
+  if (samples == 1) samples = 0;
   // The drawing target and the static background (same format, so one blit restores it).
-  for (auto [fbo, color, depth] :
-       {std::tuple<GLuint*, GLuint*, GLuint*>{&r.fbo_ms, &r.rb_color_ms, &r.rb_depth_ms},
-        {&r.fbo_bg, &r.rb_color_bg, &r.rb_depth_bg}}) {
-    gl.GenFramebuffers(1, fbo);
-    gl.GenRenderbuffers(1, color);
-    gl.GenRenderbuffers(1, depth);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, *fbo);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, *color);
-    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, r.samples, GL_R8, r.fb_width, r.fb_height);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *color);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, *depth);
-    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, r.samples, GL_DEPTH24_STENCIL8, r.fb_width,
-                                      r.fb_height);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
-                               *depth);
-    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw core::Error("--gl", std::string(gl_backend_name(params.gl)),
-                        "the drawing framebuffer is incomplete (R8 + depth/stencil, " +
-                            std::to_string(r.samples) + " samples)");
-  }
-  if (r.samples > 0) {
-    gl.GenFramebuffers(1, &r.fbo_resolve);
-    gl.GenRenderbuffers(1, &r.rb_color_resolve);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_resolve);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, r.rb_color_resolve);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_R8, r.fb_width, r.fb_height);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                               r.rb_color_resolve);
-    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw core::Error("--gl", std::string(gl_backend_name(params.gl)),
-                        "the resolve framebuffer is incomplete");
-  }
+  create_drawing_fbo(params.gl, fbo_ms, rb_color_ms, rb_depth_ms);
+  create_drawing_fbo(params.gl, fbo_bg, rb_color_bg, rb_depth_bg);
+  if (samples > 0) create_resolve_fbo(params.gl);
+}
 
-  // Textures and static meshes.
-  r.tex_table = upload_texture(gl, detail::table_texture(world.table.texture_seed));
-  r.tex_train = upload_texture(gl, detail::train_texture(world.train.texture_seed));
-  gl.GenVertexArrays(1, &r.vao);
-  gl.BindVertexArray(r.vao);
+// A framebuffer of fb_width x fb_height, `samples` samples: colour R8 + depth 24/stencil 8.
+void Renderer::Impl::create_drawing_fbo(GlBackend backend, GLuint& fbo, GLuint& color,
+                                        GLuint& depth) {
+  gl.GenFramebuffers(1, &fbo);
+  gl.GenRenderbuffers(1, &color);
+  gl.GenRenderbuffers(1, &depth);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, color);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_R8, fb_width, fb_height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, depth);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH24_STENCIL8, fb_width,
+                                    fb_height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw core::Error("--gl", std::string(gl_backend_name(backend)),
+                      "the drawing framebuffer is incomplete (R8 + depth/stencil, " +
+                          std::to_string(samples) + " samples)");
+}
+
+// fbo_resolve: single-sample colour R8, fb_width x fb_height, the target of the MSAA resolve.
+void Renderer::Impl::create_resolve_fbo(GlBackend backend) {
+  gl.GenFramebuffers(1, &fbo_resolve);
+  gl.GenRenderbuffers(1, &rb_color_resolve);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_resolve);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, rb_color_resolve);
+  gl.RenderbufferStorage(GL_RENDERBUFFER, GL_R8, fb_width, fb_height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                             rb_color_resolve);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw core::Error("--gl", std::string(gl_backend_name(backend)),
+                      "the resolve framebuffer is incomplete");
+}
+
+void Renderer::Impl::create_textures_and_buffers(const world::WorldParams& world) {
+  tex_table = upload_texture(gl, detail::table_texture(world.table.texture_seed));
+  tex_train = upload_texture(gl, detail::train_texture(world.train.texture_seed));
+  gl.GenVertexArrays(1, &vao);
+  gl.BindVertexArray(vao);
   GLuint vbos[5];
   gl.GenBuffers(5, vbos);
-  r.vbo_static = vbos[0];
-  r.vbo_train = vbos[1];
-  r.vbo_arm = vbos[2];
-  r.vbo_markers = vbos[3];
-  r.vbo_board = vbos[4];
-  {
-    MeshBuilder all, rails;
-    const auto mark = [&](Impl::Range& range, auto&& build) {
-      range.first = static_cast<GLint>(all.size());
-      build();
-      range.count = static_cast<GLsizei>(all.size()) - range.first;
-    };
-    mark(r.floor, [&] { detail::build_floor(all, world); });
-    mark(r.table, [&] { detail::build_table(all, world); });
-    mark(r.ties, [&] { detail::build_track(all, world, rails); });
-    r.rails.first = static_cast<GLint>(all.size());
-    r.rails.count = static_cast<GLsizei>(rails.size());
-    all.vertices().insert(all.vertices().end(), rails.vertices().begin(), rails.vertices().end());
-    upload(gl, r.vbo_static, all.vertices(), GL_STATIC_DRAW);
-    MeshBuilder train;
-    detail::build_train(train, world.train);
-    r.train = {0, static_cast<GLsizei>(train.size())};
-    detail::build_train_shadow_proxy(train, world.train);
-    r.train_shadow = {r.train.count, static_cast<GLsizei>(train.size()) - r.train.count};
-    upload(gl, r.vbo_train, train.vertices(), GL_STATIC_DRAW);
+  vbo_static = vbos[0];
+  vbo_train = vbos[1];
+  vbo_arm = vbos[2];
+  vbo_markers = vbos[3];
+  vbo_board = vbos[4];
+}
+
+void Renderer::Impl::upload_static_meshes(const world::WorldParams& world) {
+  MeshBuilder all, rail_mesh;
+  mark(all, floor, [&] { detail::build_floor(all, world); });
+  mark(all, table, [&] { detail::build_table(all, world); });
+  mark(all, ties, [&] { detail::build_track(all, world, rail_mesh); });
+  rails.first = static_cast<GLint>(all.size());
+  rails.count = static_cast<GLsizei>(rail_mesh.size());
+  all.vertices().insert(all.vertices().end(), rail_mesh.vertices().begin(),
+                        rail_mesh.vertices().end());
+  upload(gl, vbo_static, all.vertices(), GL_STATIC_DRAW);
+  MeshBuilder train_mesh;
+  detail::build_train(train_mesh, world.train);
+  train = {0, static_cast<GLsizei>(train_mesh.size())};
+  detail::build_train_shadow_proxy(train_mesh, world.train);
+  train_shadow = {train.count, static_cast<GLsizei>(train_mesh.size()) - train.count};
+  upload(gl, vbo_train, train_mesh.vertices(), GL_STATIC_DRAW);
+}
+
+void Renderer::Impl::rebuild_arm_mesh(const world::ArmState& arm_state) {
+  MeshBuilder& m = arm_mesh;
+  m.vertices().clear();
+  mark(m, arm, [&] { detail::build_arm(m, arm_state); });
+  mark(m, gripper, [&] { detail::build_gripper(m, arm_state); });
+  mark(m, arm_shadow, [&] { detail::build_arm(m, arm_state, 4); });
+  upload(gl, vbo_arm, arm_mesh.vertices(), GL_DYNAMIC_DRAW);
+  arm_cached = arm_state;
+  arm_valid = true;
+}
+
+void Renderer::Impl::set_frame_state() const {
+  gl.BindVertexArray(vao);
+  // Back faces are culled (half the triangles of a closed solid never reach llvmpipe's
+  // rasteriser). The meshes wind counter-clockwise seen from outside; the projection's y flip
+  // (projection.hpp) makes that clockwise in window coordinates.
+  gl.Enable(GL_CULL_FACE);
+  gl.CullFace(GL_BACK);
+  gl.FrontFace(GL_CW);
+  gl.Disable(GL_BLEND);
+  gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl.DepthMask(GL_TRUE);
+  gl.StencilMask(0xFF);
+  gl.DepthFunc(GL_LESS);
+  gl.ActiveTexture(GL_TEXTURE0);
+}
+
+// The static background — floor, table, track, the same in every frame because the cameras
+// are fixed — is drawn once into its own framebuffer (colour, depth and the receivers'
+// stencil) and restored by one blit per frame; llvmpipe pays for its big textured triangles
+// once instead of every cycle.
+bool Renderer::Impl::background_stale(const SceneLayers& L) const {
+  return !bg_valid || bg_layers.floor != L.floor || bg_layers.table != L.table ||
+         bg_layers.track != L.track || bg_layers.flat != L.flat;
+}
+
+void Renderer::Impl::restore_background() const {
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_bg);
+  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_ms);
+  gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height,
+                     GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT, GL_NEAREST);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Enable(GL_STENCIL_TEST);
+  gl.Enable(GL_SCISSOR_TEST);
+}
+
+void Renderer::Impl::read_back(const std::array<bool, 2>& want,
+                               const std::array<core::ImageView<std::uint8_t>, 2>& outs) {
+  GLuint read_fbo = fbo_ms;
+  if (samples > 0) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve);
+    gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height, GL_COLOR_BUFFER_BIT,
+                       GL_NEAREST);
+    read_fbo = fbo_resolve;
   }
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  for (std::size_t i = 0; i < 2; ++i)
+    if (want[i]) read_slot(gl, slots[i], outs[i]);
+  gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
+}
 
-  // The point light's projection onto the table plane π = (0, 0, 1, −h):
-  // M = (π·l) I − l πᵀ, l = (light, 1); M p lies on π for every p below the light.
-  const double h = world.table.centre_W.z();
-  const Eigen::Vector4d l = world.light.p_W.homogeneous();
-  const Eigen::Vector4d plane(0, 0, 1, -h);
-  r.shadow_matrix = plane.dot(l) * core::Mat4::Identity() - l * plane.transpose();
+// The draw calls of one frame into the bound framebuffer: the shared vertex layout, the
+// program choice per layer and material, and the camera slot being drawn.
+struct Renderer::Impl::DrawPass {
+  Impl& r;
+  const detail::GlApi& gl;
+  const SceneLayers& L;
+  const CameraSlot* camera = nullptr;  // whose u_clip the programs need (set_camera)
+  const core::Mat4 I = core::Mat4::Identity();
 
-  if (gl.GetError() != GL_NO_ERROR)
+  DrawPass(Impl& impl, const SceneLayers& layers) : r(impl), gl(impl.gl), L(layers) {}
+
+  // Viewport and scissor on slot `s`; later programs take its clip matrix.
+  void set_camera(const CameraSlot& s) {
+    gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
+    gl.Scissor(s.x0, 0, s.canvas.width, s.canvas.height);
+    camera = &s;
+  }
+  void bind_vbo(GLuint vbo) const;
+  const Program& use(Shading k) const;
+  void draw(const Range& range, const core::Mat4& model, GLuint texture, double period_m,
+            double tex_amount) const;
+  void draw_background();
+  void draw_moving(const core::Mat4& X_WTrain) const;
+  void draw_markers() const;
+  void draw_chessboard() const;
+  void draw_shadows(const core::Mat4& X_WTrain) const;
+};
+
+// `vbo` as the source of attributes 0..3 (Vertex: position, normal, uv, albedo).
+void Renderer::Impl::DrawPass::bind_vbo(GLuint vbo) const {
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+  const auto stride = static_cast<GLsizei>(sizeof(Vertex));
+  gl.EnableVertexAttribArray(0);
+  gl.EnableVertexAttribArray(1);
+  gl.EnableVertexAttribArray(2);
+  gl.EnableVertexAttribArray(3);
+  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(0));
+  gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                         reinterpret_cast<const void*>(3 * sizeof(float)));
+  gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                         reinterpret_cast<const void*>(6 * sizeof(float)));
+  gl.VertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride,
+                         reinterpret_cast<const void*>(8 * sizeof(float)));
+}
+
+// Program `k` in use, with the current camera's clip matrix.
+const Renderer::Impl::Program& Renderer::Impl::DrawPass::use(Shading k) const {
+  const Program& pr = r.programs[static_cast<std::size_t>(k)];
+  gl.UseProgram(pr.id);
+  gl.UniformMatrix4fv(pr.u_clip, 1, GL_FALSE, camera->clip.data());
+  return pr;
+}
+
+// `range` of the bound buffer placed by `model`: lit (texture 0: untextured, else the GL id
+// with its period in metres and its amount in [0, 1]), or white when L.flat.
+void Renderer::Impl::DrawPass::draw(const Range& range, const core::Mat4& model, GLuint texture,
+                                    double period_m, double tex_amount) const {
+  if (range.count <= 0) return;
+  const auto m = to_gl(model);
+  if (L.flat) {
+    const Program& pr = use(kUnlit);
+    gl.Uniform1f(pr.u_flat, 1.0f);
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+  } else if (texture != 0) {
+    const Program& pr = use(kTextured);
+    gl.BindTexture(GL_TEXTURE_2D, texture);
+    gl.Uniform1f(pr.u_tex_amount, static_cast<float>(tex_amount));
+    gl.Uniform1f(pr.u_uv_scale, static_cast<float>(1.0 / period_m));
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+  } else {
+    const Program& pr = use(kPlain);
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
+  }
+  gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+}
+
+// Step 0 (the file's comment): the static layers of L into fbo_bg for both slots; the
+// background is then valid for L.
+void Renderer::Impl::DrawPass::draw_background() {
+  gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_bg);
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.ClearColor(0, 0, 0, 0);
+  gl.ClearDepth(1.0);
+  gl.ClearStencil(0);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Enable(GL_STENCIL_TEST);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  bind_vbo(r.vbo_static);
+  for (const CameraSlot& s : r.slots) {
+    set_camera(s);
+    // Receivers of shadows: stencil := 1; the floor: stencil := 0.
+    gl.StencilFunc(GL_ALWAYS, 1, 0xFF);
+    if (L.table) draw(r.table, I, r.tex_table, kTableTexturePeriodM, 1.0);
+    if (L.track) {
+      draw(r.ties, I, r.tex_table, 0.5 * kTableTexturePeriodM, 1.0);
+      draw(r.rails, I, 0, 1.0, 0.0);
+    }
+    gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
+    if (L.floor) draw(r.floor, I, r.tex_table, 3.0 * kTableTexturePeriodM, 0.8);
+  }
+  r.bg_valid = true;
+  r.bg_layers = L;
+}
+
+// Step 2 for the current camera: train (placed by X_WTrain), arm, gripper, markers, chessboard.
+void Renderer::Impl::DrawPass::draw_moving(const core::Mat4& X_WTrain) const {
+  // The moving things hide the receivers they cover: stencil := 0.
+  gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
+  gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  if (L.train) {
+    bind_vbo(r.vbo_train);
+    draw(r.train, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
+  }
+  if (L.arm || L.gripper) {
+    bind_vbo(r.vbo_arm);
+    if (L.arm) draw(r.arm, I, 0, 1.0, 0.0);
+    if (L.gripper) draw(r.gripper, I, 0, 1.0, 0.0);
+  }
+  if (r.markers.count > 0) draw_markers();
+  if (L.chessboard && r.board_spec) draw_chessboard();
+}
+
+void Renderer::Impl::DrawPass::draw_markers() const {
+  bind_vbo(r.vbo_markers);
+  const Program& pr = use(kUnlit);
+  gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(I).data());
+  gl.Uniform1f(pr.u_flat, -1.0f);  // each marker's own grey
+  gl.DrawArrays(GL_TRIANGLES, r.markers.first, r.markers.count);
+}
+
+// Unlit: its greys as given, flat or not. The front is one textured quad (bilinear texels a
+// fraction of a square wide: the edges are ramps centred on the true square boundaries,
+// perspective-correct), the back one mid-grey quad.
+void Renderer::Impl::DrawPass::draw_chessboard() const {
+  bind_vbo(r.vbo_board);
+  const auto model = to_gl(r.board_spec->X_WB.matrix());
+  const Program& pt = use(kUnlitTextured);
+  gl.BindTexture(GL_TEXTURE_2D, r.tex_board);
+  gl.UniformMatrix4fv(pt.u_model, 1, GL_FALSE, model.data());
+  gl.DrawArrays(GL_TRIANGLES, r.board_front.first, r.board_front.count);
+  const Program& pb = use(kUnlit);
+  gl.UniformMatrix4fv(pb.u_model, 1, GL_FALSE, model.data());
+  gl.Uniform1f(pb.u_flat, -1.0f);
+  gl.DrawArrays(GL_TRIANGLES, r.board_back.first, r.board_back.count);
+}
+
+// Step 3 for the current camera: the train's and the arm's shadows on the receivers, once per
+// pixel; the state of step 2 restored after.
+void Renderer::Impl::DrawPass::draw_shadows(const core::Mat4& X_WTrain) const {
+  gl.Disable(GL_CULL_FACE);  // flattened, the triangles' winding means nothing
+  gl.Disable(GL_DEPTH_TEST);
+  gl.DepthMask(GL_FALSE);
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_DST_COLOR, GL_ZERO);  // dst := dst · src
+  gl.StencilFunc(GL_EQUAL, 1, 0xFF);
+  gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+  const Program& pr = use(kShadow);
+  const auto shadow = [&](const Range& range, const core::Mat4& model) {
+    if (range.count <= 0) return;
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(r.shadow_matrix * model).data());
+    gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+  };
+  if (L.train) {
+    bind_vbo(r.vbo_train);
+    shadow(r.train_shadow, X_WTrain);
+  }
+  if (L.arm || L.gripper) {
+    bind_vbo(r.vbo_arm);
+    if (L.arm) shadow(r.arm_shadow, I);
+    if (L.gripper) shadow(r.gripper, I);
+  }
+  gl.Disable(GL_BLEND);
+  gl.DepthMask(GL_TRUE);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Enable(GL_CULL_FACE);
+}
+
+Renderer::Renderer(const world::WorldParams& world, const core::StereoRig& rig,
+                   const RenderParams& params)
+    : world_(world), rig_(rig), params_(params) {
+  const std::lock_guard<std::mutex> lock(gl_mutex());
+  check_params(rig, params);
+  impl_ = std::make_unique<Impl>(params.sensor);
+  Impl& r = *impl_;
+  r.ctx = GlContext::create(params.gl);
+  r.gl.load(*r.ctx);
+  r.lay_out_slots(rig, params);
+  r.build_programs(world.light);
+  r.create_framebuffers(params);
+  r.create_textures_and_buffers(world);
+  r.upload_static_meshes(world);
+  r.shadow_matrix = table_shadow_matrix(world);
+  if (r.gl.GetError() != GL_NO_ERROR)
     throw core::Error("--gl", std::string(gl_backend_name(params.gl)), "GL set-up failed");
 }
 
@@ -559,246 +915,30 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
   Impl& r = *impl_;
   const std::array<bool, 2> want = {cam0, cam1};
   const std::array<core::ImageView<std::uint8_t>, 2> outs = {out0, out1};
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!want[i]) continue;
-    const core::PinholeCamera& cam = rig_.cameras[i];
-    if (outs[i].data == nullptr || outs[i].width != cam.width || outs[i].height != cam.height ||
-        outs[i].stride_bytes < outs[i].width)
-      throw core::Error(
-          "render", "camera" + std::to_string(i) + " image",
-          "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
-  }
+  for (std::size_t i = 0; i < 2; ++i)
+    if (want[i]) check_output(rig_.cameras[i], i, outs[i]);
   std::unique_lock<std::mutex> lock(gl_mutex());  // released before the sensor model
   r.ctx->make_current();
   const detail::GlApi& gl = r.gl;
   const SceneLayers& L = layers_;
 
   // The arm mesh follows the arm; rebuilt only when a link pose or the jaw changed.
-  if ((L.arm || L.gripper) && (!r.arm_valid || !same_arm(r.arm_cached, state.arm))) {
-    MeshBuilder& m = r.arm_mesh;
-    m.vertices().clear();
-    const auto mark = [&](Impl::Range& range, auto&& build) {
-      range.first = static_cast<GLint>(m.size());
-      build();
-      range.count = static_cast<GLsizei>(m.size()) - range.first;
-    };
-    mark(r.arm, [&] { detail::build_arm(m, state.arm); });
-    mark(r.gripper, [&] { detail::build_gripper(m, state.arm); });
-    mark(r.arm_shadow, [&] { detail::build_arm(m, state.arm, 4); });
-    upload(gl, r.vbo_arm, r.arm_mesh.vertices(), GL_DYNAMIC_DRAW);
-    r.arm_cached = state.arm;
-    r.arm_valid = true;
-  }
-
-  gl.BindVertexArray(r.vao);
-  // Back faces are culled (half the triangles of a closed solid never reach llvmpipe's
-  // rasteriser). The meshes wind counter-clockwise seen from outside; the projection's y flip
-  // (projection.hpp) makes that clockwise in window coordinates.
-  gl.Enable(GL_CULL_FACE);
-  gl.CullFace(GL_BACK);
-  gl.FrontFace(GL_CW);
-  gl.Disable(GL_BLEND);
-  gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  gl.DepthMask(GL_TRUE);
-  gl.StencilMask(0xFF);
-  gl.DepthFunc(GL_LESS);
-  gl.ActiveTexture(GL_TEXTURE0);
-
-  const core::Mat4 I = core::Mat4::Identity();
+  if ((L.arm || L.gripper) && (!r.arm_valid || !same_arm(r.arm_cached, state.arm)))
+    r.rebuild_arm_mesh(state.arm);
+  r.set_frame_state();
+  Impl::DrawPass pass(r, L);
+  if (r.background_stale(L)) pass.draw_background();
+  r.restore_background();
   const core::Mat4 X_WTrain = state.train.X_WTrain.matrix();
-  const auto bind_vbo = [&](GLuint vbo) {
-    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
-    const auto stride = static_cast<GLsizei>(sizeof(Vertex));
-    gl.EnableVertexAttribArray(0);
-    gl.EnableVertexAttribArray(1);
-    gl.EnableVertexAttribArray(2);
-    gl.EnableVertexAttribArray(3);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(0));
-    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                           reinterpret_cast<const void*>(3 * sizeof(float)));
-    gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
-                           reinterpret_cast<const void*>(6 * sizeof(float)));
-    gl.VertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride,
-                           reinterpret_cast<const void*>(8 * sizeof(float)));
-  };
-  const CameraSlot* camera = nullptr;  // whose u_clip the programs need
-  const auto use = [&](Impl::Shading k) -> const Impl::Program& {
-    const Impl::Program& pr = r.programs[static_cast<std::size_t>(k)];
-    gl.UseProgram(pr.id);
-    gl.UniformMatrix4fv(pr.u_clip, 1, GL_FALSE, camera->clip.data());
-    return pr;
-  };
-  // Lit (texture 0: untextured, else the GL id with its period), or white when flat.
-  const auto draw = [&](const Impl::Range& range, const core::Mat4& model, GLuint texture,
-                        double period_m, double tex_amount) {
-    if (range.count <= 0) return;
-    const auto m = to_gl(model);
-    if (L.flat) {
-      const Impl::Program& pr = use(Impl::kUnlit);
-      gl.Uniform1f(pr.u_flat, 1.0f);
-      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
-    } else if (texture != 0) {
-      const Impl::Program& pr = use(Impl::kTextured);
-      gl.BindTexture(GL_TEXTURE_2D, texture);
-      gl.Uniform1f(pr.u_tex_amount, static_cast<float>(tex_amount));
-      gl.Uniform1f(pr.u_uv_scale, static_cast<float>(1.0 / period_m));
-      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
-    } else {
-      const Impl::Program& pr = use(Impl::kPlain);
-      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
-    }
-    gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
-  };
-  const auto set_camera = [&](const CameraSlot& s) {
-    gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
-    gl.Scissor(s.x0, 0, s.canvas.width, s.canvas.height);
-    camera = &s;
-  };
-
-  // The static background — floor, table, track, the same in every frame because the cameras
-  // are fixed — is drawn once into its own framebuffer (colour, depth and the receivers'
-  // stencil) and restored by one blit per frame; llvmpipe pays for its big textured triangles
-  // once instead of every cycle.
-  const bool bg_stale = !r.bg_valid || r.bg_layers.floor != L.floor ||
-                        r.bg_layers.table != L.table || r.bg_layers.track != L.track ||
-                        r.bg_layers.flat != L.flat;
-  if (bg_stale) {
-    gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_bg);
-    gl.Disable(GL_SCISSOR_TEST);
-    gl.ClearColor(0, 0, 0, 0);
-    gl.ClearDepth(1.0);
-    gl.ClearStencil(0);
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-    gl.Enable(GL_DEPTH_TEST);
-    gl.Enable(GL_STENCIL_TEST);
-    gl.Enable(GL_SCISSOR_TEST);
-    gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    bind_vbo(r.vbo_static);
-    for (const CameraSlot& s : r.slots) {
-      set_camera(s);
-      // Receivers of shadows: stencil := 1; the floor: stencil := 0.
-      gl.StencilFunc(GL_ALWAYS, 1, 0xFF);
-      if (L.table) draw(r.table, I, r.tex_table, kTableTexturePeriodM, 1.0);
-      if (L.track) {
-        draw(r.ties, I, r.tex_table, 0.5 * kTableTexturePeriodM, 1.0);
-        draw(r.rails, I, 0, 1.0, 0.0);
-      }
-      gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
-      if (L.floor) draw(r.floor, I, r.tex_table, 3.0 * kTableTexturePeriodM, 0.8);
-    }
-    r.bg_valid = true;
-    r.bg_layers = L;
-  }
-  gl.Disable(GL_SCISSOR_TEST);
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo_bg);
-  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, r.fbo_ms);
-  gl.BlitFramebuffer(0, 0, r.fb_width, r.fb_height, 0, 0, r.fb_width, r.fb_height,
-                     GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT, GL_NEAREST);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, r.fbo_ms);
-  gl.Enable(GL_DEPTH_TEST);
-  gl.Enable(GL_STENCIL_TEST);
-  gl.Enable(GL_SCISSOR_TEST);
-
   for (std::size_t i = 0; i < 2; ++i) {
     if (!want[i]) continue;
-    set_camera(r.slots[i]);
-    // The moving things hide the receivers they cover: stencil := 0.
-    gl.StencilFunc(GL_ALWAYS, 0, 0xFF);
-    gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    if (L.train) {
-      bind_vbo(r.vbo_train);
-      draw(r.train, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
-    }
-    if (L.arm || L.gripper) {
-      bind_vbo(r.vbo_arm);
-      if (L.arm) draw(r.arm, I, 0, 1.0, 0.0);
-      if (L.gripper) draw(r.gripper, I, 0, 1.0, 0.0);
-    }
-    if (r.markers.count > 0) {
-      bind_vbo(r.vbo_markers);
-      const Impl::Program& pr = use(Impl::kUnlit);
-      gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(I).data());
-      gl.Uniform1f(pr.u_flat, -1.0f);  // each marker's own grey
-      gl.DrawArrays(GL_TRIANGLES, r.markers.first, r.markers.count);
-    }
-    if (L.chessboard && r.board_spec) {
-      // Unlit: its greys as given, flat or not. The front is one textured quad (bilinear
-      // texels a fraction of a square wide: the edges are ramps centred on the true square
-      // boundaries, perspective-correct), the back one mid-grey quad.
-      bind_vbo(r.vbo_board);
-      const auto model = to_gl(r.board_spec->X_WB.matrix());
-      const Impl::Program& pt = use(Impl::kUnlitTextured);
-      gl.BindTexture(GL_TEXTURE_2D, r.tex_board);
-      gl.UniformMatrix4fv(pt.u_model, 1, GL_FALSE, model.data());
-      gl.DrawArrays(GL_TRIANGLES, r.board_front.first, r.board_front.count);
-      const Impl::Program& pb = use(Impl::kUnlit);
-      gl.UniformMatrix4fv(pb.u_model, 1, GL_FALSE, model.data());
-      gl.Uniform1f(pb.u_flat, -1.0f);
-      gl.DrawArrays(GL_TRIANGLES, r.board_back.first, r.board_back.count);
-    }
-    // Shadows of the train and the arm on the receivers, once per pixel.
-    if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) {
-      gl.Disable(GL_CULL_FACE);  // flattened, the triangles' winding means nothing
-      gl.Disable(GL_DEPTH_TEST);
-      gl.DepthMask(GL_FALSE);
-      gl.Enable(GL_BLEND);
-      gl.BlendFunc(GL_DST_COLOR, GL_ZERO);  // dst := dst · src
-      gl.StencilFunc(GL_EQUAL, 1, 0xFF);
-      gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-      const Impl::Program& pr = use(Impl::kShadow);
-      const auto shadow = [&](const Impl::Range& range, const core::Mat4& model) {
-        if (range.count <= 0) return;
-        gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(r.shadow_matrix * model).data());
-        gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
-      };
-      if (L.train) {
-        bind_vbo(r.vbo_train);
-        shadow(r.train_shadow, X_WTrain);
-      }
-      if (L.arm || L.gripper) {
-        bind_vbo(r.vbo_arm);
-        if (L.arm) shadow(r.arm_shadow, I);
-        if (L.gripper) shadow(r.gripper, I);
-      }
-      gl.Disable(GL_BLEND);
-      gl.DepthMask(GL_TRUE);
-      gl.Enable(GL_DEPTH_TEST);
-      gl.Enable(GL_CULL_FACE);
-    }
+    pass.set_camera(r.slots[i]);
+    pass.draw_moving(X_WTrain);
+    if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) pass.draw_shadows(X_WTrain);
   }
   gl.Disable(GL_SCISSOR_TEST);
   gl.Disable(GL_STENCIL_TEST);
-
-  // Resolve and read back.
-  GLuint read_fbo = r.fbo_ms;
-  if (r.samples > 0) {
-    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, r.fbo_ms);
-    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, r.fbo_resolve);
-    gl.BlitFramebuffer(0, 0, r.fb_width, r.fb_height, 0, 0, r.fb_width, r.fb_height,
-                       GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    read_fbo = r.fbo_resolve;
-  }
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
-  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!want[i]) continue;
-    CameraSlot& s = r.slots[i];
-    if (!s.distort) {
-      gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(outs[i].stride_bytes));
-      gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE,
-                    outs[i].data);
-    } else {
-      gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(s.scratch.stride_bytes()));
-      gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE,
-                    s.scratch.row(0));
-      const cv::Mat src(s.canvas.height, s.canvas.width, CV_8UC1, s.scratch.row(0),
-                        static_cast<std::size_t>(s.scratch.stride_bytes()));
-      cv::Mat dst(outs[i].height, outs[i].width, CV_8UC1, outs[i].data,
-                  static_cast<std::size_t>(outs[i].stride_bytes));
-      cv::remap(src, dst, s.map1, s.map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-    }
-  }
-  gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
+  r.read_back(want, outs);
   if (const GLenum e = gl.GetError(); e != GL_NO_ERROR)
     throw core::Error("--gl", std::string(gl_backend_name(params_.gl)),
                       "GL error " + std::to_string(e) + " while rendering");
