@@ -3,12 +3,14 @@
 #include "trackgrasp/control/grasp_schema.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numbers>
 #include <utility>
 
+#include "grasp_states.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::control {
@@ -20,15 +22,6 @@ using core::Ticks;
 using core::Vec3;
 
 constexpr const char* kSource = "grasp";
-
-// The measured jaws against a reference frame's: the angle about z from the reference's x axis
-// to the measured tool's x_T in the table plane, modulo the jaws' half-turn symmetry (π).
-double jaw_error_rad(const Pose& X_WT_measured, const Pose& X_W_reference) {
-  const Vec3 x_m = X_WT_measured.linear().col(0);
-  const Vec3 x_c = X_W_reference.linear().col(0);
-  return std::remainder(std::atan2(x_m.y(), x_m.x()) - std::atan2(x_c.y(), x_c.x()),
-                        std::numbers::pi);
-}
 
 // lo_open: the range is (lo, hi], else [lo, hi].
 void check_range(double v, const char* field, double lo, bool lo_open, double hi,
@@ -56,14 +49,6 @@ bool finite(const ObjectPrediction& p) {
 
 double fraction(Ticks t, Ticks t0, Ticks t1) {
   return static_cast<double>(t - t0) / static_cast<double>(t1 - t0);  // t1 > t0 always
-}
-
-// A string for the log: allocation happens here, i.e. only on a transition.
-template <typename... Args>
-std::string format(const char* fmt, Args... args) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  return std::string(buf);
 }
 
 }  // namespace
@@ -202,32 +187,31 @@ std::optional<Ticks> GraspSchema::contact_tick() const {
 }
 
 void GraspSchema::transition(Ticks t, GraspState to, std::string reason) {
+  assert(is_grasp_edge(state_, to));
   log_.push_back(GraspTransition{t, state_, to, std::move(reason)});
   state_ = to;
 }
 
-GraspSchema::ContactSpan GraspSchema::contact_span(double ahead_s) const {
-  constexpr double kMarginM = 0.02;  // the train's centre this far inside the straight
-  const double v = latest_.v_W.head<2>().norm();
-  const double before = std::max(kMarginM, v * params_.straight_entry_s);
-  return {tracked_m_ + v * ahead_s - before, v * params_.close_s + before + kMarginM};
-}
-
-bool GraspSchema::contact_on_straight(double ahead_s) const {
-  if (params_.straight_curvature_1pm <= 0.0 || lap_.lap_m() <= 0.0) return true;
-  const ContactSpan c = contact_span(ahead_s);
-  return lap_.straight(c.d0_m, c.d0_m + c.length_m, params_.straight_curvature_1pm);
-}
-
-void GraspSchema::intercept_frames(Ticks t, GraspSchemaOutput& out) const {
-  // Open loop (the paper's): the frame is the intercept's start prediction carried to t,
-  // never a newer one; closed loop: the latest prediction.
-  out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
-  out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), t));
-  out.X_FT = drive_->X_FT(out.r);
-}
+// ---- The step: the exits of the state it starts in, in kGraspEdges' order, then the motor
+// program of the state it ends in. Every motion lasts at least one tick, so a state entered
+// here cannot also end here.
 
 GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
+  const StepView s = begin_step(in);
+  if (state_ == GraspState::kAcquire) acquire_exits(s);  // → TRACK
+  if (state_ == GraspState::kAbort) abort_exits(s);      // → TRACK
+  record_lap(s);  // the straight plan's record: after ACQUIRE's plan, before TRACK's
+  if (state_ == GraspState::kTrack) {
+    track_exits(s);  // → TRACK (q6 room gate), ACQUIRE (park), INTERCEPT
+  } else if (state_ == GraspState::kIntercept) {
+    intercept_exits(s);  // → ABORT, GRASP; from the step after the one that enters it
+  }
+  if (state_ == GraspState::kGrasp) grasp_exits(s);  // → LIFT
+  if (state_ == GraspState::kLift) lift_exits(s);    // → DONE
+  return motor_program(s);
+}
+
+GraspSchema::StepView GraspSchema::begin_step(const GraspSchemaInput& in) {
   const Ticks t = in.t;
   if (stepped_ && t < last_t_) {
     throw core::Error(kSource, "t", "expected a tick not earlier than the previous step's");
@@ -248,246 +232,37 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
   // The object as the latest prediction has it now (only meaningful once has_prediction_).
   const Pose X_WO_now =
       has_prediction_ ? X_WO_of(extrapolate_prediction(latest_, t)) : Pose::Identity();
+  return StepView{t, in, residual, in.prediction_age_s > params_.abort_coast_s, X_WO_now};
+}
 
-  // Transitions, in an order that lets a state entered in this step run in this step. Every
-  // motion lasts at least one tick, so a state entered here cannot also end here.
-  bool leave_acquire = has_prediction_;
-  if (state_ == GraspState::kAcquire && has_prediction_ && params_.park_until_stable) {
-    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
-    parked_count_ = residual < params_.stable_residual_m && !coasting ? parked_count_ + 1 : 0;
-    leave_acquire = parked_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m &&
-                    !(returning_ && t < motion_t1_) &&
-                    contact_on_straight(params_.approach_s +
-                                        params_.stable_steps * core::ticks_to_seconds(period_) +
-                                        params_.intercept_s);
-  }
-  if (state_ == GraspState::kAcquire && leave_acquire) {
-    stable_count_ = 0;
-    returning_ = false;
-    if (approach_ticks_ > 0) {
-      // From the held start pose to the hover, in O. Of the hover and its half turn (the same
-      // jaws) the one nearer the start's x_T, so the drive does not twist the wrist by π.
-      const Pose X_OA = X_WO_now.inverse() * X_WT_hold_;
-      Pose X_OB = X_OH_;
-      if (X_OA.linear().col(0).x() < 0.0)
-        X_OB.linear() = X_OB.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitZ()).matrix();
-      approach_.emplace(X_OA, X_OB);
-      approach_t0_ = t;
-      approach_t1_ = t + approach_ticks_;
-    }
-    transition(
-        t, GraspState::kTrack,
-        params_.park_until_stable
-            ? format("parked until stable: residual < %g m for %d consecutive steps, "
-                     "%.3g m tracked (min %g m)",
-                     params_.stable_residual_m, parked_count_, tracked_m_, params_.min_track_m)
-            : std::string("first valid prediction"));
-  }
-  if (state_ == GraspState::kAbort && t >= motion_t1_) {
-    stable_count_ = 0;
-    transition(t, GraspState::kTrack, "back at the hover after the abort retreat");
-  }
-  if (has_prediction_ && params_.straight_curvature_1pm > 0.0) {
-    const ObjectPrediction now = extrapolate_prediction(latest_, t);
-    lap_.add(tracked_m_, now.p_W.x(), now.p_W.y());
-  }
-  if (state_ == GraspState::kTrack) {
-    const bool approaching = approach_ && t < approach_t1_;
-    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
-    bool stable = residual < params_.stable_residual_m && !approaching && !coasting;
-    if (stable && in.X_WT_measured) {
-      const Vec3 p_WH = X_WO_now * X_OH_.translation();
-      stable = (in.X_WT_measured->translation() - p_WH).norm() <= params_.settle_tolerance_m;
-      // The jaws settled too.
-      stable = stable && std::abs(jaw_error_rad(*in.X_WT_measured, X_WO_now)) <=
-                             params_.settle_jaw_tolerance_rad;
-    }
-    stable_count_ = stable ? stable_count_ + 1 : 0;
-    if (params_.q6_room_gate && in.jaw_room) {
-      // q6 must be able to follow the heading through the intercept and the closing without a
-      // limit: the predicted turn is curvature × signed speed × (intercept_s + close_s). Checked
-      // on every TRACK step, so that the half turn is made while hovering, as soon as the room
-      // runs short, and not at a limit in the middle of a grasp.
-      const ObjectPrediction now = extrapolate_prediction(latest_, t);
-      const double u =
-          now.v_W.x() * std::cos(now.heading_rad) + now.v_W.y() * std::sin(now.heading_rad);
-      const double turn = now.curvature_1pm * u * (params_.intercept_s + params_.close_s);
-      const double need = std::abs(turn) + params_.q6_room_margin_rad;
-      const double have = turn > 0.0 ? in.jaw_room->heading_ccw_rad
-                          : turn < 0.0
-                              ? in.jaw_room->heading_cw_rad
-                              : std::min(in.jaw_room->heading_ccw_rad, in.jaw_room->heading_cw_rad);
-      if (have < need) {
-        const bool ccw = turn > 0.0 || (turn == 0.0 && in.jaw_room->heading_ccw_rad <=
-                                                           in.jaw_room->heading_cw_rad);
-        jaw_half_turn_ = ccw ? 1 : -1;
-        // Logged once per run of refused steps (the task turns the jaws on the first).
-        if (!refusing_)
-          transition(t, GraspState::kTrack,
-                     format("no intercept: q6 has %.3g rad of room %s, the heading turns "
-                            "%.3g rad in the %g s intercept and closing (+ margin %g); half turn "
-                            "of the jaws requested, stable count restarted",
-                            have, ccw ? "counter-clockwise" : "clockwise", std::abs(turn),
-                            params_.intercept_s + params_.close_s, params_.q6_room_margin_rad));
-        stable_count_ = 0;
-        refusing_ = true;
-      } else {
-        refusing_ = false;
-      }
-    }
-    const bool ready = stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m;
-    const bool planned = !ready || contact_on_straight(params_.intercept_s);
-    if (!planned && params_.park_until_stable) {
-      // The straight is missed. Wait over the train for the next one only if it comes sooner
-      // than a return to the park and a new approach would take; else go back.
-      const double v = latest_.v_W.head<2>().norm();
-      const double cycle_s = 2.0 * params_.approach_s +
-                             params_.stable_steps * core::ticks_to_seconds(period_) +
-                             params_.intercept_s;
-      const ContactSpan c = contact_span(params_.intercept_s);
-      const double next_m =
-          lap_.distance_to_straight(c.d0_m, c.length_m, params_.straight_curvature_1pm);
-      if (next_m > v * cycle_s) {
-        drive_.emplace(X_WO_now * X_OH_, X_WT_hold_);
-        motion_t0_ = t;
-        motion_t1_ = t + std::max<Ticks>(approach_ticks_, 1);
-        returning_ = true;
-        parked_count_ = 0;
-        transition(t, GraspState::kAcquire,
-                   format("back to the park: the next straight for the contact is %.3g m "
-                          "ahead, a return and a new approach take %.3g m",
-                          next_m, v * cycle_s));
-      }
-    }
-    if (state_ == GraspState::kTrack && ready && planned) {
-      // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
-      frozen_ = extrapolate_prediction(latest_, t);
-      motion_t0_ = t;
-      motion_t1_ = t + intercept_ticks_;
-      has_contact_ = true;
-      contact_tick_ = motion_t1_;
-      // From the hover TRACK commands at this tick (X_OA = X_OH) to the grasp frame, in O.
-      drive_.emplace(X_OH_, X_OG_);
-      if (params_.min_track_m > 0.0) {
-        transition(t, GraspState::kIntercept,
-                   format("residual < %g m for %d consecutive steps, %.3g m tracked (min %g m); "
-                          "contact at tick %lld",
-                          params_.stable_residual_m, stable_count_, tracked_m_, params_.min_track_m,
-                          static_cast<long long>(contact_tick_)));
-      } else {
-        transition(t, GraspState::kIntercept,
-                   format("residual < %g m for %d consecutive steps; contact at tick %lld",
-                          params_.stable_residual_m, stable_count_,
-                          static_cast<long long>(contact_tick_)));
-      }
-    }
-  } else if (state_ == GraspState::kIntercept) {
-    const bool coasting = in.prediction_age_s > params_.abort_coast_s;
-    // The close gate: at the contact time, are the measured jaws and tool where the grasp
-    // pose is? (Always ready when the gate is off or the tool is not measured.)
-    GraspSchemaOutput would;  // the pose the intercept commands now
-    intercept_frames(t, would);
-    const Pose X_WT_cmd = would.X_WF * would.X_FT;
-    bool ready = true;
-    double jaw_off = 0.0, tool_off = 0.0;
-    if (t >= motion_t1_ && params_.close_jaw_tolerance_rad > 0.0 && in.X_WT_measured) {
-      jaw_off = std::abs(jaw_error_rad(*in.X_WT_measured, X_WT_cmd));
-      // Across the heading only: along it the tool trails a moving command by the servos'
-      // lag (25 mm at 30 cm/s), which the fingers' length forgives; across it is the jaws'
-      // clearance.
-      tool_off = std::abs(
-          X_WO_now.linear().col(1).dot(in.X_WT_measured->translation() - X_WT_cmd.translation()));
-      ready = jaw_off <= params_.close_jaw_tolerance_rad && tool_off <= params_.settle_tolerance_m;
-    }
-    const bool waited_out = !ready && t >= motion_t1_ + close_wait_ticks_;
-    if (residual > params_.abort_residual_m || coasting || waited_out) {
-      // Retreat from where the intercept would be now, in the latest prediction's frame.
-      const Pose X_OA = X_WO_now.inverse() * X_WT_cmd;
-      drive_.emplace(X_OA, X_OH_);
-      motion_t0_ = t;
-      motion_t1_ = t + retreat_ticks_;
-      transition(
-          t, GraspState::kAbort,
-          coasting ? format("prediction %.3g s past the newest setpoint > %g s: not "
-                            "trusted",
-                            in.prediction_age_s, params_.abort_coast_s)
-          : waited_out
-              ? format("jaws %.3g rad and tool %.3g m across off the grasp pose %g s "
-                       "after the contact time (> %g rad or %g m): not closed",
-                       jaw_off, tool_off, params_.close_wait_s, params_.close_jaw_tolerance_rad,
-                       params_.settle_tolerance_m)
-              : format("residual %g m > abort threshold %g m", residual, params_.abort_residual_m));
-    } else if (t >= motion_t1_ && ready) {
-      const Ticks late = t - contact_tick_;
-      motion_t0_ = t;
-      motion_t1_ = t + close_ticks_;
-      transition(t, GraspState::kGrasp,
-                 late > 0
-                     ? format("contact time reached (tick %lld), jaws and tool on the grasp "
-                              "pose %.3g s after it; closing the jaws",
-                              static_cast<long long>(contact_tick_), core::ticks_to_seconds(late))
-                     : format("contact time reached (tick %lld); closing the jaws",
-                              static_cast<long long>(contact_tick_)));
-    }
-  }
-  if (state_ == GraspState::kGrasp && t >= motion_t1_) {
-    const Pose X_WA = X_WO_of(extrapolate_prediction(motion_prediction(), t)) * X_OG_;
-    Pose X_WB = X_WA;
-    X_WB.translation().z() += params_.lift_height_m;
-    drive_.emplace(X_WA, X_WB);
-    X_WT_hold_ = X_WB;
-    motion_t0_ = t;
-    motion_t1_ = t + lift_ticks_;
-    transition(t, GraspState::kLift, format("jaws closed after %g s", params_.close_s));
-  }
-  if (state_ == GraspState::kLift && t >= motion_t1_) {
-    transition(t, GraspState::kDone, format("lifted %g m", params_.lift_height_m));
-  }
-
-  // The output of the state the step ended in.
+GraspSchemaOutput GraspSchema::motor_program(const StepView& s) {
   GraspSchemaOutput out;
-  out.t = t;
+  out.t = s.t;
   out.state = state_;
   out.jaw_half_turn = jaw_half_turn_;
   jaw_half_turn_ = 0;  // a one-step request
-  out.allow_limit_half_turn =
-      !params_.q6_room_gate || !(state_ == GraspState::kIntercept || state_ == GraspState::kGrasp ||
-                                 state_ == GraspState::kLift || state_ == GraspState::kDone);
+  out.allow_limit_half_turn = RoomGate{params_}.allow_limit_half_turn(state_);
   switch (state_) {
     case GraspState::kAcquire:
-      out.X_FT = X_WT_hold_;
-      if (returning_) {  // the drive back from the hover, in W
-        out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
-        out.X_FT = drive_->X_FT(out.r);
-      }
-      break;
-    case GraspState::kDone:
-      out.X_FT = X_WT_hold_;
+      acquire_motor(s, out);
       break;
     case GraspState::kTrack:
-      out.X_WF = X_WO_now;
-      out.X_FT = X_OH_;
-      if (approach_ && t < approach_t1_) {
-        out.r = drive_profile_r(params_.profile, fraction(t, approach_t0_, approach_t1_));
-        out.X_FT = approach_->X_FT(out.r);
-      }
-      out.stable_count = stable_count_;
+      track_motor(s, out);
       break;
     case GraspState::kIntercept:
-      intercept_frames(t, out);
+      intercept_motor(s.t, out);
       break;
     case GraspState::kAbort:
-      out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
-      out.X_WF = X_WO_now;
-      out.X_FT = drive_->X_FT(out.r);
+      abort_motor(s, out);
       break;
     case GraspState::kGrasp:
-      out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), t));
-      out.X_FT = X_OG_;
+      grasp_motor(s, out);
       break;
     case GraspState::kLift:
-      out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
-      out.X_FT = drive_->X_FT(out.r);
+      drive_motor(s.t, out);  // in W
+      break;
+    case GraspState::kDone:
+      out.X_FT = X_WT_hold_;  // the lifted pose
       break;
   }
   out.X_WT = out.X_WF * out.X_FT;
@@ -496,6 +271,249 @@ GraspSchemaOutput GraspSchema::step(const GraspSchemaInput& in) {
           ? GripperCommand::kClose
           : GripperCommand::kOpen;
   return out;
+}
+
+void GraspSchema::drive_motor(Ticks t, GraspSchemaOutput& out) const {
+  out.r = drive_profile_r(params_.profile, fraction(t, motion_t0_, motion_t1_));
+  out.X_FT = drive_->X_FT(out.r);
+}
+
+// ---- ACQUIRE: holds X_WT_start, jaws open (or drives back to it from a missed straight).
+
+void GraspSchema::acquire_exits(const StepView& s) {
+  if (!has_prediction_) return;
+  const ParkPolicy park{params_};
+  if (!park.on()) {
+    enter_track_with_approach(s, "first valid prediction");
+    return;
+  }
+  parked_count_ = park.count(parked_count_, s.residual_m, s.coasting);
+  const bool back = !(returning_ && s.t < motion_t1_);  // the drive back to the park is over
+  if (park.settled(parked_count_, tracked_m_) && back &&
+      contact_on_straight(park.earliest_contact_s(period_))) {
+    enter_track_with_approach(s, park.reason(parked_count_, tracked_m_));
+  }
+}
+
+void GraspSchema::acquire_motor(const StepView& s, GraspSchemaOutput& out) const {
+  out.X_FT = X_WT_hold_;
+  if (returning_) drive_motor(s.t, out);  // the drive back from the hover, in W
+}
+
+void GraspSchema::enter_acquire_return(const StepView& s, std::string reason) {
+  drive_.emplace(s.X_WO_now * X_OH_, X_WT_hold_);
+  motion_t0_ = s.t;
+  motion_t1_ = s.t + std::max<Ticks>(approach_ticks_, 1);
+  returning_ = true;
+  parked_count_ = 0;
+  transition(s.t, GraspState::kAcquire, std::move(reason));
+}
+
+// ---- TRACK: hovers above the predicted object, counts stable steps.
+
+void GraspSchema::enter_track_with_approach(const StepView& s, std::string reason) {
+  stable_count_ = 0;
+  returning_ = false;
+  if (approach_ticks_ > 0) {
+    // From the held start pose to the hover, in O. Of the hover and its half turn (the same
+    // jaws) the one nearer the start's x_T, so the drive does not twist the wrist by π.
+    const Pose X_OA = s.X_WO_now.inverse() * X_WT_hold_;
+    Pose X_OB = X_OH_;
+    if (X_OA.linear().col(0).x() < 0.0)
+      X_OB.linear() = X_OB.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitZ()).matrix();
+    approach_.emplace(X_OA, X_OB);
+    approach_t0_ = s.t;
+    approach_t1_ = s.t + approach_ticks_;
+  }
+  transition(s.t, GraspState::kTrack, std::move(reason));
+}
+
+void GraspSchema::track_exits(const StepView& s) {
+  stable_count_ = track_step_stable(s) ? stable_count_ + 1 : 0;
+  apply_room_gate(s);
+  const bool ready = stable_count_ >= params_.stable_steps && tracked_m_ >= params_.min_track_m;
+  const bool planned = !ready || contact_on_straight(params_.intercept_s);
+  if (!planned && ParkPolicy{params_}.on()) return_to_park_if_far(s);
+  if (state_ == GraspState::kTrack && ready && planned) enter_intercept(s);
+}
+
+bool GraspSchema::track_step_stable(const StepView& s) const {
+  const bool approaching = approach_ && s.t < approach_t1_;
+  bool stable = s.residual_m < params_.stable_residual_m && !approaching && !s.coasting;
+  if (stable && s.in.X_WT_measured) {
+    const Pose& X_WT_measured = *s.in.X_WT_measured;
+    const Vec3 p_WH = s.X_WO_now * X_OH_.translation();
+    stable = (X_WT_measured.translation() - p_WH).norm() <= params_.settle_tolerance_m;
+    // The jaws settled too.
+    stable = stable &&
+             std::abs(jaw_error_rad(X_WT_measured, s.X_WO_now)) <= params_.settle_jaw_tolerance_rad;
+  }
+  return stable;
+}
+
+void GraspSchema::track_motor(const StepView& s, GraspSchemaOutput& out) const {
+  out.X_WF = s.X_WO_now;
+  out.X_FT = X_OH_;
+  if (approach_ && s.t < approach_t1_) {
+    out.r = drive_profile_r(params_.profile, fraction(s.t, approach_t0_, approach_t1_));
+    out.X_FT = approach_->X_FT(out.r);
+  }
+  out.stable_count = stable_count_;
+}
+
+// ---- The policies' hooks (grasp_states.hpp).
+
+void GraspSchema::record_lap(const StepView& s) {
+  if (!has_prediction_ || !StraightPlan{params_, lap_}.on()) return;
+  const ObjectPrediction now = extrapolate_prediction(latest_, s.t);
+  lap_.add(tracked_m_, now.p_W.x(), now.p_W.y());
+}
+
+bool GraspSchema::contact_on_straight(double ahead_s) const {
+  return StraightPlan{params_, lap_}.contact_on_straight(tracked_m_, latest_.v_W.head<2>().norm(),
+                                                         ahead_s);
+}
+
+void GraspSchema::apply_room_gate(const StepView& s) {
+  const RoomGate gate{params_};
+  if (!gate.on(s.in)) return;
+  const RoomGate::Verdict v = gate.check(extrapolate_prediction(latest_, s.t), *s.in.jaw_room);
+  if (v.refused) {
+    jaw_half_turn_ = v.half_turn;
+    // Logged once per run of refused steps (the task turns the jaws on the first).
+    if (!refusing_) transition(s.t, GraspState::kTrack, gate.reason(v));
+    stable_count_ = 0;
+  }
+  refusing_ = v.refused;
+}
+
+void GraspSchema::return_to_park_if_far(const StepView& s) {
+  // The straight is missed. Wait over the train for the next one only if it comes sooner than
+  // a return to the park and a new approach would take; else go back.
+  const double v = latest_.v_W.head<2>().norm();
+  const double cycle_s = ParkPolicy{params_}.return_cycle_s(period_);
+  const double next_m =
+      StraightPlan{params_, lap_}.distance_to_next(tracked_m_, v, params_.intercept_s);
+  if (!(next_m > v * cycle_s)) return;
+  enter_acquire_return(s, log_format("back to the park: the next straight for the contact is "
+                                     "%.3g m ahead, a return and a new approach take %.3g m",
+                                     next_m, v * cycle_s));
+}
+
+// ---- INTERCEPT: the open-loop Drive from the hover to the grasp frame, in O.
+
+void GraspSchema::enter_intercept(const StepView& s) {
+  // Sec. "motor programs": the open-loop intercept, planned once from the prediction of now.
+  frozen_ = extrapolate_prediction(latest_, s.t);
+  motion_t0_ = s.t;
+  motion_t1_ = s.t + intercept_ticks_;
+  has_contact_ = true;
+  contact_tick_ = motion_t1_;
+  // From the hover TRACK commands at this tick (X_OA = X_OH) to the grasp frame, in O.
+  drive_.emplace(X_OH_, X_OG_);
+  const auto contact = static_cast<long long>(contact_tick_);
+  transition(s.t, GraspState::kIntercept,
+             params_.min_track_m > 0.0
+                 ? log_format("residual < %g m for %d consecutive steps, %.3g m tracked (min %g "
+                              "m); contact at tick %lld",
+                              params_.stable_residual_m, stable_count_, tracked_m_,
+                              params_.min_track_m, contact)
+                 : log_format("residual < %g m for %d consecutive steps; contact at tick %lld",
+                              params_.stable_residual_m, stable_count_, contact));
+}
+
+void GraspSchema::intercept_exits(const StepView& s) {
+  GraspSchemaOutput would;  // the pose the intercept commands now
+  intercept_motor(s.t, would);
+  const Pose X_WT_cmd = would.X_WF * would.X_FT;
+  // The close gate: at the contact time, are the measured jaws and tool where the grasp pose
+  // is? (Ready when the gate is off or the tool is not measured.)
+  const CloseGate gate{params_};
+  CloseGate::Verdict close;
+  if (s.t >= motion_t1_ && gate.on(s.in))
+    close = gate.check(*s.in.X_WT_measured, X_WT_cmd, s.X_WO_now);
+  const bool waited_out = !close.ready && s.t >= motion_t1_ + close_wait_ticks_;
+  if (s.residual_m > params_.abort_residual_m || s.coasting || waited_out) {
+    enter_abort(s, X_WT_cmd,
+                s.coasting   ? log_format("prediction %.3g s past the newest setpoint > %g s: not "
+                                            "trusted",
+                                          s.in.prediction_age_s, params_.abort_coast_s)
+                : waited_out ? gate.reason(close)
+                             : log_format("residual %g m > abort threshold %g m", s.residual_m,
+                                          params_.abort_residual_m));
+  } else if (s.t >= motion_t1_ && close.ready) {
+    enter_grasp(s);
+  }
+}
+
+void GraspSchema::intercept_motor(Ticks t, GraspSchemaOutput& out) const {
+  // Open loop (the paper's): the frame is the intercept's start prediction carried to t,
+  // never a newer one; closed loop: the latest prediction.
+  out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), t));
+  drive_motor(t, out);
+}
+
+// ---- ABORT: a Drive back to the hover, in the latest prediction's frame.
+
+void GraspSchema::enter_abort(const StepView& s, const Pose& X_WT_from, std::string reason) {
+  // Retreat from where the intercept would be now, in the latest prediction's frame.
+  drive_.emplace(s.X_WO_now.inverse() * X_WT_from, X_OH_);
+  motion_t0_ = s.t;
+  motion_t1_ = s.t + retreat_ticks_;
+  transition(s.t, GraspState::kAbort, std::move(reason));
+}
+
+void GraspSchema::abort_exits(const StepView& s) {
+  if (s.t < motion_t1_) return;
+  stable_count_ = 0;
+  transition(s.t, GraspState::kTrack, "back at the hover after the abort retreat");
+}
+
+void GraspSchema::abort_motor(const StepView& s, GraspSchemaOutput& out) const {
+  out.X_WF = s.X_WO_now;
+  drive_motor(s.t, out);
+}
+
+// ---- GRASP: jaws closing, the grasp pose held on the object INTERCEPT moved with.
+
+void GraspSchema::enter_grasp(const StepView& s) {
+  const Ticks late = s.t - contact_tick_;
+  motion_t0_ = s.t;
+  motion_t1_ = s.t + close_ticks_;
+  const auto contact = static_cast<long long>(contact_tick_);
+  transition(s.t, GraspState::kGrasp,
+             late > 0 ? log_format("contact time reached (tick %lld), jaws and tool on the grasp "
+                                   "pose %.3g s after it; closing the jaws",
+                                   contact, core::ticks_to_seconds(late))
+                      : log_format("contact time reached (tick %lld); closing the jaws", contact));
+}
+
+void GraspSchema::grasp_exits(const StepView& s) {
+  if (s.t >= motion_t1_) enter_lift(s);
+}
+
+void GraspSchema::grasp_motor(const StepView& s, GraspSchemaOutput& out) const {
+  out.X_WF = X_WO_of(extrapolate_prediction(motion_prediction(), s.t));
+  out.X_FT = X_OG_;
+}
+
+// ---- LIFT: a Drive in W straight up from the last GRASP pose; then DONE holds its end.
+
+void GraspSchema::enter_lift(const StepView& s) {
+  const Pose X_WA = X_WO_of(extrapolate_prediction(motion_prediction(), s.t)) * X_OG_;
+  Pose X_WB = X_WA;
+  X_WB.translation().z() += params_.lift_height_m;
+  drive_.emplace(X_WA, X_WB);
+  X_WT_hold_ = X_WB;
+  motion_t0_ = s.t;
+  motion_t1_ = s.t + lift_ticks_;
+  transition(s.t, GraspState::kLift, log_format("jaws closed after %g s", params_.close_s));
+}
+
+void GraspSchema::lift_exits(const StepView& s) {
+  if (s.t >= motion_t1_) {
+    transition(s.t, GraspState::kDone, log_format("lifted %g m", params_.lift_height_m));
+  }
 }
 
 }  // namespace trackgrasp::control

@@ -91,6 +91,103 @@ void wrap_and_check_limits(IkSolution& s, const JointVector& ref) {
   }
 }
 
+// The wrist centre's reach (ik.hpp's q1..q3 equations): the shoulder's horizontal distance
+// against the offset d3, the shoulder-to-wrist distance against the stretched and folded arm.
+struct ArmReach {
+  IkStatus status = IkStatus::kOk;  // an out-of-reach status: no solution
+  bool shoulder_singular = false;   // r = 0: both arm branches give the same q1
+  bool elbow_singular = false;      // stretched or folded: both elbows the same
+  double r_abs = 0.0;               // |r|, the arm plane's horizontal coordinate
+  double phi_abs = 0.0;             // |φ|, the elbow's angle from the stretched arm
+};
+
+ArmReach arm_reach(const Vec3& p, double tol) {
+  const ArmGeometry& g = arm_geometry();
+  ArmReach a;
+  // Shoulder: the horizontal distance from axis 1 against the offset d3.
+  const double rho = std::hypot(p.x(), p.y());
+  if (rho < g.d3 - tol) {
+    a.status = IkStatus::kOutOfReachInsideShoulderCylinder;
+    return a;
+  }
+  if (rho <= g.d3 + tol) {
+    a.shoulder_singular = true;
+  } else {
+    a.r_abs = std::sqrt((rho - g.d3) * (rho + g.d3));
+  }
+
+  // Elbow: the shoulder-to-wrist distance in the arm plane against the stretched/folded arm.
+  const double w = std::hypot(a.r_abs, p.z());
+  const double w_max = g.a2 + g.l, w_min = std::abs(g.l - g.a2);
+  if (w > w_max + tol) {
+    a.status = IkStatus::kOutOfReachBeyondStretchedArm;
+    return a;
+  }
+  if (w < w_min - tol) {
+    a.status = IkStatus::kOutOfReachFoldedArm;
+    return a;
+  }
+  double cos_phi = (w * w - g.a2 * g.a2 - g.l * g.l) / (2.0 * g.a2 * g.l);
+  if (w >= w_max - tol) {
+    cos_phi = 1.0;  // stretched; within tol beyond it, put on it
+    a.elbow_singular = true;
+  } else if (w <= w_min + tol) {
+    cos_phi = -1.0;  // folded
+    a.elbow_singular = true;
+  }
+  a.phi_abs = std::acos(std::clamp(cos_phi, -1.0, 1.0));
+  return a;
+}
+
+// One arm/elbow branch of the solutions: q1..q3 and the flags.
+struct ArmBranch {
+  Arm arm;
+  Elbow elbow;
+  double q1, q2, q3;
+};
+
+// The wrist solutions (q4..q6) of a branch whose R_36 is M, appended to out: one at a wrist
+// singularity, else the no-flip and the flip solution.
+void add_wrist_solutions(IkSolutions& out, const ArmBranch& b, const Mat3& M,
+                         const JointVector& ref, const IkOptions& options) {
+  const Arm arm = b.arm;
+  const Elbow elbow = b.elbow;
+  const double q1 = b.q1, q2 = b.q2, q3 = b.q3;
+  const double s5_abs = std::hypot(M(0, 2), M(1, 2));
+  if (s5_abs <= options.wrist_singular_tol) {
+    // q5 = 0 (or π): only q4 ± q6 is defined. Keep q4 where it is (PUMA560.md), take q5 from
+    // Rz(−q4)·M = Ry(−q5)·Rz(q6) and put the rest into q6.
+    IkSolution& s = out.solution[static_cast<std::size_t>(out.count++)];
+    const JointLimits& l4 = kPuma560Joints[3];
+    const double q4 = std::clamp(ref[3], l4.min_rad, l4.max_rad);
+    const double c4 = std::cos(q4), s4 = std::sin(q4);
+    const double m02 = c4 * M(0, 2) + s4 * M(1, 2);  // (Rz(−q4)·M)(0, 2) = sin(−q5)
+    const double q5 = -std::atan2(m02, M(2, 2));
+    s.q = {q1, q2, q3, q4, q5, q6_from_residual(M, q4, q5)};
+    s.arm = arm;
+    s.elbow = elbow;
+    s.wrist = Wrist::kNoFlip;
+    s.wrist_singular = true;
+    wrap_and_check_limits(s, ref);
+    return;
+  }
+  // No flip (Corke's n4 = +1): q5 < 0, so M13 = −c4·s5 and M23 = −s4·s5 give (c4, s4) along
+  // (M13, M23).
+  const double q5 = -std::atan2(s5_abs, M(2, 2));
+  const double q4 = std::atan2(M(1, 2), M(0, 2));
+  const double q6 = q6_from_residual(M, q4, q5);
+  for (int iw = 0; iw < 2; ++iw) {
+    IkSolution& s = out.solution[static_cast<std::size_t>(out.count++)];
+    s.q = iw == 0 ? JointVector{q1, q2, q3, q4, q5, q6}
+                  : JointVector{q1, q2, q3, q4 + std::numbers::pi, -q5, q6 + std::numbers::pi};
+    s.arm = arm;
+    s.elbow = elbow;
+    s.wrist = iw == 0 ? Wrist::kNoFlip : Wrist::kFlip;
+    s.wrist_singular = false;
+    wrap_and_check_limits(s, ref);
+  }
+}
+
 }  // namespace
 
 std::string_view to_string(IkStatus status) {
@@ -147,54 +244,22 @@ IkSolutions puma560_ik(const core::Pose& X_ST6, const JointVector& q_current,
   const JointVector ref = canonical_reference(q_current);
   const Vec3 p = X_ST6.translation();
   const Mat3& R = X_ST6.linear();
-  const double tol = options.reach_tol_m;
-
-  // Shoulder: the horizontal distance from axis 1 against the offset d3.
-  const double rho = std::hypot(p.x(), p.y());
-  bool shoulder_singular = false;
-  double r_abs = 0.0;
-  if (rho < g.d3 - tol) {
-    out.status = IkStatus::kOutOfReachInsideShoulderCylinder;
+  const ArmReach reach = arm_reach(p, options.reach_tol_m);
+  if (reach.status != IkStatus::kOk) {
+    out.status = reach.status;
     return out;
   }
-  if (rho <= g.d3 + tol) {
-    shoulder_singular = true;  // r = 0: both arm branches give the same q1
-  } else {
-    r_abs = std::sqrt((rho - g.d3) * (rho + g.d3));
-  }
-
-  // Elbow: the shoulder-to-wrist distance in the arm plane against the stretched/folded arm.
-  const double w = std::hypot(r_abs, p.z());
-  const double w_max = g.a2 + g.l, w_min = std::abs(g.l - g.a2);
-  if (w > w_max + tol) {
-    out.status = IkStatus::kOutOfReachBeyondStretchedArm;
-    return out;
-  }
-  if (w < w_min - tol) {
-    out.status = IkStatus::kOutOfReachFoldedArm;
-    return out;
-  }
-  double cos_phi = (w * w - g.a2 * g.a2 - g.l * g.l) / (2.0 * g.a2 * g.l);
-  bool elbow_singular = false;
-  if (w >= w_max - tol) {
-    cos_phi = 1.0;  // stretched; within tol beyond it, put on it
-    elbow_singular = true;
-  } else if (w <= w_min + tol) {
-    cos_phi = -1.0;  // folded
-    elbow_singular = true;
-  }
-  const double phi_abs = std::acos(std::clamp(cos_phi, -1.0, 1.0));
-  out.status = shoulder_singular ? IkStatus::kSingularShoulder
-               : elbow_singular  ? IkStatus::kSingularElbow
-                                 : IkStatus::kOk;
+  out.status = reach.shoulder_singular ? IkStatus::kSingularShoulder
+               : reach.elbow_singular  ? IkStatus::kSingularElbow
+                                       : IkStatus::kOk;
 
   const double theta = std::atan2(p.y(), p.x());  // ρ ≥ d3 − tol > 0 here
-  const int n_arms = shoulder_singular ? 1 : 2;
-  const int n_elbows = elbow_singular ? 1 : 2;
+  const int n_arms = reach.shoulder_singular ? 1 : 2;
+  const int n_elbows = reach.elbow_singular ? 1 : 2;
   for (int ia = 0; ia < n_arms; ++ia) {
     const Arm arm = ia == 0 ? Arm::kRight : Arm::kLeft;
     const double sign_r = arm == Arm::kRight ? 1.0 : -1.0;
-    const double q1 = theta + std::atan2(g.d3, sign_r * r_abs);
+    const double q1 = theta + std::atan2(g.d3, sign_r * reach.r_abs);
     // The arm plane's horizontal coordinate from q1 itself (Corke's V114), consistent to the
     // last bit with the q1 that FK will use.
     const double r = p.x() * std::cos(q1) + p.y() * std::sin(q1);
@@ -202,7 +267,7 @@ IkSolutions puma560_ik(const core::Pose& X_ST6, const JointVector& q_current,
       const Elbow elbow = ie == 0 ? Elbow::kUp : Elbow::kDown;
       // Elbow up = above the shoulder-wrist line; for the right arm (r > 0) that is φ < 0, and
       // the left arm sees the plane from behind, so the sign turns round.
-      const double phi = (elbow == Elbow::kUp ? -sign_r : sign_r) * phi_abs;
+      const double phi = (elbow == Elbow::kUp ? -sign_r : sign_r) * reach.phi_abs;
       const double q2 =
           std::atan2(p.z(), r) - std::atan2(g.l * std::sin(phi), g.a2 + g.l * std::cos(phi));
       // q3 from the elbow-to-wrist direction rather than φ − β: exact in position even where
@@ -210,40 +275,7 @@ IkSolutions puma560_ik(const core::Pose& X_ST6, const JointVector& q_current,
       const double gamma = std::atan2(p.z() - g.a2 * std::sin(q2), r - g.a2 * std::cos(q2));
       const double q3 = gamma - q2 - g.beta;
       const Mat3 M = rotation_s3(q1, q2 + q3).transpose() * R;  // R_36
-
-      const double s5_abs = std::hypot(M(0, 2), M(1, 2));
-      if (s5_abs <= options.wrist_singular_tol) {
-        // q5 = 0 (or π): only q4 ± q6 is defined. Keep q4 where it is (PUMA560.md), take q5 from
-        // Rz(−q4)·M = Ry(−q5)·Rz(q6) and put the rest into q6.
-        IkSolution& s = out.solution[static_cast<std::size_t>(out.count++)];
-        const JointLimits& l4 = kPuma560Joints[3];
-        const double q4 = std::clamp(ref[3], l4.min_rad, l4.max_rad);
-        const double c4 = std::cos(q4), s4 = std::sin(q4);
-        const double m02 = c4 * M(0, 2) + s4 * M(1, 2);  // (Rz(−q4)·M)(0, 2) = sin(−q5)
-        const double q5 = -std::atan2(m02, M(2, 2));
-        s.q = {q1, q2, q3, q4, q5, q6_from_residual(M, q4, q5)};
-        s.arm = arm;
-        s.elbow = elbow;
-        s.wrist = Wrist::kNoFlip;
-        s.wrist_singular = true;
-        wrap_and_check_limits(s, ref);
-        continue;
-      }
-      // No flip (Corke's n4 = +1): q5 < 0, so M13 = −c4·s5 and M23 = −s4·s5 give (c4, s4) along
-      // (M13, M23).
-      const double q5 = -std::atan2(s5_abs, M(2, 2));
-      const double q4 = std::atan2(M(1, 2), M(0, 2));
-      const double q6 = q6_from_residual(M, q4, q5);
-      for (int iw = 0; iw < 2; ++iw) {
-        IkSolution& s = out.solution[static_cast<std::size_t>(out.count++)];
-        s.q = iw == 0 ? JointVector{q1, q2, q3, q4, q5, q6}
-                      : JointVector{q1, q2, q3, q4 + std::numbers::pi, -q5, q6 + std::numbers::pi};
-        s.arm = arm;
-        s.elbow = elbow;
-        s.wrist = iw == 0 ? Wrist::kNoFlip : Wrist::kFlip;
-        s.wrist_singular = false;
-        wrap_and_check_limits(s, ref);
-      }
+      add_wrist_solutions(out, ArmBranch{arm, elbow, q1, q2, q3}, M, ref, options);
     }
   }
   return out;

@@ -48,6 +48,63 @@ ToolJointMap joint_map(const TransformEquation& eq, const JointVector& q, double
   }
   return m;
 }
+
+// The wrist's room at the last command's q6 (WristRoom), with z_up the tool's z axis · z_W.
+WristRoom wrist_room_at(double q6, double z_up) {
+  const JointLimits& q6_lim = kPuma560Joints[5];
+  WristRoom room;
+  room.valid = std::abs(z_up) >= 0.5;
+  room.q6_rad = q6;
+  const double below = std::max(0.0, q6 - q6_lim.min_rad);
+  const double above = std::max(0.0, q6_lim.max_rad - q6);
+  room.heading_ccw_rad = z_up < 0.0 ? below : above;
+  room.heading_cw_rad = z_up < 0.0 ? above : below;
+  return room;
+}
+
+// The jaws' q6 for a solved pose (step()): what the command and the counters become.
+struct JawChoice {
+  bool ok = false;               // jaw_q6_from_tool found one; else q6 stays the IK's
+  double q6_rad = 0.0;           // the command
+  double turned_rad = 0.0;       // the equivalent taken, before any clamp: k·π from the IK's
+  int requested_half_turns = 0;  // the planner's half turns that fit
+  bool limit_hold = false, limit_half_turn = false;
+};
+
+JawChoice choose_jaws(const core::Mat3& R, double ik_q6, double previous_q6, const WristRoom& room,
+                      double z_up, const JawPolicy& policy) {
+  const JointLimits& q6_lim = kPuma560Joints[5];
+  JawChoice out;
+  // The parallel jaws are symmetric under a half turn about z_T: of q6 and q6 ± π, take the
+  // one nearest the current command inside the limits (the IK only knows q6 ± 2π), so the
+  // wrist never spins half a turn to reach a pose the gripper already has.
+  // Half turns the planner asks for (to give the heading room before a grasp) move the
+  // reference by π away from the limit the heading runs towards, as many as fit: two where
+  // they fit (q6's 532° hold two and a half turn more), so that the room then lasts a lap.
+  double reference = previous_q6;
+  if (policy.half_turn_for_heading != 0 && room.valid) {
+    const double flip = (z_up < 0.0 ? 1.0 : -1.0) * policy.half_turn_for_heading * kPi;
+    while (reference + flip >= q6_lim.min_rad && reference + flip <= q6_lim.max_rad) {
+      reference += flip;
+      ++out.requested_half_turns;
+    }
+  }
+  const JawAlignment jaw = jaw_q6_from_tool(std::atan2(R(1, 0), R(0, 0)), R, ik_q6, reference);
+  if (jaw.status != JawAlignStatus::kOk) return out;
+  out.ok = true;
+  out.q6_rad = jaw.q6_rad;
+  out.turned_rad = jaw.q6_rad;
+  if (jaw.limit_forced && !policy.allow_limit_half_turn) {
+    // No half turn now (the fingers are around the train): the nearest equivalent, held at
+    // the limit; the jaws lag the heading rather than swing through it.
+    out.turned_rad = jaw.q6_rad + std::round((reference - jaw.q6_rad) / kPi) * kPi;
+    out.q6_rad = std::clamp(out.turned_rad, q6_lim.min_rad, q6_lim.max_rad);
+    out.limit_hold = true;
+  } else if (jaw.limit_forced) {
+    out.limit_half_turn = true;
+  }
+  return out;
+}
 }  // namespace
 
 void TrajectoryGeneratorParams::validate() const {
@@ -281,15 +338,8 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   // The wrist's room, from the last command: q6's distance to each limit, read as how far the
   // jaws' heading may still turn each way (R_WT(q6 + δ) = R_WT(q6)·Rz(δ) turns the heading by
   // δ·(z_T · z_W)). Meaningless unless the approach is near vertical.
-  const JointLimits& q6_lim = kPuma560Joints[5];
   const double z_up = eq_.X_WT(puma560_fk(last_.q)).linear()(2, 2);
-  WristRoom room;
-  room.valid = std::abs(z_up) >= 0.5;
-  room.q6_rad = last_.q[5];
-  const double below = std::max(0.0, last_.q[5] - q6_lim.min_rad);
-  const double above = std::max(0.0, q6_lim.max_rad - last_.q[5]);
-  room.heading_ccw_rad = z_up < 0.0 ? below : above;
-  room.heading_cw_rad = z_up < 0.0 ? above : below;
+  const WristRoom room = wrist_room_at(last_.q[5], z_up);
   planner_.set_wrist_room(room);
   last_.X_WT = planner_.tool_target(t, last_.object);
   const JawPolicy policy = planner_.jaw_policy();
@@ -331,36 +381,13 @@ const JointCommand& TrajectoryTask::step(core::Ticks t) {
   if (branch_jump) ++branch_refusals_;  // and an ik_failure, below
   if (ik_status_has_joints(c.status) && !branch_jump) {
     last_.q = c.q;
-    // The parallel jaws are symmetric under a half turn about z_T: of q6 and q6 ± π, take the
-    // one nearest the current command inside the limits (the IK only knows q6 ± 2π), so the
-    // wrist never spins half a turn to reach a pose the gripper already has.
-    // Half turns the planner asks for (to give the heading room before a grasp) move the
-    // reference by π away from the limit the heading runs towards, as many as fit: two where
-    // they fit (q6's 532° hold two and a half turn more), so that the room then lasts a lap.
-    double reference = previous_q6;
-    if (policy.half_turn_for_heading != 0 && room.valid) {
-      const double flip = (z_up < 0.0 ? 1.0 : -1.0) * policy.half_turn_for_heading * kPi;
-      while (reference + flip >= q6_lim.min_rad && reference + flip <= q6_lim.max_rad) {
-        reference += flip;
-        ++requested_half_turns_;
-      }
-    }
-    const core::Mat3& R = last_.X_WT.linear();
-    const JawAlignment jaw = jaw_q6_from_tool(std::atan2(R(1, 0), R(0, 0)), R, c.q[5], reference);
-    if (jaw.status == JawAlignStatus::kOk) {
-      double q6 = jaw.q6_rad;
-      double turned = jaw.q6_rad;  // the equivalent taken, before any clamp: k·π from the IK's
-      if (jaw.limit_forced && !policy.allow_limit_half_turn) {
-        // No half turn now (the fingers are around the train): the nearest equivalent, held
-        // at the limit; the jaws lag the heading rather than swing through it.
-        turned = jaw.q6_rad + std::round((reference - jaw.q6_rad) / kPi) * kPi;
-        q6 = std::clamp(turned, q6_lim.min_rad, q6_lim.max_rad);
-        ++limit_holds_;
-      } else if (jaw.limit_forced) {
-        ++limit_half_turns_;
-      }
-      last_.q[5] = q6;
-      jaw_half_turns_ = turned - c.q[5];  // a multiple of π
+    const JawChoice jaw = choose_jaws(last_.X_WT.linear(), c.q[5], previous_q6, room, z_up, policy);
+    requested_half_turns_ += jaw.requested_half_turns;
+    if (jaw.ok) {
+      limit_holds_ += jaw.limit_hold;
+      limit_half_turns_ += jaw.limit_half_turn;
+      last_.q[5] = jaw.q6_rad;
+      jaw_half_turns_ = jaw.turned_rad - c.q[5];  // a multiple of π
     }
   } else {
     ++ik_failures_;  // hold the last command: the arm stops rather than jumps

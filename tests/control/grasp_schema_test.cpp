@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bench/alloc_counter.hpp"
+#include "grasp_states.hpp"  // kGraspEdges (control/src)
 #include "support/stadium.hpp"
 #include "trackgrasp/core/error.hpp"
 
@@ -1085,6 +1086,19 @@ TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {
   EXPECT_EQ(schema.state(), GraspState::kDone);
   EXPECT_GT(steady_steps, 180);
   EXPECT_EQ(steady_allocs, 0);
+}
+
+TEST(GraspSchema, EveryLoggedTransitionIsAnEdgeOfTheTransitionsTable) {
+  // A run through every state, an abort included, against grasp_states.hpp's kGraspEdges.
+  Script script;
+  script.residual = [](int k) { return k == 30 ? 0.02 : kQuiet; };  // aborts the intercept
+  GraspSchema schema(test_params(), start_pose());
+  run(schema, script, 120);
+  ASSERT_EQ(schema.log().size(), 8u);
+  EXPECT_EQ(schema.state(), GraspState::kDone);
+  for (const GraspTransition& tr : schema.log()) {
+    EXPECT_TRUE(is_grasp_edge(tr.from, tr.to)) << to_string(tr.from) << " -> " << to_string(tr.to);
+  }
 }
 
 }  // namespace

@@ -80,103 +80,95 @@ double drive_profile_r(DriveProfile profile, double s);
 
 /// Every threshold, duration and height of the schema, with its default, in one place.
 struct GraspSchemaParams {
-  double safety_height_m = 0.08;  // TRACK hovers this high above the grasp point; (0, 0.5]
-  double grasp_height_m = 0.03;      // G above the rail top: half the 0.06 m train; [0, 0.2]
-  double stable_residual_m = 0.005;  // a step is stable when residual < this; (0, 0.1]
-  int stable_steps = 25;             // consecutive stable steps before INTERCEPT (25·20 ms =
-                                     // 0.5 s); [1, 100000]
-  double settle_tolerance_m = 0.01;  // measured vs commanded tool distance for a step to be
-                                     // stable, when the caller supplies it; (0, 0.5]
-  double abort_residual_m = 0.015;   // INTERCEPT aborts when residual > this;
-                                     // [stable_residual_m, 0.5]
-  /// INTERCEPT aborts, and a TRACK step is not stable, when the prediction runs more than this
-  /// past the newest setpoint's instant (GraspSchemaInput::prediction_age_s; s, [−1, 10]).
-  /// Normally it is −0.09 s (the host predicts 0.35 s ahead and its packet arrives 0.26 s after
-  /// the capture): 0.1 s means ~11 setpoints in a row missing. Without it a stalled reader
-  /// (1 s, from 13 s, 20 cm/s) left the intercept descending on a coasting estimate, and a
-  /// finger hit the train in 18 of 20 runs; with it the stall postpones the intercept (20 of
-  /// 20 grasped) or, starting 0.1 s into it, aborts it (15 of 20 grasped on the retry, the other
-  /// 5 touched the train on the way up). 0.05 s did as well there but aborted more under 50 %
-  /// packet loss (10 cm/s: 45 vs 47 of 50).
+  double safety_height_m = 0.08;     // m, (0, 0.5]: TRACK hovers this high above the grasp point
+  double grasp_height_m = 0.03;      // m, [0, 0.2]: G above the rail top; half the 0.06 m train
+  double stable_residual_m = 0.005;  // m, (0, 0.1]: a step is stable when residual < this
+  int stable_steps = 25;             // [1, 100000]: consecutive stable steps before INTERCEPT
+                                     // (25 · 20 ms = 0.5 s of stable tracking)
+  double settle_tolerance_m = 0.01;  // m, (0, 0.5]: with the measured tool given, a step is
+                                     // stable only within this of the command
+  double abort_residual_m = 0.015;   // m, [stable_residual_m, 0.5]: INTERCEPT aborts when
+                                     // residual > this
+  /// s, [−1, 10]: INTERCEPT aborts, and a TRACK step is not stable, when the prediction runs
+  /// more than this past the newest setpoint's instant (GraspSchemaInput::prediction_age_s).
+  /// Normally that age is −0.09 s (the host predicts 0.35 s ahead, its packet arrives 0.26 s
+  /// after the capture), so 0.1 s means ~11 setpoints in a row missing: a stalled reader must
+  /// not leave the intercept descending on a coasting estimate.
   double abort_coast_s = 0.1;
-  // t_c − t0, the open-loop Drive's duration; (0, 10]. 0.6 s, not less: `trackgrasp arm`
-  // measured the 8 cm descent in 0.4 s (peak 2.9 m/s²) beyond what the joints' 4 rad/s²
-  // allow, and the tool overshot 22 mm below the grasp point; at 0.6 s, 1 mm.
+  /// s, (0, 10]: t_c − t0, the open-loop Drive's duration. 0.6 s: the hover-to-grasp descent
+  /// within the joints' acceleration limits (a shorter one overshoots below the grasp point).
   double intercept_s = 0.6;
   DriveProfile profile = DriveProfile::kQuintic;  // r(t) of every Drive (INTERCEPT, ABORT, LIFT)
-  double abort_retreat_s = 0.2;                   // ABORT's Drive back to the hover; (0, 10]
-  double close_s = 0.15;       // the gripper's closing time: GRASP's duration; (0, 5]
-  double lift_height_m = 0.1;  // LIFT raises the tool this much; (0, 0.5]
-  double lift_s = 0.5;         // LIFT's duration; (0, 10]
+  double abort_retreat_s = 0.2;                   // s, (0, 10]: ABORT's Drive back to the hover
+  double close_s = 0.15;       // s, (0, 5]: the gripper's closing time, GRASP's duration
+  double lift_height_m = 0.1;  // m, (0, 0.5]: LIFT raises the tool this much
+  double lift_s = 0.5;         // s, (0, 10]: LIFT's duration
   /// false (the paper's schema): INTERCEPT and GRASP move in the object frame predicted at the
   /// intercept's start, with no visual correction. true (ours, past the paper): they move in
-  /// the latest prediction's frame, so a prediction that improves during the 0.6 s move (the
-  /// train entering a bend the start prediction could not know) corrects it. The default
-  /// since `trackgrasp arm --vision model` measured 9/30 grasps open loop and 26/30 closed
-  /// (20 cm/s, best, docs/grasp_schema.md).
+  /// the latest prediction's frame, so a prediction that improves during the move (the train
+  /// entering a bend the start prediction could not know) corrects it. Default true: it grasps
+  /// far more often in the model-vision sweeps (docs/grasp_schema.md).
   bool closed_loop_intercept = true;
-  /// The approach (ours): on ACQUIRE → TRACK the tool does not jump to the hover but drives
-  /// there from the start pose over this long, in the predicted object's frame (a straight
-  /// line in O, the profile's r); a step during it is not stable. 0: the jump (the first design,
-  /// whose step command swept the open fingers 4.5 cm down across the train in one
-  /// model-vision run). [0, 10] s.
+  /// s, [0, 10]: the approach (ours). On ACQUIRE → TRACK the tool drives from the start pose to
+  /// the hover over this long, in the predicted object's frame (a straight line in O, the
+  /// profile's r); a step during it is not stable. 0: the tool jumps to the hover in one step
+  /// (a step command can sweep the open fingers across the train).
   double approach_s = 0.5;
-  /// Parked tracking (ours, for vision that sees the arm): ACQUIRE holds the start pose — the
-  /// arm still, so it makes no motion energy of its own in the cameras' view — until the
+  /// Parked tracking (ours, for vision that sees the arm): true: ACQUIRE holds the start pose —
+  /// the arm still, so it makes no motion energy of its own in the cameras' view — until the
   /// predictions have been stable (residual < stable_residual_m, not coasting) for
   /// stable_steps steps in a row and have run min_track_m; only then does TRACK drive to the
   /// hover (approach_s) and count its own stable steps. false: TRACK on the first valid
-  /// prediction (the paper's). In the render mode the hovering arm pulled the rendered point
-  /// 40–50 mm toward itself (docs/render_vision.md).
+  /// prediction (the paper's). For the render mode, where a hovering arm biases the rendered
+  /// point toward itself (docs/render_vision.md).
   bool park_until_stable = false;
-  /// Jaws settled: with the measured tool pose given, a TRACK step is stable only if the
-  /// measured jaws are within this of the commanded ones (about z_T, modulo the jaws' half-turn
-  /// symmetry), so no INTERCEPT starts while the wrist is still turning; (0, π/2] rad.
+  /// rad, (0, π/2]: jaws settled. With the measured tool pose given, a TRACK step is stable
+  /// only if the measured jaws are within this of the commanded ones (about z_T, modulo the
+  /// jaws' half-turn symmetry), so no INTERCEPT starts while the wrist is still turning.
   double settle_jaw_tolerance_rad = 0.17;  // 10°
-  /// q6 room gate (ours): with the wrist's room given, INTERCEPT starts only if q6 can follow the
-  /// heading's predicted turn over intercept_s + close_s (curvature × speed × time) plus
+  /// m, [0, 100]: intercept timing (ours). INTERCEPT waits until the predicted object has run
+  /// this far (arc length of the predictions since the first): a host whose filter learns the
+  /// path (tracking's `best`) predicts the heading worst on its first lap. 2.5 m: 1.6 laps of
+  /// the default 1.54 m track — the lap, the second of scoring before `best` trusts its path
+  /// walk, and a few refinements of the path (docs/control.md, "Heading"); a longer track
+  /// needs more.
+  double min_track_m = 2.5;
+  /// q6 room gate (ours): with the wrist's room given, INTERCEPT starts only if q6 can follow
+  /// the heading's predicted turn over intercept_s + close_s (curvature × speed × time) plus
   /// q6_room_margin_rad without reaching a limit. Otherwise the schema logs the refusal,
   /// restarts the stable count and asks for a half turn of the jaws (in TRACK, where it cannot
   /// touch the train), and from INTERCEPT to DONE it forbids limit-forced half turns. false:
   /// the 1993 behaviour, where a limit reached during the intercept turns the wrist by π.
-  /// Intercept timing (ours): INTERCEPT waits until the predicted object has run this far
-  /// (m, arc length of the predictions since the first) — a host whose filter learns the
-  /// path (tracking's `best`) predicts the heading worst on its first lap; [0, 100] m.
-  /// 2.5 m: 1.6 laps of the default 1.54 m track — the lap, the second of scoring before `best`
-  /// trusts its path walk, and a few refinements of the path; measured (docs/control.md,
-  /// "Heading"): 0.8 / 1.8 / 2.5 m → 75 / 88 / 94% at 10 cm/s. A longer track needs more.
-  double min_track_m = 2.5;
   bool q6_room_gate = true;
-  double q6_room_margin_rad = 0.3;  // [0, π]
-  /// Contact on a straight (ours): > 0 plans the contact onto a straight of the path — where
-  /// the heading the jaws must match holds still through the closing, and a heading or
-  /// along-track error of the host cannot turn the jaws as a bend does. The schema records
-  /// the predictions' curvature per centimetre run (LapRecord: the lap is where the heading
-  /// has turned 2π) and forecasts the curvature at a distance by the one a lap before. The
-  /// parked arm leaves its park (park_until_stable) only when the earliest contact —
-  /// approach_s + stable_steps periods + intercept_s ahead at the latest speed — and the
-  /// closing after it fall on a straight (|curvature| ≤ this, 2 cm of margin each side), and
-  /// INTERCEPT starts only when its contact and closing do; the stable count still runs
-  /// meanwhile. When a parked arm's TRACK misses its straight (the stable count restarted, a
-  /// half turn of the jaws) and the next one is too far to wait for over the train — the
-  /// host coasts while the arm is near — the arm drives back to its park (TRACK → ACQUIRE,
-  /// over approach_s) and plans again. Before the first lap is recorded the plan cannot be
-  /// made and is not asked for. 0: off (contact wherever stable tracking puts it, the paper's). [0,
-  /// 100] 1/m. docs/grasp_schema.md, "Where and when to close".
+  double q6_room_margin_rad = 0.3;  // rad, [0, π]: the gate's room beyond the predicted turn
+  /// 1/m, [0, 100]: contact on a straight (ours). > 0 plans the contact onto a straight of the
+  /// path (|curvature| ≤ this, 2 cm of margin each side), where the heading the jaws must match
+  /// holds still through the closing and a heading or along-track error of the host cannot
+  /// turn the jaws as a bend does. The schema records the predictions' curvature per
+  /// centimetre run (LapRecord: the lap is where the heading has turned 2π) and forecasts the
+  /// curvature at a distance by the one a lap before. A parked arm (park_until_stable) leaves
+  /// its park only when the earliest contact — approach_s + stable_steps periods +
+  /// intercept_s ahead at the latest speed — and the closing after it fall on a straight;
+  /// INTERCEPT starts only when its contact and closing do (the stable count runs meanwhile).
+  /// A parked arm whose TRACK missed its straight, with the next one too far to wait for over
+  /// the train (the host coasts while the arm is near), drives back to its park (TRACK →
+  /// ACQUIRE, over approach_s) and plans again. Before the first lap is recorded the plan
+  /// cannot be made and is not asked for. 0: off (contact wherever stable tracking puts it,
+  /// the paper's). docs/grasp_schema.md, "Where and when to close".
   double straight_curvature_1pm = 0.0;
-  /// With the plan: the contact falls at least this long after the straight's start, at the
-  /// latest speed (and never less than 2 cm into it) — time for the wrist, which turned with the
-  /// heading through the bend, to settle, and for the host's coast running a few centimetres
-  /// ahead of the train. [0, 5] s; 0: 2 cm.
+  /// s, [0, 5]: with the plan, the contact falls at least this long after the straight's
+  /// start, at the latest speed (and never less than 2 cm into it) — time for the wrist, which
+  /// turned with the heading through the bend, to settle, and for the host's coast running a
+  /// few centimetres ahead of the train. 0: 2 cm.
   double straight_entry_s = 0.0;
-  /// Close gate (ours): with the measured tool pose given, GRASP starts at the contact time only
-  /// if the measured jaws are within this of the commanded ones (about z_T, modulo π) and the
-  /// tool within settle_tolerance_m of it across the heading; until then INTERCEPT holds the grasp
-  /// pose on the moving train (fingers spread), and after close_wait_s more it aborts. A wrist that
-  /// is still turning out of a bend then does not close 10° off. 0: off (close at the contact
-  /// time, the paper's). [0, π/2] rad; close_wait_s [0, 5] s.
+  /// rad, [0, π/2]: close gate (ours). With the measured tool pose given, GRASP starts at the
+  /// contact time only if the measured jaws are within this of the commanded ones (about z_T,
+  /// modulo π) and the tool within settle_tolerance_m of it across the heading; until then
+  /// INTERCEPT holds the grasp pose on the moving train (fingers spread), and after
+  /// close_wait_s more it aborts, so a wrist still turning out of a bend does not close off
+  /// the heading. 0: off (close at the contact time, the paper's).
   double close_jaw_tolerance_rad = 0.0;
-  double close_wait_s = 0.3;
+  double close_wait_s = 0.3;  // s, [0, 5]: the close gate's wait past the contact time
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.
@@ -276,17 +268,41 @@ class GraspSchema {
   const GraspSchemaParams& params() const { return params_; }
 
  private:
+  struct StepView;  // one step's inputs as the states read them (control/src/grasp_states.hpp)
   void transition(core::Ticks t, GraspState to, std::string reason);
-  void intercept_frames(core::Ticks t, GraspSchemaOutput& out) const;  // r, X_WF, X_FT
-  /// straight_curvature_1pm: whether a contact `ahead_s` from now, and the closing after it,
-  /// fall on a straight of the lap record (true when the plan is off or cannot be made yet).
-  bool contact_on_straight(double ahead_s) const;
-  /// The distances run that a contact `ahead_s` from now and its closing cover, with the
-  /// straight's margin each side: [d0_m, d0_m + length_m].
-  struct ContactSpan {
-    double d0_m = 0.0, length_m = 0.0;
-  };
-  ContactSpan contact_span(double ahead_s) const;
+
+  // The step (grasp_schema.cpp): its bookkeeping, then the exits of the state it starts in, then
+  // the motor program of the state it ends in. Per state: its exits (which may enter the next
+  // state), its entry (the motion it starts and the log entry) and its motor program (r, X_WF,
+  // X_FT of a step that ends in it). The edges are tabled in grasp_states.hpp.
+  StepView begin_step(const GraspSchemaInput& in);
+  GraspSchemaOutput motor_program(const StepView& s);
+  void drive_motor(core::Ticks t, GraspSchemaOutput& out) const;  // r and X_FT of drive_
+  void acquire_exits(const StepView& s);
+  void acquire_motor(const StepView& s, GraspSchemaOutput& out) const;
+  void enter_acquire_return(const StepView& s, std::string reason);       // TRACK → ACQUIRE
+  void enter_track_with_approach(const StepView& s, std::string reason);  // ACQUIRE → TRACK
+  void track_exits(const StepView& s);
+  bool track_step_stable(const StepView& s) const;
+  void track_motor(const StepView& s, GraspSchemaOutput& out) const;
+  void enter_intercept(const StepView& s);
+  void intercept_exits(const StepView& s);
+  void intercept_motor(core::Ticks t, GraspSchemaOutput& out) const;
+  void enter_abort(const StepView& s, const core::Pose& X_WT_from, std::string reason);
+  void abort_exits(const StepView& s);
+  void abort_motor(const StepView& s, GraspSchemaOutput& out) const;
+  void enter_grasp(const StepView& s);
+  void grasp_exits(const StepView& s);
+  void grasp_motor(const StepView& s, GraspSchemaOutput& out) const;
+  void enter_lift(const StepView& s);
+  void lift_exits(const StepView& s);
+
+  // The optional policies' hooks (grasp_states.hpp: ParkPolicy, StraightPlan, RoomGate,
+  // CloseGate); each does nothing unless its parameter enables it.
+  void record_lap(const StepView& s);              // StraightPlan: the lap record
+  bool contact_on_straight(double ahead_s) const;  // StraightPlan, for a contact ahead_s ahead
+  void apply_room_gate(const StepView& s);         // RoomGate, on a TRACK step
+  void return_to_park_if_far(const StepView& s);   // ParkPolicy + StraightPlan, straight missed
   /// The prediction INTERCEPT and GRASP move with: frozen_ (open loop) or latest_.
   const ObjectPrediction& motion_prediction() const {
     return params_.closed_loop_intercept ? latest_ : frozen_;
@@ -303,14 +319,16 @@ class GraspSchema {
   bool has_prediction_ = false;
   ObjectPrediction latest_;  // the last valid prediction received
   int stable_count_ = 0;
-  int jaw_half_turn_ = 0;
-  bool refusing_ = false;   // the q6 room gate refused the last TRACK step
-  int parked_count_ = 0;    // park_until_stable: consecutive stable ACQUIRE steps
   double tracked_m_ = 0.0;  // arc length the predictions ran since the first (min_track_m)
   core::Ticks tracked_t_ = 0;
   core::Ticks period_ = 0;  // the last step-to-step interval (the trajectory period)
-  LapRecord lap_;           // straight_curvature_1pm: the predictions' heading per cm run
-  bool returning_ = false;  // ACQUIRE after TRACK: driving back to the park (drive_, in W)
+
+  // What the policies count and keep (grasp_states.hpp).
+  bool refusing_ = false;   // RoomGate: refused the last TRACK step
+  int jaw_half_turn_ = 0;   // RoomGate: this step's request (GraspSchemaOutput::jaw_half_turn)
+  int parked_count_ = 0;    // ParkPolicy: consecutive stable ACQUIRE steps
+  bool returning_ = false;  // ParkPolicy: ACQUIRE after TRACK, driving back to the park (in W)
+  LapRecord lap_;           // StraightPlan: the predictions' heading per cm run
 
   // The motion of the current state.
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks
