@@ -97,6 +97,7 @@ world::WorldState world_for_vision(const ArmRunConfig& c, const world::OvalTrack
         plant.servo.q(), plant.gripper.opening_m());
     return world::world_state_at(c.world, track, t, arm);
   }
+  now.train.track_point = {core::Vec3::Zero(), 0.0, 0.0};  // not read: defined for the copy
   now.train.X_WTrain = X_WTrain;
   now.arm.X_WT = X_WT;
   return now;
