@@ -74,6 +74,7 @@
 #include <numbers>
 #include <vector>
 
+#include "best_tuning.hpp"
 #include "ctrv_filter.hpp"
 #include "filters_internal.hpp"
 #include "imm_mixing.hpp"
@@ -104,17 +105,11 @@ constexpr double kMaxNodeWeight = 200.0;
 // The along-track map (see "Along-track map" above; its kernel is the path's, kernel_m).
 constexpr double kAlongSlopeBaseM = 0.02;  // b'(u) over ±2 cm
 constexpr double kMinAlongStretch = 0.5;   // 1 − b' is kept above this
-// A node's starting weight: the first lap's innovations (10–15 mm of render noise each) move
-// it slowly. Render mode, 20 cm/s, seeds 1–6: weight 1: 3/6 grasped, 10: 3/6 (with the clock's
-// q 1e-7) — 10 also kept the 1 px oval test's 0.35 s error at 4.3–4.9 mm (1: 4.6–6.3 mm).
-constexpr double kAlongStartWeight = 10.0;
-// The clock: σ at a near-constant speed (m²/s³). 1e-7: 3/6, 1e-8: 4/6 grasped (as above).
-constexpr double kClockQ = 1e-8;
+// The tuned constants: best_tuning.hpp (a named set with the evaluations that chose them).
+constexpr double kAlongStartWeight = detail::kBestTuning.along_start_weight;
+constexpr double kClockQ = detail::kBestTuning.clock_q;
 constexpr double kAlongGateM = 0.05;  // a clock innovation beyond this is not learned
-// The coast's phase: the recent mean of the clock's innovations (weight of a new one; 0.05:
-// ~0.3 s at 60 Hz). Offline coasts of 2 s cut into parked render runs (10 / 20 / 30 cm/s):
-// 1/60 and 0.05 gave the same at 20 and 30 cm/s and 0.05 the least at 10 cm/s.
-constexpr double kCoastPhaseAverage = 0.05;
+constexpr double kCoastPhaseAverage = detail::kBestTuning.coast_phase_average;
 // reparametrise(): the arc length is measured along the nodes smoothed by this many passes of
 // a [1 2 1]/4 kernel (a Gaussian of σ = 4 node spacings, 2 cm). The nodes themselves are not
 // smoothed (that shrinks the bends); only the arc coordinate u is spread along the path as the
@@ -132,11 +127,9 @@ constexpr double kReversalBaseM = 0.03;  // learning: the trail direction a reve
 constexpr int kReversalVotes = 30;  // learning: measurements in a row against the trail (0.5 s)
 constexpr double kCurvatureBaseM = 0.02;
 constexpr double kTangentHalfM = 0.07;  // half the chord the path's tangent is read over
-// ... and on a straight (tangent_at()): closed loop, render mode, 30 seeds, the contact planned
-// onto straights (docs/render_vision.md): ±15 cm within 4° grasped 23 / 29 of 30 at 20 /
-// 30 cm/s against 20 / 27 with ±7 cm everywhere.
-constexpr double kStraightTangentHalfM = 0.15;
-constexpr double kStraightChordRad = 4.0 * std::numbers::pi / 180.0;
+// ... and on a straight (tangent_at()): best_tuning.hpp.
+constexpr double kStraightTangentHalfM = detail::kBestTuning.straight_tangent_half_m;
+constexpr double kStraightChordRad = detail::kBestTuning.straight_chord_rad;
 constexpr double kProjectWindowM = 0.06;       // half-width of the projection search (minimum)
 constexpr int kReparametriseEvery = 60;        // measurements (1 s at 60 Hz)
 constexpr double kScoreHorizonS = 0.35;        // self-scoring look-ahead: the system's (issue 4)
