@@ -92,56 +92,45 @@ struct ArmRunConfig {
   std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
   std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
   FaultParams faults;                  // injected faults
-  // The host (kModel, kRender): a validation gate on measurements (XY distance from the
-  // filter's prediction, m; 0: none) and the altitude held (the train runs on the table).
+  // The host (kModel, kRender; host::HostParams, docs/host.md).
+  /// Validation gate: m, [0, 10], 0: none. Once the filter has 10 measurements, one farther
+  /// (XY) than this from its prediction for the capture instant is not given to it; 30 in a
+  /// row restart the track (re-acquisition).
   double gate_m = 0.05;
-  /// Epipolar gate (kModel, kRender; m, 0: none): a centroid pair whose two rays pass farther
-  /// apart than this (the triangulation's ray gap) does not see one point — one centroid is an
-  /// outlier or on something else — and is no measurement. Works from the first measurement
-  /// on, unlike gate_m, which needs a warm filter. 0.02: the model's 0.5 px pairs pass
-  /// 2.4 mm apart (p99 9.7, max 16 mm), the rendered ones 3.9 mm (p90 17, p99 43 mm), a pair
-  /// with one outlier p90 0.3 m; centroid outliers 10 % / 30 %: 55 → 100 % / 0 → 75 % grasped
-  /// (20 seeds).
+  /// Epipolar gate: m, [0, 10], 0: none. A centroid pair whose rays pass farther apart than
+  /// this does not see one point and is no measurement; works from the first measurement on.
   double ray_gap_max_m = 0.02;
+  /// The packets carry the filtered height at capture and no vertical speed (the train runs
+  /// on the table).
   bool hold_altitude = true;
-  /// With hold_altitude and true: the packets' height is the track's rail top (world.track.centre_W
-  /// z, known from the setup: the train runs on the flat track) instead of the filtered height. The
-  /// rendered centroids triangulate 13–30 mm below the train's centre (its shadow, the masked
-  /// gripper over its top), which put the jaws into the table (docs/render_vision.md). Also,
-  /// in any case, the height of the measurements given to the filter: the train's centre over
-  /// the rail top, so that the filter's path lies in the track's plane.
+  /// With hold_altitude: the packets' height is the track's rail top (known from the setup)
+  /// instead of the filtered one; and in any case the measurements given to the filter have
+  /// that height, so that the filter's path lies in the track's plane.
   bool altitude_from_track = false;
-  /// The host sends no packet before its filter has this many measurements (the arm holds
-  /// its start pose meanwhile, so a rendered warm-up is free of the arm's motion); [1, 6000].
+  /// No packet before the filter has this many measurements (the arm holds its start pose
+  /// meanwhile); [1, 6000].
   int warmup_measurements = 30;
-  /// Arm-proximity coast (kModel, kRender; m, 0: none): a measurement whose frames were
-  /// captured while the tool was within this horizontal distance of the filter's train is not
-  /// given to the filter — in the render mode the arm near the train pulls the rendered point
-  /// 40–50 mm toward itself (docs/render_vision.md) — and the filter coasts on its learned
-  /// path. Pairs with control.grasp.park_until_stable, which keeps the arm away until then.
+  /// Arm-proximity coast: m, [0, 10], 0: none. A measurement whose frames were captured while
+  /// the moving tool was within this horizontal distance of the filter's train is not given
+  /// to the filter, which coasts on what it learned. Pairs with
+  /// control.grasp.park_until_stable, which keeps the arm away until the track is stable.
   double arm_coast_m = 0.0;
   /// The start pose's tool point (W, m): the tool points down there, jaws across the train's
   /// start heading; none: hovering over the train's start (grasp + safety height above it).
   /// A park away from the track, out of the train's image, for park_until_stable.
   std::optional<core::Vec3> start_tool_W;
-  /// kRender bias calibration: once the host has tracked bias_calibrate_after_m of path, it
-  /// renders its own model of the scene (table, track, light, the arm at its known q) with a
-  /// synthetic train run along its filter's forecast — for `best` a lap of the learned path —
-  /// through a second PIPE (same program, window and latency, its own sensor noise, no ego
-  /// render), and maps the synthetic point's error (where it triangulates less where the
-  /// train was put) per place of the table (bias_cell_m cells). From then on each real
-  /// measurement is corrected by the map around the filter's prediction for it: the rendered
-  /// point's systematic error (the train's shadow, the table it uncovers: 10–20 mm, the same
-  /// lap after lap) is that of a train a centimetre away. Only a forecast that comes round to
-  /// its start, turning once, is taken for a lap (else it is tried again 0.25 m later); then
-  /// the filter is told (measurements_recalibrated()) so that its learned path gives way to
-  /// the corrected measurements. Costs one synthetic lap of renders, once; uses nothing the
-  /// host would not know (its own forecast, the scene's setup). docs/render_vision.md.
+  /// kRender bias calibration (an oracle: simulator_oracle.hpp): once the host has tracked
+  /// bias_calibrate_after_m of path (∫ estimated speed, m, [0, 100]), a synthetic train runs
+  /// bias_calibration_m (m, [0.1, 10]) along the filter's forecast through the simulator's own
+  /// renderer and a second PIPE, and the synthetic point's error is mapped per place of the
+  /// table (bias_cell_m cells, m, [0.005, 0.2]); each later measurement is corrected by the map at
+  /// the filter's prediction for it. Only a forecast that comes round to its start turning
+  /// once is taken for a lap (else it is tried again 0.25 m later). docs/host.md.
   bool bias_synthesis = false;
-  double bias_calibrate_after_m = 2.0;  // the path tracked (∫ estimated speed) before it
-  double bias_calibration_m = 1.7;      // the distance the synthetic train runs (a lap and more)
-  double bias_cell_m = 0.02;            // the map's cells
-  render::RenderParams render;          // the renderer (the render mode, --video, --view)
+  double bias_calibrate_after_m = 2.0;
+  double bias_calibration_m = 1.7;
+  double bias_cell_m = 0.02;
+  render::RenderParams render;  // the renderer (the render mode, --video, --view)
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
   bool view = false;                 // a live highgui window (needs a display)
