@@ -2,9 +2,9 @@
 # kept out of the train's image until the host's tracking is stable (docs/render_vision.md,
 # "Parked tracking"). Everything else is the default scenario's.
 #
-# Why: a moving arm near the train is motion energy in the train's search window, and the
-# hovering gripper pulled the rendered point 40-50 mm toward itself; with the hover of the
-# paper's schema the render mode grasped 0 of 9 runs. Here the arm waits, still, beside the
+# Why: a moving arm near the train is motion energy in the train's search window, and a
+# gripper hovering over the train pulls the rendered point toward itself (docs/journal/
+# 2026-12-24-render-vision.md). Here the arm waits, still, beside the
 # table (a still arm makes no motion energy), the host learns the path from clean frames, and
 # once the predictions are stable the arm approaches, hovers and intercepts while the host
 # coasts on what it learned (it drops measurements while the moving tool is within 0.3 m).
