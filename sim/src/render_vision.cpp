@@ -12,6 +12,7 @@
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/stage_dump.hpp"
+#include "trackgrasp/render/renderer.hpp"
 
 namespace trackgrasp::sim {
 namespace {

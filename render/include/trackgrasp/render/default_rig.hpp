@@ -22,5 +22,4 @@ inline constexpr double kDefaultFocalPx = 300.0;  // at a 256 px wide image
 
 core::StereoRig default_rig(const world::WorldParams& world, int width = 256, int height = 256);
 
-
 }  // namespace trackgrasp::render

@@ -22,9 +22,9 @@
 #include <string>
 #include <string_view>
 
-namespace trackgrasp::render {
+#include "trackgrasp/render/render_params.hpp"
 
-enum class GlBackend { kOsmesa, kEgl };
+namespace trackgrasp::render {
 
 /// "osmesa" or "egl".
 std::string_view gl_backend_name(GlBackend backend);

@@ -34,6 +34,7 @@
 #include "trackgrasp/core/image.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/render/gl_context.hpp"
+#include "trackgrasp/render/render_params.hpp"
 #include "trackgrasp/render/sensor.hpp"
 #include "trackgrasp/world/arm_geometry.hpp"
 #include "trackgrasp/world/world.hpp"
@@ -88,25 +89,6 @@ struct Chessboard {
   double square_m = 0.025;
   std::uint8_t dark_grey = 16;  // grey levels of the squares as rendered (before the sensor)
   std::uint8_t light_grey = 224;
-};
-
-/// How the cameras' images are made. Scenario keys in render/scenario.hpp.
-struct RenderParams {
-  int width = 256;  // image size for the default rig (a rig from a file carries its own)
-  int height = 256;
-  GlBackend gl = GlBackend::kOsmesa;
-  bool distort = false;  // apply each camera's D (resample the undistorted rendering)
-  // Multisampling: 0 = aliased edges (the default: it meets the 1.5 ms budget for both
-  // cameras at 256²); 4 = anti-aliased edges at about 2.5x the GL time.
-  int msaa_samples = 0;
-  double near_m = 0.05;  // clip planes (metres along the optical axis)
-  double far_m = 20.0;
-  SensorParams sensor;
-  /// The arm's pose for `trackgrasp render` (a fixed pose; sim drives the arm instead): joint
-  /// angles and jaw opening. Default: world::kHoverPoseQ — tool pointing down 0.12 m above the
-  /// middle of the straight nearest the robot, jaws across the track (default_rig.hpp).
-  std::array<double, 6> arm_q_rad = world::kHoverPoseQ;
-  double jaw_opening_m = 0.09;
 };
 
 class Renderer {

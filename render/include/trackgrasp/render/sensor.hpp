@@ -17,14 +17,9 @@
 #include <vector>
 
 #include "trackgrasp/core/image.hpp"
+#include "trackgrasp/render/render_params.hpp"
 
 namespace trackgrasp::render {
-
-struct SensorParams {
-  double noise_sigma_grey = 2.0;  // σ of the Gaussian pixel noise, grey levels
-  double gain_flicker = 0.01;     // σ of the per-frame relative gain (0.01 = 1 %)
-  std::uint64_t seed = 1;
-};
 
 class Sensor {
  public:

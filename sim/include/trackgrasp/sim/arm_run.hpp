@@ -25,7 +25,7 @@
 
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/camera.hpp"
-#include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/render/render_params.hpp"
 #include "trackgrasp/sim/render_vision.hpp"
 #include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/filter.hpp"

@@ -54,13 +54,16 @@
 #include "trackgrasp/host/host.hpp"
 #include "trackgrasp/pipe_emu/backend.hpp"
 #include "trackgrasp/pipe_emu/params.hpp"
-#include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/render/render_params.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::pipe_emu {
 class PipeEmulator;
 class StageDumpWriter;
 }  // namespace trackgrasp::pipe_emu
+namespace trackgrasp::render {
+class Renderer;  // render/renderer.hpp
+}  // namespace trackgrasp::render
 
 namespace trackgrasp::sim {
 

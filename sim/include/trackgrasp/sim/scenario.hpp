@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "trackgrasp/render/renderer.hpp"
+#include "trackgrasp/render/render_params.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
 
 namespace trackgrasp::sim {
