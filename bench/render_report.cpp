@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 // One configuration: a renderer and the frames it writes into.
 struct Workload {
   world::WorldParams world = world::default_world_params();
-  world::OvalTrack track{world.track};
+  world::Track track{world.track};
   world::ArmState arm;
   std::unique_ptr<render::Renderer> renderer;
   core::Plane<std::uint8_t> left, right;

@@ -167,10 +167,32 @@ void build_table(MeshBuilder& m, const world::WorldParams& w) {
   }
 }
 
+/// Where the rails' strips break: the stadium at the ends of its straights and every 3 cm of
+/// its bends; any other path every 2 cm (chord error under 0.5 mm up to 8 1/m). Closed tracks
+/// end at their length (= the start), open ones at their end.
+std::vector<double> rail_samples(const world::Track& track) {
+  std::vector<double> samples;
+  const double length = track.length_m();
+  if (track.params().kind != world::TrackKind::kStadium) {
+    const int n = std::max(1, static_cast<int>(std::ceil(length / 0.02)));
+    for (int k = 0; k <= n; ++k) samples.push_back(length * k / n);
+    return samples;
+  }
+  const double S = track.params().straight_m, B = std::numbers::pi * track.params().radius_m;
+  const double breaks[5] = {0.0, S, S + B, 2 * S + B, 2 * S + 2 * B};
+  for (int seg = 0; seg < 4; ++seg) {
+    const double a = breaks[seg], b = breaks[seg + 1];
+    const int n = seg % 2 == 0 ? 1 : std::max(1, static_cast<int>(std::ceil((b - a) / 0.03)));
+    for (int k = 0; k < n; ++k) samples.push_back(a + (b - a) * k / n);
+  }
+  samples.push_back(length);
+  return samples;
+}
+
 void build_track(MeshBuilder& m, const world::WorldParams& w, MeshBuilder& rails) {
-  const world::OvalTrack track(w.track);
+  const world::Track track(w.track);
   const double table_z = w.table.centre_W.z();
-  const double rail_top = std::max(w.track.centre_W.z(), table_z + 0.002);
+  const double rail_top = std::max(track.rail_top_z_m(), table_z + 0.002);
   const double tie_top = std::min(table_z + 0.004, rail_top - 0.001);
   const double gauge = 0.032;  // between the rails' centres (O scale for a 5 cm wide loco)
   const double rail_half_width = 0.0015;
@@ -191,17 +213,8 @@ void build_track(MeshBuilder& m, const world::WorldParams& w, MeshBuilder& rails
           Vec3(tie_half_along, 0.5 * tie_len, tie_top - table_z), 0.45,
           MeshBuilder::kPlusZ | MeshBuilder::kMinusX | MeshBuilder::kPlusX);
   }
-  // Rails: continuous strips (top, inner and outer side) through samples at the ends of the
-  // straights and every 3 cm of the bends (chord error under 1 mm).
-  const double S = w.track.straight_m, B = std::numbers::pi * w.track.radius_m;
-  std::vector<double> samples;
-  const double breaks[5] = {0.0, S, S + B, 2 * S + B, 2 * S + 2 * B};
-  for (int seg = 0; seg < 4; ++seg) {
-    const double a = breaks[seg], b = breaks[seg + 1];
-    const int n = seg % 2 == 0 ? 1 : std::max(1, static_cast<int>(std::ceil((b - a) / 0.03)));
-    for (int k = 0; k < n; ++k) samples.push_back(a + (b - a) * k / n);
-  }
-  samples.push_back(length);
+  // Rails: continuous strips (top, inner and outer side) through samples along the path.
+  const std::vector<double> samples = rail_samples(track);
   for (const double side : {-0.5 * gauge, 0.5 * gauge}) {
     for (std::size_t k = 0; k + 1 < samples.size(); ++k) {
       const Pose A = pose_at(samples[k], 0.0), Bp = pose_at(samples[k + 1], 0.0);

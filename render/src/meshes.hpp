@@ -70,7 +70,7 @@ class MeshBuilder {
 /// The floor a pedestal's length below the shoulder, the table top with its edges.
 void build_floor(MeshBuilder& m, const world::WorldParams& w);
 void build_table(MeshBuilder& m, const world::WorldParams& w);
-/// Ties and two rails along world::OvalTrack (rail top at track.centre_W.z()): the rails as
+/// Ties and two rails along world::Track (rail top at track.centre_W.z()): the rails as
 /// continuous strips (top and both sides) sampled every 3 cm on the bends.
 void build_track(MeshBuilder& m, const world::WorldParams& w, MeshBuilder& rails);
 /// The locomotive in its own frame (world.hpp, frame Train), sized by TrainParams: frame,

@@ -83,7 +83,7 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
   check_request(req);
   // Everything that can fail on input fails here, before the first file.
   Renderer renderer(req.world, req.rig, req.params);
-  const world::OvalTrack track(req.world.track);
+  const world::Track track(req.world.track);
   std::error_code ec;
   fs::create_directories(req.out_dir, ec);
   if (ec)

@@ -14,7 +14,7 @@ using core::Vec3;
 
 namespace {
 
-core::Pose train_at(const ArmRunConfig& c, const world::OvalTrack& track, Ticks tick) {
+core::Pose train_at(const ArmRunConfig& c, const world::Track& track, Ticks tick) {
   return world::world_state_at(c.world, track, tick, world::ArmState{}).train.X_WTrain;
 }
 
@@ -51,7 +51,7 @@ host::HostParams host_params(const ArmRunConfig& c, const core::StereoRig& rig) 
   return p;
 }
 
-HostBlock::HostBlock(const ArmRunConfig& c, const world::OvalTrack& track)
+HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
     : c_(c), track_(track), rng_(c.seed), rig_(host_rig(c)) {
   if (c.vision == HostVision::kPerfect) return;
   const host::HostParams p = host_params(c, rig_);
@@ -257,7 +257,7 @@ void TransitionObserver::observe(const control::GraspSchema& schema, ArmRunResul
   }
 }
 
-MetricsObserver::MetricsObserver(const ArmRunConfig& c, const world::OvalTrack& track)
+MetricsObserver::MetricsObserver(const ArmRunConfig& c, const world::Track& track)
     : c_(c), track_(track) {}
 
 double MetricsObserver::on_packet(const control::SetpointPacket& packet) {
@@ -304,7 +304,7 @@ void MetricsObserver::finish(ArmSummary& sum) const {
 
 namespace {
 /// The host's side of a row: its readout, measurement, estimate and packet this cycle.
-void fill_host_columns(const ArmRunConfig& c, const world::OvalTrack& track, const RowInputs& in,
+void fill_host_columns(const ArmRunConfig& c, const world::Track& track, const RowInputs& in,
                        ArmRow& row) {
   const host::HostCycleLog& h = in.host->host()->last();
   row.capture_t_s = core::ticks_to_seconds(h.capture_tick);
@@ -332,7 +332,7 @@ void fill_host_columns(const ArmRunConfig& c, const world::OvalTrack& track, con
 }
 }  // namespace
 
-ArmRow make_row(const ArmRunConfig& c, const world::OvalTrack& track, const RowInputs& in) {
+ArmRow make_row(const ArmRunConfig& c, const world::Track& track, const RowInputs& in) {
   ArmRow row;
   row.t_s = core::ticks_to_seconds(in.t);
   row.state = control::to_string(in.schema->state);

@@ -41,7 +41,7 @@ namespace trackgrasp::sim::detail {
 /// simulator_oracle.hpp.
 class HostBlock {
  public:
-  HostBlock(const ArmRunConfig& config, const world::OvalTrack& track);
+  HostBlock(const ArmRunConfig& config, const world::Track& track);
   std::optional<control::SetpointPacket> cycle(core::Ticks t, const world::WorldState& now,
                                                const control::JointVector& q_encoders,
                                                std::uint16_t seq);
@@ -53,7 +53,7 @@ class HostBlock {
  private:
   control::SetpointPacket perfect_packet(core::Ticks now, std::uint16_t seq);
   const ArmRunConfig& c_;
-  const world::OvalTrack& track_;
+  const world::Track& track_;
   std::mt19937_64 rng_;  // kPerfect's noise
   core::StereoRig rig_;
   std::unique_ptr<CameraVision> cameras_;
@@ -171,7 +171,7 @@ class TransitionObserver {
 /// instant they are for (after the first 2 s), and the tool during settled TRACK.
 class MetricsObserver {
  public:
-  explicit MetricsObserver(const ArmRunConfig& config, const world::OvalTrack& track);
+  explicit MetricsObserver(const ArmRunConfig& config, const world::Track& track);
   /// A packet sent: returns its heading's error against the train's axis (mod π, rad).
   double on_packet(const control::SetpointPacket& packet);
   void on_row(control::GraspState state, int stable_count, const ToolError& e, ArmSummary& sum);
@@ -179,7 +179,7 @@ class MetricsObserver {
 
  private:
   const ArmRunConfig& c_;
-  const world::OvalTrack& track_;
+  const world::Track& track_;
   double hp2_ = 0, hc2_ = 0, hh2_ = 0, tc2_ = 0, ta2_ = 0, t32_ = 0;
   std::size_t n_hp_ = 0, n_track_ = 0;
 };
@@ -195,7 +195,7 @@ struct RowInputs {
   ToolError error;
   std::optional<double> packet_heading_error_rad;
 };
-ArmRow make_row(const ArmRunConfig& config, const world::OvalTrack& track, const RowInputs& in);
+ArmRow make_row(const ArmRunConfig& config, const world::Track& track, const RowInputs& in);
 
 /// The summary's counters from the blocks at the end of a run.
 void collect_counters(const HostBlock& host, const LineBlock& line, control::SharedLink& link,

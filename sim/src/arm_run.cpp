@@ -87,7 +87,7 @@ namespace {
 /// What a vision cycle hands the host and the view: the world now, the arm at the servos' q
 /// where something draws it (the render mode, a video or a window), else the tool alone (the
 /// host's arm-proximity coast needs nothing more).
-world::WorldState world_for_vision(const ArmRunConfig& c, const world::OvalTrack& track, Ticks t,
+world::WorldState world_for_vision(const ArmRunConfig& c, const world::Track& track, Ticks t,
                                    const detail::PlantBlock& plant, const core::Pose& X_WT,
                                    const core::Pose& X_WTrain, bool draw_arm) {
   world::WorldState now;
@@ -129,7 +129,7 @@ void finish_summary(ArmSummary& sum, bool held) {
 ArmRunResult run_arm(const ArmRunConfig& c) {
   c.validate();
   const auto wall0 = std::chrono::steady_clock::now();
-  const world::OvalTrack track(c.world.track);
+  const world::Track track(c.world.track);
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(c.world.X_WS, c.world.gripper_length_m);
   const detail::StartPose start = detail::choose_start_pose(c, eq);

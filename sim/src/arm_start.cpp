@@ -84,7 +84,7 @@ std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
 }
 
 StartPose choose_start_pose(const ArmRunConfig& c, const control::TransformEquation& eq) {
-  const world::OvalTrack track(c.world.track);
+  const world::Track track(c.world.track);
   const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
   const Vec3 p_start =
       c.start_tool_W

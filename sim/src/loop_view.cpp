@@ -24,7 +24,7 @@ struct LoopView::Canvas {
   cv::Mat window;  // views | xy
 };
 
-LoopView::LoopView(const ArmRunConfig& c, const world::OvalTrack& track, const core::StereoRig& rig)
+LoopView::LoopView(const ArmRunConfig& c, const world::Track& track, const core::StereoRig& rig)
     : c_(c), track_(track), rig_(rig), window_(c.view), canvas_(std::make_unique<Canvas>()) {
   if (window_) {
     const char* display = std::getenv("DISPLAY");

@@ -23,7 +23,7 @@ namespace trackgrasp::sim::detail {
 class LoopView {
  public:
   /// Throws core::Error("--view", ...) without a display, ("--video", ...) without a writer.
-  LoopView(const ArmRunConfig& config, const world::OvalTrack& track, const core::StereoRig& rig);
+  LoopView(const ArmRunConfig& config, const world::Track& track, const core::StereoRig& rig);
   ~LoopView();
   /// One vision cycle: `w` is the world now (arm included); `frames` the cameras' images when
   /// the caller has them (render mode), else they are rendered here.
@@ -36,7 +36,7 @@ class LoopView {
  private:
   void draw_xy();
   const ArmRunConfig& c_;
-  const world::OvalTrack& track_;
+  const world::Track& track_;
   const core::StereoRig& rig_;
   std::unique_ptr<render::Renderer> renderer_;
   std::array<core::Plane<std::uint8_t>, 2> own_;

@@ -240,7 +240,7 @@ TEST(Scene, TheGripperAtQzAppearsWhereForwardKinematicsPutsIt) {
 TEST(Scene, TheDefaultArmPoseHoversOverTheNearStraightPointingDown) {
   const world::WorldParams w = world::default_world_params();
   const world::ArmState arm = arm_at(w, world::kHoverPoseQ);
-  const world::OvalTrack track(w.track);
+  const world::Track track(w.track);
   const double s_mid =
       w.track.straight_m + std::numbers::pi * w.track.radius_m + 0.5 * w.track.straight_m;
   const world::TrackPoint tp = track.at(s_mid);
@@ -256,7 +256,7 @@ TEST(Scene, TheDefaultArmPoseHoversOverTheNearStraightPointingDown) {
 TEST(Scene, DefaultRigSeesTheWholeTrackAndPartOfTheArmFromOnePointSixMetres) {
   const world::WorldParams w = world::default_world_params();
   const core::StereoRig rig = default_rig(w);
-  const world::OvalTrack track(w.track);
+  const world::Track track(w.track);
   EXPECT_NEAR(rig.T().norm(), 1.0, 1e-9);  // the baseline
   const world::ArmState arm = arm_at(w, world::kHoverPoseQ);
   for (const auto& c : rig.cameras) {

@@ -157,7 +157,7 @@ TEST(ArmRunModelVision, MeasurementsAreTheTrainTriangulatedAfterTheLatencyAndRun
   const ArmRunResult a = run_arm(c);
   // Without pixel noise the measurement is the train's rail-top point of 15 cycles ago (the
   // newest vision cycle at or before the row), to the triangulation's rounding.
-  const world::OvalTrack track(c.world.track);
+  const world::Track track(c.world.track);
   int checked = 0;
   for (const ArmRow& row : a.rows) {
     if (!row.measured) continue;

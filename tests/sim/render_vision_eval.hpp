@@ -110,7 +110,7 @@ inline world::ArmState arm_for(const world::WorldParams& wp, const control::Tran
 
 inline EvalResult evaluate(const EvalConfig& cfg) {
   const world::WorldParams wp = world_at_speed(cfg.speed_mps);
-  const world::OvalTrack track(wp.track);
+  const world::Track track(wp.track);
   const core::StereoRig rig = render::default_rig(wp);
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);

@@ -28,7 +28,7 @@ world::ArmState parked_arm(const world::WorldParams& wp) {
 
 TEST(RenderVisionLatency, CallNReturnsTheMeasurementCapturedAtCallNMinusFifteen) {
   const world::WorldParams wp = testing::world_at_speed(0.2);
-  const world::OvalTrack track(wp.track);
+  const world::Track track(wp.track);
   RenderCentroidSource src(wp, render::default_rig(wp), {}, default_render_vision_params());
   ASSERT_EQ(src.latency_cycles(), 15);
   const core::Ticks t0 = core::cycles_to_ticks(40);  // any cycle may be the first
@@ -55,7 +55,7 @@ TEST(RenderVisionLatency, MotionStartingAfterCycleCIsFirstSeenInTheMeasurementOf
   world::WorldParams wp = world::default_world_params();
   wp.train.speed.knots = {
       {0, 0.0}, {core::cycles_to_ticks(c), 0.0}, {core::cycles_to_ticks(c) + 1, 1.0}};
-  const world::OvalTrack track(wp.track);
+  const world::Track track(wp.track);
   RenderVisionParams v = default_render_vision_params();
   v.sensor.noise_sigma_grey = 0.0;
   v.sensor.gain_flicker = 0.0;
@@ -200,7 +200,7 @@ TEST(RenderVisionDeterminism, TwoSourcesGiveIdenticalCentroidsForTheSameInputs) 
 
 TEST(RenderVisionHotPath, CycleAllocatesNothingAfterTheFirstCycles) {
   const world::WorldParams wp = testing::world_at_speed(0.2);
-  const world::OvalTrack track(wp.track);
+  const world::Track track(wp.track);
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);
   RenderCentroidSource src(wp, render::default_rig(wp), {}, default_render_vision_params());

@@ -20,7 +20,7 @@ constexpr Ticks kHorizon = 35 * core::kTicksPerSecond / 100;
 
 /// The oval (straights 0.5 m, radius 0.3 m), flat; s(t) given by `distance`.
 struct Oval {
-  world::OvalTrack track{[] {
+  world::Track track{[] {
     world::TrackParams p;
     p.straight_m = 0.5;
     p.radius_m = 0.3;
@@ -32,12 +32,12 @@ struct Oval {
 };
 
 /// The paper's track (the default scenario's): 0.3 m straights, 0.15 m bends, a 1.54 m lap.
-world::OvalTrack paper_track() {
+world::Track paper_track() {
   world::TrackParams tp;
   tp.straight_m = 0.3;
   tp.radius_m = 0.15;
   tp.centre_W = Vec3(0.58, 0.0, 0.01);
-  return world::OvalTrack(tp);
+  return world::Track(tp);
 }
 
 const FilterParams kInnerCtrv = {{"q_a", 1e-5}, {"q_w", 0.3}, {"r_m", 0.005}};
@@ -114,7 +114,7 @@ TEST(BestFilter, LearnsThePaperTracksPathUnderOnePixelOfNoise) {
   // close (the first design restarted its trail whenever one 5 mm step of the inner filter's
   // noisy output pointed backwards, and never closed), after which the 0.35 s prediction is
   // far better than the inner ctrv's and the heading good enough for the jaws (< 5°).
-  const world::OvalTrack track = paper_track();
+  const world::Track track = paper_track();
   const double speed = 0.2, lap_s = track.length_m() / speed;
   for (const unsigned seed : {1u, 2u, 3u}) {
     auto best = make_filter("best");
@@ -154,7 +154,7 @@ struct WaveScore {
 /// the place, as the rendered points' bias is: 6 mm at a wavelength of 8 cm) and 2 mm of noise;
 /// after 3 laps, the walk's position for now (horizon 0) against the true centre line.
 WaveScore walk_through_a_wave(const FilterParams& params) {
-  const world::OvalTrack track = paper_track();
+  const world::Track track = paper_track();
   const double speed = 0.2, lap_s = track.length_m() / speed;
   auto best = make_filter("best", params);
   std::mt19937_64 rng(1);
@@ -238,7 +238,7 @@ TEST(BestFilter, AfterARecalibrationTheLearnedPathGivesWayToTheNewMeasurements) 
   // they are corrected. measurements_recalibrated() keeps the path but weighs its nodes as
   // freshly learned, so one lap later the walk is back on the train; without it the nodes,
   // averaged over 3 laps, have moved only part of the way.
-  const world::OvalTrack track = paper_track();
+  const world::Track track = paper_track();
   const auto error_after = [&](bool recalibrate) {
     auto f = make_filter("best");
     std::mt19937_64 rng(3);

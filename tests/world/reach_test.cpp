@@ -21,7 +21,7 @@ constexpr double kSampleM = 0.01;  // 1 cm along the track
 
 TEST(DefaultWorld, EveryTrackPointIsReachableWithTheGripperPointingDown) {
   const WorldParams p = default_world_params();
-  const OvalTrack track(p.track);
+  const Track track(p.track);
   const double d3 = control::kPuma560ShoulderOffsetM;
   const double reach = control::puma560_stretched_reach_m();
   // Tool tip from the rail top (fingers reaching below the train's top) up to 0.10 m above it
@@ -53,7 +53,7 @@ TEST(DefaultWorld, EveryTrackPointIsReachableWithTheGripperPointingDown) {
 // forearm (z3) and the gripper's approach (−z_W).
 TEST(DefaultWorld, EveryTrackPointHasAnElbowUpSolutionInsideTheJointLimits) {
   const WorldParams p = default_world_params();
-  const OvalTrack track(p.track);
+  const Track track(p.track);
   const auto& dh = control::kPuma560Dh;
   const double d3 = dh[2].d_m, a2 = dh[1].a_m, a3 = dh[2].a_m, d4 = dh[3].d_m;
   const double l = std::hypot(a3, d4);     // elbow to wrist centre
@@ -107,7 +107,7 @@ TEST(DefaultWorld, WristCentreSitsTenToTwentyCentimetresBelowTheShoulder) {
 
 TEST(DefaultWorld, TrainStaysOnTheTableAndTheTableClearsTheRobot) {
   const WorldParams p = default_world_params();
-  const OvalTrack track(p.track);
+  const Track track(p.track);
   const Vec3 lo = p.table.centre_W - 0.5 * Vec3(p.table.size_x_m, p.table.size_y_m, 0.0);
   const Vec3 hi = p.table.centre_W + 0.5 * Vec3(p.table.size_x_m, p.table.size_y_m, 0.0);
   // The train's footprint corners (half length along the tangent, half width across) at every

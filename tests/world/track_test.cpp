@@ -36,15 +36,15 @@ std::vector<TrackParams> shapes() {
   return v;
 }
 
-TEST(OvalTrack, LengthIsTwoStraightsPlusTwoHalfCircles) {
+TEST(Track, LengthIsTwoStraightsPlusTwoHalfCircles) {
   for (const TrackParams& p : shapes())
-    EXPECT_NEAR(OvalTrack(p).length_m(), 2.0 * p.straight_m + 2.0 * kPi * p.radius_m, kExactTol);
-  EXPECT_NEAR(OvalTrack(TrackParams{}).length_m(), 0.6 + 0.3 * kPi, kExactTol);
+    EXPECT_NEAR(Track(p).length_m(), 2.0 * p.straight_m + 2.0 * kPi * p.radius_m, kExactTol);
+  EXPECT_NEAR(Track(TrackParams{}).length_m(), 0.6 + 0.3 * kPi, kExactTol);
 }
 
-TEST(OvalTrack, PositionAndHeadingAreContinuousAtTheFourJoins) {
+TEST(Track, PositionAndHeadingAreContinuousAtTheFourJoins) {
   for (const TrackParams& p : shapes()) {
-    const OvalTrack track(p);
+    const Track track(p);
     const double L = p.straight_m, bend = kPi * p.radius_m;
     for (const double join : {0.0, L, L + bend, 2.0 * L + bend}) {
       SCOPED_TRACE("join at s = " + std::to_string(join));
@@ -61,9 +61,9 @@ TEST(OvalTrack, PositionAndHeadingAreContinuousAtTheFourJoins) {
   }
 }
 
-TEST(OvalTrack, CurvatureIsZeroOnTheStraightsAndInverseRadiusOnTheBends) {
+TEST(Track, CurvatureIsZeroOnTheStraightsAndInverseRadiusOnTheBends) {
   const TrackParams p;
-  const OvalTrack track(p);
+  const Track track(p);
   const double L = p.straight_m, bend = kPi * p.radius_m;
   for (const double f : {0.01, 0.5, 0.99}) {
     EXPECT_EQ(track.at(f * L).curvature_1pm, 0.0);
@@ -73,23 +73,23 @@ TEST(OvalTrack, CurvatureIsZeroOnTheStraightsAndInverseRadiusOnTheBends) {
   }
 }
 
-TEST(OvalTrack, ArcLengthIsTheDistanceTravelledAlongTheCurve) {
+TEST(Track, ArcLengthIsTheDistanceTravelledAlongTheCurve) {
   // Points 1 mm apart in s are 1 mm apart in space (on a bend the chord is shorter by
   // ds³/(24 r²) < 2e-9 m for r ≥ 0.07 m).
   constexpr double kDs = 1e-3;
   for (const TrackParams& p : shapes()) {
-    const OvalTrack track(p);
+    const Track track(p);
     const double chord_tol = std::pow(kDs, 3) / (24.0 * p.radius_m * p.radius_m) + kExactTol;
     for (double s = 0.0; s < track.length_m(); s += kDs)
       EXPECT_NEAR((track.at(s + kDs).p_W - track.at(s).p_W).norm(), kDs, chord_tol) << "s " << s;
   }
 }
 
-TEST(OvalTrack, HeadingIsTheTangentAndCurvatureIsItsRateOfTurn) {
+TEST(Track, HeadingIsTheTangentAndCurvatureIsItsRateOfTurn) {
   constexpr double kH = 1e-5;  // central differences: O(h²κ³) ≈ 3e-7 error at κ = 1/0.07
   constexpr double kDiffTol = 1e-6;
   for (const TrackParams& p : shapes()) {
-    const OvalTrack track(p);
+    const Track track(p);
     for (double s = 0.003; s < track.length_m(); s += 0.01) {
       const Vec3 d = track.at(s + kH).p_W - track.at(s - kH).p_W;
       const TrackPoint tp = track.at(s);
@@ -105,9 +105,9 @@ TEST(OvalTrack, HeadingIsTheTangentAndCurvatureIsItsRateOfTurn) {
   }
 }
 
-TEST(OvalTrack, ArcLengthGrowsCounterClockwiseSeenFromAbove) {
+TEST(Track, ArcLengthGrowsCounterClockwiseSeenFromAbove) {
   for (const TrackParams& p : shapes()) {
-    const OvalTrack track(p);
+    const Track track(p);
     for (double s = 0.0; s < track.length_m(); s += 0.05) {
       const TrackPoint tp = track.at(s);
       const Vec3 r = tp.p_W - p.centre_W;
@@ -117,8 +117,8 @@ TEST(OvalTrack, ArcLengthGrowsCounterClockwiseSeenFromAbove) {
   }
 }
 
-TEST(OvalTrack, ArcLengthWrapsModuloTheLengthInBothDirections) {
-  const OvalTrack track(TrackParams{});
+TEST(Track, ArcLengthWrapsModuloTheLengthInBothDirections) {
+  const Track track(TrackParams{});
   for (const double s : {0.0, 0.1, 0.7, 1.3}) {
     for (const int k : {-3, -1, 1, 5}) {
       const double shifted = s + k * track.length_m();
@@ -130,12 +130,12 @@ TEST(OvalTrack, ArcLengthWrapsModuloTheLengthInBothDirections) {
   EXPECT_LT(track.wrap(-1e-18), track.length_m());  // rounds up to the length: must wrap to 0
 }
 
-TEST(OvalTrack, DefaultTrackLiesWherePuma560MdPutsIt) {
+TEST(Track, DefaultTrackLiesWherePuma560MdPutsIt) {
   // Long axis ⟂ the line from axis 1 (W x) turned by the paper's 10°, centre 0.58 m out,
   // rail top 0.30 m below the shoulder; s = 0 starts the far straight.
   const WorldParams w = default_world_params();
   const TrackParams& p = w.track;
-  const OvalTrack track(p);
+  const Track track(p);
   EXPECT_NEAR(p.centre_W.head<2>().norm(), 0.58, kExactTol);
   EXPECT_NEAR(w.X_WS.translation().z() - p.centre_W.z(), 0.30, kExactTol);
   const double yaw = kPi / 2 + 10.0 * kPi / 180.0;
@@ -153,17 +153,17 @@ TEST(OvalTrack, DefaultTrackLiesWherePuma560MdPutsIt) {
     EXPECT_EQ(track.at(s).p_W.z(), p.centre_W.z());  // flat, at rail-top height
 }
 
-TEST(OvalTrack, BadShapeOrNonFiniteArcLengthIsAnErrorNotNaN) {
+TEST(Track, BadShapeOrNonFiniteArcLengthIsAnErrorNotNaN) {
   TrackParams p;
   p.radius_m = 0.0;
-  EXPECT_THROW(OvalTrack{p}, core::Error);
+  EXPECT_THROW(Track{p}, core::Error);
   p = TrackParams{};
   p.straight_m = -0.1;
-  EXPECT_THROW(OvalTrack{p}, core::Error);
+  EXPECT_THROW(Track{p}, core::Error);
   p = TrackParams{};
   p.yaw_rad = std::nan("");
-  EXPECT_THROW(OvalTrack{p}, core::Error);
-  const OvalTrack track(TrackParams{});
+  EXPECT_THROW(Track{p}, core::Error);
+  const Track track(TrackParams{});
   EXPECT_THROW(track.at(std::nan("")), core::Error);
   EXPECT_THROW(track.at(INFINITY), core::Error);
 }

@@ -29,7 +29,7 @@ double max_abs_diff(const Pose& a, const Pose& b) {
 TEST(WorldState, TrainSitsOnTheTrackAtTheIntegratedArcLength) {
   WorldParams params = default_world_params();
   params.train.s0_m = 0.4;
-  const OvalTrack track(params.track);
+  const Track track(params.track);
   for (const Ticks t : {Ticks{0}, sec(0.5), sec(3), sec(17.25)}) {
     const WorldState w = world_state_at(params, track, t, ArmState{});
     EXPECT_EQ(w.t, t);
@@ -44,7 +44,7 @@ TEST(WorldState, TrainSitsOnTheTrackAtTheIntegratedArcLength) {
 
 TEST(WorldState, TrainFrameHasXAlongIncreasingSAndZUp) {
   const WorldParams params = default_world_params();
-  const OvalTrack track(params.track);
+  const Track track(params.track);
   for (Ticks t = 0; t < sec(8); t += sec(0.37)) {
     const WorldState w = world_state_at(params, track, t, ArmState{});
     const double h = w.train.track_point.heading_rad;
@@ -63,7 +63,7 @@ TEST(WorldState, TrainFrameHasXAlongIncreasingSAndZUp) {
 TEST(WorldState, TrainBackingUpKeepsFacingPlusSAndMovesAlongMinusX) {
   WorldParams params = default_world_params();
   params.train.speed.knots = {{0, 0.2}, {sec(2), 0.2}, {sec(3), -0.2}};
-  const OvalTrack track(params.track);
+  const Track track(params.track);
   const Ticks t = sec(4);  // backing up at 0.2 m/s
   const WorldState w = world_state_at(params, track, t, ArmState{});
   EXPECT_EQ(w.train.speed_mps, -0.2);
@@ -89,7 +89,7 @@ TEST(WorldState, TrainBackingUpKeepsFacingPlusSAndMovesAlongMinusX) {
 
 TEST(WorldState, TheTrackOverloadAndTheParamsOnlyOverloadAgree) {
   const WorldParams params = default_world_params();
-  const WorldState a = world_state_at(params, OvalTrack(params.track), sec(1.7), ArmState{});
+  const WorldState a = world_state_at(params, Track(params.track), sec(1.7), ArmState{});
   const WorldState b = world_state_at(params, sec(1.7), ArmState{});
   EXPECT_EQ(a.train.s_m, b.train.s_m);
   EXPECT_TRUE(a.train.X_WTrain.matrix() == b.train.X_WTrain.matrix());

@@ -65,7 +65,11 @@ void expect_same(const WorldParams& a, const WorldParams& b) {
 WorldParams unusual_params() {
   WorldParams p;
   p.table = {2.1, 0.95, Vec3(1.05, -0.125, -0.02), 99};
-  p.track = {0.45, 0.123456789, Vec3(0.6, 0.05, 0.015), -0.1, 1.4};
+  p.track.straight_m = 0.45;
+  p.track.radius_m = 0.123456789;
+  p.track.centre_W = Vec3(0.6, 0.05, 0.015);
+  p.track.yaw_rad = -0.1;
+  p.track.long_axis_yaw0_rad = 1.4;
   p.train.length_m = 0.2;
   p.train.width_m = 0.045;
   p.train.height_m = 0.07;

@@ -25,7 +25,7 @@ ArmState arm_state_from_links(const Pose& X_WS, const std::array<Pose, 7>& X_SL,
   return arm;
 }
 
-WorldState world_state_at(const WorldParams& params, const OvalTrack& track, core::Ticks t,
+WorldState world_state_at(const WorldParams& params, const Track& track, core::Ticks t,
                           const ArmState& arm) {
   WorldState w;
   w.t = t;
@@ -34,7 +34,12 @@ WorldState world_state_at(const WorldParams& params, const OvalTrack& track, cor
   TrainState& train = w.train;
   train.travelled_m = params.train.speed.distance_at(t);
   train.speed_mps = params.train.speed.speed_at(t);
-  train.s_m = track.wrap(params.train.s0_m + train.travelled_m);
+  const double s = params.train.s0_m + train.travelled_m;
+  train.s_m = track.wrap(s);
+  if (!track.closed() && (s >= track.length_m() || s <= 0.0) && s != params.train.s0_m) {
+    train.at_end = true;  // run into an end: it stays there
+    train.speed_mps = 0.0;
+  }
   train.track_point = track.at(train.s_m);
   // The body faces +s whatever the sign of the speed (world.hpp, frame Train).
   train.X_WTrain = train_pose(train.track_point.p_W, train.track_point.heading_rad);
@@ -52,7 +57,7 @@ Pose train_pose(const Vec3& p_W, double heading_rad) {
 }
 
 WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmState& arm) {
-  return world_state_at(params, OvalTrack(params.track), t, arm);
+  return world_state_at(params, Track(params.track), t, arm);
 }
 
 }  // namespace trackgrasp::world

@@ -101,6 +101,65 @@ void read_speed(const Reader& r, const Fields& f, const std::string& sec, SpeedP
   out.knots = std::move(knots);
 }
 
+void read_segments(const Reader& r, const YAML::Node& list, const std::string& key,
+                   std::vector<TrackSegment>& out) {
+  if (!list.IsSequence())
+    r.fail(key, "expected a list of {length_m, curvature_1pm, curvature_end_1pm} segments, got " +
+                    describe_yaml(list));
+  out.clear();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string ik = key + "[" + std::to_string(i) + "]";
+    const Fields f = r.mapping(list[i], ik, {"length_m", "curvature_1pm", "curvature_end_1pm"});
+    if (f.count("length_m") == 0) r.fail(ik + ".length_m", "expected a segment's length (m)");
+    TrackSegment g;
+    g.length_m = r.number_in(f.at("length_m"), ik + ".length_m", 1e-6, 100.0);
+    r.in_range(f, ik, "curvature_1pm", -1000.0, 1000.0, g.curvature_1pm);
+    if (const auto e = f.find("curvature_end_1pm"); e != f.end())
+      g.curvature_end_1pm = r.number_in(e->second, ik + ".curvature_end_1pm", -1000.0, 1000.0);
+    out.push_back(g);
+  }
+}
+
+void read_track(const Reader& r, const YAML::Node& node, TrackParams& t) {
+  const std::string s = "world.track";
+  const Fields f =
+      r.mapping(node, s,
+                {"kind", "straight_m", "radius_m", "centre_W", "yaw_rad", "long_axis_yaw0_rad",
+                 "closed", "start_W", "start_heading_rad", "segments", "random"});
+  if (const auto it = f.find("kind"); it != f.end())
+    t.kind = r.one_of<TrackKind>(it->second, s + ".kind",
+                                 {{"stadium", TrackKind::kStadium},
+                                  {"segments", TrackKind::kSegments},
+                                  {"random", TrackKind::kRandom}});
+  r.non_negative(f, s, "straight_m", t.straight_m);
+  r.positive(f, s, "radius_m", t.radius_m);
+  r.point(f, s, "centre_W", t.centre_W);
+  r.any(f, s, "yaw_rad", t.yaw_rad);
+  r.any(f, s, "long_axis_yaw0_rad", t.long_axis_yaw0_rad);
+  if (const auto it = f.find("closed"); it != f.end())
+    t.closed = r.boolean(it->second, s + ".closed");
+  r.point(f, s, "start_W", t.start_W);
+  r.any(f, s, "start_heading_rad", t.start_heading_rad);
+  if (const auto it = f.find("segments"); it != f.end())
+    read_segments(r, it->second, s + ".segments", t.segments);
+  if (const auto it = f.find("random"); it != f.end()) {
+    const std::string rs = s + ".random";
+    const Fields g = r.mapping(it->second, rs, {"seed", "length_m", "max_curvature_1pm"});
+    if (const auto sd = g.find("seed"); sd != g.end())
+      t.random.seed = static_cast<std::uint64_t>(
+          r.integer(sd->second, rs + ".seed", 0, std::numeric_limits<std::int64_t>::max()));
+    r.in_range(g, rs, "length_m", 0.5, 3.0, t.random.length_m);
+    r.in_range(g, rs, "max_curvature_1pm", 2.0, 50.0, t.random.max_curvature_1pm);
+  }
+  if (t.kind == TrackKind::kSegments && t.segments.empty())
+    r.fail(s + ".segments", "expected at least one segment with kind: segments");
+  try {
+    const Track check(t);  // closure, the random draw
+  } catch (const core::Error& e) {
+    r.fail(s + "." + e.field(), e.expected());
+  }
+}
+
 WorldParams read_world(const Reader& r, const YAML::Node& node) {
   WorldParams p = default_world_params();
   const std::string w = "world";
@@ -117,16 +176,7 @@ WorldParams read_world(const Reader& r, const YAML::Node& node) {
     r.point(f, s, "centre_W", p.table.centre_W);
     r.seed(f, s, "texture_seed", p.table.texture_seed);
   }
-  if (const auto it = wf.find("track"); it != wf.end()) {
-    const std::string s = w + ".track";
-    const Fields f = r.mapping(
-        it->second, s, {"straight_m", "radius_m", "centre_W", "yaw_rad", "long_axis_yaw0_rad"});
-    r.non_negative(f, s, "straight_m", p.track.straight_m);
-    r.positive(f, s, "radius_m", p.track.radius_m);
-    r.point(f, s, "centre_W", p.track.centre_W);
-    r.any(f, s, "yaw_rad", p.track.yaw_rad);
-    r.any(f, s, "long_axis_yaw0_rad", p.track.long_axis_yaw0_rad);
-  }
+  if (const auto it = wf.find("track"); it != wf.end()) read_track(r, it->second, p.track);
   if (const auto it = wf.find("train"); it != wf.end()) {
     const std::string s = w + ".train";
     const Fields f = r.mapping(
@@ -171,6 +221,35 @@ std::string vec(const Vec3& v) {
   return s;
 }
 
+void write_track(std::ostream& o, const TrackParams& t) {
+  if (t.kind == TrackKind::kSegments) {
+    o << "    kind: segments\n"
+      << "    closed: " << (t.closed ? "true" : "false") << "\n"
+      << "    start_W: " << vec(t.start_W) << "\n"
+      << "    start_heading_rad: " << num(t.start_heading_rad) << "\n"
+      << "    segments:\n";
+    for (const TrackSegment& g : t.segments) {
+      o << "      - {length_m: " << num(g.length_m) << ", curvature_1pm: " << num(g.curvature_1pm);
+      if (g.curvature_end_1pm) o << ", curvature_end_1pm: " << num(*g.curvature_end_1pm);
+      o << "}\n";
+    }
+    return;
+  }
+  if (t.kind == TrackKind::kRandom) {
+    o << "    kind: random\n"
+      << "    centre_W: " << vec(t.centre_W) << "\n"
+      << "    yaw_rad: " << num(t.yaw_rad) << "\n"
+      << "    random: {seed: " << t.random.seed << ", length_m: " << num(t.random.length_m)
+      << ", max_curvature_1pm: " << num(t.random.max_curvature_1pm) << "}\n";
+    return;
+  }
+  o << "    straight_m: " << num(t.straight_m) << "\n"
+    << "    radius_m: " << num(t.radius_m) << "\n"
+    << "    centre_W: " << vec(t.centre_W) << "\n"
+    << "    yaw_rad: " << num(t.yaw_rad) << "\n"
+    << "    long_axis_yaw0_rad: " << num(t.long_axis_yaw0_rad) << "\n";
+}
+
 }  // namespace
 
 WorldParams load_world_params(const std::filesystem::path& scenario_file) {
@@ -194,13 +273,9 @@ std::string world_params_to_yaml(const WorldParams& p) {
     << "    size_y_m: " << num(p.table.size_y_m) << "\n"
     << "    centre_W: " << vec(p.table.centre_W) << "\n"
     << "    texture_seed: " << p.table.texture_seed << "\n"
-    << "  track:\n"
-    << "    straight_m: " << num(p.track.straight_m) << "\n"
-    << "    radius_m: " << num(p.track.radius_m) << "\n"
-    << "    centre_W: " << vec(p.track.centre_W) << "\n"
-    << "    yaw_rad: " << num(p.track.yaw_rad) << "\n"
-    << "    long_axis_yaw0_rad: " << num(p.track.long_axis_yaw0_rad) << "\n"
-    << "  train:\n"
+    << "  track:\n";
+  write_track(o, p.track);
+  o << "  train:\n"
     << "    length_m: " << num(p.train.length_m) << "\n"
     << "    width_m: " << num(p.train.width_m) << "\n"
     << "    height_m: " << num(p.train.height_m) << "\n"

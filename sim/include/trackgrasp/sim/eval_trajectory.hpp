@@ -1,6 +1,6 @@
 #pragma once
 // The trajectories `trackgrasp filter-eval` scores the tracking filters on (issue 4): a train
-// on an oval sampled from world/'s OvalTrack, measured at the 60 Hz vision rate with noise
+// on an oval sampled from world/'s Track, measured at the 60 Hz vision rate with noise
 // that has the shape of the real system's (along and across the track, correlated in time).
 //
 //     const EvalTrack track;                               // straights 0.5 m, radius 0.3 m, ...
@@ -8,7 +8,7 @@
 //     for (const EvalSample& s : run.samples) filter.update(s.t, s.meas_W);
 //     const TruthPoint p = run.truth_at(t);                // the truth at any tick
 //
-// Geometry (docs/filter_eval.md): the stadium of world::OvalTrack (straights 0.5 m, half
+// Geometry (docs/filter_eval.md): the stadium of world::Track (straights 0.5 m, half
 // circles of radius 0.3 m, long axis rotated 10° in the table plane), its plane then tilted
 // 3° about the horizontal axis through its centre perpendicular to the long axis, so that
 // height changes by ±2.9 cm along the track and no filter can treat z as constant.
@@ -70,7 +70,7 @@ class EvalTrack {
 
  private:
   EvalTrackParams params_;
-  world::OvalTrack oval_;
+  world::Track oval_;
   core::Mat3 R_tilt_;  // about the track centre
 };
 

@@ -5,7 +5,7 @@
 // kinematics in control/ and hands the link poses in (arm_state_from_links).
 //
 //     const WorldParams params = load_world_params(file);  // or default_world_params()
-//     const OvalTrack track(params.track);
+//     const Track track(params.track);
 //     const ArmState arm = arm_state_from_links(params.X_WS, control::puma560_link_poses(q),
 //                                               params.gripper_length_m, q, jaw_opening_m);
 //     const WorldState w = world_state_at(params, track, t_ticks, arm);
@@ -29,6 +29,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,14 +56,46 @@ struct TableParams {
   std::uint32_t texture_seed = 7;       // deterministic procedural texture
 };
 
-/// Two straights joined by two half circles (a stadium), lying in the horizontal plane at the
-/// rail-top height centre_W.z(). Arc length s = 0 is the start of the first straight; s grows
-/// counter-clockwise seen from above, so the curvature on the bends is +1/radius.
-/// In the track frame K the first straight runs from (−straight/2, −radius) to
+/// What a track is made of (DESIGN §11): a planar curve given by its curvature along arc length.
+enum class TrackKind {
+  kStadium,   ///< two straights and two half circles (straight_m, radius_m, centre_W, yaws)
+  kSegments,  ///< `segments` in order from start_W / start_heading_rad
+  kRandom,    ///< a smooth closed track drawn from `random.seed` around centre_W
+};
+
+/// One piece of a segments track: over length_m the curvature runs linearly from
+/// curvature_1pm to curvature_end_1pm (absent: constant — a circular arc, or at 0 a straight;
+/// present: a clothoid). Curvature > 0 turns left (counter-clockwise seen from above), 1/m.
+struct TrackSegment {
+  double length_m = 0.3;  // (0, 100]
+  double curvature_1pm = 0.0;
+  std::optional<double> curvature_end_1pm;
+};
+
+/// kRandom: a closed track of about length_m whose curvature stays within ±max_curvature_1pm,
+/// drawn from seed (the same seed, the same track): an ellipse around centre_W with its long
+/// axis as the stadium's (⟂ the line from axis 1, turned by yaw_rad), perturbed by low
+/// harmonics; continuous curvature, no self-crossing.
+struct RandomTrackParams {
+  std::uint64_t seed = 1;
+  double length_m = 1.6;           // [0.5, 3]
+  double max_curvature_1pm = 8.0;  // [2, 50]
+};
+
+/// The track: `kind` picks which of the keys below make it. Every kind lies in the horizontal
+/// plane at the rail-top height (stadium and random: centre_W.z(); segments: start_W.z()).
+///
+/// kStadium: two straights joined by two half circles. Arc length s = 0 is the start of the
+/// first straight; s grows counter-clockwise seen from above, so the curvature on the bends is
+/// +1/radius. In the track frame K the first straight runs from (−straight/2, −radius) to
 /// (+straight/2, −radius). The long axis (x_K) points at yaw long_axis_yaw0_rad + yaw_rad in W:
 /// yaw0 = 90° puts it perpendicular to the line from axis 1 (W x), as PUMA560.md requires for
 /// reach; yaw_rad is the paper's "slightly rotated in the plane".
+/// kSegments: from start_W heading start_heading_rad, the segments in order. closed: the end
+/// must meet the start (position within 1 mm, heading within 0.1°, mod 2π); a level crossing
+/// (a figure-eight) is allowed. Open (closed false): the train stops at the end.
 struct TrackParams {
+  TrackKind kind = TrackKind::kStadium;
   double straight_m = 0.30;
   double radius_m = 0.15;  // 0.6 m x 0.3 m overall
   // Centre 0.58 m from axis 1 (PUMA560.md: centres 0.52–0.66 m are reachable, 0.57–0.60 m
@@ -70,32 +103,52 @@ struct TrackParams {
   Vec3 centre_W = Vec3(0.58, 0.0, 0.01);
   double yaw_rad = 0.17453292519943295;            // 10°
   double long_axis_yaw0_rad = 1.5707963267948966;  // 90°: long axis ⟂ the line from the robot
+  bool closed = true;                              // kSegments (stadium and random are closed)
+  Vec3 start_W = Vec3(0.58, -0.15, 0.01);          // kSegments: the point at s = 0 (rail top)
+  double start_heading_rad = 1.7453292519943295;   // kSegments: travel direction at s = 0
+  std::vector<TrackSegment> segments;              // kSegments
+  RandomTrackParams random;                        // kRandom
 };
 
 struct TrackPoint {
   Vec3 p_W;              // on the track centre line, rail-top height
   double heading_rad;    // direction of increasing s in the table plane, atan2 in W, in [−π, π]
-  double curvature_1pm;  // 0 on the straights, 1/radius on the bends (left turns)
+  double curvature_1pm;  // signed: > 0 turning left (the stadium's bends: +1/radius)
 };
 
-/// Arc-length parameterised stadium. Cheap to construct; immutable.
-class OvalTrack {
+/// An arc-length parameterised track of any kind. Immutable; at() allocates nothing.
+class Track {
  public:
-  /// Throws core::Error when radius_m ≤ 0, straight_m < 0 or a value is not finite.
-  explicit OvalTrack(const TrackParams& params);
-  /// 2·straight + 2π·radius.
+  /// Throws core::Error("world.track", field, …): a bad value, a closed segments track that
+  /// does not close (naming how far it misses), a random draw that cannot meet its curvature.
+  explicit Track(const TrackParams& params);
   double length_m() const { return length_m_; }
-  /// The point at arc length s (any finite s: wraps modulo the length). Throws core::Error
-  /// for a non-finite s rather than returning NaN.
+  bool closed() const { return closed_; }
+  /// The point at arc length s: closed, any finite s (wraps modulo the length); open, s is
+  /// clamped into [0, length]. Throws core::Error for a non-finite s rather than giving NaN.
   TrackPoint at(double s_m) const;
-  /// s wrapped into [0, length).
+  /// Closed: s wrapped into [0, length); open: clamped into [0, length].
   double wrap(double s_m) const;
+  /// The rail-top height of the track's plane (W z).
+  double rail_top_z_m() const { return z_m_; }
   const TrackParams& params() const { return params_; }
 
  private:
+  /// A piece with curvature k0 + dk·u over u ∈ [0, len), starting at (x0, y0) heading th0.
+  struct Piece {
+    double s0, len, x0, y0, th0, k0, dk;
+  };
+  TrackPoint stadium_at(double s) const;
+  TrackPoint piece_at(double s) const;
+  void build_segments();  // kSegments: the pieces integrated from start_W in order
+  void build_random();    // kRandom: the pieces between samples of the drawn curve
+
   TrackParams params_;
-  double length_m_;
-  double cos_yaw_, sin_yaw_;  // R_WK: the long axis' direction in W
+  double length_m_ = 0.0;
+  bool closed_ = true;
+  double z_m_ = 0.0;
+  double cos_yaw_ = 1.0, sin_yaw_ = 0.0;  // stadium: R_WK, the long axis' direction in W
+  std::vector<Piece> pieces_;             // segments and random
 };
 
 /// Train speed over time: knots (t, v) joined linearly (ramps), held before the first and after
@@ -166,9 +219,11 @@ struct WorldParams {
 };
 
 struct TrainState {
-  double s_m = 0.0;          // arc length of the train's centre, wrapped into [0, length)
+  double s_m = 0.0;          // arc length of the train's centre: closed, wrapped into [0, length);
+                             // open, clamped into [0, length]
   double travelled_m = 0.0;  // signed distance run since t = 0 (not wrapped): s0 + this = s
-  double speed_mps = 0.0;    // along +s; negative when backing up
+  double speed_mps = 0.0;    // along +s; negative when backing up; 0 stopped at an open end
+  bool at_end = false;       // an open path: the train has run into one of its ends and stopped
   TrackPoint track_point;    // the track at s_m
   Pose X_WTrain = Pose::Identity();
 };
@@ -185,9 +240,9 @@ struct WorldState {
 /// The defaults above (the values scenarios/default.yaml spells out).
 WorldParams default_world_params();
 
-/// The world at tick t, with the arm as given. `track` must be OvalTrack(params.track); the
+/// The world at tick t, with the arm as given. `track` must be Track(params.track); the
 /// caller keeps it to avoid rebuilding it each tick.
-WorldState world_state_at(const WorldParams& params, const OvalTrack& track, core::Ticks t,
+WorldState world_state_at(const WorldParams& params, const Track& track, core::Ticks t,
                           const ArmState& arm);
 /// The same, building the track from params.track.
 WorldState world_state_at(const WorldParams& params, core::Ticks t, const ArmState& arm);
