@@ -66,10 +66,15 @@ std::optional<control::SetpointPacket> HostBlock::cycle(Ticks t, const world::Wo
   if (host_) {
     const std::optional<TrainPrediction> window = host_->search_window(t);
     if (synthetic_lap_) synthetic_lap_->set_world(now);
-    return host_->cycle(t, cameras_->cycle(t, now, window), q_encoders, seq);
+    auto packet = host_->cycle(t, cameras_->cycle(t, now, window), q_encoders, seq);
+    if (!first_measurement_ && host_->last().measurement_W)
+      first_measurement_ = host_->last().capture_tick;
+    return packet;
   }
-  if (t >= c_.latency_cycles * core::kTicksPerCycle) return perfect_packet(t, seq);
-  return std::nullopt;
+  if (t < c_.latency_cycles * core::kTicksPerCycle) return std::nullopt;
+  const control::SetpointPacket packet = perfect_packet(t, seq);
+  if (!first_measurement_) first_measurement_ = packet.capture_tick;
+  return packet;
 }
 
 control::SetpointPacket HostBlock::perfect_packet(Ticks now, std::uint16_t seq) {

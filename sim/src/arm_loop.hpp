@@ -49,6 +49,8 @@ class HostBlock {
   const host::Host* host() const { return host_.get(); }
   const CameraVision* cameras() const { return cameras_.get(); }
   const core::StereoRig& rig() const { return rig_; }
+  /// The capture tick of the host's first measurement (perfect host: its first packet's).
+  std::optional<core::Ticks> first_measurement() const { return first_measurement_; }
 
  private:
   control::SetpointPacket perfect_packet(core::Ticks now, std::uint16_t seq);
@@ -59,6 +61,7 @@ class HostBlock {
   std::unique_ptr<CameraVision> cameras_;
   std::unique_ptr<SyntheticLap> synthetic_lap_;  // bias_synthesis (an oracle)
   std::unique_ptr<host::Host> host_;
+  std::optional<core::Ticks> first_measurement_;
 };
 
 /// The host's parameters from the scenario: its settings and what it knows of the setup

@@ -115,12 +115,16 @@ void show(detail::LoopView& view, Ticks t, const world::WorldState& now,
              src ? &frames : nullptr);
 }
 
-void finish_summary(ArmSummary& sum, bool held) {
+void finish_summary(ArmSummary& sum, bool held, std::optional<Ticks> first_measurement) {
   sum.success = sum.failure_reason.empty() && held && sum.lifted;
   if (sum.failure_reason.empty() && !sum.success)
-    sum.failure_reason = !sum.intercepted ? "tracking never became stable"
-                         : !sum.closed    ? "the jaws never closed"
-                                          : "not lifted 0.05 m before the run ended";
+    sum.failure_reason = sum.train_at_end && !sum.closed ? "the train reached the end of its path"
+                         : !sum.intercepted              ? "tracking never became stable"
+                         : !sum.closed                   ? "the jaws never closed"
+                                                         : "not lifted 0.05 m before the run ended";
+  if (first_measurement) sum.first_measurement_s = core::ticks_to_seconds(*first_measurement);
+  if (sum.closed && first_measurement)
+    sum.time_to_closure_s = sum.time_of_closure_s - sum.first_measurement_s;
 }
 
 }  // namespace
@@ -129,6 +133,7 @@ void finish_summary(ArmSummary& sum, bool held) {
 ArmRunResult run_arm(const ArmRunConfig& c) {
   c.validate();
   const auto wall0 = std::chrono::steady_clock::now();
+  detail::check_track_in_reach(c);
   const world::Track track(c.world.track);
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(c.world.X_WS, c.world.gripper_length_m);
@@ -147,7 +152,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   detail::ContactObserver contact(c, out.summary);
   detail::TransitionObserver transitions;
   detail::MetricsObserver metrics(c, track);
-  const Ticks end = core::seconds_to_ticks(c.duration_s);
+  Ticks end = core::seconds_to_ticks(c.duration_s);
   out.rows.reserve(static_cast<std::size_t>(end / core::kTicksPerCycle) + 1);
   std::uint16_t seq = 0;
   for (Ticks next_vision = 0;;) {
@@ -156,8 +161,12 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     const bool vision_tick = t == next_vision;
     plant.advance_to(t);
     const core::Pose X_WT = plant.tool_pose();
-    const core::Pose X_WTrain =
-        world::world_state_at(c.world, track, t, world::ArmState{}).train.X_WTrain;
+    const world::TrainState train = world::world_state_at(c.world, track, t, {}).train;
+    const core::Pose& X_WTrain = train.X_WTrain;
+    if (train.at_end && !out.summary.train_at_end) {  // an open path's end: the run ends here
+      out.summary.train_at_end = true;
+      end = t;
+    }
     world::WorldState now;
     std::optional<double> heading_error_rad;  // this cycle's packet's (for the row)
     if (vision_tick) {
@@ -187,7 +196,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     out.rows.push_back(std::move(row));
   }
   if (view) view->finish();
-  finish_summary(out.summary, contact.held());
+  finish_summary(out.summary, contact.held(), host.first_measurement());
   metrics.finish(out.summary);
   detail::collect_counters(host, line, link, trajectory, plant, out.summary);
   const double wall =

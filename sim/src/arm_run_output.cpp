@@ -96,6 +96,9 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
   j["lifted"] = s.lifted;
   j["time_to_intercept_s"] = s.time_to_intercept_s;
   j["time_of_closure_s"] = s.time_of_closure_s;
+  j["first_measurement_s"] = s.first_measurement_s;
+  j["time_to_closure_s"] = s.time_to_closure_s;
+  j["train_at_end"] = s.train_at_end;
   j["closure_cross_mm"] = s.closure_cross_mm;
   j["closure_along_mm"] = s.closure_along_mm;
   j["closure_vertical_mm"] = s.closure_vertical_mm;

@@ -1,6 +1,7 @@
 // The closed loop's set-up (arm_start.hpp).
 #include "arm_start.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -130,6 +131,26 @@ control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) 
                       tg.min_tool_z_m, tg.min_tool_radius_m, tg.max_tool_radius_m));
   }
   return tg;
+}
+
+void check_track_in_reach(const ArmRunConfig& c) {
+  const control::TrajectoryGeneratorParams tg = trajectory_params_for(c);
+  const world::Track track(c.world.track);
+  const Vec3 axis1 = c.world.X_WS.translation();
+  for (double s = 0.0;; s = std::min(s + 0.01, track.length_m())) {
+    const Vec3 p = track.at(s).p_W + Vec3(0, 0, c.control.grasp.grasp_height_m);
+    const double r = std::hypot(p.x() - axis1.x(), p.y() - axis1.y());
+    const bool ok = p.x() >= tg.min_tool_x_m && p.x() <= tg.max_tool_x_m &&
+                    p.y() >= tg.min_tool_y_m && p.y() <= tg.max_tool_y_m &&
+                    r >= tg.min_tool_radius_m && r <= tg.max_tool_radius_m;
+    if (!ok)
+      throw core::Error(
+          "world.track", format_text("s = %.2f m", s),
+          format_text("a track in the arm's reach with the jaws down: over the table, %.3g..%.3g "
+                      "m from axis 1 (this point: %.3g m, at x %.3g, y %.3g)",
+                      tg.min_tool_radius_m, tg.max_tool_radius_m, r, p.x(), p.y()));
+    if (s >= track.length_m()) return;
+  }
 }
 
 }  // namespace trackgrasp::sim::detail

@@ -27,6 +27,11 @@ StartPose choose_start_pose(const ArmRunConfig& config, const control::Transform
 /// "start_tool_W", …) when a start_tool_W lies outside that workspace.
 control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& config);
 
+/// Every point of the track (1 cm sampling), its grasp point above the rail top, lies in the
+/// tool workspace of trajectory_params_for: over the table and within the reach ring. Throws
+/// core::Error("world.track", "s = … m", …) naming the first arc length out of reach.
+void check_track_in_reach(const ArmRunConfig& config);
+
 /// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
 /// every random source of a run (vision noise, the link) and components stay independent.
 std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run);

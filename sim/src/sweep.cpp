@@ -84,6 +84,7 @@ SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uin
   r.failure_reason = cell_text(s.failure_reason);
   r.time_to_stable_s = s.time_to_intercept_s;
   r.time_of_closure_s = s.time_of_closure_s;
+  r.time_to_closure_s = s.time_to_closure_s;
   r.closure_cross_mm = s.closure_cross_mm;
   r.closure_along_mm = s.closure_along_mm;
   r.closure_3d_mm = s.closure_3d_mm;
@@ -107,6 +108,7 @@ const std::vector<std::string> kRecordColumns = {"seed",
                                                  "lifted",
                                                  "time_to_stable_s",
                                                  "time_of_closure_s",
+                                                 "time_to_closure_s",
                                                  "closure_cross_mm",
                                                  "closure_along_mm",
                                                  "closure_3d_mm",
@@ -127,9 +129,9 @@ void write_record(std::ostream& os, const SweepRecord& r) {
   os << ',' << r.seed << ',' << int(r.success) << ',' << r.failure_reason << ','
      << int(r.intercepted) << ',' << int(r.closed) << ',' << int(r.lifted);
   for (const double v :
-       {r.time_to_stable_s, r.time_of_closure_s, r.closure_cross_mm, r.closure_along_mm,
-        r.closure_3d_mm, r.closure_jaw_deg, r.track_cross_rms_mm, r.track_cross_max_mm,
-        r.host_prediction_rms_mm, r.host_heading_rms_deg})
+       {r.time_to_stable_s, r.time_of_closure_s, r.time_to_closure_s, r.closure_cross_mm,
+        r.closure_along_mm, r.closure_3d_mm, r.closure_jaw_deg, r.track_cross_rms_mm,
+        r.track_cross_max_mm, r.host_prediction_rms_mm, r.host_heading_rms_deg})
     os << ',' << shortest_text(v);
   os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << r.safety_violations << ','
      << shortest_text(r.sim_s) << ',' << r.error << '\n';
@@ -497,9 +499,9 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
       r.closed = count(i++) != 0;
       r.lifted = count(i++) != 0;
       for (double* v :
-           {&r.time_to_stable_s, &r.time_of_closure_s, &r.closure_cross_mm, &r.closure_along_mm,
-            &r.closure_3d_mm, &r.closure_jaw_deg, &r.track_cross_rms_mm, &r.track_cross_max_mm,
-            &r.host_prediction_rms_mm, &r.host_heading_rms_deg})
+           {&r.time_to_stable_s, &r.time_of_closure_s, &r.time_to_closure_s, &r.closure_cross_mm,
+            &r.closure_along_mm, &r.closure_3d_mm, &r.closure_jaw_deg, &r.track_cross_rms_mm,
+            &r.track_cross_max_mm, &r.host_prediction_rms_mm, &r.host_heading_rms_deg})
         *v = num(i++);
       r.packets_sent = count(i++);
       r.packets_lost = count(i++);

@@ -192,6 +192,11 @@ struct ArmSummary {
   bool intercepted = false, closed = false, lifted = false;
   bool schema_done = false;  // the schema reached DONE (it does not know whether it holds a train)
   double time_to_intercept_s = -1.0, time_of_closure_s = -1.0;
+  /// The capture time of the host's first measurement (perfect host: of its first packet),
+  /// and the closure's time from it (DESIGN §11's first-sight figure); −1: none.
+  double first_measurement_s = -1.0, time_to_closure_s = -1.0;
+  /// An open path: the train ran into its end and stopped, and the run ended there.
+  bool train_at_end = false;
   double closure_cross_mm = 0.0, closure_along_mm = 0.0, closure_vertical_mm = 0.0;
   double closure_jaw_error_deg = 0.0;
   // During TRACK once settled (the schema counting stable steps): tool vs the true grasp point,

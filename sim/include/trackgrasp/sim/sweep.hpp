@@ -49,6 +49,7 @@ struct SweepRecord {
   bool success = false, intercepted = false, closed = false, lifted = false;
   std::string failure_reason;  // commas replaced: one CSV cell
   double time_to_stable_s = -1, time_of_closure_s = -1;
+  double time_to_closure_s = -1;  // from the host's first measurement (ArmSummary)
   double closure_cross_mm = 0, closure_along_mm = 0, closure_3d_mm = 0, closure_jaw_deg = 0;
   double track_cross_rms_mm = 0, track_cross_max_mm = 0, host_prediction_rms_mm = 0;
   double host_heading_rms_deg = 0;
