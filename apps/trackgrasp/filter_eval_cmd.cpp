@@ -1,4 +1,5 @@
-// `trackgrasp filter-eval`: every tracking filter on the same oval trajectories (sim/).
+// `trackgrasp filter-eval`: every tracking filter on the same trajectories (sim/): the tilted
+// oval, or any scenario's track (`--track FILE`).
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -8,6 +9,7 @@
 #include "commands.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/sim/filter_eval.hpp"
+#include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::apps {
 namespace {
@@ -19,6 +21,7 @@ struct EvalFlags {
   std::vector<double> speeds, sigmas;
   std::optional<int> seeds;
   std::optional<double> duration_s;
+  std::string track_file;  // empty: the default tilted oval
 };
 
 void run(const EvalFlags& f) {
@@ -34,6 +37,10 @@ void run(const EvalFlags& f) {
   if (f.duration_s) c.duration_s = *f.duration_s;
   c.z_noise = f.z_noise;
   c.tune = !f.no_tune;
+  if (!f.track_file.empty()) {  // errors name the file and the key (world.track...)
+    c.world_track = world::load_track_params(f.track_file);
+    c.track_source = f.track_file;
+  }
   c.validate();  // before any work or output
   const sim::FilterEvalResult r = sim::run_filter_eval(c);
   const auto pngs = sim::write_filter_eval(r, f.out);
@@ -58,14 +65,15 @@ void add_filter_eval_command(CLI::App& app) {
   auto f = std::make_shared<EvalFlags>();
   CLI::App* cmd = app.add_subcommand(
       "filter-eval",
-      "Score every tracking filter on the same simulated oval trajectories (10/20/30 cm/s,\n"
-      "noise σ 2/5/10 mm, steady/reversal/dropout cases) at horizons 0.35 s and 0.1 s, and\n"
-      "write the tables (CSV, markdown) and plots (arc length, Rice fit, XY).");
+      "Score every tracking filter on the same simulated oval (or --track) trajectories\n"
+      "(10/20/30 cm/s, noise σ 2/5/10 mm, steady/reversal/dropout cases) at horizons 0.35 s\n"
+      "and 0.1 s, and write the tables (CSV, markdown) and plots (arc length, Rice fit, XY).");
   cmd->footer(
       "Examples:\n"
       "  trackgrasp filter-eval --out eval/\n"
       "  trackgrasp filter-eval --out eval/ --quick\n"
-      "  trackgrasp filter-eval --out eval/ --filters ctrv,best --speeds 0.3 --cases steady");
+      "  trackgrasp filter-eval --out eval/ --filters ctrv,best --speeds 0.3 --cases steady\n"
+      "  trackgrasp filter-eval --out eval/ --quick --track scenarios/default.yaml");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_flag("--quick", f->quick, "A small grid: 20 and 30 cm/s, σ 5 mm, 2 seeds, 30 s");
   cmd->add_option("--filters", f->filters, "Comma-separated filters (default: all)")
@@ -78,6 +86,9 @@ void add_filter_eval_command(CLI::App& app) {
   cmd->add_option("--duration", f->duration_s, "Seconds per run (default 60)");
   cmd->add_flag("--z-noise", f->z_noise, "Also add noise along the track plane's normal");
   cmd->add_flag("--no-tune", f->no_tune, "Run the baselines at their defaults (no tuning)");
+  cmd->add_option("--track", f->track_file,
+                  "Scenario YAML whose world.track (only) to evaluate on, untilted; any kind, "
+                  "closed or open (default: the 3°-tilted oval)");
   cmd->callback([f] { run(*f); });
 }
 

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 
+#include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/tracking/paper_filter.hpp"
 #include "trackgrasp/tracking/rice.hpp"
@@ -104,6 +105,7 @@ void score_filter(tracking::TrackingFilter& filter, const EvalRun& run,
     const double from = run.speed.distance_at(s.t);
     for (std::size_t h = 0; h < horizons.size(); ++h) {
       const core::Ticks target = s.t + horizons[h];
+      if (!run.on_path(target)) continue;  // an open path: past where the run ended
       const tracking::FilterOutput out = filter.predict(target);
       const TruthPoint truth = run.truth_at(target);
       const Vec3 e = out.p_W - truth.p_W;
@@ -156,6 +158,32 @@ void FilterEvalConfig::validate() const {
   if (!(figure_speed_mps > 0.0) || !(xy_speed_mps > 0.0) || !(figure_sigma_m >= 0.0) ||
       !(xy_sigma_m >= 0.0))
     throw core::Error("filter-eval", "figure case", "a positive speed and σ ≥ 0");
+  if (!world_track) return;
+  const std::string source = track_source.empty() ? "filter-eval" : track_source;
+  const world::Track path = [&] {
+    try {
+      return world::Track(*world_track);
+    } catch (const core::Error& e) {
+      throw core::Error(source, "world.track." + e.field(), e.expected());
+    }
+  }();
+  if (!path.closed()) {
+    // Every run must score something: the fastest train reaches the end first, and must still
+    // be on the path after settle_s plus the longest horizon.
+    const double need_m = *std::max_element(speeds_mps.begin(), speeds_mps.end()) *
+                          (settle_s + *std::max_element(horizons_s.begin(), horizons_s.end()));
+    const double have_m = path.length_m();
+    if (have_m <= need_m)
+      throw core::Error(source, "world.track",
+                        "an open path longer than the fastest speed covers in the settling "
+                        "time plus the longest horizon (" +
+                            core::shortest_text(need_m) + " m), got " +
+                            core::shortest_text(have_m) + " m");
+  }
+}
+
+EvalTrack FilterEvalConfig::make_track() const {
+  return world_track ? EvalTrack(*world_track) : EvalTrack(track);
 }
 
 namespace {
@@ -310,14 +338,19 @@ void xy_figure(const FilterEvalConfig& config, const EvalTrack& track,
   const EvalRun run = make_eval_run(
       track, make_case(config, EvalCaseKind::kSteady, config.xy_speed_mps, config.xy_sigma_m, 1));
   const double lap_s = track.length_m() / config.xy_speed_mps;
-  const double t0 = std::max(config.settle_s, config.duration_s - lap_s - config.horizons_s[0]);
+  // An open path: the run's own end (eval_trajectory.hpp), i.e. the whole path.
+  const double end_s = run.path_end_t ? core::ticks_to_seconds(*run.path_end_t) : config.duration_s;
+  const double t0 = std::max(config.settle_s, end_s - lap_s - config.horizons_s[0]);
   const core::Ticks h = core::seconds_to_ticks(config.horizons_s[0]);
   const std::size_t xy_cell = cell_of(cells, config.xy_speed_mps, config.xy_sigma_m);
   result.xy.filters = config.filters;
   result.xy.pred_x.resize(config.filters.size());
   result.xy.pred_y.resize(config.filters.size());
+  const auto plotted = [&](const EvalSample& s) {
+    return core::ticks_to_seconds(s.t) >= t0 && run.on_path(s.t + h);
+  };
   for (const EvalSample& s : run.samples) {
-    if (core::ticks_to_seconds(s.t) < t0) continue;
+    if (!plotted(s)) continue;
     const TruthPoint p = run.truth_at(s.t + h);
     result.xy.t_s.push_back(core::ticks_to_seconds(s.t + h));
     result.xy.true_x.push_back(p.p_W.x());
@@ -331,7 +364,7 @@ void xy_figure(const FilterEvalConfig& config, const EvalTrack& track,
         tracking::make_filter(config.filters[i], params_for(chosen, config.filters[i], xy_cell));
     for (const EvalSample& s : run.samples) {
       f->update(s.t, s.meas_W);
-      if (core::ticks_to_seconds(s.t) < t0) continue;
+      if (!plotted(s)) continue;
       const tracking::FilterOutput out = f->predict(s.t + h);
       result.xy.pred_x[i].push_back(out.p_W.x());
       result.xy.pred_y[i].push_back(out.p_W.y());
@@ -345,7 +378,10 @@ FilterEvalResult run_filter_eval(const FilterEvalConfig& config) {
   config.validate();
   FilterEvalResult result;
   result.config = config;
-  const EvalTrack track(config.track);
+  const EvalTrack track = config.make_track();
+  result.track_length_m = track.length_m();
+  result.track_junctions = track.junctions_m().size();
+  result.track_closed = track.closed();
   const std::vector<Cell> cells = grid_cells(config);
   const ChosenParams chosen = tune_filters(config, track, cells);
   score_grid(config, track, cells, chosen, result);

@@ -153,14 +153,48 @@ void targets(std::ostream& os, const FilterEvalResult& r) {
   }
 }
 
+/// results.md's first words for a world track (`--track FILE`): which file, which kind.
+std::string track_description(const FilterEvalResult& r) {
+  const world::TrackParams& t = *r.config.world_track;
+  std::string kind;
+  switch (t.kind) {
+    case world::TrackKind::kStadium:
+      kind =
+          "stadium (straights " + fmt(t.straight_m, 2) + " m, radius " + fmt(t.radius_m, 2) + " m)";
+      break;
+    case world::TrackKind::kSegments:
+      kind = std::string(r.track_closed ? "closed" : "open") + " path of " +
+             std::to_string(t.segments.size()) + " segment(s)";
+      break;
+    case world::TrackKind::kRandom:
+      kind = "random (seed " + std::to_string(t.random.seed) + ")";
+      break;
+  }
+  std::string s = "Track: `world.track` of " +
+                  (r.config.track_source.empty() ? std::string("(in memory)")
+                                                 : "`" + r.config.track_source + "`") +
+                  ", " + kind + ", " + fmt(r.track_length_m, 3) + " m long, " +
+                  std::to_string(r.track_junctions) +
+                  " junction(s) (where the curvature changes between straight, left and "
+                  "right); its own plane, no tilt.";
+  if (!r.track_closed)
+    s += " Each run ends where the path does (at most " + fmt(r.track_length_m, 3) + " m / speed).";
+  return s;
+}
+
 void write_markdown(const FilterEvalResult& r, const std::filesystem::path& file) {
   const auto& c = r.config;
   core::AtomicFile out(file);
   auto& os = out.stream();
-  os << "# filter-eval results\n\n"
-     << "Oval: straights " << fmt(c.track.straight_m, 2) << " m, radius "
-     << fmt(c.track.radius_m, 2) << " m, plane tilted " << fmt(c.track.tilt_rad * 180 / M_PI, 1)
-     << "°, rotated " << fmt(c.track.yaw_rad * 180 / M_PI, 1) << "°. Noise along and across the "
+  os << "# filter-eval results\n\n";
+  if (c.world_track) {
+    os << track_description(r);
+  } else {
+    os << "Oval: straights " << fmt(c.track.straight_m, 2) << " m, radius "
+       << fmt(c.track.radius_m, 2) << " m, plane tilted " << fmt(c.track.tilt_rad * 180 / M_PI, 1)
+       << "°, rotated " << fmt(c.track.yaw_rad * 180 / M_PI, 1) << "°.";
+  }
+  os << " Noise along and across the "
      << "track, lag-one correlation " << fmt(c.correlation, 2)
      << (c.z_noise ? ", and along the plane normal" : ", none along the plane normal") << ". "
      << c.seeds << " seed(s) of " << fmt(c.duration_s, 0) << " s per cell, scored after "

@@ -53,5 +53,53 @@ TEST_F(FilterEvalCli, BadFlagsFailNamingTheCulpritAndWriteNothing) {
   }
 }
 
+TEST_F(FilterEvalCli, TrackFlagEvaluatesOnTheScenariosTrackAndResultsNameIt) {
+  const auto scenario = dir_ / "eight.yaml";  // a figure-eight; other sections are ignored
+  std::ofstream(scenario) << "cameras: {anything: 1}\nworld:\n  train: {s0_m: 9}\n  track:\n"
+                             "    kind: segments\n    segments:\n"
+                             "      - {length_m: 1.5707963267948966, curvature_1pm: 4}\n"
+                             "      - {length_m: 1.5707963267948966, curvature_1pm: -4}\n";
+  const auto out = dir_ / "eval";
+  const auto r =
+      run_command({TRACKGRASP_CLI, "filter-eval", "--out", out.string(), "--quick", "--filters",
+                   "ctrv", "--cases", "steady", "--duration", "10", "--track", scenario.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream md(out / "results.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("Track: `world.track` of `" + scenario.string() + "`"),
+            std::string::npos)
+      << text.str().substr(0, 400);
+  EXPECT_NE(text.str().find("closed path of 2 segment(s)"), std::string::npos);
+}
+
+TEST_F(FilterEvalCli, BadTrackFileExitsTwoNamingTheFileAndKeyAndWritesNothing) {
+  const auto out = dir_ / "never";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"world: {track: {radius_m: -0.1}}\n", "world.track.radius_m"},
+      {"world: {track: {kind: segments, segments: [{length_m: 1}]}}\n", "world.track.segments"},
+      {"world: {track: {kind: segments, closed: false, segments: [{length_m: 0.3}]}}\n",
+       "world.track"},  // open and too short to score at 30 cm/s
+      {"render: {}\n", "world.track"},
+      {"world: [1, 2\n", "bad.yaml"},  // not YAML
+  };
+  for (const auto& [yaml, key] : cases) {
+    SCOPED_TRACE(yaml);
+    const auto file = dir_ / "bad.yaml";
+    std::ofstream(file) << yaml;
+    const auto r = run_command(
+        {TRACKGRASP_CLI, "filter-eval", "--out", out.string(), "--track", file.string()});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  const auto r = run_command({TRACKGRASP_CLI, "filter-eval", "--out", out.string(), "--track",
+                              (dir_ / "missing.yaml").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing.yaml"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace trackgrasp

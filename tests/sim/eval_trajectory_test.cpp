@@ -23,7 +23,7 @@ TEST(EvalTrack, IsTheIssuesOvalTiltedThreeDegrees) {
     EXPECT_NEAR(p.tangent_W.dot(p.normal_W), 0.0, 1e-12);
     EXPECT_NEAR(p.up_W.z(), std::cos(3.0 * std::numbers::pi / 180.0), 1e-12);
     // Every point lies in the tilted plane through the centre.
-    EXPECT_NEAR((p.p_W - track.params().centre_W).dot(p.up_W), 0.0, 1e-12);
+    EXPECT_NEAR((p.p_W - EvalTrackParams{}.centre_W).dot(p.up_W), 0.0, 1e-12);
     zmin = std::min(zmin, p.p_W.z());
     zmax = std::max(zmax, p.p_W.z());
   }

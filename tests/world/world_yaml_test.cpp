@@ -274,5 +274,36 @@ TEST_F(WorldYaml, UnknownKeyErrorListsTheKeysThatAreKnown) {
   }
 }
 
+TEST_F(WorldYaml, LoadTrackParamsReadsWorldTrackAloneAndIgnoresEverythingElse) {
+  // Unknown keys elsewhere (world.tabel, a section `wobble`) would stop load_world_params.
+  const fs::path f = write(
+      "wobble: 1\nworld:\n  tabel: {x: 1}\n  track:\n    kind: segments\n    closed: false\n"
+      "    segments: [{length_m: 0.7}, {length_m: 0.2, curvature_1pm: 0, curvature_end_1pm: 3}]\n");
+  const TrackParams t = load_track_params(f);
+  EXPECT_EQ(t.kind, TrackKind::kSegments);
+  EXPECT_FALSE(t.closed);
+  ASSERT_EQ(t.segments.size(), 2u);
+  EXPECT_EQ(t.segments[1].curvature_end_1pm, 3.0);
+  EXPECT_EQ(load_track_params(write("world: {track: {}}")).radius_m, TrackParams{}.radius_m);
+
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"cameras: {}\n", "world.track"},  // no world.track at all
+      {"world: {table: {}}\n", "world.track"},
+      {"world: {track: {radius_m: -1}}\n", "world.track.radius_m"},
+      {"world: {track: {kind: segments, segments: [{length_m: 1}]}}\n", "world.track.segments"},
+      {"world:\n  track: {}\n  track: {}\n", "world.track"}};
+  for (const auto& [yaml, key] : bad) {
+    SCOPED_TRACE(yaml);
+    const fs::path g = write(yaml, "bad.yml");
+    try {
+      load_track_params(g);
+      ADD_FAILURE() << "no error";
+    } catch (const core::Error& e) {
+      EXPECT_EQ(e.source(), g.string());
+      EXPECT_EQ(e.field(), key) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace trackgrasp::world

@@ -260,6 +260,22 @@ WorldParams load_world_params(const core::YamlReader& r) {
   return read_world(r, r.section(r.load(), "world"));
 }
 
+TrackParams load_track_params(const std::filesystem::path& scenario_file) {
+  const Reader r(scenario_file);
+  const YAML::Node world = r.section(r.load(), "world");
+  const std::string key = "world.track";
+  std::vector<YAML::Node> found;  // (a Node assigned twice would rebind what it refers to)
+  if (world.IsMap())
+    for (const auto& kv : world)
+      if (kv.first.IsScalar() && kv.first.Scalar() == "track") found.push_back(kv.second);
+  if (found.empty())
+    r.fail(key, "a track: mapping under world: (kind stadium, segments or random), got none");
+  if (found.size() > 1) r.fail(key, "one track: under world:, got it twice");
+  TrackParams t = default_world_params().track;
+  read_track(r, found.front(), t);
+  return t;
+}
+
 std::string world_params_to_yaml(const WorldParams& p) {
   std::ostringstream o;
   const Vec3 rpy = rpy_from_rotation(p.X_WS.linear());

@@ -11,7 +11,8 @@
 // latency). The error is prediction − truth(t_k + H), split into along-track (the true
 // tangent at t_k + H), cross-track (the in-plane normal) and vertical; cycles before
 // `settle_s` are not scored. Zones come from EvalTrack::zone_between(travelled(t_k),
-// travelled(t_k + H)). Seeds pool: one row per (filter, case, speed, σ, horizon).
+// travelled(t_k + H)). On an open path only targets the run sampled are scored
+// (EvalRun::on_path). Seeds pool: one row per (filter, case, speed, σ, horizon).
 //
 // Tuning ("baselines tuned per cell", issue 4): with `tune`, each baseline's parameters are
 // chosen per (speed, σ) cell from a fixed grid (tuning.hpp) by the lowest 3-D RMS at 0.35 s on
@@ -19,6 +20,7 @@
 // `best` is never tuned: it runs with its defaults everywhere.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,7 +70,13 @@ struct FilterEvalConfig {
   double correlation = 0.15;  // lag-one correlation of the noise
   bool z_noise = false;
   bool tune = true;
-  EvalTrackParams track;
+  EvalTrackParams track;  // the default path: the 3°-tilted stadium
+  /// Any world::Track instead (untilted; `--track FILE`). An open path ends each run where it
+  /// ends (eval_trajectory.hpp), so it must be long enough to score at the fastest speed.
+  std::optional<world::TrackParams> world_track;
+  std::string track_source;  // where world_track came from: results.md names it, errors too
+  /// EvalTrack(world_track) when set, else EvalTrack(track).
+  EvalTrack make_track() const;
   // The figures: paper filter's arc length and Rice fit (Figs. 7, 9, 13) on this case, and
   // the XY plot of every filter's 0.35 s prediction on one lap of it.
   double figure_speed_mps = 0.2;
@@ -78,7 +86,9 @@ struct FilterEvalConfig {
   /// A small grid for tests and the CI smoke run: 20 cm/s and 30 cm/s, σ 5 mm, 2 seeds, 30 s.
   static FilterEvalConfig quick();
   /// Throws core::Error("filter-eval", field, ...) for an unknown filter, an empty list, a
-  /// non-positive speed/horizon/duration, σ < 0, seeds < 1, settle ≥ duration.
+  /// non-positive speed/horizon/duration, σ < 0, seeds < 1, settle ≥ duration; and
+  /// core::Error(track_source, "world.track", ...) for an open path shorter than the fastest
+  /// speed runs in settle + the longest horizon.
   void validate() const;
 };
 
@@ -108,6 +118,9 @@ struct XyTrace {
 
 struct FilterEvalResult {
   FilterEvalConfig config;
+  double track_length_m = 0.0;  // of the path evaluated on
+  std::size_t track_junctions = 0;
+  bool track_closed = true;
   std::vector<FilterEvalRow> rows;  // filters × cases × speeds × σ × horizons, in that order
   ArcLengthTrace arc;
   RiceFit rice;

@@ -258,6 +258,13 @@ WorldParams load_world_params(const std::filesystem::path& scenario_file);
 /// The same from a reader (a document in memory: core::YamlReader's second constructor).
 WorldParams load_world_params(const core::YamlReader& reader);
 
+/// Only the `world.track` section of a scenario file (every other key and section is ignored,
+/// not even checked): for tools that need a scenario's path and nothing else
+/// (`trackgrasp filter-eval --track FILE`). Absent keys under it default as in TrackParams.
+/// Throws core::Error(file, "world.track…", what was expected) as load_world_params does, and
+/// also when the file has no world.track (or has it twice).
+TrackParams load_track_params(const std::filesystem::path& scenario_file);
+
 /// The `world:` section for `params` as YAML text ("world:\n  ..."), every field written, in
 /// the layout load_world_params reads back: doubles in shortest round-trip form, X_WS as a
 /// position and roll-pitch-yaw (read back to about 1e-15). For recording the scenario a run used.
