@@ -13,9 +13,8 @@ using core::Ticks;
 using core::Vec3;
 
 namespace {
-// The synthetic lap: at most a minute of cycles, and not for a train slower than
+// The synthetic lap (at most Host::kMaxCalibrationCycles) is not run for a train slower than
 // kMinCalibrationMps (its forecast says little about the path).
-constexpr std::size_t kMaxCalibrationCycles = 3600;
 constexpr double kMinCalibrationMps = 0.03;
 // The forecast is a lap when it comes back within this of its start after half the distance;
 // if not, the calibration is tried again this much later.

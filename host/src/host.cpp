@@ -35,7 +35,6 @@ Host::Host(const HostParams& p, SyntheticScene* scene)
       tool_ring_(static_cast<std::size_t>(p.latency_cycles) + 64, Vec3::Zero()) {
   if (p.bias_synthesis) {
     if (!scene) throw core::Error("host", "bias_synthesis", "a synthetic scene to calibrate in");
-    constexpr std::size_t kMaxCalibrationCycles = 3600;
     synth_puts_.reserve(kMaxCalibrationCycles);
     synth_headings_.reserve(kMaxCalibrationCycles);
     next_calibration_m_ = p.bias_calibrate_after_m;

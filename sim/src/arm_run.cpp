@@ -133,11 +133,11 @@ void finish_summary(ArmSummary& sum, bool held, std::optional<Ticks> first_measu
 ArmRunResult run_arm(const ArmRunConfig& c) {
   c.validate();
   const auto wall0 = std::chrono::steady_clock::now();
-  detail::check_track_in_reach(c);
   const world::Track track(c.world.track);
+  detail::check_track_in_reach(c, track);
   const control::TransformEquation eq =
       control::TransformEquation::with_gripper(c.world.X_WS, c.world.gripper_length_m);
-  const detail::StartPose start = detail::choose_start_pose(c, eq);
+  const detail::StartPose start = detail::choose_start_pose(c, track, eq);
   control::SerialLinkParams link_params = c.control.link;
   link_params.seed = detail::mix_seed(link_params.seed, c.seed);
   control::SharedLink link(link_params);

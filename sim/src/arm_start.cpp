@@ -84,8 +84,8 @@ std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
   return z ^ (z >> 31);
 }
 
-StartPose choose_start_pose(const ArmRunConfig& c, const control::TransformEquation& eq) {
-  const world::Track track(c.world.track);
+StartPose choose_start_pose(const ArmRunConfig& c, const world::Track& track,
+                            const control::TransformEquation& eq) {
   const world::WorldState w0 = world::world_state_at(c.world, track, 0, world::ArmState{});
   const Vec3 p_start =
       c.start_tool_W
@@ -133,9 +133,8 @@ control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) 
   return tg;
 }
 
-void check_track_in_reach(const ArmRunConfig& c) {
+void check_track_in_reach(const ArmRunConfig& c, const world::Track& track) {
   const control::TrajectoryGeneratorParams tg = trajectory_params_for(c);
-  const world::Track track(c.world.track);
   const Vec3 axis1 = c.world.X_WS.translation();
   for (double s = 0.0;; s = std::min(s + 0.01, track.length_m())) {
     const Vec3 p = track.at(s).p_W + Vec3(0, 0, c.control.grasp.grasp_height_m);

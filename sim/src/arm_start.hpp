@@ -19,7 +19,8 @@ struct StartPose {
 /// nearest mid-range; then, with start_q6_most_room, the jaw-across equivalent q6 + kπ with the
 /// most room in the direction the train turns the jaws. Throws core::Error("arm", "start", …)
 /// when no such pose is reachable.
-StartPose choose_start_pose(const ArmRunConfig& config, const control::TransformEquation& eq);
+StartPose choose_start_pose(const ArmRunConfig& config, const world::Track& track,
+                            const control::TransformEquation& eq);
 
 /// The trajectory generator's parameters with the tool workspace of this world: the tips'
 /// targets above the table by a margin, over the table's box, inside the reach ring (0.95 of
@@ -30,7 +31,7 @@ control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& con
 /// Every point of the track (1 cm sampling), its grasp point above the rail top, lies in the
 /// tool workspace of trajectory_params_for: over the table and within the reach ring. Throws
 /// core::Error("world.track", "s = … m", …) naming the first arc length out of reach.
-void check_track_in_reach(const ArmRunConfig& config);
+void check_track_in_reach(const ArmRunConfig& config, const world::Track& track);
 
 /// SplitMix64: the run's seed mixed into a component's own seed, so that one `seed` varies
 /// every random source of a run (vision noise, the link) and components stay independent.

@@ -1,6 +1,7 @@
 // The simulator oracle (simulator_oracle.hpp): what the loop's host gets from the simulator.
 #include "simulator_oracle.hpp"
 
+#include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 
 namespace trackgrasp::sim::detail {
@@ -33,7 +34,8 @@ SyntheticLap::SyntheticLap(const ArmRunConfig& c, const core::StereoRig& rig) {
 std::optional<host::SyntheticScene::Readout> SyntheticLap::cycle(
     core::Ticks t, const core::Vec3& put_W, double heading_rad,
     const host::TrainPrediction& window) {
-  world::WorldState w = now_;
+  if (!now_) throw core::Error("oracle", "synthetic lap", "set_world before the host's cycle");
+  world::WorldState w = *now_;
   w.train.X_WTrain = world::train_pose(put_W, heading_rad);
   const std::optional<StereoCentroids> sc = source_->cycle(t, w, window);
   if (!sc) return std::nullopt;

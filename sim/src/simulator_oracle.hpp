@@ -38,14 +38,15 @@ void render_without_train(render::Renderer& renderer, const world::WorldState& w
 class SyntheticLap : public host::SyntheticScene {
  public:
   SyntheticLap(const ArmRunConfig& config, const core::StereoRig& rig);
-  /// The scene now (called every vision cycle, before the host's).
-  void set_world(const world::WorldState& now) { now_ = now; }
+  /// The scene now (called every vision cycle, before the host's; `now` must outlive that
+  /// cycle — the lap is rendered inside it).
+  void set_world(const world::WorldState& now) { now_ = &now; }
   std::optional<Readout> cycle(core::Ticks t, const core::Vec3& put_W, double heading_rad,
                                const host::TrainPrediction& window) override;
 
  private:
   std::unique_ptr<RenderCentroidSource> source_;
-  world::WorldState now_;
+  const world::WorldState* now_ = nullptr;
 };
 
 }  // namespace trackgrasp::sim::detail

@@ -155,6 +155,8 @@ class Host {
   const HostParams& params() const { return p_; }
 
  private:
+  /// The bias calibration's synthetic lap: at most a minute of cycles (its buffers' size).
+  static constexpr std::size_t kMaxCalibrationCycles = 3600;
   struct RailTopPoint {
     std::optional<core::Vec3> p_W;  // none: no triangulation, or refused by the gate
     double ray_gap_m = -1.0;        // −1: no triangulation
