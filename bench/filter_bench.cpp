@@ -57,7 +57,10 @@ BENCHMARK_CAPTURE(BM_UpdatePredict, ca, "ca", FilterParams{});
 BENCHMARK_CAPTURE(BM_UpdatePredict, ctrv, "ctrv", FilterParams{});
 BENCHMARK_CAPTURE(BM_UpdatePredict, imm, "imm", FilterParams{});
 BENCHMARK_CAPTURE(BM_UpdatePredict, paper, "paper", FilterParams{});
+BENCHMARK_CAPTURE(BM_UpdatePredict, local, "local", FilterParams{});
 BENCHMARK_CAPTURE(BM_UpdatePredict, best, "best", FilterParams{});
+// `best` with `local` as its inner predictor instead of ctrv.
+BENCHMARK_CAPTURE(BM_UpdatePredict, best_local, "best", FilterParams{{"inner_local", 1.0}});
 // `best` walking its nodes rather than their local quadratic fit (fit_m = 0): the fit's cost.
 BENCHMARK_CAPTURE(BM_UpdatePredict, best_nodes, "best", FilterParams{{"fit_m", 0.0}});
 

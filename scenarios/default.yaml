@@ -145,7 +145,7 @@ sim:
   latency_cycles: 15           # capture → centroid: the PIPE's 0.25 s
   lookahead_s: 0.1             # the paper's 100 ms beyond the compensated delays
   pixel_noise_px: 0.5          # model: σ per image axis of each centroid
-  filter: best                 # abg, cv, ca, ctrv, imm, paper, best (docs/tracking.md)
+  filter: best                 # abg, cv, ca, ctrv, imm, paper, local, best (docs/tracking.md)
   filter_params: {}            # NAME: number (trackgrasp filter --help lists them)
   dropouts: []                 # occlusions: [{start_s: 10, duration_s: 0.5, camera: both}]
   gate_m: 0.05                 # validation gate: XY distance from the filter's prediction (0: none)

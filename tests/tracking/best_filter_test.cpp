@@ -383,21 +383,23 @@ TEST(BestFilter, DropsALearnedPathThatTheTrainNoLongerFollowsAndLearnsTheNewOne)
 }
 
 TEST(BestFilter, UpdateAndPredictDoNotAllocate) {
-  const Oval oval;
-  auto f = make_filter("best");
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> n(0.0, 0.005);
-  std::int64_t worst = 0;
-  for (core::Cycles k = 0; core::cycles_to_seconds(k) < 30.0; ++k) {  // learning and tracking
-    const Ticks t = core::cycles_to_ticks(k);
-    const Vec3 z = oval.at(0.3 * core::ticks_to_seconds(t)) + Vec3(n(rng), n(rng), 0.0);
-    const auto before = bench::operator_new_calls();
-    f->update(t, k % 17 == 0 ? std::nullopt : std::optional<Vec3>(z));
-    const FilterOutput o = f->predict(t + kHorizon);
-    worst = std::max(worst, bench::operator_new_calls() - before);
-    ASSERT_TRUE(o.initialised || k == 0);
+  for (const FilterParams& params : {FilterParams{}, FilterParams{{"inner_local", 1.0}}}) {
+    const Oval oval;
+    auto f = make_filter("best", params);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> n(0.0, 0.005);
+    std::int64_t worst = 0;
+    for (core::Cycles k = 0; core::cycles_to_seconds(k) < 30.0; ++k) {  // learning and tracking
+      const Ticks t = core::cycles_to_ticks(k);
+      const Vec3 z = oval.at(0.3 * core::ticks_to_seconds(t)) + Vec3(n(rng), n(rng), 0.0);
+      const auto before = bench::operator_new_calls();
+      f->update(t, k % 17 == 0 ? std::nullopt : std::optional<Vec3>(z));
+      const FilterOutput o = f->predict(t + kHorizon);
+      worst = std::max(worst, bench::operator_new_calls() - before);
+      ASSERT_TRUE(o.initialised || k == 0);
+    }
+    EXPECT_EQ(worst, 0);
   }
-  EXPECT_EQ(worst, 0);
 }
 
 TEST(BestFilter, SameInputGivesTheSameBits) {

@@ -79,6 +79,7 @@
 #include "filters_internal.hpp"
 #include "imm_mixing.hpp"
 #include "kalman_poly.hpp"
+#include "local_path_filter.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::tracking {
@@ -99,6 +100,8 @@ struct BestParams {
   double fit_m = 0.05;         // σ of the walk's local quadratic fit (0: the nodes themselves)
   // The inner ctrv (learning phase and fallback).
   double ctrv_q_a = 1e-5, ctrv_q_w = 0.3;
+  bool inner_local = false;       // the inner predictor: `local` (true) or `ctrv`
+  detail::LocalPathParams local;  // its parameters (local_*)
 };
 
 constexpr double kMaxNodeWeight = 200.0;
@@ -165,7 +168,9 @@ class BestFilter final : public TrackingFilter {
  public:
   explicit BestFilter(const BestParams& p)
       : p_(p),
-        inner_(make_ctrv_filter({{"q_a", p.ctrv_q_a}, {"q_w", p.ctrv_q_w}, {"r_m", p.r_m}})),
+        inner_(p.inner_local
+                   ? std::unique_ptr<TrackingFilter>(std::make_unique<detail::LocalBank>(p.local))
+                   : make_ctrv_filter({{"q_a", p.ctrv_q_a}, {"q_w", p.ctrv_q_w}, {"r_m", p.r_m}})),
         models_{detail::PolyKalman<2, 1>(p.q_steady, p.r_m),
                 detail::PolyKalman<2, 1>(p.q_manoeuvre, p.r_m)},
         clock_(kClockQ, p.r_m),
@@ -889,6 +894,8 @@ std::unique_ptr<TrackingFilter> make_best_filter(const FilterParams& params) {
   p.fit_m = r.get("fit_m", p.fit_m, 0.0, 0.5);
   p.ctrv_q_a = r.get("ctrv_q_a", p.ctrv_q_a, 0.0, 1e6, true);
   p.ctrv_q_w = r.get("ctrv_q_w", p.ctrv_q_w, 0.0, 1e6, true);
+  p.inner_local = r.get("inner_local", 0.0, 0.0, 1.0) != 0.0;
+  p.local = detail::read_local_params(r, "local_");
   r.finish();
   if (p.min_lap_m <= 2.0 * p.gate_m)
     throw core::Error("--param", "min_lap_m", "a shortest lap longer than twice gate_m");

@@ -19,10 +19,10 @@ struct FactoryEntry {
 
 // The order here is the order of filter_names() (and of the evaluation tables).
 constexpr std::array kFactories = {
-    FactoryEntry{"abg", &make_abg_filter},   FactoryEntry{"cv", &make_cv_filter},
-    FactoryEntry{"ca", &make_ca_filter},     FactoryEntry{"ctrv", &make_ctrv_filter},
-    FactoryEntry{"imm", &make_imm_filter},   FactoryEntry{"paper", &make_paper_filter},
-    FactoryEntry{"best", &make_best_filter},
+    FactoryEntry{"abg", &make_abg_filter},     FactoryEntry{"cv", &make_cv_filter},
+    FactoryEntry{"ca", &make_ca_filter},       FactoryEntry{"ctrv", &make_ctrv_filter},
+    FactoryEntry{"imm", &make_imm_filter},     FactoryEntry{"paper", &make_paper_filter},
+    FactoryEntry{"local", &make_local_filter}, FactoryEntry{"best", &make_best_filter},
 };
 
 std::string joined_names() {

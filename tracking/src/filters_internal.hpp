@@ -24,6 +24,7 @@ std::unique_ptr<TrackingFilter> make_cv_filter(const FilterParams& params);
 std::unique_ptr<TrackingFilter> make_ca_filter(const FilterParams& params);
 std::unique_ptr<TrackingFilter> make_ctrv_filter(const FilterParams& params);
 std::unique_ptr<TrackingFilter> make_imm_filter(const FilterParams& params);
+std::unique_ptr<TrackingFilter> make_local_filter(const FilterParams& params);
 std::unique_ptr<TrackingFilter> make_best_filter(const FilterParams& params);
 
 namespace detail {

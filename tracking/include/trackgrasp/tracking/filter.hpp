@@ -34,6 +34,9 @@ struct FilterOutput {
   core::Vec3 v_W = core::Vec3::Zero();  // predicted velocity, m/s
   double heading_rad = 0.0;             // direction of motion in the XY plane, atan2(vy, vx)
   double curvature_1pm = 0.0;           // signed: > 0 turning left (counter-clockwise)
+  /// The predictor's own 1-σ uncertainty of p_W across the path (m), where it has one (`local`,
+  /// and `best` through its inner `local`); −1: the filter gives none.
+  double sigma_cross_m = -1.0;
 };
 
 class TrackingFilter {
