@@ -13,6 +13,7 @@ PACKAGES=(
   libhwy-dev             # Google Highway SIMD with runtime dispatch
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
+  libssl-dev             # SHA-256 of the scenarios a sweep ran (provenance)
   libosmesa6-dev libegl-dev   # off-screen rendering (render module)
   gnuplot-nox            # plots from the CSVs the commands write
   xvfb xauth             # `trackgrasp sim --view` under a virtual display (its test, headless CI)

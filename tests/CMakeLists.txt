@@ -109,7 +109,8 @@ if(cli_tests)
   add_executable(apps_tests ${cli_tests})
   target_link_libraries(apps_tests PRIVATE trackgrasp_test_support trackgrasp::pipe_emu trackgrasp::tracking ${OpenCV_LIBS}
                                            GTest::gtest_main)
-  target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>")
+  target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>"
+                                               TRACKGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   trackgrasp_warnings(apps_tests)
   add_dependencies(apps_tests trackgrasp)
   gtest_discover_tests(apps_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "trackgrasp/core/build_info.hpp"
 #include "trackgrasp/core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -15,7 +16,8 @@ int main(int argc, char** argv) {
       "Example: trackgrasp pipe --csv centroids.csv",
       "trackgrasp"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "trackgrasp 0.1.0");
+  app.set_version_flag("--version", "trackgrasp " + std::string(trackgrasp::core::version()) +
+                                        " (" + std::string(trackgrasp::core::git_commit()) + ")");
   trackgrasp::apps::add_pipe_command(app);
   trackgrasp::apps::add_bench_command(app);
   trackgrasp::apps::add_render_command(app);

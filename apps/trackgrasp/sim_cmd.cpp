@@ -41,7 +41,8 @@ void run(const SimFlags& f) {
     s.run.dump_last_cycle = r.last;
   }
   const sim::ArmRunResult r = sim::run_arm(s.run);
-  const auto pngs = sim::write_arm_run(r, f.out);
+  const sim::RunProvenance provenance = sim::provenance_of(s);
+  const auto pngs = sim::write_arm_run(r, f.out, &provenance);
   {
     core::AtomicFile out(std::filesystem::path(f.out) / "scenario_resolved.yaml");
     out.stream() << "# " << s.source << (s.overrides.empty() ? "" : " with --set");

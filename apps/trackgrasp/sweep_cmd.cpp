@@ -18,14 +18,18 @@ namespace trackgrasp::apps {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) { g_stop.store(true); }
+std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
 
 struct SweepFlags {
-  std::string scenario = "default", out, shard = "0/1";
+  std::string scenario = "default", out, shard = "0/1", resume;
   std::vector<std::string> sets, vary;
   int seeds = 10, threads = 0;
   std::uint64_t first_seed = 1;
-  bool quiet = false;
+  bool quiet = false, list = false;
 };
 
 /// A progress bar with an ETA on a terminal (stderr); nothing when stderr is a file or pipe.
@@ -53,7 +57,9 @@ class ProgressBar {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now(), last_{};
 };
 
-int run_sweep_cmd(const SweepFlags& f) {
+sim::SweepPlan plan_of(const SweepFlags& f) {
+  if (!f.resume.empty()) return sim::read_sweep_plan(f.resume);
+  if (f.out.empty()) throw core::Error("sweep", "--out", "an output directory (or --resume DIR)");
   sim::SweepPlan plan;
   plan.scenario = f.scenario;
   plan.sets = f.sets;
@@ -62,23 +68,40 @@ int run_sweep_cmd(const SweepFlags& f) {
   plan.first_seed = f.first_seed;
   sim::parse_shard(f.shard, plan.shard_index, plan.shard_count);
   plan.validate();  // every cell's scenario, before anything runs or is written
+  return plan;
+}
+
+int run_sweep_cmd(const SweepFlags& f, const char* program) {
+  const sim::SweepPlan plan = plan_of(f);
+  const std::string out = f.resume.empty() ? f.out : f.resume;
+  if (f.list) {
+    for (const std::string& line : sim::sweep_run_commands(plan, program, out))
+      std::printf("%s\n", line.c_str());
+    return 0;
+  }
   ProgressBar bar(!f.quiet);
   g_stop = false;
-  const auto previous = std::signal(SIGINT, on_sigint);
-  const sim::SweepOutcome o = sim::run_sweep(
-      plan, f.threads, [&](std::size_t d, std::size_t t) { bar.update(d, t); }, &g_stop);
-  std::signal(SIGINT, previous);
-  sim::write_sweep(plan, o, f.out);
+  g_signal = 0;
+  const auto previous_int = std::signal(SIGINT, on_stop_signal);
+  const auto previous_term = std::signal(SIGTERM, on_stop_signal);
+  const sim::SweepOutcome o = sim::run_sweep_kept(
+      plan, out, f.threads, [&](std::size_t d, std::size_t t) { bar.update(d, t); }, &g_stop,
+      !f.resume.empty());
+  std::signal(SIGINT, previous_int);
+  std::signal(SIGTERM, previous_term);
+  sim::write_sweep(plan, o, out);
   std::size_t ok = 0;
   for (const auto& r : o.records) ok += r.success;
   std::printf("sweep: %zu of %zu runs, %zu grasped (%.1f%%), %.0fx real time; wrote %s\n",
               o.records.size(), o.planned, ok,
               o.records.empty() ? 0.0 : 100.0 * double(ok) / double(o.records.size()),
-              o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0, f.out.c_str());
+              o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0, out.c_str());
   if (o.interrupted) {
-    std::fprintf(stderr, "sweep: interrupted; the %zu finished runs are in %s/results.csv\n",
-                 o.records.size(), f.out.c_str());
-    return 130;
+    std::fprintf(stderr,
+                 "sweep: interrupted; the %zu finished runs are in %s/results.csv "
+                 "(trackgrasp sweep --resume %s runs the rest)\n",
+                 o.records.size(), out.c_str(), out.c_str());
+    return 128 + (g_signal.load() ? g_signal.load() : SIGINT);
   }
   return 0;
 }
@@ -95,25 +118,41 @@ void add_sweep_commands(CLI::App& app) {
   cmd->footer(
       "Runs of the grid are numbered cell-major (the first --vary slowest, seed fastest);\n"
       "--shard I/N takes runs I, I+N, I+2N, ... so shards can run on separate machines\n"
-      "(e.g. a job array: --shard $((SLURM_ARRAY_TASK_ID))/N) and be merged with sweep-merge.\n"
-      "Ctrl-C stops cleanly: the finished runs are written, exit status 130.\n"
+      "(--shard auto in a Slurm job array: SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT) and be\n"
+      "merged with sweep-merge. Every run is appended to OUT/journal.csv (fsynced) as it ends:\n"
+      "Ctrl-C or SIGTERM (a batch system's time limit) stops cleanly — the finished runs are\n"
+      "written, exit status 128 + the signal — and --resume OUT runs the rest; its results.csv\n"
+      "is byte-identical to an uninterrupted sweep's. --list prints one `trackgrasp sim`\n"
+      "command per run instead of running them (for GNU parallel, HTCondor, Dask).\n"
       "Examples:\n"
       "  trackgrasp sweep --vary speed=0.1,0.2,0.3 --vary filter=paper,best --seeds 100 --out sw/\n"
       "  trackgrasp sweep --scenario scenarios/packet_loss.yaml --vary "
       "control.link.drop_probability=0,0.2,0.5 --seeds 20 --out loss/\n"
-      "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 50 --shard 1/4 --out shard1/");
-  cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
+      "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 50 --shard 1/4 --out shard1/\n"
+      "  trackgrasp sweep --resume sw/\n"
+      "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 5 --list --out runs/ | parallel -j 8");
+  cmd->add_option("--out", f->out, "Output directory (created if absent)");
+  cmd->add_option("--resume", f->resume,
+                  "Finish the sweep kept in this directory (its sweep.json is the plan; the "
+                  "runs in its journal.csv are not run again)")
+      ->excludes("--out");
   cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
       ->capture_default_str();
   cmd->add_option("--vary", f->vary, "An axis KEY=V1,V2,... (keys as for sim --set)");
   cmd->add_option("--set", f->sets, "A fixed override KEY=VALUE (as for sim --set)");
   cmd->add_option("--seeds", f->seeds, "Seeds per cell")->capture_default_str();
   cmd->add_option("--first-seed", f->first_seed, "The first seed")->capture_default_str();
-  cmd->add_option("--shard", f->shard, "This shard I/N (0 <= I < N)")->capture_default_str();
+  cmd->add_option("--shard", f->shard, "This shard I/N (0 <= I < N), or auto (a Slurm job array)")
+      ->capture_default_str();
   cmd->add_option("--threads", f->threads, "Worker threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
+  cmd->add_flag("--list", f->list,
+                "Print the runs as `trackgrasp sim` commands (outputs OUT/run_NNNNNN) and exit");
   cmd->callback([f] {
-    const int rc = run_sweep_cmd(*f);
+    // --list names this binary by its absolute path, so that the commands run as they are.
+    std::error_code ec;
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    const int rc = run_sweep_cmd(*f, ec ? "trackgrasp" : self.c_str());
     if (rc != 0) {  // interrupted: the outputs are written; the shell sees 128 + SIGINT
       std::fflush(stdout);
       std::exit(rc);

@@ -7,6 +7,7 @@
 #include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
+#include "trackgrasp/sim/scenario.hpp"
 
 namespace trackgrasp::sim {
 
@@ -152,7 +153,8 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
 }  // namespace
 
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
-                                                 const std::filesystem::path& dir) {
+                                                 const std::filesystem::path& dir,
+                                                 const RunProvenance* provenance) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
@@ -161,7 +163,13 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
   write_transitions(r, dir);
   {
     core::AtomicFile f(dir / "summary.json");
-    f.stream() << summary_json(r.summary).dump(2) << '\n';
+    nlohmann::ordered_json j = summary_json(r.summary);
+    if (provenance)
+      j["provenance"] = {{"version", provenance->version},
+                         {"commit", provenance->commit},
+                         {"scenario_sha256", provenance->scenario_sha256},
+                         {"overrides", provenance->overrides}};
+    f.stream() << j.dump(2) << '\n';
     f.commit();
   }
   std::vector<std::filesystem::path> pngs;

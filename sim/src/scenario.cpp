@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include "trackgrasp/control/control_config.hpp"
+#include "trackgrasp/core/build_info.hpp"
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/sha256.hpp"
 #include "trackgrasp/core/yaml_reader.hpp"
 #include "trackgrasp/render/scenario.hpp"
 #include "trackgrasp/world/world.hpp"
@@ -332,6 +334,11 @@ SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML:
     r.fail("sim", e.what());
   }
   return s;
+}
+
+RunProvenance provenance_of(const SimScenario& s) {
+  return {std::string(core::version()), std::string(core::git_commit()),
+          core::sha256_hex(s.resolved_yaml), s.overrides};
 }
 
 }  // namespace trackgrasp::sim

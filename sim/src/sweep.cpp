@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -16,6 +18,7 @@
 #include <sstream>
 
 #include "plot_scripts.hpp"
+#include "sweep_records.hpp"
 #include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/csv.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -24,6 +27,9 @@
 
 namespace trackgrasp::sim {
 namespace {
+
+using detail::cell_values;
+using detail::overrides_of;
 
 using core::shortest_text;
 
@@ -53,23 +59,6 @@ std::size_t cell_count(const SweepPlan& p) {
 }
 
 /// The axis values of cell c (the last axis fastest).
-std::vector<std::string> cell_values(const SweepPlan& p, std::size_t c) {
-  std::vector<std::string> v(p.axes.size());
-  for (std::size_t i = p.axes.size(); i-- > 0;) {
-    v[i] = p.axes[i].values[c % p.axes[i].values.size()];
-    c /= p.axes[i].values.size();
-  }
-  return v;
-}
-
-std::vector<std::string> overrides_of(const SweepPlan& p, const std::vector<std::string>& values,
-                                      std::uint64_t seed) {
-  std::vector<std::string> o = p.sets;
-  for (std::size_t i = 0; i < p.axes.size(); ++i) o.push_back(p.axes[i].key + "=" + values[i]);
-  o.push_back("seed=" + std::to_string(seed));
-  return o;
-}
-
 SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uint64_t seed,
                       const ArmSummary& s, double sim_s) {
   SweepRecord r;
@@ -98,43 +87,6 @@ SweepRecord record_of(std::size_t run, std::vector<std::string> values, std::uin
   r.safety_violations = s.safety.violations();
   r.sim_s = sim_s;
   return r;
-}
-
-const std::vector<std::string> kRecordColumns = {"seed",
-                                                 "success",
-                                                 "failure_reason",
-                                                 "intercepted",
-                                                 "closed",
-                                                 "lifted",
-                                                 "time_to_stable_s",
-                                                 "time_of_closure_s",
-                                                 "time_to_closure_s",
-                                                 "closure_cross_mm",
-                                                 "closure_along_mm",
-                                                 "closure_3d_mm",
-                                                 "closure_jaw_error_deg",
-                                                 "track_cross_rms_mm",
-                                                 "track_cross_max_mm",
-                                                 "host_prediction_rms_mm",
-                                                 "host_heading_rms_deg",
-                                                 "packets_sent",
-                                                 "packets_lost",
-                                                 "safety_violations",
-                                                 "sim_s",
-                                                 "error"};
-
-void write_record(std::ostream& os, const SweepRecord& r) {
-  os << r.run;
-  for (const auto& v : r.values) os << ',' << v;
-  os << ',' << r.seed << ',' << int(r.success) << ',' << r.failure_reason << ','
-     << int(r.intercepted) << ',' << int(r.closed) << ',' << int(r.lifted);
-  for (const double v :
-       {r.time_to_stable_s, r.time_of_closure_s, r.time_to_closure_s, r.closure_cross_mm,
-        r.closure_along_mm, r.closure_3d_mm, r.closure_jaw_deg, r.track_cross_rms_mm,
-        r.track_cross_max_mm, r.host_prediction_rms_mm, r.host_heading_rms_deg})
-    os << ',' << shortest_text(v);
-  os << ',' << r.packets_sent << ',' << r.packets_lost << ',' << r.safety_violations << ','
-     << shortest_text(r.sim_s) << ',' << r.error << '\n';
 }
 
 /// "jaws 16.0 deg off the train's axis (> 5.0)" → "jaws deg off the train's axis": the reason
@@ -170,34 +122,19 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-nlohmann::ordered_json plan_json(const SweepPlan& p) {
-  nlohmann::ordered_json j;
-  j["scenario"] = p.scenario;
-  j["sets"] = p.sets;
-  j["axes"] = nlohmann::ordered_json::array();
-  for (const SweepAxis& a : p.axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
-  j["seeds"] = p.seeds;
-  j["first_seed"] = p.first_seed;
-  j["shard_index"] = p.shard_index;
-  j["shard_count"] = p.shard_count;
-  j["total_runs"] = p.total_runs();
-  return j;
-}
-
 void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
                  std::size_t planned, bool interrupted, const std::filesystem::path& dir,
-                 const std::string& note) {
+                 const std::string& note, const nlohmann::ordered_json& provenance) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     throw core::Error(dir.string(), "--out", "a directory that can be created");
   {
     core::AtomicFile f(dir / "results.csv");
-    f.stream() << "run";
-    for (const SweepAxis& a : plan.axes) f.stream() << ',' << a.key;
-    for (const auto& c : kRecordColumns) f.stream() << ',' << c;
+    const std::vector<std::string> header = detail::results_header(plan);
+    for (std::size_t i = 0; i < header.size(); ++i) f.stream() << (i ? "," : "") << header[i];
     f.stream() << '\n';
-    for (const SweepRecord& r : records) write_record(f.stream(), r);
+    for (const SweepRecord& r : records) detail::write_record(f.stream(), r);
     f.commit();
   }
   // Cells in grid order.
@@ -275,7 +212,8 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
     f.commit();
   }
   {
-    nlohmann::ordered_json j = plan_json(plan);
+    nlohmann::ordered_json j = detail::plan_json(plan);
+    j["provenance"] = provenance;
     j["planned_runs"] = planned;
     j["finished_runs"] = records.size();
     j["interrupted"] = interrupted;
@@ -285,14 +223,6 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
   }
   if (!records.empty())
     detail::run_plot("success_rate", dir, "datafile='success_rate.dat'", dir / "success_rate.png");
-}
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw core::Error(p.string(), "", "cannot open the file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -318,6 +248,31 @@ SweepAxis parse_sweep_axis(const std::string& text) {
 }
 
 void parse_shard(const std::string& text, int& index, int& count) {
+  if (text == "auto") {
+    const auto env_int = [](const char* name, bool required) {
+      const char* v = std::getenv(name);
+      if (!v) {
+        if (required)
+          throw core::Error("--shard", "auto",
+                            std::string("a Slurm job array (") + name + " is not set)");
+        return 0;
+      }
+      try {
+        std::size_t used = 0;
+        const int n = std::stoi(v, &used);
+        if (used == std::strlen(v)) return n;
+      } catch (const std::exception&) {
+      }
+      throw core::Error("--shard", "auto", std::string(name) + " an integer, got '" + v + "'");
+    };
+    index = env_int("SLURM_ARRAY_TASK_ID", true) - env_int("SLURM_ARRAY_TASK_MIN", false);
+    count = env_int("SLURM_ARRAY_TASK_COUNT", true);
+    if (count < 1 || index < 0 || index >= count)
+      throw core::Error(
+          "--shard", "auto",
+          "SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN in [0, SLURM_ARRAY_TASK_COUNT)");
+    return;
+  }
   const auto slash = text.find('/');
   try {
     std::size_t u1 = 0, u2 = 0;
@@ -352,12 +307,15 @@ void SweepPlan::validate() const {
 
 SweepOutcome run_sweep(const SweepPlan& plan, int threads,
                        const std::function<void(std::size_t, std::size_t)>& progress,
-                       const std::atomic<bool>* stop) {
+                       const std::atomic<bool>* stop, const SweepContinuation& continuation) {
   plan.validate();
+  std::set<std::size_t> have;
+  for (const SweepRecord& r : continuation.finished) have.insert(r.run);
   std::vector<std::size_t> runs;
+  std::size_t planned = 0;
   for (std::size_t r = std::size_t(plan.shard_index); r < plan.total_runs();
-       r += std::size_t(plan.shard_count))
-    runs.push_back(r);
+       r += std::size_t(plan.shard_count), ++planned)
+    if (!have.count(r)) runs.push_back(r);
   std::vector<SweepRecord> slots(runs.size());
   std::vector<char> finished(runs.size(), 0);
   std::mutex progress_mutex;
@@ -390,19 +348,24 @@ SweepOutcome run_sweep(const SweepPlan& plan, int threads,
             finished[i] = 1;
             std::lock_guard<std::mutex> lock(progress_mutex);
             ++done;
-            if (progress) progress(done, runs.size());
+            if (continuation.on_finished) continuation.on_finished(slots[i]);
+            if (progress) progress(done + have.size(), planned);
           }
         },
         tbb::simple_partitioner());
   });
   SweepOutcome out;
-  out.planned = runs.size();
+  out.planned = planned;
+  out.records = continuation.finished;
+  for (const SweepRecord& r : out.records) out.sim_s += r.sim_s;
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (finished[i]) {
       out.sim_s += slots[i].sim_s;
       out.records.push_back(std::move(slots[i]));
     }
-  out.interrupted = out.records.size() < runs.size();
+  std::sort(out.records.begin(), out.records.end(),
+            [](const SweepRecord& a, const SweepRecord& b) { return a.run < b.run; });
+  out.interrupted = out.records.size() < planned;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }
@@ -411,7 +374,7 @@ void write_sweep(const SweepPlan& plan, const SweepOutcome& o, const std::filesy
   char note[160];
   std::snprintf(note, sizeof note, "%.0f s simulated in %.1f s wall (%.0fx real time).\n", o.sim_s,
                 o.wall_s, o.wall_s > 0 ? o.sim_s / o.wall_s : 0.0);
-  write_files(plan, o.records, o.planned, o.interrupted, dir, note);
+  write_files(plan, o.records, o.planned, o.interrupted, dir, note, detail::provenance_json(plan));
   nlohmann::ordered_json j;
   j["wall_s"] = o.wall_s;
   j["sim_s"] = o.sim_s;
@@ -430,30 +393,21 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
   std::map<std::size_t, SweepRecord> merged;
   for (const auto& d : shard_dirs) {
     const std::filesystem::path jf = d / "sweep.json";
-    nlohmann::ordered_json j;
-    try {
-      j = nlohmann::ordered_json::parse(read_text(jf));
-    } catch (const nlohmann::json::exception& e) {
-      throw core::Error(jf.string(), "", std::string("valid JSON (") + e.what() + ")");
-    }
+    const nlohmann::ordered_json j = detail::read_json(jf);
     nlohmann::ordered_json key = j;
     for (const char* k : {"shard_index", "planned_runs", "finished_runs", "interrupted"})
       key.erase(k);
     const int shard = j.value("shard_index", -1);
     if (first.is_null()) {
       first = key;
-      try {
-        plan.scenario = j.at("scenario").get<std::string>();
-        plan.sets = j.at("sets").get<std::vector<std::string>>();
-        for (const auto& a : j.at("axes"))
-          plan.axes.push_back(
-              {a.at("key").get<std::string>(), a.at("values").get<std::vector<std::string>>()});
-        plan.seeds = j.at("seeds").get<int>();
-        plan.first_seed = j.at("first_seed").get<std::uint64_t>();
-        plan.shard_count = j.at("shard_count").get<int>();
-      } catch (const nlohmann::json::exception& e) {
-        throw core::Error(jf.string(), "", std::string("a sweep.json (") + e.what() + ")");
-      }
+      plan = detail::plan_from_json(j, jf.string());
+    } else if (const std::string why = detail::provenance_difference(
+                   first.value("provenance", nlohmann::ordered_json()),
+                   j.value("provenance", nlohmann::ordered_json()));
+               !why.empty()) {
+      throw core::Error(jf.string(), "provenance",
+                        "the build and scenario of " +
+                            (shard_dirs.front() / "sweep.json").string() + " (" + why + ")");
     } else if (key != first) {
       throw core::Error(
           jf.string(), "",
@@ -461,53 +415,18 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
     }
     if (shard < 0 || shard >= plan.shard_count || !shards_seen.insert(shard).second)
       throw core::Error(jf.string(), "shard_index", "a shard not merged twice");
-    // results.csv, by header name.
     const std::filesystem::path rf = d / "results.csv";
-    std::istringstream in(read_text(rf));
+    std::istringstream in(detail::read_text(rf));
     std::string line;
     std::getline(in, line);
-    const std::vector<std::string> header = core::split_csv_line(line);
-    std::vector<std::string> want = {"run"};
-    for (const SweepAxis& a : plan.axes) want.push_back(a.key);
-    want.insert(want.end(), kRecordColumns.begin(), kRecordColumns.end());
-    if (header != want) throw core::Error(rf.string(), "line 1", "the sweep's results.csv header");
+    if (core::split_csv_line(line) != detail::results_header(plan))
+      throw core::Error(rf.string(), "line 1", "the sweep's results.csv header");
     int line_no = 1;
     while (std::getline(in, line)) {
       ++line_no;
       if (line.empty()) continue;
-      const std::vector<std::string> c = core::split_csv_line(line);
       const std::string where = "line " + std::to_string(line_no);
-      if (c.size() != want.size())
-        throw core::Error(rf.string(), where, std::to_string(want.size()) + " cells");
-      const auto num = [&](std::size_t i) {
-        return core::parse_csv_number(c[i], rf.string(), where + ", " + want[i]);
-      };
-      const auto count = [&](std::size_t i) {
-        const double v = num(i);
-        if (v < 0 || v != std::floor(v) || v > 1e15)
-          throw core::Error(rf.string(), where + ", " + want[i], "a non-negative integer");
-        return static_cast<std::uint64_t>(v);
-      };
-      SweepRecord r;
-      std::size_t i = 0;
-      r.run = count(i++);
-      for (std::size_t a = 0; a < plan.axes.size(); ++a) r.values.push_back(c[i++]);
-      r.seed = count(i++);
-      r.success = count(i++) != 0;
-      r.failure_reason = c[i++];
-      r.intercepted = count(i++) != 0;
-      r.closed = count(i++) != 0;
-      r.lifted = count(i++) != 0;
-      for (double* v :
-           {&r.time_to_stable_s, &r.time_of_closure_s, &r.time_to_closure_s, &r.closure_cross_mm,
-            &r.closure_along_mm, &r.closure_3d_mm, &r.closure_jaw_deg, &r.track_cross_rms_mm,
-            &r.track_cross_max_mm, &r.host_prediction_rms_mm, &r.host_heading_rms_deg})
-        *v = num(i++);
-      r.packets_sent = count(i++);
-      r.packets_lost = count(i++);
-      r.safety_violations = count(i++);
-      r.sim_s = num(i++);
-      r.error = c[i++];
+      SweepRecord r = detail::parse_record(core::split_csv_line(line), plan, rf.string(), where);
       if (r.run >= plan.total_runs() || r.run % std::size_t(plan.shard_count) != std::size_t(shard))
         throw core::Error(rf.string(), where + ", run", "a run of shard " + std::to_string(shard));
       if (!merged.emplace(r.run, std::move(r)).second)
@@ -526,7 +445,8 @@ std::size_t merge_sweeps(const std::vector<std::filesystem::path>& shard_dirs,
       (records.size() < total ? "; " + std::to_string(total - records.size()) + " runs missing"
                               : "") +
       ".\n";
-  write_files(whole, records, total, records.size() < total, out_dir, note);
+  write_files(whole, records, total, records.size() < total, out_dir, note,
+              first.value("provenance", nlohmann::ordered_json()));
   return records.size();
 }
 

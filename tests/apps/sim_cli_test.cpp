@@ -8,6 +8,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "support/test_support.hpp"
+#include "trackgrasp/core/build_info.hpp"
+#include "trackgrasp/core/sha256.hpp"
 #include "trackgrasp/core/subprocess.hpp"
 
 namespace trackgrasp {
@@ -32,6 +34,15 @@ TEST(SimCli, RunsTheDefaultScenarioAndWritesItsFiles) {
   EXPECT_TRUE(j.at("lifted").get<bool>());
   EXPECT_LT(std::abs(j.at("closure_cross_mm").get<double>()), 10.0);
   EXPECT_TRUE(j.at("track").contains("cross_rms_mm"));
+  // Provenance: the build, the overrides, and the sha256 of scenario_resolved.yaml's document
+  // (the file after its one comment line).
+  const auto& p = j.at("provenance");
+  EXPECT_EQ(p.at("version").get<std::string>(), std::string(core::version()));
+  EXPECT_EQ(p.at("commit").get<std::string>(), std::string(core::git_commit()));
+  EXPECT_EQ(p.at("overrides"), nlohmann::json::array({"duration=16"}));
+  std::string resolved = testing::read_file_bytes(out / "scenario_resolved.yaml");
+  resolved.erase(0, resolved.find('\n') + 1);
+  EXPECT_EQ(p.at("scenario_sha256").get<std::string>(), core::sha256_hex(resolved));
   std::filesystem::remove_all(dir);
 }
 

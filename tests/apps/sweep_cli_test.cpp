@@ -53,16 +53,22 @@ TEST(SweepCli, BadPlansFailBeforeAnyRunAndWriteNothing) {
   std::filesystem::remove_all(dir);
 }
 
+/// A sweep far too long to finish, stopped by `signal` after `after_s`: runs of 1 simulated
+/// second (a millisecond or two each, tens under ASan), so hundreds finish before the signal
+/// and the one in flight ends at once — no wall-clock race with a long run. 100 000 of them
+/// are far more than finish in seconds on any machine (≥ 0.3 ms each).
+testing::CommandResult interrupted_sweep(const std::filesystem::path& out, double after_s,
+                                         int signal) {
+  return testing::run_command_then_signal(
+      {TRACKGRASP_CLI, "sweep", "--seeds", "100000", "--set", "duration=1", "--threads", "2",
+       "--quiet", "--out", out.string()},
+      after_s, signal);
+}
+
 TEST(SweepCli, SigintStopsCleanlyAndKeepsTheFinishedRuns) {
   const auto dir = testing::make_scratch_dir("sweep_cli_sigint");
   const auto out = dir / "sw";
-  // Runs of 1 simulated second (a millisecond or two each, tens under ASan): hundreds finish
-  // before the signal at 3 s, and the one in flight ends at once — no wall-clock race with a
-  // long run. 100 000 of them are far more than finish in 3 s on any machine (≥ 0.3 ms each).
-  const auto r = testing::run_command_then_signal(
-      {TRACKGRASP_CLI, "sweep", "--seeds", "100000", "--set", "duration=1", "--threads", "2",
-       "--quiet", "--out", out.string()},
-      3.0, SIGINT);
+  const auto r = interrupted_sweep(out, 3.0, SIGINT);
   EXPECT_EQ(r.exit_code, 130) << r.err;
   EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
   std::ifstream in(out / "results.csv");
@@ -77,6 +83,98 @@ TEST(SweepCli, SigintStopsCleanlyAndKeepsTheFinishedRuns) {
   EXPECT_NE(text.str().find("\"interrupted\": true"), std::string::npos) << text.str();
   for (const auto& e : std::filesystem::directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCli, SigtermStopsLikeSigintAndResumeFinishesTheSweep) {
+  const auto dir = testing::make_scratch_dir("sweep_cli_sigterm");
+  const auto out = dir / "sw";
+  const auto r = interrupted_sweep(out, 2.0, SIGTERM);  // a batch system's time limit
+  EXPECT_EQ(r.exit_code, 128 + SIGTERM) << r.err;
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  std::ifstream journal(out / "journal.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(journal, line)) ++rows;
+  EXPECT_GT(rows, 0);
+  // Resume, end to end, on a small sweep whose journal lost its last runs (as if killed).
+  const std::vector<std::string> plan = {"--vary", "speed=0.1,0.2", "--seeds",   "3",
+                                         "--set",  "duration=3",    "--threads", "2",
+                                         "--quiet"};
+  std::vector<std::string> args = {TRACKGRASP_CLI, "sweep", "--out", (dir / "a").string()};
+  args.insert(args.end(), plan.begin(), plan.end());
+  ASSERT_EQ(run_command(args).exit_code, 0);
+  args[3] = (dir / "b").string();
+  ASSERT_EQ(run_command(args).exit_code, 0);
+  {
+    std::ifstream in(dir / "b" / "journal.csv");
+    std::string kept, l;
+    for (int i = 0; i < 3 && std::getline(in, l); ++i) kept += l + "\n";
+    std::ofstream(dir / "b" / "journal.csv") << kept << "4,0.2,2";  // + a torn line
+  }
+  const auto resumed =
+      run_command({TRACKGRASP_CLI, "sweep", "--resume", (dir / "b").string(), "--quiet"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("6 of 6 runs"), std::string::npos) << resumed.out;
+  EXPECT_EQ(testing::read_file_bytes(dir / "b" / "results.csv"),
+            testing::read_file_bytes(dir / "a" / "results.csv"));
+  // --resume of a folder without a sweep: one line naming the file, exit 2.
+  const auto bad = run_command({TRACKGRASP_CLI, "sweep", "--resume", (dir / "none").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("sweep.json"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SweepCli, SlurmScriptSubmitsAnArrayAndAMergeThatDependsOnIt) {
+  // scripts/slurm_sweep.sh against a stand-in sbatch that runs each job at once (the array's
+  // tasks one after the other, with Slurm's array variables) and prints a job id: the script's
+  // command lines, --shard auto and the merge, end to end; the merged results.csv must equal an
+  // unsharded local sweep's. (A real single-node Slurm is not started here.)
+  const auto dir = testing::make_scratch_dir("sweep_cli_slurm");
+  const auto fake = dir / "sbatch";
+  std::ofstream(fake) << R"(#!/usr/bin/env bash
+array= wrap= dep=
+for a in "$@"; do
+  case $a in --array=*) array=${a#--array=} ;; --wrap=*) wrap=${a#--wrap=} ;;
+             --dependency=*) dep=${a#--dependency=} ;; esac
+done
+echo "$dep" >> "$(dirname "$0")/dependencies"
+if [ -n "$array" ]; then
+  lo=${array%-*} hi=${array#*-}
+  for ((i = lo; i <= hi; i++)); do
+    SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_TASK_MIN=$lo SLURM_ARRAY_TASK_COUNT=$((hi - lo + 1)) \
+      bash -c "$wrap" > /dev/null || exit 1
+  done
+  echo 4242
+else
+  bash -c "$wrap" > /dev/null || exit 1
+  echo 4243
+fi
+)";
+  std::filesystem::permissions(fake, std::filesystem::perms::owner_all);
+  const std::vector<std::string> plan = {"--vary", "speed=0.1,0.2", "--seeds",
+                                         "3",      "--set",         "duration=3"};
+  std::vector<std::string> args = {"env",
+                                   "SBATCH=" + fake.string(),
+                                   std::string("TRACKGRASP=") + TRACKGRASP_CLI,
+                                   "bash",
+                                   std::string(TRACKGRASP_SOURCE_DIR) + "/scripts/slurm_sweep.sh",
+                                   (dir / "merged").string(),
+                                   "4",
+                                   "00:05:00",
+                                   "1",
+                                   "--"};
+  args.insert(args.end(), plan.begin(), plan.end());
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("array job 4242 (4 tasks), merge job 4243"), std::string::npos) << r.out;
+  EXPECT_EQ(testing::read_file_bytes(dir / "dependencies"), "\nafterok:4242\n");
+  std::vector<std::string> local = {TRACKGRASP_CLI, "sweep", "--quiet", "--out",
+                                    (dir / "local").string()};
+  local.insert(local.end(), plan.begin(), plan.end());
+  ASSERT_EQ(run_command(local).exit_code, 0);
+  EXPECT_EQ(testing::read_file_bytes(dir / "merged" / "results.csv"),
+            testing::read_file_bytes(dir / "local" / "results.csv"));
   std::filesystem::remove_all(dir);
 }
 

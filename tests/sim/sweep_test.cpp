@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -120,6 +122,97 @@ TEST(Sweep, AStopFlagKeepsTheFinishedRuns) {
   EXPECT_EQ(o.records.size(), 5u);
   for (std::size_t i = 1; i < o.records.size(); ++i)
     EXPECT_LT(o.records[i - 1].run, o.records[i].run);  // run order, whichever finished
+}
+
+TEST(Sweep, AKeptSweepStoppedAndResumedGivesTheSameResults) {
+  const fs::path dir = testing::make_scratch_dir("sweep_resume");
+  const SweepPlan p = small_plan();
+  const SweepOutcome whole = run_sweep_kept(p, dir / "whole", 2, {}, nullptr, false);
+  write_sweep(p, whole, dir / "whole");
+  // Stopped after 5 runs: the journal has them (fsynced as they finished), sweep.json the plan.
+  std::atomic<bool> stop{false};
+  const SweepOutcome part = run_sweep_kept(
+      p, dir / "kept", 1, [&](std::size_t done, std::size_t) { stop = done >= 5; }, &stop, false);
+  EXPECT_TRUE(part.interrupted);
+  write_sweep(p, part, dir / "kept");
+  const std::string journal = testing::read_file_bytes(dir / "kept" / "journal.csv");
+  EXPECT_EQ(std::count(journal.begin(), journal.end(), '\n'), 6);  // header + 5 runs
+  // A kill in the middle of a write leaves a torn last line: it is dropped, and run again.
+  std::ofstream(dir / "kept" / "journal.csv", std::ios::app) << "7,0.3,abg,2,1,,1,1";
+  const SweepPlan again = read_sweep_plan(dir / "kept");
+  EXPECT_EQ(again.total_runs(), p.total_runs());
+  std::size_t reported = 0;
+  const SweepOutcome rest = run_sweep_kept(
+      again, dir / "kept", 2, [&](std::size_t done, std::size_t) { reported = done; }, nullptr,
+      true);
+  EXPECT_FALSE(rest.interrupted);
+  EXPECT_EQ(rest.records.size(), 12u);
+  EXPECT_EQ(reported, 12u);  // the resumed runs count from the journal's 5
+  write_sweep(again, rest, dir / "kept");
+  for (const char* f : {"results.csv", "sweep.json"})
+    EXPECT_EQ(testing::read_file_bytes(dir / "kept" / f),
+              testing::read_file_bytes(dir / "whole" / f))
+        << f;
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ProvenanceIsRecordedAndADifferentOneIsRefused) {
+  const fs::path dir = testing::make_scratch_dir("sweep_provenance");
+  SweepPlan p = small_plan();
+  p.shard_count = 2;
+  for (int i = 0; i < 2; ++i) {
+    p.shard_index = i;
+    const fs::path d = dir / ("s" + std::to_string(i));
+    write_sweep(p, run_sweep_kept(p, d, 1, {}, nullptr, false), d);
+  }
+  std::string json = testing::read_file_bytes(dir / "s1" / "sweep.json");
+  for (const char* field : {"\"version\"", "\"commit\"", "\"scenario_sha256\""})
+    EXPECT_NE(json.find(field), std::string::npos) << field;
+  EXPECT_EQ(merge_sweeps({dir / "s0", dir / "s1"}, dir / "m"), 12u);
+  // A shard built from another commit: refused with the reason on one line.
+  const std::size_t at = json.find("\"commit\": \"") + 11;
+  json.replace(at, 4, "beef");
+  std::ofstream(dir / "s1" / "sweep.json") << json;
+  try {
+    merge_sweeps({dir / "s0", dir / "s1"}, dir / "m2");
+    ADD_FAILURE() << "no error";
+  } catch (const core::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("provenance"), std::string::npos) << what;
+    EXPECT_NE(what.find("commit"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  // … and so is resuming it with this binary.
+  EXPECT_THROW(read_sweep_plan(dir / "s1"), core::Error);
+  EXPECT_NO_THROW(read_sweep_plan(dir / "s0"));
+  EXPECT_THROW(read_sweep_plan(dir / "nothing"), core::Error);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, RunsListAsSimCommandsAndShardAutoReadsSlurm) {
+  SweepPlan p = small_plan();
+  p.sets.push_back("sim.dropouts=[]");
+  const std::vector<std::string> lines = sweep_run_commands(p, "/bin/trackgrasp", "out");
+  ASSERT_EQ(lines.size(), 12u);
+  EXPECT_EQ(lines[4],
+            "/bin/trackgrasp sim --scenario default --set duration=3 --set 'sim.dropouts=[]' --set "
+            "speed=0.1 --set filter=best --set seed=2 --out out/run_000004");
+  p.shard_count = 5;
+  p.shard_index = 4;
+  EXPECT_EQ(sweep_run_commands(p, "t", "o").size(), 2u);  // runs 4 and 9
+  int i = -1, n = -1;
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  EXPECT_THROW(parse_shard("auto", i, n), core::Error);
+  ::setenv("SLURM_ARRAY_TASK_ID", "7", 1);
+  ::setenv("SLURM_ARRAY_TASK_MIN", "5", 1);
+  ::setenv("SLURM_ARRAY_TASK_COUNT", "4", 1);
+  parse_shard("auto", i, n);
+  EXPECT_EQ(i, 2);
+  EXPECT_EQ(n, 4);
+  ::setenv("SLURM_ARRAY_TASK_ID", "9", 1);  // 9 − 5 = 4: outside 4 tasks
+  EXPECT_THROW(parse_shard("auto", i, n), core::Error);
+  for (const char* v : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"})
+    ::unsetenv(v);
 }
 
 }  // namespace

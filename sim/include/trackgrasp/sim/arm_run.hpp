@@ -247,9 +247,12 @@ ArmRunResult run_arm(const ArmRunConfig& config);
 /// out_dir (created), each atomically, and with gnuplot on the PATH arc_length.png (measured
 /// vs recovered arc length per step: the paper's Fig. 13), setpoints_xyz.png (x, y, z of the
 /// set points against time: Figs. 15–17) and xy.png (set points over the train's path:
-/// Fig. 18), their scripts beside them. Returns the PNGs written.
+/// Fig. 18), their scripts beside them. Returns the PNGs written. With `provenance`,
+/// summary.json records it ("provenance": version, commit, scenario_sha256, overrides).
+struct RunProvenance;
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& result,
-                                                 const std::filesystem::path& out_dir);
+                                                 const std::filesystem::path& out_dir,
+                                                 const RunProvenance* provenance = nullptr);
 
 /// The console report of a run: transitions, host prediction and TRACK errors, closure,
 /// SUCCESS or FAILURE with its reason, packets.

@@ -39,6 +39,14 @@ struct SimScenario {
   std::string resolved_yaml;    // the document with the overrides applied (for the record)
 };
 
+/// What produced a run, for summary.json's "provenance": this binary's version and git commit
+/// (core/build_info.hpp), the sha256 of the resolved scenario (resolved_yaml) and the overrides.
+struct RunProvenance {
+  std::string version, commit, scenario_sha256;
+  std::vector<std::string> overrides;
+};
+RunProvenance provenance_of(const SimScenario& s);
+
 /// `file_or_default`: a scenario file, or "default" for the built-in scenarios/default.yaml.
 /// Throws core::Error naming the file (or "--set KEY") and the dotted key.
 SimScenario load_sim_scenario(const std::string& file_or_default,

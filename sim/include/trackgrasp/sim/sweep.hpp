@@ -39,6 +39,8 @@ struct SweepPlan {
 /// YAML values that hold commas: "sim.dropouts=[{start_s: 4, duration_s: 0.1}];[]") and "i/N"
 /// (--shard, 0 ≤ i < N).
 SweepAxis parse_sweep_axis(const std::string& text);
+/// "auto" takes the shard from a Slurm job array: SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN
+/// (0 when unset) of SLURM_ARRAY_TASK_COUNT; an Error when they are not set.
 void parse_shard(const std::string& text, int& index, int& count);
 
 /// One finished run: the row of results.csv.
@@ -66,12 +68,41 @@ struct SweepOutcome {
   double wall_s = 0, sim_s = 0;
 };
 
+/// A sweep that continues: the runs already finished (not run again, returned with the new
+/// ones) and a callback for each run as it finishes (serialised with `progress`).
+struct SweepContinuation {
+  std::vector<SweepRecord> finished;
+  std::function<void(const SweepRecord&)> on_finished;
+};
+
 /// Runs this shard's runs on `threads` threads (0: all cores). `progress(done, planned)` is
 /// called from worker threads (serialised) after each run; a set `stop` flag makes the workers
-/// finish their current run and start no new one.
+/// finish their current run and start no new one. The outcome's records are in run order.
 SweepOutcome run_sweep(const SweepPlan& plan, int threads,
                        const std::function<void(std::size_t, std::size_t)>& progress = {},
-                       const std::atomic<bool>* stop = nullptr);
+                       const std::atomic<bool>* stop = nullptr,
+                       const SweepContinuation& continuation = {});
+
+/// The sweep kept in `dir` as it runs: sweep.json (the plan and its provenance) is written
+/// before the first run, and every run is appended to journal.csv and fsynced as it finishes,
+/// so a sweep stopped by a signal, a crash or a batch system's time limit loses only the runs
+/// in progress. With `resume` the plan comes from dir/sweep.json (read_sweep_plan) and the
+/// journal's runs are kept and not run again (a torn last line, from a kill mid-write, is
+/// dropped). Write the outputs with write_sweep(plan, outcome, dir) afterwards.
+SweepOutcome run_sweep_kept(const SweepPlan& plan, const std::filesystem::path& dir, int threads,
+                            const std::function<void(std::size_t, std::size_t)>& progress,
+                            const std::atomic<bool>* stop, bool resume);
+
+/// The plan of the sweep kept in dir (its sweep.json). Throws core::Error naming the file when
+/// it is missing or malformed, or ("provenance") when this binary's version or commit or the
+/// scenario's content differs from those that started the sweep.
+SweepPlan read_sweep_plan(const std::filesystem::path& dir);
+
+/// The `trackgrasp sim` command line of each run of this shard, one per line, outputs under
+/// out_prefix/run_NNNNNN (for GNU parallel, HTCondor, Dask: `sweep --list`). Arguments are
+/// quoted for a POSIX shell where they need it.
+std::vector<std::string> sweep_run_commands(const SweepPlan& plan, const std::string& program,
+                                            const std::string& out_prefix);
 
 /// Writes results.csv, summary.md (success rate per cell with a 95% Wilson interval, closure
 /// errors, failure reasons), success_rate.png (gnuplot), sweep.json (the plan, for merging)
