@@ -6,6 +6,8 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,8 +31,16 @@ struct SweepFlags {
   std::vector<std::string> sets, vary;
   int seeds = 10, threads = 0;
   std::uint64_t first_seed = 1;
-  bool quiet = false, list = false;
+  double run_timeout_s = 0;
+  bool quiet = false, list = false, in_process = false;
 };
+
+/// This binary's absolute path (the workers and --list name it), or "trackgrasp".
+std::string self_path() {
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  return ec || self.empty() ? "trackgrasp" : self;
+}
 
 /// A progress bar with an ETA on a terminal (stderr); nothing when stderr is a file or pipe.
 class ProgressBar {
@@ -71,11 +81,11 @@ sim::SweepPlan plan_of(const SweepFlags& f) {
   return plan;
 }
 
-int run_sweep_cmd(const SweepFlags& f, const char* program) {
+int run_sweep_cmd(const SweepFlags& f) {
   const sim::SweepPlan plan = plan_of(f);
   const std::string out = f.resume.empty() ? f.out : f.resume;
   if (f.list) {
-    for (const std::string& line : sim::sweep_run_commands(plan, program, out))
+    for (const std::string& line : sim::sweep_run_commands(plan, self_path(), out))
       std::printf("%s\n", line.c_str());
     return 0;
   }
@@ -84,9 +94,12 @@ int run_sweep_cmd(const SweepFlags& f, const char* program) {
   g_signal = 0;
   const auto previous_int = std::signal(SIGINT, on_stop_signal);
   const auto previous_term = std::signal(SIGTERM, on_stop_signal);
+  sim::SweepWorkers workers;
+  if (!f.in_process) workers.program = self_path();
+  workers.run_timeout_s = f.run_timeout_s;
   const sim::SweepOutcome o = sim::run_sweep_kept(
       plan, out, f.threads, [&](std::size_t d, std::size_t t) { bar.update(d, t); }, &g_stop,
-      !f.resume.empty());
+      !f.resume.empty(), workers);
   std::signal(SIGINT, previous_int);
   std::signal(SIGTERM, previous_term);
   sim::write_sweep(plan, o, out);
@@ -124,6 +137,8 @@ void add_sweep_commands(CLI::App& app) {
       "written, exit status 128 + the signal — and --resume OUT runs the rest; its results.csv\n"
       "is byte-identical to an uninterrupted sweep's. --list prints one `trackgrasp sim`\n"
       "command per run instead of running them (for GNU parallel, HTCondor, Dask).\n"
+      "Runs go to worker processes (`trackgrasp sweep-worker`, --threads of them): a run that\n"
+      "crashes or outlives --run-timeout is recorded as that run's failure and the sweep goes on.\n"
       "Examples:\n"
       "  trackgrasp sweep --vary speed=0.1,0.2,0.3 --vary filter=paper,best --seeds 100 --out sw/\n"
       "  trackgrasp sweep --scenario scenarios/packet_loss.yaml --vary "
@@ -144,20 +159,35 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--first-seed", f->first_seed, "The first seed")->capture_default_str();
   cmd->add_option("--shard", f->shard, "This shard I/N (0 <= I < N), or auto (a Slurm job array)")
       ->capture_default_str();
-  cmd->add_option("--threads", f->threads, "Worker threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "Runs at a time: worker processes (0: all cores)")
+      ->capture_default_str();
+  cmd->add_flag("--in-process", f->in_process,
+                "Run in this process's threads instead of worker processes (no isolation: a "
+                "crash ends the sweep; render runs share one GL context lock)");
+  cmd->add_option("--run-timeout", f->run_timeout_s,
+                  "Seconds a run may take in its worker before it is killed and recorded as "
+                  "timed out (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
   cmd->add_flag("--list", f->list,
                 "Print the runs as `trackgrasp sim` commands (outputs OUT/run_NNNNNN) and exit");
   cmd->callback([f] {
-    // --list names this binary by its absolute path, so that the commands run as they are.
-    std::error_code ec;
-    const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-    const int rc = run_sweep_cmd(*f, ec ? "trackgrasp" : self.c_str());
+    const int rc = run_sweep_cmd(*f);
     if (rc != 0) {  // interrupted: the outputs are written; the shell sees 128 + SIGINT
       std::fflush(stdout);
       std::exit(rc);
     }
   });
+
+  auto plan_file = std::make_shared<std::string>();
+  CLI::App* worker =
+      app.add_subcommand("sweep-worker",
+                         "A sweep's worker process (started by `trackgrasp sweep`): run numbers on "
+                         "stdin, one results row per run on stdout.");
+  worker->group("");  // not in the help: users start sweeps, not workers
+  worker->add_option("--plan", *plan_file, "The sweep's sweep.json")->required();
+  worker->callback(
+      [plan_file] { std::exit(sim::run_sweep_worker(*plan_file, std::cin, std::cout)); });
 
   auto out = std::make_shared<std::string>();
   auto shards = std::make_shared<std::vector<std::string>>();

@@ -172,7 +172,9 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
       pred += r->host_prediction_rms_mm;
       heading += r->host_heading_rms_deg;
       violations += r->safety_violations;
-      if (!r->success) ++kinds[r->error.empty() ? failure_kind(r->failure_reason) : "error"];
+      if (!r->success)
+        ++kinds[r->error.empty() ? failure_kind(r->failure_reason)
+                                 : "error: " + failure_kind(r->error)];
     }
     const auto [lo, hi] = wilson(ok, rs.size());
     char buf[256];
@@ -226,6 +228,28 @@ void write_files(const SweepPlan& plan, const std::vector<SweepRecord>& records,
 }
 
 }  // namespace
+
+SweepRecord run_sweep_run(const SweepPlan& plan, std::size_t run) {
+  const std::uint64_t seed = plan.first_seed + run % std::size_t(plan.seeds);
+  const std::vector<std::string> values = cell_values(plan, run / std::size_t(plan.seeds));
+  try {
+    const SimScenario s = load_sim_scenario(plan.scenario, overrides_of(plan, values, seed));
+    return record_of(run, values, seed, run_arm(s.run).summary, s.run.duration_s);
+  } catch (const std::exception& e) {
+    return failed_record(plan, run, cell_text(e.what()));
+  }
+}
+
+SweepRecord failed_record(const SweepPlan& plan, std::size_t run, const std::string& why) {
+  SweepRecord r;
+  r.run = run;
+  r.values = cell_values(plan, run / std::size_t(plan.seeds));
+  for (std::string& v : r.values) v = cell_text(v);
+  r.seed = plan.first_seed + run % std::size_t(plan.seeds);
+  r.error = cell_text(why);
+  r.failure_reason = "error";
+  return r;
+}
 
 SweepAxis parse_sweep_axis(const std::string& text) {
   const auto eq = text.find('=');
@@ -328,23 +352,7 @@ SweepOutcome run_sweep(const SweepPlan& plan, int threads,
         [&](const tbb::blocked_range<std::size_t>& range) {
           for (std::size_t i = range.begin(); i != range.end(); ++i) {
             if (stop && stop->load()) return;
-            const std::size_t run = runs[i];
-            const std::size_t cell = run / std::size_t(plan.seeds);
-            const std::uint64_t seed = plan.first_seed + run % std::size_t(plan.seeds);
-            std::vector<std::string> values = cell_values(plan, cell);
-            try {
-              const SimScenario s =
-                  load_sim_scenario(plan.scenario, overrides_of(plan, values, seed));
-              const ArmRunResult res = run_arm(s.run);
-              slots[i] = record_of(run, values, seed, res.summary, s.run.duration_s);
-            } catch (const std::exception& e) {
-              slots[i].run = run;
-              slots[i].values = values;
-              for (std::string& v : slots[i].values) v = cell_text(v);
-              slots[i].seed = seed;
-              slots[i].error = cell_text(e.what());
-              slots[i].failure_reason = "error";
-            }
+            slots[i] = run_sweep_run(plan, runs[i]);
             finished[i] = 1;
             std::lock_guard<std::mutex> lock(progress_mutex);
             ++done;

@@ -132,7 +132,8 @@ SweepPlan read_sweep_plan(const std::filesystem::path& dir) {
 
 SweepOutcome run_sweep_kept(const SweepPlan& plan, const std::filesystem::path& dir, int threads,
                             const std::function<void(std::size_t, std::size_t)>& progress,
-                            const std::atomic<bool>* stop, bool resume) {
+                            const std::atomic<bool>* stop, bool resume,
+                            const SweepWorkers& workers) {
   plan.validate();
   SweepContinuation c;
   if (resume) {
@@ -147,6 +148,8 @@ SweepOutcome run_sweep_kept(const SweepPlan& plan, const std::filesystem::path& 
     detail::write_record(row, r);
     journal.append(row.str());
   };
+  if (!workers.program.empty())
+    return run_sweep_in_workers(plan, workers, dir / "sweep.json", threads, progress, stop, c);
   return run_sweep(plan, threads, progress, stop, c);
 }
 

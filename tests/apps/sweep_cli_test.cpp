@@ -125,6 +125,45 @@ TEST(SweepCli, SigtermStopsLikeSigintAndResumeFinishesTheSweep) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SweepCli, ACrashedOrHungWorkerIsThatRunsFailureAndTheSweepGoesOn) {
+  // The worker's test hooks: run 4 aborts its worker process, run 1 hangs until --run-timeout.
+  const auto dir = testing::make_scratch_dir("sweep_cli_workers");
+  const std::vector<std::string> plan = {"--vary", "speed=0.1,0.2", "--seeds",   "3",
+                                         "--set",  "duration=3",    "--threads", "2",
+                                         "--quiet"};
+  std::vector<std::string> reference = {TRACKGRASP_CLI, "sweep", "--in-process", "--out",
+                                        (dir / "ref").string()};
+  reference.insert(reference.end(), plan.begin(), plan.end());
+  ASSERT_EQ(run_command(reference).exit_code, 0);
+  std::vector<std::string> args = {"env",
+                                   "TRACKGRASP_TEST_ABORT_RUN=4",
+                                   "TRACKGRASP_TEST_HANG_RUN=1",
+                                   TRACKGRASP_CLI,
+                                   "sweep",
+                                   "--run-timeout",
+                                   "3",
+                                   "--out",
+                                   (dir / "w").string()};
+  args.insert(args.end(), plan.begin(), plan.end());
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("6 of 6 runs"), std::string::npos) << r.out;
+  std::istringstream got(testing::read_file_bytes(dir / "w" / "results.csv"));
+  std::istringstream want(testing::read_file_bytes(dir / "ref" / "results.csv"));
+  std::string g, w;
+  for (int row = -1; std::getline(want, w); ++row) {
+    ASSERT_TRUE(std::getline(got, g)) << row;
+    if (row == 4) {
+      EXPECT_NE(g.find("killed by signal 6"), std::string::npos) << g;
+    } else if (row == 1) {
+      EXPECT_NE(g.find("timed out after 3 s"), std::string::npos) << g;
+    } else {
+      EXPECT_EQ(g, w) << "row " << row;  // every other run as in one process
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SweepCli, SlurmScriptSubmitsAnArrayAndAMergeThatDependsOnIt) {
   // scripts/slurm_sweep.sh against a stand-in sbatch that runs each job at once (the array's
   // tasks one after the other, with Slurm's array variables) and prints a job id: the script's

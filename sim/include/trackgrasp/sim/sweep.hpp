@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <istream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -61,6 +63,13 @@ struct SweepRecord {
   std::string error;  // the run threw (the row counts as a failure)
 };
 
+/// Run `run` of the grid (in this process): its record; a run that throws is a failed record
+/// with the exception's text as its error.
+SweepRecord run_sweep_run(const SweepPlan& plan, std::size_t run);
+/// The record of a run that did not finish normally (a worker that crashed or timed out):
+/// success false, failure_reason "error", error `why`.
+SweepRecord failed_record(const SweepPlan& plan, std::size_t run, const std::string& why);
+
 struct SweepOutcome {
   std::vector<SweepRecord> records;  // finished runs of this shard, in run order
   std::size_t planned = 0;           // runs in this shard
@@ -83,6 +92,27 @@ SweepOutcome run_sweep(const SweepPlan& plan, int threads,
                        const std::atomic<bool>* stop = nullptr,
                        const SweepContinuation& continuation = {});
 
+/// Where a sweep's runs run: in this process's threads (TBB; program empty), or in worker
+/// processes — `program sweep-worker --plan DIR/sweep.json`, one per slot, each taking run
+/// numbers on stdin and answering results rows on stdout — so that a crash or a hang of one
+/// run is that run's failure (with its reason) and the sweep goes on, and render runs do not
+/// share one process's GL state.
+struct SweepWorkers {
+  std::string program;       // this binary (empty: threads)
+  double run_timeout_s = 0;  // > 0: a run still going after this long is killed (processes)
+};
+
+/// The runs of this shard in worker processes (`slots` of them; 0: all cores), as run_sweep.
+SweepOutcome run_sweep_in_workers(const SweepPlan& plan, const SweepWorkers& workers,
+                                  const std::filesystem::path& plan_file, int slots,
+                                  const std::function<void(std::size_t, std::size_t)>& progress,
+                                  const std::atomic<bool>* stop,
+                                  const SweepContinuation& continuation);
+
+/// `trackgrasp sweep-worker`: reads the plan from plan_file, then run numbers from `in`, one a
+/// line, and writes each run's results row to `out` (flushed) until `in` ends.
+int run_sweep_worker(const std::filesystem::path& plan_file, std::istream& in, std::ostream& out);
+
 /// The sweep kept in `dir` as it runs: sweep.json (the plan and its provenance) is written
 /// before the first run, and every run is appended to journal.csv and fsynced as it finishes,
 /// so a sweep stopped by a signal, a crash or a batch system's time limit loses only the runs
@@ -91,7 +121,8 @@ SweepOutcome run_sweep(const SweepPlan& plan, int threads,
 /// dropped). Write the outputs with write_sweep(plan, outcome, dir) afterwards.
 SweepOutcome run_sweep_kept(const SweepPlan& plan, const std::filesystem::path& dir, int threads,
                             const std::function<void(std::size_t, std::size_t)>& progress,
-                            const std::atomic<bool>* stop, bool resume);
+                            const std::atomic<bool>* stop, bool resume,
+                            const SweepWorkers& workers = {});
 
 /// The plan of the sweep kept in dir (its sweep.json). Throws core::Error naming the file when
 /// it is missing or malformed, or ("provenance") when this binary's version or commit or the
