@@ -116,4 +116,11 @@ if(cli_tests)
   gtest_discover_tests(apps_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
 endif()
 
+# A real single-node Slurm (munged, slurmctld, slurmd started and stopped by the script): a
+# job array of a sweep and its merge (issue 24). Exit 77 (skipped) without the Slurm packages.
+add_test(NAME slurm.sweep_array_and_merge_on_a_real_slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh $<TARGET_FILE:trackgrasp>)
+set_tests_properties(slurm.sweep_array_and_merge_on_a_real_slurm
+                     PROPERTIES LABELS slow TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 add_subdirectory(install)
