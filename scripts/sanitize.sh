@@ -40,7 +40,7 @@ FUZZ_TARGETS=${FUZZ_TARGETS-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_pa
 #   apps: the quick bench of every mode and the byte-identical CSV of every pipe backend.
 PIPE_EMU_FILTER=${PIPE_EMU_FILTER:-"-PipeEmulatorAccuracy.CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirections:PipeEmulatorLatency.ChangingOneStageLatencyShiftsTheOutputByThatAmount:FusedBackend.EqualsScalarAt2048SquareForAFewParameterSets:FusedBackend.EqualsScalarWhenEachParameterVariesAloneAtEverySize:SimdKernels.HistogramEqualsScalarOnRampImagesRandomValuesAndShortBinArrays:FusedBackend.ThresholdFoldedIntoTheLutMatchesForEveryThresholdAndManyGains:PipeEmulatorHotPath.StepAllocatesNothingAfterConstruction"}
 SIM_FILTER=${SIM_FILTER:-"-ArmRunModelVision.WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps:ArmRunModelVision.TheClosedLoopInterceptGraspsMoreSeedsThanTheOpenLoop:ArmRunModelVision.TheJawsNeverSwingHalfATurnDuringAGrasp:Faults.AStallDuringTheInterceptAbortsItAndTheRetryGraspsWithoutAViolation:FilterEval.RowsCoverTheGridInOrderAndAreDeterministic:RenderVisionArmMask.WithoutAWindowTheMaskKeepsTheFollowingGripperOut"}
-APPS_FILTER=${APPS_FILTER:-"-BenchSimCli.QuickRunReportsEveryModeAgainstItsTarget:PipeCli.SameInputGivesByteIdenticalCsvOnEveryBackend"}
+APPS_FILTER=${APPS_FILTER:-"-BenchSimCli.QuickRunReportsEveryModeAgainstItsTarget:PipeCli.SameInputGivesByteIdenticalCsvOnEveryBackend:SweepCli.SlurmScriptSubmitsAnArrayAndAMergeThatDependsOnIt"}
 # Suites run this many at a time (most tests are single-threaded; the longest suites go first).
 TEST_PARALLEL=${TEST_PARALLEL:-2}
 if [ -z "${TRACKGRASP_TEST_DATA:-}" ] && [ -d ../shared/data ]; then
