@@ -228,14 +228,15 @@ class Pool {
       return;
     }
     w.buffer.append(buf, static_cast<std::size_t>(n));
-    const std::size_t nl = w.buffer.find('\n');
-    if (nl == std::string::npos) return;
-    SweepRecord r = detail::parse_record(core::split_csv_line(w.buffer.substr(0, nl)), plan_,
-                                         "sweep-worker", "run " + std::to_string(w.runs.front()));
-    w.buffer.erase(0, nl + 1);
-    w.runs.pop_front();
-    w.started = Clock::now();
-    finish(std::move(r));
+    // Every complete row (two may come in one read: no more data need follow them).
+    for (std::size_t nl; !w.runs.empty() && (nl = w.buffer.find('\n')) != std::string::npos;) {
+      SweepRecord r = detail::parse_record(core::split_csv_line(w.buffer.substr(0, nl)), plan_,
+                                           "sweep-worker", "run " + std::to_string(w.runs.front()));
+      w.buffer.erase(0, nl + 1);
+      w.runs.pop_front();
+      w.started = Clock::now();
+      finish(std::move(r));
+    }
     if (stopping() && !w.runs.empty()) {  // do not start the run sent ahead
       reap(w, true);
       lose(w, "", false);
