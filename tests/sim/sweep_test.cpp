@@ -156,6 +156,29 @@ TEST(Sweep, AKeptSweepStoppedAndResumedGivesTheSameResults) {
   fs::remove_all(dir);
 }
 
+TEST(Sweep, AWorkerThatAnswersTwoRowsInOneWriteIsReadWhole) {
+  // A stand-in worker that answers only in pairs, both rows in one write: the master must take
+  // both from one read (the second row is followed by no more data until it sends more runs).
+  const fs::path dir = testing::make_scratch_dir("sweep_pairs");
+  const fs::path worker = dir / "worker.sh";
+  std::ofstream(worker) << "#!/usr/bin/env bash\n"
+                           "row=',0.1,abg,1,0,none,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,'\n"
+                           "while read -r a && read -r b; do printf '%s%s\\n%s%s\\n' "
+                           "\"$a\" \"$row\" \"$b\" \"$row\"; done\n";
+  fs::permissions(worker, fs::perms::owner_all);
+  const SweepPlan p = small_plan();
+  SweepWorkers w;
+  w.program = worker.string();
+  const SweepOutcome o = run_sweep_kept(p, dir / "sw", 1, {}, nullptr, false, w);
+  ASSERT_EQ(o.records.size(), 12u);
+  EXPECT_FALSE(o.interrupted);
+  for (std::size_t i = 0; i < o.records.size(); ++i) {
+    EXPECT_EQ(o.records[i].run, i);
+    EXPECT_EQ(o.records[i].failure_reason, "none");
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, ProvenanceIsRecordedAndADifferentOneIsRefused) {
   const fs::path dir = testing::make_scratch_dir("sweep_provenance");
   SweepPlan p = small_plan();
