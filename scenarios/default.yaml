@@ -135,6 +135,9 @@ control:
     close_jaw_tolerance_rad: 0       # > 0: close only once the measured jaws are within this
     close_wait_s: 0.3                #   of the command (and the tool within settle_tolerance_m);
                                      #   abort after waiting this long past the contact time
+    consistency_lag_s: 0             # > 0: stable / close only while the latest prediction
+    consistency_heading_rad: 0.05    #   agrees with the one held this long ago (heading, and
+    consistency_m: 0.005             #   position across it); 0: off
 
 # The closed loop (`trackgrasp sim`; sim/include/trackgrasp/sim/scenario.hpp).
 sim:

@@ -108,7 +108,10 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
                                   "straight_curvature_1pm",
                                   "straight_entry_s",
                                   "close_jaw_tolerance_rad",
-                                  "close_wait_s"});
+                                  "close_wait_s",
+                                  "consistency_lag_s",
+                                  "consistency_heading_rad",
+                                  "consistency_m"});
   r.positive(f, s, "safety_height_m", p.safety_height_m);
   r.non_negative(f, s, "grasp_height_m", p.grasp_height_m);
   r.positive(f, s, "stable_residual_m", p.stable_residual_m);
@@ -139,6 +142,9 @@ void read_grasp(const YamlReader& r, const YAML::Node& n, GraspSchemaParams& p) 
   if (const auto it = f.find("q6_room_gate"); it != f.end())
     p.q6_room_gate = r.boolean(it->second, s + ".q6_room_gate");
   r.non_negative(f, s, "q6_room_margin_rad", p.q6_room_margin_rad);
+  r.non_negative(f, s, "consistency_lag_s", p.consistency_lag_s);
+  r.positive(f, s, "consistency_heading_rad", p.consistency_heading_rad);
+  r.positive(f, s, "consistency_m", p.consistency_m);
 }
 
 }  // namespace

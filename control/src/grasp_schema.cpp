@@ -98,6 +98,10 @@ void GraspSchemaParams::validate() const {
   check_range(close_jaw_tolerance_rad, "close_jaw_tolerance_rad", 0.0, false,
               0.5 * std::numbers::pi, "rad");
   check_range(close_wait_s, "close_wait_s", 0.0, false, 5.0, "s");
+  check_range(consistency_lag_s, "consistency_lag_s", 0.0, false, 1.0, "s");
+  check_range(consistency_heading_rad, "consistency_heading_rad", 0.0, true,
+              0.5 * std::numbers::pi, "rad");
+  check_range(consistency_m, "consistency_m", 0.0, true, 0.1, "m");
 }
 
 ObjectPrediction extrapolate_prediction(const ObjectPrediction& p, Ticks t) {
@@ -227,6 +231,7 @@ GraspSchema::StepView GraspSchema::begin_step(const GraspSchemaInput& in) {
     latest_ = *in.prediction;
     has_prediction_ = true;
   }
+  remember_prediction(t);
   const double residual =
       std::isfinite(in.residual_m) ? in.residual_m : std::numeric_limits<double>::infinity();
   // The object as the latest prediction has it now (only meaningful once has_prediction_).
@@ -339,7 +344,8 @@ void GraspSchema::track_exits(const StepView& s) {
 
 bool GraspSchema::track_step_stable(const StepView& s) const {
   const bool approaching = approach_ && s.t < approach_t1_;
-  bool stable = s.residual_m < params_.stable_residual_m && !approaching && !s.coasting;
+  bool stable = s.residual_m < params_.stable_residual_m && !approaching && !s.coasting &&
+                predictions_agree(s.t);
   if (stable && s.in.X_WT_measured) {
     const Pose& X_WT_measured = *s.in.X_WT_measured;
     const Vec3 p_WH = s.X_WO_now * X_OH_.translation();
@@ -359,6 +365,32 @@ void GraspSchema::track_motor(const StepView& s, GraspSchemaOutput& out) const {
     out.X_FT = approach_->X_FT(out.r);
   }
   out.stable_count = stable_count_;
+}
+
+// ---- Prediction consistency: the latest prediction against the one held a lag earlier.
+
+void GraspSchema::remember_prediction(Ticks t) {
+  if (!has_prediction_ || params_.consistency_lag_s <= 0.0) return;
+  held_[held_next_] = latest_;
+  held_t_[held_next_] = t;
+  held_next_ = (held_next_ + 1) % kHeld;
+  held_count_ = std::min(held_count_ + 1, kHeld);
+}
+
+bool GraspSchema::predictions_agree(Ticks t) const {
+  if (params_.consistency_lag_s <= 0.0) return true;
+  const Ticks t_old = t - core::seconds_to_ticks(params_.consistency_lag_s);
+  for (int k = 1; k <= held_count_; ++k) {  // newest first: the newest held at or before t_old
+    const int i = (held_next_ - k + kHeld) % kHeld;
+    if (held_t_[i] > t_old) continue;
+    const ObjectPrediction a = extrapolate_prediction(latest_, t);
+    const ObjectPrediction b = extrapolate_prediction(held_[i], t);
+    const double turn = std::remainder(a.heading_rad - b.heading_rad, 2.0 * std::numbers::pi);
+    const Vec3 across(-std::sin(a.heading_rad), std::cos(a.heading_rad), 0.0);
+    const double off = std::abs(across.dot(a.p_W - b.p_W));
+    return std::abs(turn) <= params_.consistency_heading_rad && off <= params_.consistency_m;
+  }
+  return false;  // none held that long ago yet
 }
 
 // ---- The policies' hooks (grasp_states.hpp).
@@ -432,16 +464,25 @@ void GraspSchema::intercept_exits(const StepView& s) {
   CloseGate::Verdict close;
   if (s.t >= motion_t1_ && gate.on(s.in))
     close = gate.check(*s.in.X_WT_measured, X_WT_cmd, s.X_WO_now);
-  const bool waited_out = !close.ready && s.t >= motion_t1_ + close_wait_ticks_;
+  // Prediction consistency: the jaws wait, too, while the latest prediction disagrees with
+  // the one held consistency_lag_s earlier.
+  const bool agree = s.t < motion_t1_ || predictions_agree(s.t);
+  const bool ready = close.ready && agree;
+  const bool waited_out = !ready && s.t >= motion_t1_ + close_wait_ticks_;
   if (s.residual_m > params_.abort_residual_m || s.coasting || waited_out) {
     enter_abort(s, X_WT_cmd,
-                s.coasting   ? log_format("prediction %.3g s past the newest setpoint > %g s: not "
-                                            "trusted",
-                                          s.in.prediction_age_s, params_.abort_coast_s)
-                : waited_out ? gate.reason(close)
-                             : log_format("residual %g m > abort threshold %g m", s.residual_m,
-                                          params_.abort_residual_m));
-  } else if (s.t >= motion_t1_ && close.ready) {
+                s.coasting ? log_format("prediction %.3g s past the newest setpoint > %g s: not "
+                                        "trusted",
+                                        s.in.prediction_age_s, params_.abort_coast_s)
+                : waited_out && !close.ready ? gate.reason(close)
+                : waited_out
+                    ? log_format("the predictions still disagree over %g s %g s after the "
+                                 "contact time (> %g rad or %g m across): not closed",
+                                 params_.consistency_lag_s, params_.close_wait_s,
+                                 params_.consistency_heading_rad, params_.consistency_m)
+                    : log_format("residual %g m > abort threshold %g m", s.residual_m,
+                                 params_.abort_residual_m));
+  } else if (s.t >= motion_t1_ && ready) {
     enter_grasp(s);
   }
 }

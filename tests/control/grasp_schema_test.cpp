@@ -91,6 +91,7 @@ struct Script {
   std::function<bool(int)> has_prediction = [](int) { return true; };
   std::function<double(int)> residual = [](int) { return kQuiet; };
   std::function<Vec3(int)> prediction_offset = [](int) { return Vec3::Zero(); };
+  std::function<double(int)> heading_offset = [](int) { return 0.0; };  // rad
   std::function<std::optional<Pose>(int)> measured = [](int) { return std::nullopt; };
   std::function<double(int)> prediction_age = [](int) { return -0.09; };  // the loop's usual
 
@@ -100,6 +101,7 @@ struct Script {
     if (has_prediction(k)) {
       ObjectPrediction p = object.at(in.t);
       p.p_W += prediction_offset(k);
+      p.heading_rad += heading_offset(k);
       in.prediction = p;
     }
     in.residual_m = residual(k);
@@ -625,6 +627,9 @@ TEST(GraspSchema, BadParamsNameTheField) {
       {"min_track_m", [](auto& p) { p.min_track_m = kNaN; }},
       {"q6_room_margin_rad", [](auto& p) { p.q6_room_margin_rad = -0.1; }},
       {"q6_room_margin_rad", [](auto& p) { p.q6_room_margin_rad = 4.0; }},
+      {"consistency_lag_s", [](auto& p) { p.consistency_lag_s = 1.5; }},
+      {"consistency_heading_rad", [](auto& p) { p.consistency_heading_rad = 0.0; }},
+      {"consistency_m", [](auto& p) { p.consistency_m = kNaN; }},
   };
   EXPECT_NO_THROW(GraspSchemaParams{}.validate());
   for (const Case& c : cases) {
@@ -1059,6 +1064,47 @@ TEST(GraspSchema, TheCloseGateWaitsForTheJawsAndAbortsWhenTheyNeverAlign) {
   EXPECT_NE(r.abort_reason.find("not closed"), std::string::npos) << r.abort_reason;
   EXPECT_EQ(run_gate(0.0, never).grasp, kContactStep);  // off: closes at the contact time
   EXPECT_EQ(run_gate(0.2, never).grasp, kContactStep);  // 0.1 rad is within 0.2
+}
+
+// Prediction consistency (consistency_lag_s = 0.1 s, 5 periods): a TRACK step is stable only
+// once a prediction 5 steps old exists and agrees with the latest; a heading that jumps by
+// 0.2 rad (> 0.05) is disagreement for the 5 steps until the held one has jumped too; at the
+// contact time the jaws wait for agreement, and abort close_wait_s after it when it never comes.
+TEST(GraspSchema, PredictionConsistencyHoldsTheCountAndTheClose) {
+  auto run_with = [](double lag_s, const std::function<double(int)>& heading_offset) {
+    GraspSchemaParams params = test_params();
+    params.consistency_lag_s = lag_s;
+    params.close_wait_s = 0.3;  // 15 periods
+    Script script;
+    script.heading_offset = heading_offset;
+    GraspSchema schema(params, start_pose());
+    const std::vector<GraspSchemaOutput> outs = run(schema, script, 90);
+    struct {
+      int intercept, grasp, abort;
+      std::string abort_reason;
+    } r{first_step_in(outs, GraspState::kIntercept), first_step_in(outs, GraspState::kGrasp),
+        first_step_in(outs, GraspState::kAbort), ""};
+    for (const GraspTransition& tr : schema.log())
+      if (tr.to == GraspState::kAbort && r.abort_reason.empty()) r.abort_reason = tr.reason;
+    return r;
+  };
+  const auto none = [](int) { return 0.0; };
+  EXPECT_EQ(run_with(0.0, none).intercept, kInterceptStep);  // off
+  const auto steady = run_with(0.1, none);
+  EXPECT_EQ(steady.intercept, kInterceptStep + 5);  // no prediction 0.1 s old before step 5
+  EXPECT_EQ(steady.grasp, kInterceptStep + 5 + 20);
+  // A jump at step 10: steps 10..14 disagree, the count starts again at 15.
+  EXPECT_EQ(run_with(0.1, [](int k) { return k >= 10 ? 0.2 : 0.0; }).intercept,
+            15 + kInterceptStep);
+  // A jump two steps before the contact (step 49): the close waits until step 47 + 5.
+  const auto late = run_with(0.1, [](int k) { return k >= 47 ? 0.2 : 0.0; });
+  EXPECT_EQ(late.intercept, 29);
+  EXPECT_EQ(late.grasp, 52);
+  // A heading that keeps jumping from step 40 on: never closed, aborted 15 steps after contact.
+  const auto never = run_with(0.1, [](int k) { return k >= 40 ? 0.2 * (k % 2) : 0.0; });
+  EXPECT_EQ(never.grasp, -1);
+  EXPECT_EQ(never.abort, 49 + 15);
+  EXPECT_NE(never.abort_reason.find("disagree"), std::string::npos) << never.abort_reason;
 }
 
 TEST(GraspSchema, TheNewTestsAllocateNothingOnStepsWithoutATransition) {

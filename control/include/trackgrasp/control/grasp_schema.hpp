@@ -169,6 +169,19 @@ struct GraspSchemaParams {
   /// the heading. 0: off (close at the contact time, the paper's).
   double close_jaw_tolerance_rad = 0.0;
   double close_wait_s = 0.3;  // s, [0, 5]: the close gate's wait past the contact time
+  /// Prediction consistency (ours, for a grasp without a learned path): with
+  /// consistency_lag_s > 0 the schema compares the latest prediction, carried to now, with the
+  /// one it held consistency_lag_s earlier, carried to now — the predictor's own forecast
+  /// error at that horizon, which a junction of the path (a straight meeting a bend) makes
+  /// large for as long as the predictor needs to see the new curvature. They agree when their
+  /// headings are within consistency_heading_rad and their positions within consistency_m
+  /// across the heading. A TRACK step is then stable only while they agree, and GRASP starts
+  /// at the contact time only once they agree (INTERCEPT holds the grasp pose on the moving
+  /// train meanwhile, and aborts after close_wait_s), so the jaws do not close on a heading the
+  /// predictor has just been shown wrong. 0: off.
+  double consistency_lag_s = 0.0;           // s, [0, 1]
+  double consistency_heading_rad = 0.05;    // rad, (0, π/2]
+  double consistency_m = 0.005;             // m, (0, 0.1]
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.
@@ -284,6 +297,10 @@ class GraspSchema {
   void enter_track_with_approach(const StepView& s, std::string reason);  // ACQUIRE → TRACK
   void track_exits(const StepView& s);
   bool track_step_stable(const StepView& s) const;
+  /// Prediction consistency: the latest prediction agrees with the one held consistency_lag_s
+  /// earlier (true when off, or before there is one that old).
+  bool predictions_agree(core::Ticks t) const;
+  void remember_prediction(core::Ticks t);
   void track_motor(const StepView& s, GraspSchemaOutput& out) const;
   void enter_intercept(const StepView& s);
   void intercept_exits(const StepView& s);
@@ -329,6 +346,11 @@ class GraspSchema {
   int parked_count_ = 0;    // ParkPolicy: consecutive stable ACQUIRE steps
   bool returning_ = false;  // ParkPolicy: ACQUIRE after TRACK, driving back to the park (in W)
   LapRecord lap_;           // StraightPlan: the predictions' heading per cm run
+  /// Prediction consistency: the latest prediction of each of the last kHeld steps (a ring).
+  static constexpr int kHeld = 64;
+  std::array<ObjectPrediction, kHeld> held_{};
+  std::array<core::Ticks, kHeld> held_t_{};  // the step tick each was held at
+  int held_next_ = 0, held_count_ = 0;
 
   // The motion of the current state.
   core::Ticks motion_t0_ = 0, motion_t1_ = 0;  // its start and end ticks
