@@ -161,6 +161,12 @@ sim:
                                # train (m, horizontally; 0: none): the arm in the train's image
   start_tool_W: null           # the start pose's tool point [x, y, z] (m, W); null: hovering
                                # over the train's start
+  host_calibration:            # the host's own rig (with oracle.true_rig: false; docs/host.md):
+    views: 15                  #   chessboards rendered in the air through the true cameras
+    square_m: 0.06             #   with the cameras' sensor model; 9 x 6 inner corners
+    reference_square_m: 0.08   #   the board laid on the table that defines W
+    seed: 2024                 #   the boards' poses
+    reference_corner_W: null   #   its corner 0 (m, W); null: centred on the track, on the table
 
 # The render mode's vision (sim.mode: render; sim/include/trackgrasp/sim/render_vision.hpp,
 # docs/render_vision.md). Only read in that mode.
@@ -176,3 +182,11 @@ vision:
   window_radius_m: 0.12        # search window around the prediction (0: none)
   window_half_length_m: 0.1
   min_pixels: 30               # fewer moving pixels in a camera: no measurement
+
+# What the host is handed beyond what a real hand-eye system knows (DESIGN §10). Every oracle
+# that is on is listed in summary.json ("oracles"); vision.ego_render and sim.bias_synthesis
+# (render mode) are oracles too and are listed when on.
+oracle:
+  true_rig: auto               # true: the host triangulates with the simulator's true cameras;
+                               # false: with the rig it calibrates itself (sim.host_calibration);
+                               # auto: false in the render mode, true in the model mode

@@ -99,8 +99,8 @@ void GraspSchemaParams::validate() const {
               0.5 * std::numbers::pi, "rad");
   check_range(close_wait_s, "close_wait_s", 0.0, false, 5.0, "s");
   check_range(consistency_lag_s, "consistency_lag_s", 0.0, false, 1.0, "s");
-  check_range(consistency_heading_rad, "consistency_heading_rad", 0.0, true,
-              0.5 * std::numbers::pi, "rad");
+  check_range(consistency_heading_rad, "consistency_heading_rad", 0.0, true, 0.5 * std::numbers::pi,
+              "rad");
   check_range(consistency_m, "consistency_m", 0.0, true, 0.1, "m");
 }
 
@@ -475,13 +475,12 @@ void GraspSchema::intercept_exits(const StepView& s) {
                                         "trusted",
                                         s.in.prediction_age_s, params_.abort_coast_s)
                 : waited_out && !close.ready ? gate.reason(close)
-                : waited_out
-                    ? log_format("the predictions still disagree over %g s %g s after the "
-                                 "contact time (> %g rad or %g m across): not closed",
-                                 params_.consistency_lag_s, params_.close_wait_s,
-                                 params_.consistency_heading_rad, params_.consistency_m)
-                    : log_format("residual %g m > abort threshold %g m", s.residual_m,
-                                 params_.abort_residual_m));
+                : waited_out ? log_format("the predictions still disagree over %g s %g s after the "
+                                          "contact time (> %g rad or %g m across): not closed",
+                                          params_.consistency_lag_s, params_.close_wait_s,
+                                          params_.consistency_heading_rad, params_.consistency_m)
+                             : log_format("residual %g m > abort threshold %g m", s.residual_m,
+                                          params_.abort_residual_m));
   } else if (s.t >= motion_t1_ && ready) {
     enter_grasp(s);
   }

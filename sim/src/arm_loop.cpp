@@ -52,11 +52,22 @@ host::HostParams host_params(const ArmRunConfig& c, const core::StereoRig& rig) 
 }
 
 HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
-    : c_(c), track_(track), rng_(c.seed), rig_(host_rig(c)) {
+    : c_(c), track_(track), rng_(c.seed), true_rig_(true_rig_of(c)), rig_(true_rig_) {
   if (c.vision == HostVision::kPerfect) return;
+  // The cameras (the simulated world) see through the true rig; the host triangulates with its
+  // own calibration of them unless the true_rig oracle is on.
+  if (!c.uses_true_rig()) {
+    // The cameras' sensor model, as every frame, with the calibration session's own noise:
+    // one session per rig, so every run of a scenario gets the same rig.
+    render::RenderParams board_views = c.render;
+    board_views.sensor = c.render_vision.sensor;
+    board_views.sensor.seed = 0x9e3779b97f4a7c15ULL ^ c.host_calibration.seed;
+    calibration_ = calibrate_host_rig_cached(c.world, true_rig_, board_views, c.host_calibration);
+    rig_ = calibration_->rig;
+  }
   const host::HostParams p = host_params(c, rig_);
-  cameras_ = std::make_unique<CameraVision>(c, rig_);
-  if (p.bias_synthesis) synthetic_lap_ = std::make_unique<SyntheticLap>(c, rig_);
+  cameras_ = std::make_unique<CameraVision>(c, true_rig_);
+  if (p.bias_synthesis) synthetic_lap_ = std::make_unique<SyntheticLap>(c, true_rig_);
   host_ = std::make_unique<host::Host>(p, synthetic_lap_.get());
 }
 

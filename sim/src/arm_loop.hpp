@@ -51,17 +51,21 @@ class HostBlock {
   const core::StereoRig& rig() const { return rig_; }
   /// The capture tick of the host's first measurement (perfect host: its first packet's).
   std::optional<core::Ticks> first_measurement() const { return first_measurement_; }
+  /// The host's own calibration (no true_rig oracle), else none.
+  const std::optional<HostCalibration>& calibration() const { return calibration_; }
 
  private:
   control::SetpointPacket perfect_packet(core::Ticks now, std::uint16_t seq);
   const ArmRunConfig& c_;
   const world::Track& track_;
   std::mt19937_64 rng_;  // kPerfect's noise
-  core::StereoRig rig_;
+  core::StereoRig true_rig_;  // the cameras that make the images (CameraVision holds it)
+  core::StereoRig rig_;       // the host's: true_rig_ (the oracle) or its own calibration
   std::unique_ptr<CameraVision> cameras_;
   std::unique_ptr<SyntheticLap> synthetic_lap_;  // bias_synthesis (an oracle)
   std::unique_ptr<host::Host> host_;
   std::optional<core::Ticks> first_measurement_;
+  std::optional<HostCalibration> calibration_;
 };
 
 /// The host's parameters from the scenario: its settings and what it knows of the setup

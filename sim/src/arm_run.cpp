@@ -115,6 +115,15 @@ void show(detail::LoopView& view, Ticks t, const world::WorldState& now,
              src ? &frames : nullptr);
 }
 
+std::vector<std::string> oracles_on(const ArmRunConfig& c) {
+  std::vector<std::string> on;
+  if (c.vision == HostVision::kPerfect) return {"perfect_vision"};
+  if (c.uses_true_rig()) on.emplace_back("true_rig");
+  if (c.vision == HostVision::kRender && c.render_vision.ego_render) on.emplace_back("ego_render");
+  if (c.vision == HostVision::kRender && c.bias_synthesis) on.emplace_back("bias_synthesis");
+  return on;
+}
+
 void finish_summary(ArmSummary& sum, bool held, std::optional<Ticks> first_measurement) {
   sum.success = sum.failure_reason.empty() && held && sum.lifted;
   if (sum.failure_reason.empty() && !sum.success)
@@ -145,8 +154,9 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   detail::PlantBlock plant(c, eq, start);
   detail::LineBlock line(c, link);
   detail::HostBlock host(c, track);
-  std::optional<detail::LoopView> view;
-  if (!c.video_path.empty() || c.view) view.emplace(c, track, host.rig());
+  const core::StereoRig cameras = detail::true_rig_of(c);  // the views draw what they see
+  std::optional<detail::LoopView> view;                    // (it holds the rig)
+  if (!c.video_path.empty() || c.view) view.emplace(c, track, cameras);
   const bool draw_arm = view.has_value() || c.vision == HostVision::kRender;
   ArmRunResult out;
   detail::ContactObserver contact(c, out.summary);
@@ -196,6 +206,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     out.rows.push_back(std::move(row));
   }
   if (view) view->finish();
+  out.summary.oracles = oracles_on(c);
+  out.summary.host_calibration = host.calibration();
   finish_summary(out.summary, contact.held(), host.first_measurement());
   metrics.finish(out.summary);
   detail::collect_counters(host, line, link, trajectory, plant, out.summary);

@@ -118,6 +118,20 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
                  {"outliers", s.outliers},
                  {"frames_dropped", s.frames_dropped},
                  {"distractor_cycles", s.distractor_cycles}};
+  j["oracles"] = s.oracles;
+  if (s.host_calibration) {
+    const HostCalibration& h = *s.host_calibration;
+    const RigError& e = h.error;
+    j["host_calibration"] = {{"views_used", h.views_used},
+                             {"rms_px", h.rms_px},
+                             {"stereo_rms_px", h.stereo_rms_px},
+                             {"error_against_truth",
+                              {{"camera_centre_mm", e.centre_mm},
+                               {"camera_rotation_deg", e.rotation_deg},
+                               {"focal_percent", e.focal_percent},
+                               {"track_rms_mm", e.track_rms_mm},
+                               {"track_max_mm", e.track_max_mm}}}};
+  }
   j["host"] = {{"measurements_gated", s.measurements_gated},
                {"ray_gap_rejected", s.ray_gap_rejected},
                {"arm_coasted", s.arm_coasted},

@@ -24,8 +24,8 @@ namespace {
 using core::YamlFields;
 using core::YamlReader;
 
-const std::vector<std::string> kSections = {"world",   "render", "cameras",
-                                            "control", "sim",    "vision"};
+const std::vector<std::string> kSections = {"world", "render", "cameras", "control",
+                                            "sim",   "vision", "oracle"};
 const std::vector<std::string> kSimKeys = {"mode",
                                            "duration_s",
                                            "seed",
@@ -46,7 +46,8 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "bias_synthesis",
                                            "bias_calibrate_after_m",
                                            "bias_calibration_m",
-                                           "bias_cell_m"};
+                                           "bias_cell_m",
+                                           "host_calibration"};
 
 /// `key=value` → (dotted path, YAML value), short keys expanded.
 std::pair<std::vector<std::string>, YAML::Node> parse_override(const std::string& item) {
@@ -192,6 +193,34 @@ void read_faults(const YamlReader& r, const YAML::Node& n, FaultParams& p) {
   });
 }
 
+// sim.host_calibration: the host's own calibration (host_calibration.hpp).
+void read_host_calibration(const YamlReader& r, const YAML::Node& n, HostCalibrationParams& p) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  const std::string s = "sim.host_calibration";
+  const YamlFields f =
+      r.mapping(n, s, {"views", "square_m", "reference_square_m", "seed", "reference_corner_W"});
+  if (const auto it = f.find("views"); it != f.end())
+    p.views = static_cast<int>(r.integer(it->second, s + ".views", 3, 200));
+  r.in_range(f, s, "square_m", 1e-3, 1.0, p.square_m);
+  r.in_range(f, s, "reference_square_m", 1e-3, 1.0, p.reference_square_m);
+  if (const auto it = f.find("seed"); it != f.end())
+    p.seed = static_cast<std::uint32_t>(r.integer(it->second, s + ".seed", 0, 0xffffffffLL));
+  if (const auto it = f.find("reference_corner_W"); it != f.end() && !it->second.IsNull())
+    p.reference_corner_W = r.vec3(it->second, s + ".reference_corner_W");
+}
+
+// oracle: what the host may be handed beyond DESIGN §10 (summary.json lists each one on).
+void read_oracle(const YamlReader& r, const YAML::Node& n, ArmRunConfig& c) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  const YamlFields f = r.mapping(n, "oracle", {"true_rig"});
+  if (const auto it = f.find("true_rig"); it != f.end())
+    c.oracle_true_rig =
+        r.one_of<ArmRunConfig::OracleSwitch>(it->second, "oracle.true_rig",
+                                             {{"auto", ArmRunConfig::OracleSwitch::kAuto},
+                                              {"true", ArmRunConfig::OracleSwitch::kOn},
+                                              {"false", ArmRunConfig::OracleSwitch::kOff}});
+}
+
 void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   const YAML::Node n = r.section(root, "sim");
   const YamlFields f = r.mapping(n, "sim", kSimKeys);
@@ -246,6 +275,7 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   r.in_range(f, "sim", "bias_calibrate_after_m", 0.0, 100.0, c.bias_calibrate_after_m);
   r.in_range(f, "sim", "bias_calibration_m", 0.1, 10.0, c.bias_calibration_m);
   r.in_range(f, "sim", "bias_cell_m", 0.005, 0.2, c.bias_cell_m);
+  read_host_calibration(r, node("host_calibration"), c.host_calibration);
   // A point [x, y, z], or null / absent: the hover over the train's start.
   if (const YAML::Node v = node("start_tool_W"); v.IsDefined() && !v.IsNull())
     c.start_tool_W = r.vec3(v, "sim.start_tool_W");
@@ -303,7 +333,7 @@ SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML:
       const std::string k = kv.first.Scalar();
       if (std::find(kSections.begin(), kSections.end(), k) == kSections.end()) {
         const std::string near = core::nearest_key(k, kSections);
-        r.fail(k, "a section world, render, cameras, control, sim or vision" +
+        r.fail(k, "a section world, render, cameras, control, sim, vision or oracle" +
                       (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
       }
     }
@@ -322,6 +352,7 @@ SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML:
   s.run.rig = render::load_rig(r, s.run.world, s.render);
   s.run.render = s.render;
   read_sim(r, root, s);
+  read_oracle(r, r.section(root, "oracle"), s.run);
   s.run.render_vision = default_render_vision_params();
   read_render_vision_params(r, r.section(root, "vision"), s.run.render_vision);
   s.run.render_vision.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;

@@ -6,7 +6,7 @@
 
 namespace trackgrasp::sim::detail {
 
-core::StereoRig host_rig(const ArmRunConfig& c) {
+core::StereoRig true_rig_of(const ArmRunConfig& c) {
   return c.rig ? *c.rig : render::default_rig(c.world);
 }
 

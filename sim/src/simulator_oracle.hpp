@@ -4,8 +4,8 @@
 // visible. The host module itself (host/) links neither world nor render; what it gets from
 // here it gets through its own interfaces (HostParams, host::SyntheticScene).
 //
-//   host_rig              without a calibrated rig (ArmRunConfig::rig), the host triangulates
-//                         with the simulator's true rig
+//   true_rig_of           with oracle.true_rig, the host triangulates with the simulator's
+//                         true rig (else with its own calibration, host_calibration.hpp)
 //   render_without_train  the render mode's ego-motion mask: the true scene (appearance, light,
 //                         shadows, the arm at its true q) drawn by the simulator's renderer
 //                         without the train
@@ -24,8 +24,9 @@
 
 namespace trackgrasp::sim::detail {
 
-/// The rig the host triangulates with: config.rig, or (an oracle) the true rig of the world.
-core::StereoRig host_rig(const ArmRunConfig& config);
+/// The scenario's true cameras: config.rig, or the default rig of the world. The host gets it
+/// only as the oracle `true_rig` (ArmRunConfig::oracle_true_rig); else it calibrates its own.
+core::StereoRig true_rig_of(const ArmRunConfig& config);
 
 /// The ego-motion mask's frames (an oracle): `renderer` draws the world `w` without the train.
 void render_without_train(render::Renderer& renderer, const world::WorldState& w,

@@ -8,12 +8,13 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render_test_support.hpp"
 #include "trackgrasp/core/stereo_calibration.hpp"
+#include "trackgrasp/render/calibration_views.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 #include "trackgrasp/render/renderer.hpp"
 
@@ -42,55 +43,6 @@ RenderParams calibration_params(std::uint64_t seed) {
   return p;
 }
 
-// Whether the whole board, its margin included, lies inside the image with a few pixels to
-// spare and faces the camera at less than 60°.
-bool board_in_view(const core::PinholeCamera& cam, const Chessboard& b) {
-  const double s = b.square_m;
-  const double x0 = -2 * s, x1 = (b.inner_cols + 1) * s, y0 = -2 * s, y1 = (b.inner_rows + 1) * s;
-  const std::array<core::Vec3, 4> outline = {core::Vec3(x0, y0, 0), core::Vec3(x1, y0, 0),
-                                             core::Vec3(x1, y1, 0), core::Vec3(x0, y1, 0)};
-  for (const core::Vec3& p_B : outline) {
-    core::Vec2 uv;
-    if (!cam.project(b.X_WB * p_B, uv)) return false;
-    if (uv.x() < 4 || uv.y() < 4 || uv.x() > cam.width - 5 || uv.y() > cam.height - 5) return false;
-  }
-  const core::Vec3 centre_W =
-      b.X_WB * core::Vec3((b.inner_cols - 1) * s / 2, (b.inner_rows - 1) * s / 2, 0);
-  const core::Vec3 to_board = (centre_W - cam.X_WC.translation()).normalized();
-  return to_board.dot(b.X_WB.linear().col(2)) > std::cos(60.0 * M_PI / 180.0);
-}
-
-// `count` board poses around the track centre (where both cameras look): offsets of ±0.18 m
-// across, ±0.1 m up/down and ±0.25 m in depth, tilted up to ±0.6 rad about both in-plane axes,
-// rolled anywhere on the circle; kept when both cameras see the whole board.
-std::vector<Chessboard> board_poses(const core::StereoRig& rig, const core::Vec3& target_W,
-                                    int count, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const core::Vec3 mid =
-      0.5 * (rig.cameras[0].X_WC.translation() + rig.cameras[1].X_WC.translation());
-  const core::Mat3 R_view = core::look_at(mid, target_W).linear();  // x right, y down, z away
-  std::vector<Chessboard> boards;
-  for (int tries = 0; static_cast<int>(boards.size()) < count && tries < 20000; ++tries) {
-    Chessboard b;
-    b.inner_cols = 9;
-    b.inner_rows = 6;
-    b.square_m = kSquareM;
-    const core::Vec3 centre_W =
-        target_W + R_view * core::Vec3(0.18 * u(rng), 0.10 * u(rng), 0.25 * u(rng));
-    const core::Mat3 R0 = core::look_at(mid, centre_W).linear();
-    const core::Mat3 R = R0 *
-                         Eigen::AngleAxisd(0.6 * u(rng), core::Vec3::UnitX()).toRotationMatrix() *
-                         Eigen::AngleAxisd(0.6 * u(rng), core::Vec3::UnitY()).toRotationMatrix() *
-                         Eigen::AngleAxisd(M_PI * u(rng), core::Vec3::UnitZ()).toRotationMatrix();
-    const core::Vec3 centre_B((b.inner_cols - 1) * b.square_m / 2,
-                              (b.inner_rows - 1) * b.square_m / 2, 0);
-    b.X_WB = core::make_pose(R, centre_W - R * centre_B);
-    if (board_in_view(rig.cameras[0], b) && board_in_view(rig.cameras[1], b)) boards.push_back(b);
-  }
-  return boards;
-}
-
 struct RenderedViews {
   core::StereoRig truth;
   std::vector<Chessboard> boards;
@@ -101,17 +53,14 @@ RenderedViews render_views(int count) {
   RenderedViews v;
   const world::WorldParams world = world::default_world_params();
   v.truth = default_rig(world, kWidth, kHeight);
-  v.boards = board_poses(v.truth, world.track.centre_W, count, kPoseSeed);
-  Renderer renderer(world, v.truth, calibration_params(kSensorSeed));
-  renderer.set_layers(SceneLayers::chessboard_only());
-  const world::WorldState state = testing::state_at(world, 0);
-  for (std::size_t k = 0; k < v.boards.size(); ++k) {
-    renderer.set_chessboard(v.boards[k]);
-    v.left.emplace_back(kWidth, kHeight);
-    v.right.emplace_back(kWidth, kHeight);
-    renderer.render_stereo(state, static_cast<std::int64_t>(k), v.left.back().view(),
-                           v.right.back().view());
-  }
+  CalibrationBoardSpec spec;
+  spec.count = count;
+  spec.square_m = kSquareM;
+  spec.seed = kPoseSeed;
+  v.boards = calibration_boards(v.truth, world.track.centre_W, spec);
+  RenderedBoards r = render_boards(world, v.truth, calibration_params(kSensorSeed), v.boards);
+  v.left = std::move(r.left);
+  v.right = std::move(r.right);
   return v;
 }
 

@@ -179,9 +179,9 @@ struct GraspSchemaParams {
   /// at the contact time only once they agree (INTERCEPT holds the grasp pose on the moving
   /// train meanwhile, and aborts after close_wait_s), so the jaws do not close on a heading the
   /// predictor has just been shown wrong. 0: off.
-  double consistency_lag_s = 0.0;           // s, [0, 1]
-  double consistency_heading_rad = 0.05;    // rad, (0, π/2]
-  double consistency_m = 0.005;             // m, (0, 0.1]
+  double consistency_lag_s = 0.0;         // s, [0, 1]
+  double consistency_heading_rad = 0.05;  // rad, (0, π/2]
+  double consistency_m = 0.005;           // m, (0, 0.1]
 
   /// Throws core::Error("grasp", field, expected) for a non-finite or out-of-range value (the
   /// ranges above); a duration must also be at least one tick.

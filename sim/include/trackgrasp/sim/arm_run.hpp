@@ -26,6 +26,7 @@
 #include "trackgrasp/control/control_config.hpp"
 #include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/render/render_params.hpp"
+#include "trackgrasp/sim/host_calibration.hpp"
 #include "trackgrasp/sim/render_vision.hpp"
 #include "trackgrasp/sim/safety.hpp"
 #include "trackgrasp/tracking/filter.hpp"
@@ -90,8 +91,22 @@ struct ArmRunConfig {
   std::string filter = "best";  // kModel: tracking filter (tracking/filter.hpp)
   tracking::FilterParams filter_params;
   std::optional<core::StereoRig> rig;  // kModel: the cameras (none: render::default_rig)
-  std::vector<Dropout> dropouts;       // kModel: scheduled occlusions
-  FaultParams faults;                  // injected faults
+  /// An oracle (DESIGN §10, `oracle.true_rig`): kOn, the host triangulates with the true
+  /// cameras above; kOff, with the rig it calibrates itself from chessboards rendered through
+  /// them (host_calibration.hpp, `sim.host_calibration`); kAuto (the default): off in the render
+  /// mode, on in the model mode (see uses_true_rig).
+  enum class OracleSwitch { kAuto, kOn, kOff };
+  OracleSwitch oracle_true_rig = OracleSwitch::kAuto;
+  /// Whether the host gets the true rig: kAuto is on only in the model mode, whose cameras are
+  /// a pinhole projection with centroid noise (no images) and whose runs take ~20 ms, against
+  /// the calibration's ~1.3 s once per process (docs/host.md, "Oracles").
+  bool uses_true_rig() const {
+    return oracle_true_rig == OracleSwitch::kOn ||
+           (oracle_true_rig == OracleSwitch::kAuto && vision != HostVision::kRender);
+  }
+  HostCalibrationParams host_calibration;
+  std::vector<Dropout> dropouts;  // kModel: scheduled occlusions
+  FaultParams faults;             // injected faults
   // The host (kModel, kRender; host::HostParams, docs/host.md).
   /// Validation gate: m, [0, 10], 0: none. Once the filter has 10 measurements, one farther
   /// (XY) than this from its prediction for the capture instant is not given to it; 30 in a
@@ -184,6 +199,11 @@ struct ArmTransition {
 };
 
 struct ArmSummary {
+  /// Every oracle the run's host was handed (DESIGN §10): "true_rig", "perfect_vision",
+  /// "ego_render", "bias_synthesis"; empty: an honest host.
+  std::vector<std::string> oracles;
+  /// Without the true rig: the host's own calibration and its rig's error against the truth.
+  std::optional<HostCalibration> host_calibration;
   /// DESIGN §8 (sim/grasp_contact.hpp): success = at jaw closure the train lay between the
   /// jaws, aligned within 5°, tips below its top and above the table, no finger touched it
   /// before, and it then rose 0.05 m with the gripper (`lifted`). failure_reason says why not.
