@@ -32,7 +32,7 @@ SimReport run_sim_bench(const SimBenchOptions& o, std::ostream* progress) {
   const std::vector<Mode> modes = {
       {"model", "model", 500.0, {}},
       {"render", "render", 5.0, {}},
-      {"render+cal", "render", 5.0, {"sim.bias_synthesis=true", "sim.bias_calibrate_after_m=1"}},
+      {"render+cal", "render", 5.0, {"oracle.bias_synthesis=true", "sim.bias_calibrate_after_m=1"}},
       {"perfect", "perfect", 500.0, {}}};
   for (const Mode& m : modes) {
     std::vector<std::string> sets = {std::string("mode=") + m.mode,

@@ -175,18 +175,22 @@ vision:
   pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
          gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
   backend: fused               # scalar | simd | fused
-  ego_render: true             # the host renders the scene without the train and drops the
-                               # pixels where that image changes (the arm and its shadow)
-  ego_threshold_grey: 3          # on the 5x5-smoothed difference (the PIPE's it_floor: 3)
+  ego_threshold_grey: 3        # oracle.ego_render's mask: on the 5x5-smoothed difference
+                               # (the PIPE's it_floor: 3)
   ego_dilate_px: 3
   window_radius_m: 0.12        # search window around the prediction (0: none)
   window_half_length_m: 0.1
   min_pixels: 30               # fewer moving pixels in a camera: no measurement
 
-# What the host is handed beyond what a real hand-eye system knows (DESIGN §10). Every oracle
-# that is on is listed in summary.json ("oracles"); vision.ego_render and sim.bias_synthesis
-# (render mode) are oracles too and are listed when on.
+# What the host is handed beyond what a real hand-eye system knows (DESIGN §10; docs/host.md,
+# "Oracles"). Every oracle that is on is listed in summary.json ("oracles").
 oracle:
   true_rig: auto               # true: the host triangulates with the simulator's true cameras;
                                # false: with the rig it calibrates itself (sim.host_calibration);
                                # auto: false in the render mode, true in the model mode
+  ego_render: true             # render mode: the ego-motion mask renders the true scene without
+                               # the train (the simulator's renderer) and drops the pixels where
+                               # that image changes (the arm and its shadow)
+  bias_synthesis: false        # render mode: after sim.bias_calibrate_after_m tracked, a
+                               # synthetic lap through the simulator's renderer maps the rendered
+                               # point's error per place; the host subtracts it

@@ -21,10 +21,6 @@ sim:
   altitude: track              # the rail top's height: the rendered point sits 1-3 cm low
   arm_coast_m: 0.3
   start_tool_W: [0.25, -0.45, 0.3]  # over the table's near corner, 0.3 m from the track
-  bias_synthesis: true         # after 2 m tracked, a synthetic lap through the host's model of
-                               # the scene maps the rendered point's error per place (10-20 mm,
-                               # the same lap after lap) and the host subtracts it (docs/
-                               # render_vision.md, "Bias calibration")
 control:
   grasp:
     park_until_stable: true
@@ -37,3 +33,8 @@ control:
                                    # (4°): at 30 cm/s q6 overshoots at the bend exits
     close_wait_s: 0.5              # ... waiting up to 0.5 s past the contact time (0.3: the
                                    # aborted intercepts' retries hit the train in the bend)
+oracle:
+  bias_synthesis: true         # after 2 m tracked, a synthetic lap through the simulator's
+                               # renderer maps the rendered point's error per place (10-20 mm,
+                               # the same lap after lap) and the host subtracts it (docs/
+                               # render_vision.md, "Bias calibration"); an oracle (docs/host.md)

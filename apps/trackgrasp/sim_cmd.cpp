@@ -18,7 +18,7 @@ namespace {
 struct SimFlags {
   std::string scenario = "default", out;
   std::vector<std::string> sets;
-  bool video = false, view = false;
+  bool video = false, view = false, snapshots = false;
   std::string dump, dump_cycles = "30:32";
 };
 
@@ -31,6 +31,12 @@ void run(const SimFlags& f) {
     s.run.video_path = std::filesystem::path(f.out) / "video.avi";
   }
   s.run.view = f.view;
+  if (f.snapshots) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.out, ec);
+    if (ec) throw core::Error(f.out, "--out", "a directory that can be created");
+    s.run.snapshot_dir = f.out;
+  }
   if (!f.dump.empty()) {
     if (s.run.vision != sim::HostVision::kRender)
       throw core::Error("--dump", f.dump,
@@ -105,6 +111,9 @@ void add_sim_command(CLI::App& app) {
   cmd->add_flag("--video", f->video,
                 "Also write video.avi: both camera views (rendered) with the centroids, the "
                 "prediction, the set point and the schema state drawn on them");
+  cmd->add_flag("--snapshots", f->snapshots,
+                "Also write snapshot_NN_STATE.png: both camera views with the overlays at the "
+                "first vision cycle of every schema state (the paper's Figs. 4 and 19)");
   cmd->add_flag("--view", f->view,
                 "A live window (OpenCV highgui): both views and the XY plot, refreshed every "
                 "500 ms of sim time; needs a display (xvfb-run -a works)");

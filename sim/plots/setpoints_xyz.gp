@@ -1,4 +1,4 @@
-# The paper's Figs. 15–17 analogue: x, y and z of the commanded tool set points against time,
+# The paper's Figs. 14–16 analogue: x, y and z of the commanded tool set points against time,
 # with the actual tool (FK of the servoed joints) and the train. Data: timeseries.csv
 # (`trackgrasp sim`, `trackgrasp arm`), columns read by name.
 #   gnuplot -e "datafile='timeseries.csv'; outfile='setpoints_xyz.png'" setpoints_xyz.gp

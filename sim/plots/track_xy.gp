@@ -1,4 +1,4 @@
-# The paper's Fig. 18 analogue: the XY trajectory of the commanded set points over the true
+# The paper's Fig. 17 analogue: the XY trajectory of the commanded set points over the true
 # track (the train's path), with the actual tool and the measurements. Data: timeseries.csv.
 #   gnuplot -e "datafile='timeseries.csv'; outfile='track_xy.png'" track_xy.gp
 set terminal pngcairo size 900,800 font ",10"

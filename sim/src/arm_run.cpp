@@ -156,7 +156,8 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   detail::HostBlock host(c, track);
   const core::StereoRig cameras = detail::true_rig_of(c);  // the views draw what they see
   std::optional<detail::LoopView> view;                    // (it holds the rig)
-  if (!c.video_path.empty() || c.view) view.emplace(c, track, cameras);
+  if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty())
+    view.emplace(c, track, cameras);
   const bool draw_arm = view.has_value() || c.vision == HostVision::kRender;
   ArmRunResult out;
   detail::ContactObserver contact(c, out.summary);

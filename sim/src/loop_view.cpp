@@ -1,10 +1,14 @@
 // The loop's video and live view (loop_view.hpp).
 #include "loop_view.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <opencv2/highgui.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
+#include "trackgrasp/core/atomic_file.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::sim::detail {
@@ -105,6 +109,7 @@ void LoopView::cycle(core::Ticks t, const world::WorldState& w, const host::Host
               cv::Point(4, canvas_->views.rows - 5), cv::FONT_HERSHEY_PLAIN, 0.7,
               cv::Scalar(200, 200, 200), 1);
   if (video_) video_->write(canvas_->views);
+  if (!c_.snapshot_dir.empty() && state != last_state_) snapshot(state);
   ++cycles_;
   if (window_ && cycles_ % kViewEveryCycles == 1) {
     draw_xy();
@@ -135,6 +140,16 @@ void LoopView::draw_xy() {
   if (!trail_.empty()) cv::circle(m, px(trail_.back().train), 4, cv::Scalar(0, 0, 0), 2);
   cv::putText(m, "XY (y right, x down)", cv::Point(4, 12), cv::FONT_HERSHEY_PLAIN, 0.8,
               cv::Scalar(0, 0, 0), 1);
+}
+
+void LoopView::snapshot(const std::string& state) {
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", canvas_->views, png))
+    throw core::Error(c_.snapshot_dir.string(), "--snapshots", "a PNG encoder (OpenCV imgcodecs)");
+  char name[64];
+  std::snprintf(name, sizeof name, "snapshot_%02d_%s.png", snapshots_++, state.c_str());
+  core::write_file_atomically(c_.snapshot_dir / name, png);
+  last_state_ = state;
 }
 
 void LoopView::finish() {

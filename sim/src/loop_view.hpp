@@ -35,6 +35,8 @@ class LoopView {
 
  private:
   void draw_xy();
+  /// snapshot_dir: the views as snapshot_NN_STATE.png when `state` is new.
+  void snapshot(const std::string& state);
   const ArmRunConfig& c_;
   const world::Track& track_;
   const core::StereoRig& rig_;
@@ -48,6 +50,8 @@ class LoopView {
   };
   std::deque<Trail> trail_;
   std::uint64_t cycles_ = 0;
+  std::string last_state_;  // snapshot_dir: the state of the last snapshot
+  int snapshots_ = 0;
   struct Canvas;
   std::unique_ptr<Canvas> canvas_;
 };

@@ -332,9 +332,12 @@ void read_pipe(const YamlReader& r, const YAML::Node& n, pipe_emu::PipeParams& p
 void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                                RenderVisionParams& p) {
   const std::string s = "vision";
+  if (section.IsMap() && section["ego_render"])
+    r.fail("vision.ego_render",
+           "moved to oracle.ego_render (an oracle: the simulator's renderer; docs/host.md)");
   const YamlFields f =
       r.mapping(section, s,
-                {"sensor", "pipe", "backend", "ego_render", "ego_threshold_grey", "ego_dilate_px",
+                {"sensor", "pipe", "backend", "ego_threshold_grey", "ego_dilate_px",
                  "window_radius_m", "window_half_length_m", "min_pixels"});
   if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
     const std::string ss = s + ".sensor";
@@ -351,8 +354,6 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
                                  {"simd", pipe_emu::BackendKind::kSimd},
                                  {"fused", pipe_emu::BackendKind::kFused}},
                                 p.backend);
-  if (const YAML::Node v = field(f, "ego_render"); v.IsDefined())
-    p.ego_render = r.boolean(v, s + ".ego_render");
   if (const YAML::Node v = field(f, "ego_threshold_grey"); v.IsDefined())
     p.ego_threshold_grey = static_cast<int>(r.integer(v, s + ".ego_threshold_grey", 0, 255));
   if (const YAML::Node v = field(f, "ego_dilate_px"); v.IsDefined())

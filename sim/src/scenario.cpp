@@ -43,7 +43,6 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "ray_gap_max_m",
                                            "arm_coast_m",
                                            "start_tool_W",
-                                           "bias_synthesis",
                                            "bias_calibrate_after_m",
                                            "bias_calibration_m",
                                            "bias_cell_m",
@@ -212,7 +211,11 @@ void read_host_calibration(const YamlReader& r, const YAML::Node& n, HostCalibra
 // oracle: what the host may be handed beyond DESIGN §10 (summary.json lists each one on).
 void read_oracle(const YamlReader& r, const YAML::Node& n, ArmRunConfig& c) {
   if (!n.IsDefined() || n.IsNull()) return;
-  const YamlFields f = r.mapping(n, "oracle", {"true_rig"});
+  const YamlFields f = r.mapping(n, "oracle", {"true_rig", "ego_render", "bias_synthesis"});
+  if (const auto it = f.find("ego_render"); it != f.end())
+    c.render_vision.ego_render = r.boolean(it->second, "oracle.ego_render");
+  if (const auto it = f.find("bias_synthesis"); it != f.end())
+    c.bias_synthesis = r.boolean(it->second, "oracle.bias_synthesis");
   if (const auto it = f.find("true_rig"); it != f.end())
     c.oracle_true_rig =
         r.one_of<ArmRunConfig::OracleSwitch>(it->second, "oracle.true_rig",
@@ -223,6 +226,9 @@ void read_oracle(const YamlReader& r, const YAML::Node& n, ArmRunConfig& c) {
 
 void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   const YAML::Node n = r.section(root, "sim");
+  if (n.IsMap() && n["bias_synthesis"])
+    r.fail("sim.bias_synthesis",
+           "moved to oracle.bias_synthesis (an oracle: the simulator's renderer; docs/host.md)");
   const YamlFields f = r.mapping(n, "sim", kSimKeys);
   ArmRunConfig& c = s.run;
   c.vision = HostVision::kModel;
@@ -270,8 +276,6 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
     c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
   r.in_range(f, "sim", "arm_coast_m", 0.0, 10.0, c.arm_coast_m);
-  if (const YAML::Node v = node("bias_synthesis"); v.IsDefined())
-    c.bias_synthesis = r.boolean(v, "sim.bias_synthesis");
   r.in_range(f, "sim", "bias_calibrate_after_m", 0.0, 100.0, c.bias_calibrate_after_m);
   r.in_range(f, "sim", "bias_calibration_m", 0.1, 10.0, c.bias_calibration_m);
   r.in_range(f, "sim", "bias_cell_m", 0.005, 0.2, c.bias_cell_m);
@@ -352,9 +356,9 @@ SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML:
   s.run.rig = render::load_rig(r, s.run.world, s.render);
   s.run.render = s.render;
   read_sim(r, root, s);
-  read_oracle(r, r.section(root, "oracle"), s.run);
   s.run.render_vision = default_render_vision_params();
   read_render_vision_params(r, r.section(root, "vision"), s.run.render_vision);
+  read_oracle(r, r.section(root, "oracle"), s.run);  // after vision: it sets ego_render
   s.run.render_vision.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;
   // One seed varies every random source of the run; each component keeps its own stream.
   s.render.sensor.seed ^= s.run.seed * 0x9e3779b97f4a7c15ULL;

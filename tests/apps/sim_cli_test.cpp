@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "support/test_support.hpp"
@@ -78,6 +79,30 @@ TEST(SimCli, VideoHasOneFramePerVisionCycleOfBothViews) {
   EXPECT_GT(cv::mean(f)[0], 10.0);  // a rendered scene, not black
   for (const auto& e : std::filesystem::directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, SnapshotsAreBothViewsAtTheFirstCycleOfEveryStateTheRunEntered) {
+  const auto dir = testing::make_scratch_dir("sim_cli_snapshots");
+  const auto out = dir / "run";
+  // 2 s: ACQUIRE, then TRACK from the first valid prediction (0.76 s); nothing later.
+  const auto r = run_command(
+      {TRACKGRASP_CLI, "sim", "--snapshots", "--set", "duration=2", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat a = cv::imread((out / "snapshot_00_ACQUIRE.png").string());
+  const cv::Mat b = cv::imread((out / "snapshot_01_TRACK.png").string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(a.cols, 512);  // both 256-px cameras side by side
+  EXPECT_EQ(a.rows, 256);
+  EXPECT_GT(cv::mean(a)[0], 10.0);              // a rendered scene, not black
+  EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0);  // two instants, two images
+  int snapshots = 0;
+  for (const auto& e : std::filesystem::directory_iterator(out)) {
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+    snapshots += e.path().filename().string().rfind("snapshot_", 0) == 0;
+  }
+  EXPECT_EQ(snapshots, 2);
   std::filesystem::remove_all(dir);
 }
 

@@ -80,7 +80,7 @@ TEST(HostCalibration, ARunListsEveryOracleThatWasOnAndReportsItsOwnCalibration) 
 
   // The render mode's ego render and bias synthesis are oracles too; its default (auto) is
   // the host's own rig, true_rig=true hands it the truth.
-  SimScenario render = load_sim_scenario("default", {"mode=render", "sim.bias_synthesis=true"});
+  SimScenario render = load_sim_scenario("default", {"mode=render", "oracle.bias_synthesis=true"});
   render.run.duration_s = 0.05;
   const ArmRunResult r = run_arm(render.run);
   EXPECT_TRUE(lists(r.summary.oracles, "ego_render"));

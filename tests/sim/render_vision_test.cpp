@@ -299,7 +299,6 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
             "  pipe: {profile: wide, smooth: 3x3, border: zero, temporal: I0-I1,\n"
             "         gradient_shift: 3, lut_gain: 16, threshold: 10, it_floor: 4}\n"
             "  backend: scalar\n"
-            "  ego_render: false\n"
             "  ego_threshold_grey: 20\n"
             "  ego_dilate_px: 2\n"
             "  window_radius_m: 0\n"
@@ -317,7 +316,6 @@ TEST_F(RenderVisionYaml, EveryFieldIsRead) {
   EXPECT_EQ(p.pipe.threshold, 10);
   EXPECT_EQ(p.pipe.it_floor, 4);
   EXPECT_EQ(p.backend, pipe_emu::BackendKind::kScalar);
-  EXPECT_FALSE(p.ego_render);
   EXPECT_EQ(p.ego_threshold_grey, 20);
   EXPECT_EQ(p.ego_dilate_px, 2);
   EXPECT_EQ(p.window_radius_m, 0.0);
@@ -337,9 +335,12 @@ TEST_F(RenderVisionYaml, TheCapsuleMaskKeysAreGone) {
 }
 
 TEST_F(RenderVisionYaml, UnknownKeyIsNamedWithTheNearestKnownOne) {
-  const std::string e = error_of("vision:\n  ego_rendr: true\n");
-  EXPECT_NE(e.find("vision.ego_rendr"), std::string::npos) << e;
-  EXPECT_NE(e.find("did you mean 'ego_render'"), std::string::npos) << e;
+  const std::string e = error_of("vision:\n  ego_dilate: 3\n");
+  EXPECT_NE(e.find("vision.ego_dilate"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'ego_dilate_px'"), std::string::npos) << e;
+  // The ego render is an oracle now: its old key says where it went.
+  const std::string moved = error_of("vision:\n  ego_render: true\n");
+  EXPECT_NE(moved.find("oracle.ego_render"), std::string::npos) << moved;
   const std::string e2 = error_of("vision:\n  pipe: {treshold: 8}\n");
   EXPECT_NE(e2.find("vision.pipe.treshold"), std::string::npos) << e2;
   EXPECT_NE(e2.find("'threshold'"), std::string::npos) << e2;

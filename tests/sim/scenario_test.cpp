@@ -103,7 +103,7 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   EXPECT_TRUE(d.run.render_vision.ego_render);
   const SimScenario s =
       load_sim_scenario("default", {"sim.altitude=track", "sim.warmup_measurements=45",
-                                    "vision.ego_render=false", "vision.ego_dilate_px=5"});
+                                    "oracle.ego_render=false", "vision.ego_dilate_px=5"});
   EXPECT_TRUE(s.run.altitude_from_track);
   EXPECT_EQ(s.run.warmup_measurements, 45);
   EXPECT_FALSE(s.run.render_vision.ego_render);
@@ -140,13 +140,15 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   // The bias synthesis (off by default, on in the render scenario).
   EXPECT_FALSE(d.run.bias_synthesis);
   const SimScenario b =
-      load_sim_scenario("default", {"sim.bias_synthesis=true", "sim.bias_calibrate_after_m=3",
+      load_sim_scenario("default", {"oracle.bias_synthesis=true", "sim.bias_calibrate_after_m=3",
                                     "sim.bias_calibration_m=2", "sim.bias_cell_m=0.03"});
   EXPECT_TRUE(b.run.bias_synthesis);
   EXPECT_EQ(b.run.bias_calibrate_after_m, 3.0);
   EXPECT_EQ(b.run.bias_calibration_m, 2.0);
   EXPECT_EQ(b.run.bias_cell_m, 0.03);
-  EXPECT_TRUE(default_error_names({"sim.bias_synthesis=2"}, "sim.bias_synthesis"));
+  EXPECT_TRUE(default_error_names({"oracle.bias_synthesis=2"}, "oracle.bias_synthesis"));
+  EXPECT_TRUE(default_error_names({"sim.bias_synthesis=true"}, "sim.bias_synthesis"))
+      << "moved to the oracle section: the old key says so";
   EXPECT_TRUE(default_error_names({"sim.bias_calibrate_after_m=-1"}, "sim.bias_calibrate_after_m"));
   EXPECT_TRUE(default_error_names({"sim.bias_calibration_m=0"}, "sim.bias_calibration_m"));
   EXPECT_TRUE(default_error_names({"sim.bias_cell_m=1"}, "sim.bias_cell_m"));
@@ -160,6 +162,32 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   EXPECT_TRUE(r.run.bias_synthesis);
   EXPECT_TRUE(r.run.start_tool_W.has_value());
   EXPECT_TRUE(r.run.altitude_from_track);
+}
+
+// scenarios/paper1993.yaml (docs/ladder.md's rung 0): the 1993 system as the project builds it.
+TEST(SimScenario, ThePaper1993ScenarioIsThe1993System) {
+  const SimScenario p = load_sim_scenario(repo_scenario("paper1993.yaml").string());
+  EXPECT_EQ(p.run.vision, HostVision::kRender);
+  EXPECT_EQ(p.run.filter, "paper");
+  const control::GraspSchemaParams& g = p.run.control.grasp;
+  EXPECT_FALSE(g.closed_loop_intercept);
+  EXPECT_FALSE(g.park_until_stable);  // the arm hovers over the train while it tracks
+  EXPECT_FALSE(g.q6_room_gate);
+  EXPECT_EQ(g.min_track_m, 0.0);
+  EXPECT_EQ(g.straight_curvature_1pm, 0.0);
+  EXPECT_EQ(g.close_jaw_tolerance_rad, 0.0);
+  // DESIGN §4's pipe1993 program at its defaults.
+  const pipe_emu::PipeParams d = pipe_emu::default_params(pipe_emu::Profile::kPipe1993);
+  const pipe_emu::PipeParams& q = p.run.render_vision.pipe;
+  EXPECT_EQ(q.smooth_kernel, d.smooth_kernel);
+  EXPECT_EQ(q.temporal_pair, d.temporal_pair);
+  EXPECT_EQ(q.lut_gain, d.lut_gain);
+  EXPECT_EQ(q.threshold, d.threshold);
+  EXPECT_EQ(q.it_floor, d.it_floor);
+  // No oracle: its own rig, no ego render, no bias synthesis.
+  EXPECT_FALSE(p.run.uses_true_rig());
+  EXPECT_FALSE(p.run.render_vision.ego_render);
+  EXPECT_FALSE(p.run.bias_synthesis);
 }
 
 TEST_F(SimScenarioFile, UnknownSectionsAndKeysAreErrorsWithTheFile) {

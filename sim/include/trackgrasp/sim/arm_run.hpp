@@ -149,6 +149,10 @@ struct ArmRunConfig {
   RenderVisionParams render_vision = default_render_vision_params();  // kRender: PIPE, window
   std::filesystem::path video_path;  // non-empty: both camera views with overlays (.avi)
   bool view = false;                 // a live highgui window (needs a display)
+  /// Non-empty: both camera views with overlays (as in video_path) as a PNG at the first vision
+  /// cycle of every schema state, snapshot_NN_STATE.png in this folder (NN counts them from 00;
+  /// the paper's Figs. 4 and 19: docs/paper_figures.md).
+  std::filesystem::path snapshot_dir;
   // kRender: PIPE stage dumps of the measurements captured at vision cycles [first, last].
   std::filesystem::path dump_dir;
   std::int64_t dump_first_cycle = 0, dump_last_cycle = 4;

@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""The paper's system, rung by rung (issue 23): render-mode sweeps climbing one change at a
+time from scenarios/paper1993.yaml to scenarios/render.yaml, and the table docs/ladder.md.
+
+    python3 scripts/ladder.py --seeds 100 --out ladder/          # every rung, then the table
+    python3 scripts/ladder.py --seeds 10 --out ladder/ --table docs/ladder.md
+    python3 scripts/ladder.py --list                             # the rungs and their commands
+
+Each rung is one `trackgrasp sweep --scenario S --set ... --vary speed=0.1,0.2,0.3 --seeds N`
+(seeds 1..N, worker processes, --threads T); a rung whose OUT/rungK/results.csv is complete is
+not run again (delete it to rerun). The table: per speed, success, median |closure cross| of
+the grasped runs, median time from the first measurement to closure; safety violations over the
+rung; the oracles its runs list in summary.json. TRACKGRASP names the binary (default: the
+build's CLI). Exit 2 on bad arguments.
+"""
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SPEEDS = ["0.1", "0.2", "0.3"]
+# The render mode's tuned PIPE program (scenarios/default.yaml's vision.pipe).
+TUNED_PIPE = ("{profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2, "
+              "gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}")
+
+# (name, what changes, scenario, --set list): each rung's sets include the ones before it.
+RUNGS = [
+    ("paper1993", "the 1993 system (scenarios/paper1993.yaml)", "scenarios/paper1993.yaml", []),
+    ("tuned PIPE", "the render mode's PIPE program (5x5, I0-I2, K 32, T 8, floor 3)", None,
+     ["vision.pipe=" + TUNED_PIPE]),
+    ("ego mask", "the rendered ego-motion mask (oracle ego_render)", None,
+     ["oracle.ego_render=true"]),
+    ("best filter", "`best` (learns the path) and INTERCEPT after 2.5 m tracked", None,
+     ["sim.filter=best", "control.grasp.min_track_m=2.5"]),
+    ("closed loop", "the closed-loop intercept and the q6 room gate", None,
+     ["control.grasp.closed_loop_intercept=true", "control.grasp.q6_room_gate=true"]),
+    ("parked", "parked tracking: the arm waits beside the table, the host coasts near it, "
+     "the rail-top altitude, 4 m tracked, 55 s", None,
+     ["control.grasp.park_until_stable=true", "control.grasp.approach_s=1.0",
+      "control.grasp.min_track_m=4.0", "sim.arm_coast_m=0.3", "sim.start_tool_W=[0.25,-0.45,0.3]",
+      "sim.altitude=track", "duration=55"]),
+    ("contact plan", "the contact on a straight, 0.5 s in, and the close gate", None,
+     ["control.grasp.straight_curvature_1pm=3", "control.grasp.straight_entry_s=0.5",
+      "control.grasp.close_jaw_tolerance_rad=0.07", "control.grasp.close_wait_s=0.5"]),
+    ("render.yaml", "the bias map from a synthetic lap (oracle bias_synthesis): "
+     "scenarios/render.yaml", "scenarios/render.yaml", []),
+    ("+ true rig", "the simulator's true cameras (oracle true_rig)", "scenarios/render.yaml",
+     ["oracle.true_rig=true"]),
+]
+
+
+def rung_plan(k):
+    """The scenario and the --set list of rung k (cumulative up to the last scenario change)."""
+    scenario, sets = None, []
+    for name, _, sc, s in RUNGS[: k + 1]:
+        if sc is not None:
+            scenario, sets = sc, []
+        sets = sets + s
+    return scenario, sets
+
+
+def sweep_args(k, seeds, threads, out):
+    scenario, sets = rung_plan(k)
+    args = ["sweep", "--scenario", scenario]
+    for s in sets:
+        args += ["--set", s]
+    return args + ["--vary", "speed=" + ",".join(SPEEDS), "--seeds", str(seeds), "--threads",
+                   str(threads), "--out", out]
+
+
+def shell_line(args):
+    return "trackgrasp " + " ".join(a if all(c.isalnum() or c in "-_=./,:" for c in a)
+                                    else "'" + a + "'" for a in args)
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def median(v):
+    return statistics.median(v) if v else float("nan")
+
+
+def oracles_of(cli, k):
+    """The oracles rung k's runs are handed: summary.json of a 0.05 s run of its scenario."""
+    scenario, sets = rung_plan(k)
+    with tempfile.TemporaryDirectory(prefix="ladder.") as d:
+        args = [cli, "sim", "--scenario", scenario, "--out", d]
+        for s in sets + ["duration=0.05"]:
+            args += ["--set", s]
+        subprocess.run(args, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        with open(os.path.join(d, "summary.json")) as f:
+            return set(json.load(f).get("oracles", []))
+
+
+def cell(rows):
+    ok = [r for r in rows if r["success"] in ("1", "true")]
+    crosses = [abs(float(r["closure_cross_mm"])) for r in ok]
+    ttc = [float(r["time_to_closure_s"]) for r in ok if float(r["time_to_closure_s"]) >= 0]
+    pct = 100.0 * len(ok) / len(rows) if rows else float("nan")
+    return f"{pct:.0f} %, {median(crosses):.1f} mm, {median(ttc):.1f} s"
+
+
+def table(results, seeds, threads, machine):
+    lines = [
+        "# The paper's system, rung by rung",
+        "",
+        "Generated by `python3 scripts/ladder.py --seeds %d --threads %d --out OUT --table "
+        "docs/ladder.md` (do not edit by hand). Render mode, seeds 1–%d at each speed; each "
+        "rung adds one change to the one above it (scenario and `--set`s below). A cell: "
+        "success, median |closure cross| of the grasped runs, median time from the host's "
+        "first measurement to closure. Machine: %s." % (seeds, threads, seeds, machine),
+        "",
+        "| rung | change | 10 cm/s | 20 cm/s | 30 cm/s | safety violations | oracles |",
+        "| --- | --- | --- | --- | --- | ---: | --- |",
+    ]
+    for k, (name, what, _, _) in enumerate(RUNGS):
+        rows, oracles = results[k]
+        by_speed = {s: [r for r in rows if abs(float(r["speed"]) - float(s)) < 1e-9] for s in SPEEDS}
+        safety = sum(int(r["safety_violations"] or 0) for r in rows)
+        lines.append("| %d %s | %s | %s | %s | %s | %d | %s |" % (
+            k, name, what, *(cell(by_speed[s]) for s in SPEEDS), safety,
+            ", ".join(sorted(oracles)) or "none"))
+    lines += ["", "Commands (`--seeds` and `--out` as above):", ""]
+    for k in range(len(RUNGS)):
+        lines.append("%d. `%s`" % (k, shell_line(sweep_args(k, seeds, threads, "OUT/rung%d" % k))))
+    return "\n".join(lines) + "\n"
+
+
+def write_atomically(path, text):
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".ladder.")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=100)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", default="ladder")
+    ap.add_argument("--table", help="write the table here (default: OUT/ladder.md)")
+    ap.add_argument("--list", action="store_true", help="print each rung's command and exit")
+    a = ap.parse_args()
+    if a.seeds < 1 or a.threads < 1:
+        print("ladder.py: --seeds and --threads: positive integers", file=sys.stderr)
+        return 2
+    if a.list:
+        for k in range(len(RUNGS)):
+            print(shell_line(sweep_args(k, a.seeds, a.threads, os.path.join(a.out, "rung%d" % k))))
+        return 0
+    cli = os.environ.get("TRACKGRASP", os.path.join(ROOT, "build/apps/trackgrasp/trackgrasp"))
+    os.makedirs(a.out, exist_ok=True)
+    results = []
+    for k in range(len(RUNGS)):
+        out = os.path.join(a.out, "rung%d" % k)
+        csv_path = os.path.join(out, "results.csv")
+        if not (os.path.isfile(csv_path) and len(read_rows(csv_path)) == a.seeds * len(SPEEDS)):
+            print("ladder: rung %d (%s)" % (k, RUNGS[k][0]), file=sys.stderr)
+            subprocess.run([cli] + sweep_args(k, a.seeds, a.threads, out) + ["--quiet"],
+                           cwd=ROOT, check=True)
+        results.append((read_rows(csv_path), oracles_of(cli, k)))
+    machine = "%d cores, %s" % (os.cpu_count(), platform_cpu())
+    write_atomically(a.table or os.path.join(a.out, "ladder.md"),
+                     table(results, a.seeds, a.threads, machine))
+    return 0
+
+
+def platform_cpu():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
