@@ -51,6 +51,9 @@ RUNGS = [
      "scenarios/render.yaml", "scenarios/render.yaml", []),
     ("+ true rig", "the simulator's true cameras (oracle true_rig)", "scenarios/render.yaml",
      ["oracle.true_rig=true"]),
+    ("no oracle", "scenarios/render.yaml with no oracle at all: no ego mask, no bias map, "
+     "its own rig", "scenarios/render.yaml", ["oracle.ego_render=false",
+                                             "oracle.bias_synthesis=false"]),
 ]
 
 
@@ -104,7 +107,15 @@ def cell(rows):
     crosses = [abs(float(r["closure_cross_mm"])) for r in ok]
     ttc = [float(r["time_to_closure_s"]) for r in ok if float(r["time_to_closure_s"]) >= 0]
     pct = 100.0 * len(ok) / len(rows) if rows else float("nan")
-    return f"{pct:.0f} %, {median(crosses):.1f} mm, {median(ttc):.1f} s"
+    text = f"{pct:.0f} %"
+    if ok:
+        text += f", {median(crosses):.1f} mm, {median(ttc):.1f} s"
+    failed = [r["failure_reason"] or r["error"] for r in rows if r not in ok]
+    if failed:  # the commonest reason, its words up to the first figure
+        words = max(set(failed), key=failed.count).split(" ")
+        head = " ".join(w for w in words[:6] if not any(c.isdigit() for c in w))
+        text += f" ({failed.count(max(set(failed), key=failed.count))}: {head})"
+    return text
 
 
 def table(results, seeds, threads, machine):
@@ -115,7 +126,8 @@ def table(results, seeds, threads, machine):
         "docs/ladder.md` (do not edit by hand). Render mode, seeds 1–%d at each speed; each "
         "rung adds one change to the one above it (scenario and `--set`s below). A cell: "
         "success, median |closure cross| of the grasped runs, median time from the host's "
-        "first measurement to closure. Machine: %s." % (seeds, threads, seeds, machine),
+        "first measurement to closure, and in brackets the commonest failure and how many runs "
+        "it took. Machine: %s." % (seeds, threads, seeds, machine),
         "",
         "| rung | change | 10 cm/s | 20 cm/s | 30 cm/s | safety violations | oracles |",
         "| --- | --- | --- | --- | --- | ---: | --- |",
@@ -127,6 +139,9 @@ def table(results, seeds, threads, machine):
         lines.append("| %d %s | %s | %s | %s | %s | %d | %s |" % (
             k, name, what, *(cell(by_speed[s]) for s in SPEEDS), safety,
             ", ".join(sorted(oracles)) or "none"))
+    if seeds < 100:
+        lines += ["", "%d seeds per cell: a first reading; the full ladder is `--seeds 100` (%d "
+                  "runs)." % (seeds, 100 * len(SPEEDS) * len(RUNGS))]
     lines += ["", "Commands (`--seeds` and `--out` as above):", ""]
     for k in range(len(RUNGS)):
         lines.append("%d. `%s`" % (k, shell_line(sweep_args(k, seeds, threads, "OUT/rung%d" % k))))

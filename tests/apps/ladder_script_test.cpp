@@ -26,7 +26,7 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
                             "--list", "--seeds", "3", "--out", "L"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> rungs = lines_of(r.out);
-  ASSERT_EQ(rungs.size(), 9u) << r.out;
+  ASSERT_EQ(rungs.size(), 10u) << r.out;
   EXPECT_EQ(rungs.front().rfind("trackgrasp sweep --scenario scenarios/paper1993.yaml --vary", 0),
             0u)
       << rungs.front();
