@@ -110,6 +110,8 @@ def cell(rows):
     text = f"{pct:.0f} %"
     if ok:
         text += f", {median(crosses):.1f} mm, {median(ttc):.1f} s"
+    rms = [float(r["host_prediction_rms_mm"]) for r in rows if r["host_prediction_rms_mm"]]
+    text += "; RMS > 10 m" if median(rms) > 1e4 else f"; RMS {median(rms):.0f} mm"
     failed = [r["failure_reason"] or r["error"] for r in rows if r not in ok]
     if failed:  # the commonest reason, its words up to the first figure
         words = max(set(failed), key=failed.count).split(" ")
@@ -126,8 +128,9 @@ def table(results, seeds, threads, machine):
         "docs/ladder.md` (do not edit by hand). Render mode, seeds 1–%d at each speed; each "
         "rung adds one change to the one above it (scenario and `--set`s below). A cell: "
         "success, median |closure cross| of the grasped runs, median time from the host's "
-        "first measurement to closure, and in brackets the commonest failure and how many runs "
-        "it took. Machine: %s." % (seeds, threads, seeds, machine),
+        "first measurement to closure; the median over the cell's runs of the host's prediction "
+        "RMS against the truth (`host_prediction_rms_mm`: the whole run, TRACK included); in "
+        "brackets the commonest failure and how many runs it took. Machine: %s." % (seeds, threads, seeds, machine),
         "",
         "| rung | change | 10 cm/s | 20 cm/s | 30 cm/s | safety violations | oracles |",
         "| --- | --- | --- | --- | --- | ---: | --- |",
