@@ -20,6 +20,7 @@ PACKAGES=(
   clang libclang-rt-14-dev clang-format  # scripts/sanitize.sh: ASan/UBSan + libFuzzer; formatting
   python3                # .ci/run reads the benchmark JSON
   slurm-wlm munge        # tests/slurm: a real single-node Slurm runs a sweep's job array
+  liburdfdom-dev libkdl-parser-dev  # tests/interop: the URDF export read back by urdfdom, KDL
 )
 
 missing=()

@@ -116,6 +116,27 @@ if(cli_tests)
   gtest_discover_tests(apps_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
 endif()
 
+# Interop (issue 25): what the CLI writes, read back by independent tools. The URDF with
+# urdfdom and KDL (Debian's liburdfdom-dev and libkdl-parser-dev, installed by scripts/setup.sh;
+# kdl_parser's pkg-config file wants ROS's pluginlib, so the libraries are found one by one).
+find_library(TRACKGRASP_KDL_PARSER_LIB kdl_parser)
+find_library(TRACKGRASP_OROCOS_KDL_LIB orocos-kdl)
+find_library(TRACKGRASP_URDFDOM_MODEL_LIB urdfdom_model)
+find_path(TRACKGRASP_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp)
+if(TRACKGRASP_KDL_PARSER_LIB AND TRACKGRASP_OROCOS_KDL_LIB AND TRACKGRASP_URDFDOM_MODEL_LIB
+   AND TRACKGRASP_KDL_PARSER_INCLUDE)
+  add_executable(interop_tests interop/urdf_kdl_test.cpp)
+  target_link_libraries(interop_tests PRIVATE trackgrasp_test_support trackgrasp::sim trackgrasp::control
+                        ${TRACKGRASP_KDL_PARSER_LIB} ${TRACKGRASP_OROCOS_KDL_LIB}
+                        ${TRACKGRASP_URDFDOM_MODEL_LIB} GTest::gtest_main)
+  target_compile_definitions(interop_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>")
+  add_dependencies(interop_tests trackgrasp)
+  gtest_discover_tests(interop_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+else()
+  message(STATUS "trackgrasp: urdfdom / KDL not found: interop_tests (the URDF read back by KDL) "
+                 "not built; scripts/setup.sh installs liburdfdom-dev libkdl-parser-dev")
+endif()
+
 # A real single-node Slurm (munged, slurmctld, slurmd started and stopped by the script): a
 # job array of a sweep and its merge (issue 24). Exit 77 (skipped) without the Slurm packages.
 add_test(NAME slurm.sweep_array_and_merge_on_a_real_slurm

@@ -14,5 +14,6 @@ void add_filter_eval_command(CLI::App& app);
 void add_arm_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_sweep_commands(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace trackgrasp::apps

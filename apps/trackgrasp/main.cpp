@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   trackgrasp::apps::add_arm_command(app);
   trackgrasp::apps::add_sim_command(app);
   trackgrasp::apps::add_sweep_commands(app);
+  trackgrasp::apps::add_export_command(app);
   // CLI11 would report an unknown first word as "A subcommand is required": name it instead.
   const auto known = [&app](const std::string& word) {
     return !app.get_subcommands([&word](CLI::App* s) { return s->check_name(word); }).empty();
