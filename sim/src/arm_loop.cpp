@@ -339,6 +339,8 @@ void fill_host_columns(const ArmRunConfig& c, const world::Track& track, const R
   row.estimate_v_W = h.estimate_v_W;
   row.sent = h.sent;
   row.host_prediction_W = h.predicted_W;
+  row.host_prediction_t_s = row.capture_t_s + c.control.trajectory.host_horizon_s;
+  row.host_prediction_heading_rad = h.predicted_heading_rad;
   row.ray_gap_m = h.ray_gap_m;
   row.host_dropped = h.dropped;
   row.bias_valid = h.bias_valid;
@@ -353,9 +355,11 @@ ArmRow make_row(const ArmRunConfig& c, const world::Track& track, const RowInput
   row.t_s = core::ticks_to_seconds(in.t);
   row.state = control::to_string(in.schema->state);
   row.train_W = in.X_WTrain.translation();
+  row.train_q_W = Eigen::Quaterniond(in.X_WTrain.linear());
   row.predicted_W = in.command->object.p_W;
   row.commanded_tool_W = in.command->X_WT.translation();
   row.actual_tool_W = in.X_WT_actual.translation();
+  row.actual_tool_q_W = Eigen::Quaterniond(in.X_WT_actual.linear());
   row.residual_m = in.command->object.residual_m;
   if (in.host->host() && in.host->host()->last().readout) fill_host_columns(c, track, in, row);
   row.along_mm = in.error.along_mm;

@@ -166,6 +166,37 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
 
 }  // namespace
 
+namespace {
+
+// One TUM line: t x y z qx qy qz qw (17 significant digits; evo's and the TUM benchmark's format).
+void tum_line(std::ostream& os, double t, const core::Vec3& p, const Eigen::Quaterniond& q) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", t, p.x(),
+                p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+  os << buf;
+}
+
+void write_tum(const ArmRunResult& r, const std::filesystem::path& dir) {
+  core::AtomicFile truth(dir / "tum_truth.txt"), pred(dir / "tum_host_prediction.txt"),
+      tool(dir / "tum_tool.txt");
+  for (core::AtomicFile* f : {&truth, &pred, &tool})
+    f->stream() << "# timestamp tx ty tz qx qy qz qw (s; m in W; trackgrasp sim)\n";
+  double last_pred_t = -1.0;
+  for (const ArmRow& row : r.rows) {
+    tum_line(truth.stream(), row.t_s, row.train_W, row.train_q_W);
+    tum_line(tool.stream(), row.t_s, row.actual_tool_W, row.actual_tool_q_W);
+    if (row.sent && row.host_prediction_t_s > last_pred_t) {  // stamps strictly increasing
+      const Eigen::Quaterniond q(
+          Eigen::AngleAxisd(row.host_prediction_heading_rad, core::Vec3::UnitZ()));
+      tum_line(pred.stream(), row.host_prediction_t_s, row.host_prediction_W, q);
+      last_pred_t = row.host_prediction_t_s;
+    }
+  }
+  for (core::AtomicFile* f : {&truth, &pred, &tool}) f->commit();
+}
+
+}  // namespace
+
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
                                                  const std::filesystem::path& dir,
                                                  const RunProvenance* provenance) {
@@ -175,6 +206,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
     throw core::Error(dir.string(), "--out", "a directory that can be created");
   write_timeseries(r, dir);
   write_transitions(r, dir);
+  write_tum(r, dir);
   {
     core::AtomicFile f(dir / "summary.json");
     nlohmann::ordered_json j = summary_json(r.summary);

@@ -168,9 +168,11 @@ struct ArmRunConfig {
 struct ArmRow {
   double t_s = 0.0;
   std::string state;
-  core::Vec3 train_W;      // the true train (rail top under its centre) now
+  core::Vec3 train_W;  // the true train (rail top under its centre) now
+  Eigen::Quaterniond train_q_W = Eigen::Quaterniond::Identity();  // the Train frame's orientation
   core::Vec3 predicted_W;  // the trajectory generator's object estimate for its last step
   core::Vec3 commanded_tool_W, actual_tool_W;
+  Eigen::Quaterniond actual_tool_q_W = Eigen::Quaterniond::Identity();  // the tool frame T's
   double residual_m = 0.0;
   // The host this cycle (kModel): the readout of the frame captured latency ago.
   double capture_t_s = -1.0;                       // −1: nothing read out yet
@@ -180,8 +182,10 @@ struct ArmRow {
   core::Vec3 truth_at_capture_W;                   // the true train at capture_t_s
   bool estimate_valid = false;                     // the filter's state at capture_t_s
   core::Vec3 estimate_W, estimate_v_W;
-  bool sent = false;             // the host sent a packet this cycle
-  core::Vec3 host_prediction_W;  // its position (for capture + host horizon)
+  bool sent = false;                         // the host sent a packet this cycle
+  core::Vec3 host_prediction_W;              // its position (for capture + host horizon)
+  double host_prediction_t_s = -1.0;         // that instant (capture + host horizon)
+  double host_prediction_heading_rad = 0.0;  // and its heading
   /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
   double host_heading_error_deg = 0.0;
   double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
@@ -267,12 +271,15 @@ struct ArmRunResult {
 
 ArmRunResult run_arm(const ArmRunConfig& config);
 
-/// Writes timeseries.csv (one row per vision cycle), transitions.csv and summary.json into
-/// out_dir (created), each atomically, and with gnuplot on the PATH arc_length.png (measured
-/// vs recovered arc length per step: the paper's Fig. 13), setpoints_xyz.png (x, y, z of the
-/// set points against time: Figs. 15–17) and xy.png (set points over the train's path:
-/// Fig. 18), their scripts beside them. Returns the PNGs written. With `provenance`,
-/// summary.json records it ("provenance": version, commit, scenario_sha256, overrides).
+/// Writes timeseries.csv (one row per vision cycle), transitions.csv, summary.json and the TUM
+/// trajectories (tum_truth.txt: the Train frame every cycle; tum_host_prediction.txt: each packet's
+/// pose, stamped at the instant it predicts; tum_tool.txt: the actual tool frame T every cycle;
+/// lines `t x y z qx qy qz qw`, s and m in W, for evo) into out_dir (created), each atomically, and
+/// with gnuplot on the PATH arc_length.png (measured vs recovered arc length per step: the paper's
+/// Fig. 13), setpoints_xyz.png (x, y, z of the set points against time: Figs. 15–17) and xy.png
+/// (set points over the train's path: Fig. 18), their scripts beside them. Returns the PNGs
+/// written. With `provenance`, summary.json records it ("provenance": version, commit,
+/// scenario_sha256, overrides).
 struct RunProvenance;
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& result,
                                                  const std::filesystem::path& out_dir,
