@@ -8,8 +8,11 @@
 # vision cycle of TRACK, INTERCEPT, GRASP and LIFT (`trackgrasp sim --snapshots`); Fig. 5 (the
 # motion energy): the PIPE's stage dump of one measurement of that run while it tracks
 # (`--dump`, the contact sheet of every stage of both cameras; the thresholded motion energy is
-# stage 8). TRACKGRASP names the binary (default: the build's CLI). Every file is written to a
-# temporary name and renamed.
+# stage 8). The same run's plots are the README's render plots (render_setpoints_xyz.png,
+# render_track_xy.png); the default scenario's run gives Figs. 13–17 (sim_arc_length.png,
+# sim_setpoints_xyz.png, sim_track_xy.png) and the full filter-eval grid its XY, arc-length and
+# Rice plots (filter_eval_*.png). TRACKGRASP names the binary (default: the build's CLI). Every
+# file is written to a temporary name and renamed.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-$root/docs/img}
@@ -29,5 +32,16 @@ put "$work/dump/cycle_000300/contact_sheet.png" paper_fig05_motion_energy.png
 put "$(snap INTERCEPT)" paper_fig19_intercept.png
 put "$(snap GRASP)" paper_fig19_grasp.png
 put "$(snap LIFT)" paper_fig19_lift.png
+put "$work/run/setpoints_xyz.png" render_setpoints_xyz.png
+put "$work/run/track_xy.png" render_track_xy.png
+(cd "$root" && "$cli" sim --out "$work/default" > "$work/default.log")
+put "$work/default/arc_length.png" sim_arc_length.png
+put "$work/default/setpoints_xyz.png" sim_setpoints_xyz.png
+put "$work/default/track_xy.png" sim_track_xy.png
+(cd "$root" && "$cli" filter-eval --out "$work/eval" > "$work/eval.log")
+put "$work/eval/xy_trajectory.png" filter_eval_xy.png
+put "$work/eval/arc_length.png" filter_eval_arc_length.png
+put "$work/eval/rice_histogram.png" filter_eval_rice.png
 grep -E "^(SUCCESS|FAILURE)" "$work/run.log" || true
-echo "wrote $out/paper_fig04_cameras.png, paper_fig05_motion_energy.png, paper_fig19_{intercept,grasp,lift}.png"
+echo "wrote $out/paper_fig04_cameras.png, paper_fig05_motion_energy.png, paper_fig19_{intercept,grasp,lift}.png,"
+echo "  render_{setpoints_xyz,track_xy}.png, sim_{arc_length,setpoints_xyz,track_xy}.png, filter_eval_{xy,arc_length,rice}.png"

@@ -17,7 +17,7 @@ namespace {
 struct EvalFlags {
   std::string out;
   bool quick = false, z_noise = false, no_tune = false;
-  std::vector<std::string> filters, cases;
+  std::vector<std::string> filters, cases, xy_omit;
   std::vector<double> speeds, sigmas;
   std::optional<int> seeds;
   std::optional<double> duration_s;
@@ -27,6 +27,7 @@ struct EvalFlags {
 void run(const EvalFlags& f) {
   sim::FilterEvalConfig c = f.quick ? sim::FilterEvalConfig::quick() : sim::FilterEvalConfig{};
   if (!f.filters.empty()) c.filters = f.filters;
+  c.xy_omit = f.xy_omit;
   if (!f.cases.empty()) {
     c.cases.clear();
     for (const auto& n : f.cases) c.cases.push_back(sim::parse_case_name(n, "--cases", n));
@@ -73,10 +74,14 @@ void add_filter_eval_command(CLI::App& app) {
       "  trackgrasp filter-eval --out eval/\n"
       "  trackgrasp filter-eval --out eval/ --quick\n"
       "  trackgrasp filter-eval --out eval/ --filters ctrv,best --speeds 0.3 --cases steady\n"
+      "  trackgrasp filter-eval --out eval/ --quick --xy-omit paper\n"
       "  trackgrasp filter-eval --out eval/ --quick --track scenarios/default.yaml");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_flag("--quick", f->quick, "A small grid: 20 and 30 cm/s, σ 5 mm, 2 seeds, 30 s");
   cmd->add_option("--filters", f->filters, "Comma-separated filters (default: all)")
+      ->delimiter(',');
+  cmd->add_option("--xy-omit", f->xy_omit,
+                  "Comma-separated filters the XY plot leaves out, e.g. paper (still evaluated)")
       ->delimiter(',');
   cmd->add_option("--cases", f->cases, "Comma-separated: steady, reversal, dropout")
       ->delimiter(',');

@@ -276,7 +276,7 @@ void TransitionObserver::observe(const control::GraspSchema& schema, ArmRunResul
 MetricsObserver::MetricsObserver(const ArmRunConfig& c, const world::Track& track)
     : c_(c), track_(track) {}
 
-double MetricsObserver::on_packet(const control::SetpointPacket& packet) {
+MetricsObserver::PacketError MetricsObserver::on_packet(const control::SetpointPacket& packet) {
   const Ticks target =
       packet.capture_tick + core::seconds_to_ticks(c_.control.trajectory.host_horizon_s);
   const core::Pose X = train_at(c_, track_, target);
@@ -289,7 +289,7 @@ double MetricsObserver::on_packet(const control::SetpointPacket& packet) {
     hh2_ += std::pow(heading_error, 2);
     ++n_hp_;
   }
-  return heading_error;
+  return {heading_error, (packet.p_W - X.translation()).norm()};
 }
 
 void MetricsObserver::on_row(control::GraspState state, int stable_count, const ToolError& e,
@@ -345,8 +345,10 @@ void fill_host_columns(const ArmRunConfig& c, const world::Track& track, const R
   row.host_dropped = h.dropped;
   row.bias_valid = h.bias_valid;
   row.bias_W = h.bias_W;
-  if (h.sent && in.packet_heading_error_rad)
-    row.host_heading_error_deg = *in.packet_heading_error_rad * 180.0 / std::numbers::pi;
+  if (h.sent && in.packet_error) {
+    row.host_heading_error_deg = in.packet_error->heading_rad * 180.0 / std::numbers::pi;
+    row.host_prediction_error_mm = 1e3 * in.packet_error->position_m;
+  }
 }
 }  // namespace
 

@@ -58,7 +58,7 @@ class HostBlock {
   control::SetpointPacket perfect_packet(core::Ticks now, std::uint16_t seq);
   const ArmRunConfig& c_;
   const world::Track& track_;
-  std::mt19937_64 rng_;  // kPerfect's noise
+  std::mt19937_64 rng_;       // kPerfect's noise
   core::StereoRig true_rig_;  // the cameras that make the images (CameraVision holds it)
   core::StereoRig rig_;       // the host's: true_rig_ (the oracle) or its own calibration
   std::unique_ptr<CameraVision> cameras_;
@@ -179,8 +179,13 @@ class TransitionObserver {
 class MetricsObserver {
  public:
   explicit MetricsObserver(const ArmRunConfig& config, const world::Track& track);
-  /// A packet sent: returns its heading's error against the train's axis (mod π, rad).
-  double on_packet(const control::SetpointPacket& packet);
+  /// A packet against the true train at the instant it predicts (capture + host horizon).
+  struct PacketError {
+    double heading_rad = 0.0;  // its heading against the train's axis, mod π, signed
+    double position_m = 0.0;   // |its position − the train's|, 3-D
+  };
+  /// A packet sent: its error (and, after the first 2 s, into the summary's RMS figures).
+  PacketError on_packet(const control::SetpointPacket& packet);
   void on_row(control::GraspState state, int stable_count, const ToolError& e, ArmSummary& sum);
   void finish(ArmSummary& sum) const;
 
@@ -200,7 +205,7 @@ struct RowInputs {
   const HostBlock* host = nullptr;
   core::Pose X_WT_actual, X_WTrain;
   ToolError error;
-  std::optional<double> packet_heading_error_rad;
+  std::optional<MetricsObserver::PacketError> packet_error;  // this cycle's packet's
 };
 ArmRow make_row(const ArmRunConfig& config, const world::Track& track, const RowInputs& in);
 

@@ -156,8 +156,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   detail::HostBlock host(c, track);
   const core::StereoRig cameras = detail::true_rig_of(c);  // the views draw what they see
   std::optional<detail::LoopView> view;                    // (it holds the rig)
-  if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty())
-    view.emplace(c, track, cameras);
+  if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty()) view.emplace(c, track, cameras);
   const bool draw_arm = view.has_value() || c.vision == HostVision::kRender;
   ArmRunResult out;
   detail::ContactObserver contact(c, out.summary);
@@ -179,7 +178,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       end = t;
     }
     world::WorldState now;
-    std::optional<double> heading_error_rad;  // this cycle's packet's (for the row)
+    std::optional<detail::MetricsObserver::PacketError> packet_error;  // for the row
     if (vision_tick) {
       next_vision += core::kTicksPerCycle;
       now = world_for_vision(c, track, t, plant, X_WT, X_WTrain, draw_arm);
@@ -187,7 +186,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
               host.cycle(t, now, plant.servo.q(), seq)) {
         line.send(t, *packet);
         ++seq;
-        heading_error_rad = metrics.on_packet(*packet);
+        packet_error = metrics.on_packet(*packet);
       }
     }
     line.release_due(t);
@@ -200,8 +199,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     transitions.observe(trajectory.planner().schema(), out);
     if (!vision_tick) continue;
     ArmRow row = detail::make_row(
-        c, track,
-        {t, &so, &trajectory.command(), &plant, &host, X_WT, X_WTrain, e, heading_error_rad});
+        c, track, {t, &so, &trajectory.command(), &plant, &host, X_WT, X_WTrain, e, packet_error});
     metrics.on_row(so.state, so.stable_count, e, out.summary);
     if (view) show(*view, t, now, host, row);
     out.rows.push_back(std::move(row));

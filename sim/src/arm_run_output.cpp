@@ -1,4 +1,5 @@
 // `trackgrasp arm`'s files and console report (arm_run.hpp: write_arm_run, run_report).
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -27,7 +28,8 @@ void write_timeseries(const ArmRunResult& r, const std::filesystem::path& dir) {
         "residual_m,cmd_x_m,cmd_y_m,cmd_z_m,tool_x_m,tool_y_m,tool_z_m,cross_mm,along_mm,"
         "vertical_mm,jaw_error_deg,jaw_opening_m,q1,q2,q3,q4,q5,q6,"
         "meas_step_m,est_step_m,true_step_m,cmd_jaw_error_deg,qc1,qc2,qc3,qc4,qc5,qc6,"
-        "host_heading_error_deg,ray_gap_mm,host_dropped,bias_x_mm,bias_y_mm,bias_z_mm\n";
+        "host_heading_error_deg,ray_gap_mm,host_dropped,bias_x_mm,bias_y_mm,bias_z_mm,"
+        "host_pred_error_mm\n";
   const auto vec = [&](bool valid, const Vec3& v) {
     for (int i = 0; i < 3; ++i) os << ',' << (valid ? shortest_text(v[i]) : "");
   };
@@ -72,6 +74,7 @@ void write_timeseries(const ArmRunResult& r, const std::filesystem::path& dir) {
     os << ',' << (row.ray_gap_m >= 0.0 ? shortest_text(1e3 * row.ray_gap_m) : "");
     os << ',' << row.host_dropped;
     vec(row.bias_valid, 1e3 * row.bias_W);
+    os << ',' << (row.sent ? shortest_text(row.host_prediction_error_mm) : "");
     os << '\n';
     if (readout) prev = &row;
   }
@@ -195,6 +198,50 @@ void write_tum(const ArmRunResult& r, const std::filesystem::path& dir) {
   for (core::AtomicFile* f : {&truth, &pred, &tool}) f->commit();
 }
 
+/// The row of the vision cycle at or just after t_s (the last row when t_s is past the end).
+const ArmRow& row_at(const ArmRunResult& r, double t_s) {
+  const auto it = std::lower_bound(r.rows.begin(), r.rows.end(), t_s,
+                                   [](const ArmRow& row, double t) { return row.t_s < t; });
+  return it == r.rows.end() ? r.rows.back() : *it;
+}
+
+/// run_marks.gp: the run's schema states and events as gnuplot variables, loaded by
+/// setpoints_xyz.gp (states shaded, closure marked) and track_xy.gp (start and grasp marked).
+///   state_t0[i], state_t1[i] (s), state_name[i]: the i-th stretch of one schema state;
+///   closure_t (s; NaN: the jaws never closed); start_x, start_y (m, W: the train at t = 0);
+///   tool0_x, tool0_y (the tool at t = 0); grasp_x, grasp_y (the tool at closure; NaN: none).
+void write_run_marks(const ArmRunResult& r, const std::filesystem::path& dir) {
+  core::AtomicFile f(dir / "run_marks.gp");
+  auto& os = f.stream();
+  os << "# The run's schema states and events (trackgrasp sim), loaded by setpoints_xyz.gp and\n"
+        "# track_xy.gp.\n";
+  std::vector<std::size_t> starts;  // the first row of every stretch of one state
+  for (std::size_t i = 0; i < r.rows.size(); ++i)
+    if (i == 0 || r.rows[i].state != r.rows[i - 1].state) starts.push_back(i);
+  const auto list = [&](const char* name, auto value) {
+    os << "array " << name << '[' << starts.size() << "] = [";
+    for (std::size_t k = 0; k < starts.size(); ++k) os << (k ? ", " : "") << value(k);
+    os << "]\n";
+  };
+  if (!starts.empty()) {
+    list("state_t0", [&](std::size_t k) { return shortest_text(r.rows[starts[k]].t_s); });
+    list("state_t1", [&](std::size_t k) {
+      return shortest_text(k + 1 < starts.size() ? r.rows[starts[k + 1]].t_s : r.rows.back().t_s);
+    });
+    list("state_name", [&](std::size_t k) { return '"' + r.rows[starts[k]].state + '"'; });
+  }
+  const auto xy = [&](const char* name, bool valid, const Vec3& p) {
+    os << name << "_x = " << (valid ? shortest_text(p.x()) : "NaN") << "; " << name
+       << "_y = " << (valid ? shortest_text(p.y()) : "NaN") << '\n';
+  };
+  const bool closed = r.summary.closed && !r.rows.empty();
+  os << "closure_t = " << (closed ? shortest_text(r.summary.time_of_closure_s) : "NaN") << '\n';
+  xy("start", !r.rows.empty(), r.rows.empty() ? Vec3::Zero() : r.rows.front().train_W);
+  xy("tool0", !r.rows.empty(), r.rows.empty() ? Vec3::Zero() : r.rows.front().actual_tool_W);
+  xy("grasp", closed, closed ? row_at(r, r.summary.time_of_closure_s).actual_tool_W : Vec3::Zero());
+  f.commit();
+}
+
 }  // namespace
 
 std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
@@ -207,6 +254,7 @@ std::vector<std::filesystem::path> write_arm_run(const ArmRunResult& r,
   write_timeseries(r, dir);
   write_transitions(r, dir);
   write_tum(r, dir);
+  write_run_marks(r, dir);
   {
     core::AtomicFile f(dir / "summary.json");
     nlohmann::ordered_json j = summary_json(r.summary);

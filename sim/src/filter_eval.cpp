@@ -137,6 +137,9 @@ void FilterEvalConfig::validate() const {
     if (std::find(names.begin(), names.end(), f) == names.end())
       tracking::make_filter(f);  // throws the standard "unknown filter" error
   }
+  for (const auto& f : xy_omit)
+    if (std::find(filters.begin(), filters.end(), f) == filters.end())
+      throw core::Error("filter-eval", "xy-omit", "a filter that is evaluated, not '" + f + "'");
   if (cases.empty()) throw core::Error("filter-eval", "cases", "at least one case");
   if (speeds_mps.empty()) throw core::Error("filter-eval", "speeds", "at least one speed");
   if (sigmas_m.empty()) throw core::Error("filter-eval", "sigmas", "at least one σ");

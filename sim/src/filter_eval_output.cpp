@@ -299,8 +299,10 @@ std::vector<std::filesystem::path> write_filter_eval(const FilterEvalResult& r,
       d << '\n';
     }
     write_text(out_dir / "xy_trajectory.dat", d.str());
+    std::string omit;
+    for (const auto& f : r.config.xy_omit) omit += (omit.empty() ? "" : " ") + f;
     plot("xy_trajectory",
-         "datafile='xy_trajectory.dat'; filters='" + names + "'; horizon='" +
+         "datafile='xy_trajectory.dat'; filters='" + names + "'; omit='" + omit + "'; horizon='" +
              fmt(r.config.horizons_s[0], 2) + "'",
          "xy_trajectory.png");
   }

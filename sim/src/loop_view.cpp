@@ -20,6 +20,45 @@ constexpr const char* kWindow = "trackgrasp sim";
 constexpr std::size_t kTrailCycles = 1800;      // 30 s of history in the XY plot
 constexpr std::uint64_t kViewEveryCycles = 30;  // 500 ms of sim time
 constexpr int kXyPanelPx = 256;
+constexpr int kBandPx = 15;  // height of the dark bands under the header and the legend
+
+// The overlay's marks, one function each, so that the legend draws what the views draw.
+const cv::Scalar kTrueCentre(255, 255, 255), kCentroid(0, 220, 0), kPrediction(0, 0, 255),
+    kSetpoint(0, 220, 255), kBandText(255, 255, 255);
+void mark_true_centre(cv::Mat& m, cv::Point p) { cv::circle(m, p, 2, kTrueCentre, cv::FILLED); }
+void mark_centroid(cv::Mat& m, cv::Point p) {
+  cv::drawMarker(m, p, kCentroid, cv::MARKER_CROSS, 9, 1);
+}
+void mark_prediction(cv::Mat& m, cv::Point p) { cv::circle(m, p, 4, kPrediction, 1); }
+void mark_setpoint(cv::Mat& m, cv::Point p) { cv::circle(m, p, 3, kSetpoint, cv::FILLED); }
+
+/// Darkens a band of `m` (to 30 %) so that the text on it reads on any background.
+void dark_band(cv::Mat& m, cv::Rect band) {
+  band &= cv::Rect(0, 0, m.cols, m.rows);
+  cv::Mat roi = m(band);
+  roi.convertTo(roi, -1, 0.3, 0.0);
+}
+
+void band_text(cv::Mat& m, const char* text, cv::Point at) {
+  cv::putText(m, text, at, cv::FONT_HERSHEY_PLAIN, 0.8, kBandText, 1, cv::LINE_AA);
+}
+
+/// The legend along the bottom of the views: each mark as drawn, then its meaning.
+void draw_legend(cv::Mat& m) {
+  const int y = m.rows - kBandPx / 2 - 1;
+  dark_band(m, cv::Rect(0, m.rows - kBandPx, m.cols, kBandPx));
+  int x = 8;
+  const auto item = [&](void (*mark)(cv::Mat&, cv::Point), const char* text) {
+    mark(m, cv::Point(x, y));
+    band_text(m, text, cv::Point(x + 8, y + 4));
+    int baseline = 0;
+    x += 22 + cv::getTextSize(text, cv::FONT_HERSHEY_PLAIN, 0.8, 1, &baseline).width;
+  };
+  item(mark_true_centre, "true centre");
+  item(mark_centroid, "centroid (t - 0.25 s)");
+  item(mark_prediction, "prediction");
+  item(mark_setpoint, "set point");
+}
 }  // namespace
 
 struct LoopView::Canvas {
@@ -90,24 +129,21 @@ void LoopView::cycle(core::Ticks t, const world::WorldState& w, const host::Host
       return true;
     };
     cv::Point p;
-    if (at(centre, p)) cv::circle(roi, p, 2, cv::Scalar(255, 255, 255), cv::FILLED);
+    if (at(centre, p)) mark_true_centre(roi, p);
     if (host && host->uv[static_cast<std::size_t>(i)]) {  // the readout (captured 0.25 s ago)
       const core::Vec2& uv = *host->uv[static_cast<std::size_t>(i)];
-      cv::drawMarker(roi, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())),
-                     cv::Scalar(0, 220, 0), cv::MARKER_CROSS, 9, 1);
+      mark_centroid(roi, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())));
     }
     if (host && host->sent && at(host->predicted_W + Vec3(0, 0, 0.5 * c_.world.train.height_m), p))
-      cv::circle(roi, p, 4, cv::Scalar(0, 0, 255), 1);
-    if (at(setpoint_W, p)) cv::circle(roi, p, 3, cv::Scalar(0, 220, 255), cv::FILLED);
+      mark_prediction(roi, p);
+    if (at(setpoint_W, p)) mark_setpoint(roi, p);
+    dark_band(roi, cv::Rect(0, 0, roi.cols, kBandPx));
     std::snprintf(text, sizeof text, "cam %d  t %.2f s  %s", i, core::ticks_to_seconds(t),
                   state.c_str());
-    cv::putText(roi, text, cv::Point(4, 12), cv::FONT_HERSHEY_PLAIN, 0.8, cv::Scalar(255, 255, 0),
-                1);
+    band_text(roi, text, cv::Point(4, 11));
     x0 += v.width;
   }
-  cv::putText(canvas_->views, "+ centroid (t-0.25 s)  o prediction  * set point",
-              cv::Point(4, canvas_->views.rows - 5), cv::FONT_HERSHEY_PLAIN, 0.7,
-              cv::Scalar(200, 200, 200), 1);
+  draw_legend(canvas_->views);
   if (video_) video_->write(canvas_->views);
   if (!c_.snapshot_dir.empty() && state != last_state_) snapshot(state);
   ++cycles_;

@@ -1,11 +1,13 @@
 // `trackgrasp sim` end to end, and bad input that must leave no output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "support/test_support.hpp"
@@ -97,6 +99,22 @@ TEST(SimCli, SnapshotsAreBothViewsAtTheFirstCycleOfEveryStateTheRunEntered) {
   EXPECT_EQ(a.rows, 256);
   EXPECT_GT(cv::mean(a)[0], 10.0);              // a rendered scene, not black
   EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0);  // two instants, two images
+  // The legend and the header sit on dark bands (15 px) that keep their white text readable on
+  // the table: each band's median is dark, its text white, and the scene between is brighter.
+  cv::Mat grey;
+  cv::cvtColor(b, grey, cv::COLOR_BGR2GRAY);
+  const auto median = [](const cv::Mat& m) {
+    std::vector<std::uint8_t> v(m.begin<std::uint8_t>(), m.end<std::uint8_t>());
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return static_cast<int>(v[v.size() / 2]);
+  };
+  for (const cv::Rect band : {cv::Rect(0, 0, 512, 15), cv::Rect(0, 241, 512, 15)}) {
+    double hi = 0;
+    cv::minMaxLoc(grey(band), nullptr, &hi);
+    EXPECT_LT(median(grey(band)), 60) << band;
+    EXPECT_GE(hi, 250.0) << band;
+  }
+  EXPECT_GT(median(grey(cv::Rect(0, 200, 512, 40))), 2 * median(grey(cv::Rect(0, 241, 512, 15))));
   int snapshots = 0;
   for (const auto& e : std::filesystem::directory_iterator(out)) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();

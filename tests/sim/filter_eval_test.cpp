@@ -6,8 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "support/pixel_count.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::sim {
@@ -151,6 +153,36 @@ TEST(FilterEval, WritesTablesAndPlotDataAtomically) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(FilterEval, TheXyPlotGivesEachFilterItsColourAndLeavesOutTheOmittedOnes) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gnuplot is not installed: no plot to look at";
+  FilterEvalConfig c = tiny();
+  c.filters = {"abg", "paper", "best"};
+  c.cases = {EvalCaseKind::kSteady};
+  c.seeds = 1;
+  const auto dir = std::filesystem::temp_directory_path() / "trackgrasp_filter_eval_xy_test";
+  std::filesystem::remove_all(dir);
+  // The paper filter's colour (#d62728) and best's (#1f77b4), counted in the PNG.
+  const auto count = [](const std::filesystem::path& png, int r, int g, int b) {
+    const cv::Mat m = cv::imread(png.string());
+    EXPECT_FALSE(m.empty()) << png;
+    return testing::pixels_near(m, r, g, b, 8);
+  };
+  write_filter_eval(run_filter_eval(c), dir / "all");
+  c.xy_omit = {"paper"};
+  const FilterEvalResult omitted = run_filter_eval(c);
+  write_filter_eval(omitted, dir / "omit");
+  EXPECT_GT(count(dir / "all" / "xy_trajectory.png", 0xd6, 0x27, 0x28), 50);
+  EXPECT_LT(count(dir / "omit" / "xy_trajectory.png", 0xd6, 0x27, 0x28), 5);
+  EXPECT_GT(count(dir / "omit" / "xy_trajectory.png", 0x1f, 0x77, 0xb4), 50);
+  // The data keeps every filter's columns (the omission is the plot's only).
+  std::ifstream dat(dir / "omit" / "xy_trajectory.dat");
+  std::string header;
+  std::getline(dat, header);
+  EXPECT_NE(header.find("paper_x paper_y"), std::string::npos) << header;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FilterEval, BadConfigurationsAreErrorsNamingTheField) {
   auto field_of = [](FilterEvalConfig c) {
     try {
@@ -169,6 +201,10 @@ TEST(FilterEval, BadConfigurationsAreErrorsNamingTheField) {
   c = {};
   c.seeds = 0;
   EXPECT_EQ(field_of(c), "seeds");
+  c = {};
+  c.filters = {"abg", "best"};
+  c.xy_omit = {"paper"};  // not evaluated
+  EXPECT_EQ(field_of(c), "xy-omit");
   c = {};
   c.settle_s = 100.0;
   EXPECT_EQ(field_of(c), "settle");

@@ -188,6 +188,8 @@ struct ArmRow {
   double host_prediction_heading_rad = 0.0;  // and its heading
   /// Its heading against the train's axis at that instant, modulo 180°, signed, deg.
   double host_heading_error_deg = 0.0;
+  /// Its position's 3-D distance from the true train at that instant, mm.
+  double host_prediction_error_mm = 0.0;
   double ray_gap_m = -1.0;  // the triangulation's ray gap this cycle (−1: none)
   /// Why the host did not use this cycle's pair: "", "ray_gap", "arm" or "gate".
   std::string_view host_dropped;
@@ -275,9 +277,11 @@ ArmRunResult run_arm(const ArmRunConfig& config);
 /// trajectories (tum_truth.txt: the Train frame every cycle; tum_host_prediction.txt: each packet's
 /// pose, stamped at the instant it predicts; tum_tool.txt: the actual tool frame T every cycle;
 /// lines `t x y z qx qy qz qw`, s and m in W, for evo) into out_dir (created), each atomically, and
-/// with gnuplot on the PATH arc_length.png (measured vs recovered arc length per step: the paper's
-/// Fig. 13), setpoints_xyz.png (x, y, z of the set points against time: Figs. 15–17) and xy.png
-/// (set points over the train's path: Fig. 18), their scripts beside them. Returns the PNGs
+/// run_marks.gp (the schema's states and the run's events, for the plots) and, with gnuplot on
+/// the PATH, arc_length.png (measured vs recovered arc length per step: the paper's Fig. 13),
+/// setpoints_xyz.png (x, y, z of the set points against time: Figs. 14–16, and an error panel,
+/// with the states shaded and the closure marked) and track_xy.png (set points over the train's
+/// path, start and grasp marked: Fig. 17), their scripts beside them. Returns the PNGs
 /// written. With `provenance`, summary.json records it ("provenance": version, commit,
 /// scenario_sha256, overrides).
 struct RunProvenance;

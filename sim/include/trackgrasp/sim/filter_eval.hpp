@@ -83,10 +83,14 @@ struct FilterEvalConfig {
   double figure_sigma_m = 0.005;
   double xy_speed_mps = 0.3;
   double xy_sigma_m = 0.005;
+  /// Filters the XY plot leaves out (their columns stay in xy_trajectory.dat), e.g. {"paper"},
+  /// whose forecast off the path would set the plot's scale; each must be in `filters`.
+  std::vector<std::string> xy_omit;
   /// A small grid for tests and the CI smoke run: 20 cm/s and 30 cm/s, σ 5 mm, 2 seeds, 30 s.
   static FilterEvalConfig quick();
   /// Throws core::Error("filter-eval", field, ...) for an unknown filter, an empty list, a
-  /// non-positive speed/horizon/duration, σ < 0, seeds < 1, settle ≥ duration; and
+  /// non-positive speed/horizon/duration, σ < 0, seeds < 1, settle ≥ duration, an xy_omit
+  /// name not in filters; and
   /// core::Error(track_source, "world.track", ...) for an open path shorter than the fastest
   /// speed runs in settle + the longest horizon.
   void validate() const;
