@@ -36,17 +36,17 @@ FUZZ_TARGETS=${FUZZ_TARGETS-"fuzz_scenario fuzz_rig fuzz_measurement_csv fuzz_pa
 #     fused backend at 2048 px and per parameter at every size, the histogram on many random
 #     arrays, the threshold LUT over every threshold, the allocation count over many cycles.
 #   sim: the three 10-20-seed closed-loop statistics, the stall-and-retry fault run, the
-#     filter-evaluation grid, the second arm-mask run (the first stays), the kept-and-resumed
-#     and the provenance sweeps (the threads-vs-order sweep stays), the render-mode bias
-#     calibration lap, every filter on the figure-eight and open paths, every shipped layout's
-#     closed loop, the host's rendered
-#     stereo calibration (its error-path test stays).
+#     filter-evaluation grid and its XY plot's two runs, the second arm-mask run (the first
+#     stays), the kept-and-resumed and the provenance sweeps (the threads-vs-order sweep stays),
+#     the render-mode bias calibration lap, every filter on the figure-eight and open paths,
+#     every shipped layout's closed loop, the host's rendered stereo calibration (its error-path
+#     test stays).
 #   apps: the quick bench of every mode, the byte-identical CSV of every pipe backend, the
 #     Slurm script's stand-in run and the SIGTERM-and-resume run (the SIGINT run stays).
 #   tracking: `local` on two noisy 20 s circles beside ctrv (its other tests stay).
 TRACKING_FILTER=${TRACKING_FILTER:-"-LocalPathFilter.NoisyTracksAndReportsItsUncertainty"}
 PIPE_EMU_FILTER=${PIPE_EMU_FILTER:-"-PipeEmulatorAccuracy.CentroidFollowsATexturedBlockAtSeveralSpeedsAndDirections:PipeEmulatorLatency.ChangingOneStageLatencyShiftsTheOutputByThatAmount:FusedBackend.EqualsScalarAt2048SquareForAFewParameterSets:FusedBackend.EqualsScalarWhenEachParameterVariesAloneAtEverySize:SimdKernels.HistogramEqualsScalarOnRampImagesRandomValuesAndShortBinArrays:FusedBackend.ThresholdFoldedIntoTheLutMatchesForEveryThresholdAndManyGains:PipeEmulatorHotPath.StepAllocatesNothingAfterConstruction"}
-SIM_FILTER=${SIM_FILTER:-"-ArmRunModelVision.WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps:ArmRunModelVision.TheClosedLoopInterceptGraspsMoreSeedsThanTheOpenLoop:ArmRunModelVision.TheJawsNeverSwingHalfATurnDuringAGrasp:Faults.AStallDuringTheInterceptAbortsItAndTheRetryGraspsWithoutAViolation:FilterEval.RowsCoverTheGridInOrderAndAreDeterministic:RenderVisionArmMask.WithoutAWindowTheMaskKeepsTheFollowingGripperOut:Sweep.AKeptSweepStoppedAndResumedGivesTheSameResults:Sweep.ProvenanceIsRecordedAndADifferentOneIsRefused:BiasSynthesis.TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway:FilterEvalAnyTrack.FigureEightClothoidAndOpenPathGiveFiniteErrorsForEveryFilter:Paths.EveryShippedLayoutIsInReachAndTheTimeToClosureIsRecorded:HostCalibration.CalibratesTheTrueCamerasFromRenderedBoardsToAFewMillimetres"}
+SIM_FILTER=${SIM_FILTER:-"-ArmRunModelVision.WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps:ArmRunModelVision.TheClosedLoopInterceptGraspsMoreSeedsThanTheOpenLoop:ArmRunModelVision.TheJawsNeverSwingHalfATurnDuringAGrasp:Faults.AStallDuringTheInterceptAbortsItAndTheRetryGraspsWithoutAViolation:FilterEval.RowsCoverTheGridInOrderAndAreDeterministic:RenderVisionArmMask.WithoutAWindowTheMaskKeepsTheFollowingGripperOut:Sweep.AKeptSweepStoppedAndResumedGivesTheSameResults:Sweep.ProvenanceIsRecordedAndADifferentOneIsRefused:BiasSynthesis.TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway:FilterEvalAnyTrack.FigureEightClothoidAndOpenPathGiveFiniteErrorsForEveryFilter:Paths.EveryShippedLayoutIsInReachAndTheTimeToClosureIsRecorded:HostCalibration.CalibratesTheTrueCamerasFromRenderedBoardsToAFewMillimetres:FilterEval.TheXyPlotGivesEachFilterItsColourAndLeavesOutTheOmittedOnes"}
 APPS_FILTER=${APPS_FILTER:-"-BenchSimCli.QuickRunReportsEveryModeAgainstItsTarget:PipeCli.SameInputGivesByteIdenticalCsvOnEveryBackend:SweepCli.SlurmScriptSubmitsAnArrayAndAMergeThatDependsOnIt:SweepCli.SigtermStopsLikeSigintAndResumeFinishesTheSweep"}
 # Suites run this many at a time (most tests are single-threaded; the longest suites go first).
 TEST_PARALLEL=${TEST_PARALLEL:-2}

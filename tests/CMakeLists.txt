@@ -8,6 +8,14 @@ target_include_directories(trackgrasp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(trackgrasp_test_support PUBLIC trackgrasp::core GTest::gtest)
 trackgrasp_warnings(trackgrasp_test_support)
 
+# The headers nearly every test file includes, precompiled once per test binary: gtest's and
+# Eigen's templates were most of each test file's compile time (CI builds the suites twice,
+# Release and ASan). Test files must not depend on what these headers leave defined.
+function(trackgrasp_test_pch target)
+  target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
+                            <filesystem> <string> <vector>)
+endfunction()
+
 function(trackgrasp_module_tests module)
   cmake_parse_arguments(T "" "" "DEPS;INCLUDES" ${ARGN})
   file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
@@ -26,6 +34,7 @@ function(trackgrasp_module_tests module)
       add_executable(${exe} ${${kind}})
       target_link_libraries(${exe} PRIVATE trackgrasp_test_support ${T_DEPS} GTest::gtest_main)
       target_include_directories(${exe} PRIVATE ${T_INCLUDES})
+      trackgrasp_test_pch(${exe})
       # Inputs that once crashed a fuzz target (fuzz/regressions/<target>/): each module's tests
       # feed them to the reader again.
       target_compile_definitions(${exe} PRIVATE
@@ -112,6 +121,7 @@ if(cli_tests)
   target_compile_definitions(apps_tests PRIVATE TRACKGRASP_CLI="$<TARGET_FILE:trackgrasp>"
                                                TRACKGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   trackgrasp_warnings(apps_tests)
+  trackgrasp_test_pch(apps_tests)
   add_dependencies(apps_tests trackgrasp)
   gtest_discover_tests(apps_tests PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
 endif()
