@@ -76,6 +76,11 @@ render:
 # fx 300 px, 256 x 256). Give a rig file instead:
 #   cameras:
 #     rig_file: rig.yml
+# or a ROS camera_info pair with OpenCV's extrinsics.yml (what calibrate/render write beside a rig):
+#   cameras:
+#     camera_info: [rig.left.yaml, rig.right.yaml]
+#     extrinsics: rig.extrinsics.yml
+#     X_WC0: [16 numbers, row by row]   # optional; default identity (camera 0 = world frame)
 # or each camera: camera0/camera1: {K: [fx,fy,cx,cy], D: [...], eye_W: [...], target_W: [...], up_W: [...]}
 
 # The arm side (control/control_config.hpp; every value here is the default).

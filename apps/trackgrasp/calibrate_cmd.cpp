@@ -10,6 +10,7 @@
 #include "cli_parse.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/camera.hpp"
+#include "trackgrasp/core/camera_info.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/core/glob.hpp"
 #include "trackgrasp/core/stereo_calibration.hpp"
@@ -105,6 +106,8 @@ void run(const CalibrateFlags& f) {
 
   const core::StereoCalibration r = core::calibrate_stereo_files(left, right, opt);
   core::write_rig(f.out, r.rig);
+  const core::StereoFiles files = core::stereo_files_beside(f.out);
+  core::write_stereo_files(files, r.rig);
 
   for (std::size_t k = 0; k < r.pairs.size(); ++k)
     if (!r.pairs[k].used)
@@ -127,6 +130,9 @@ void run(const CalibrateFlags& f) {
               f.refine_intrinsics ? "intrinsics refined jointly" : "intrinsics fixed");
   std::printf("  wrote %s (%s)\n", f.out.c_str(),
               f.world.empty() ? "camera 0 is the world frame" : "camera 0 at --world");
+  std::printf("  wrote %s, %s (ROS camera_info), %s, %s (OpenCV stereo_calib)\n",
+              files.left.string().c_str(), files.right.string().c_str(),
+              files.intrinsics.string().c_str(), files.extrinsics.string().c_str());
 }
 
 }  // namespace
@@ -137,7 +143,11 @@ void add_calibrate_command(CLI::App& app) {
       "calibrate",
       "Stereo calibration from chessboard image pairs: corners (findChessboardCorners +\n"
       "cornerSubPix), calibrateCamera per camera, stereoCalibrate with the intrinsics fixed.\n"
-      "Prints the RMS reprojection errors and writes the rig file (K1 D1 K2 D2 R T X_WC1 X_WC2).\n"
+      "Prints the RMS reprojection errors and writes the rig file (K1 D1 K2 D2 R T X_WC1 X_WC2)\n"
+      "and beside it, named after it (rig.yml: rig.left.yaml, ...): ROS camera_info per camera\n"
+      "(NAME.left.yaml, NAME.right.yaml, rectified with cv::stereoRectify, CALIB_ZERO_DISPARITY,\n"
+      "alpha 0) and OpenCV's stereo_calib pair (NAME.intrinsics.yml: M1 D1 M2 D2;\n"
+      "NAME.extrinsics.yml: R T R1 R2 P1 P2 Q).\n"
       "Pairs are formed from the two globs in sorted order; a pair where either image does not\n"
       "show the whole board is skipped with a warning (at least 3 pairs must remain).");
   cmd->footer(
@@ -151,8 +161,10 @@ void add_calibrate_command(CLI::App& app) {
                   "Glob of camera 1 images, paired with --left in sorted order");
   cmd->add_option("--board", f->board, "Inner corners COLSxROWS")->capture_default_str();
   cmd->add_option("--square", f->square, "Side of one square in metres")->capture_default_str();
-  cmd->add_option("--out", f->out,
-                  "Rig file to write (OpenCV FileStorage YAML, written atomically)");
+  cmd->add_option(
+      "--out", f->out,
+      "Rig file to write (OpenCV FileStorage YAML, written atomically); the camera_info\n"
+      "and intrinsics/extrinsics files go beside it");
   cmd->add_option("--world", f->world,
                   "Camera 0's pose X_WC0 in the world as 16 comma-separated numbers, row by row\n"
                   "(a rigid 4x4; default: camera 0 is the world frame)");

@@ -97,8 +97,9 @@ void add_render_command(CLI::App& app) {
       "Writes camN_CCCCCC.png per camera per cycle (or camN.avi with --video, MJPG at 60 fps),\n"
       "ground_truth.csv "
       "(cycle,t_s,train_x_m,train_y_m,train_z_m,train_heading_rad,q1_rad..q6_rad)\n"
-      "and rig.yml, each atomically. The arm holds the scenario's render.arm_q_rad (default: a\n"
-      "hover pose above the track).");
+      "and rig.yml with, beside it, rig.left.yaml / rig.right.yaml (ROS camera_info) and\n"
+      "rig.intrinsics.yml / rig.extrinsics.yml (OpenCV's stereo_calib), each atomically.\n"
+      "The arm holds the scenario's render.arm_q_rad (default: a hover pose above the track).");
   cmd->add_option("--scenario", f->scenario,
                   "Scenario YAML (world:, render:, cameras: sections), or 'default'")
       ->capture_default_str();

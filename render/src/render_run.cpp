@@ -14,6 +14,7 @@
 #include <string>
 
 #include "trackgrasp/core/atomic_file.hpp"
+#include "trackgrasp/core/camera_info.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/core/ticks.hpp"
 #include "trackgrasp/render/atomic_video.hpp"
@@ -83,6 +84,7 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
   check_request(req);
   // Everything that can fail on input fails here, before the first file.
   Renderer renderer(req.world, req.rig, req.params);
+  (void)core::rectify_stereo(req.rig);  // what write_stereo_files needs, checked before any file
   const world::Track track(req.world.track);
   std::error_code ec;
   fs::create_directories(req.out_dir, ec);
@@ -144,6 +146,10 @@ RenderRunSummary run_render(const RenderRunRequest& req) {
   summary.files.push_back(csv.target());
   core::write_rig(req.out_dir / "rig.yml", req.rig);
   summary.files.push_back(req.out_dir / "rig.yml");
+  const core::StereoFiles stereo = core::stereo_files_beside(req.out_dir / "rig.yml");
+  core::write_stereo_files(stereo, req.rig);
+  summary.files.insert(summary.files.end(),
+                       {stereo.left, stereo.right, stereo.intrinsics, stereo.extrinsics});
   summary.cycles = req.cycles;
   summary.render_us_per_cycle =
       1e6 * render_s / static_cast<double>(req.cycles > 1 ? req.cycles - 1 : 1);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "trackgrasp/core/camera_info.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/core/yaml_reader.hpp"
 #include "trackgrasp/render/default_rig.hpp"
@@ -69,25 +70,42 @@ core::StereoRig load_rig(const std::filesystem::path& scenario_file,
   return load_rig(Reader(scenario_file), world, params);
 }
 
-core::StereoRig load_rig(const core::YamlReader& rd, const world::WorldParams& world,
-                         const RenderParams& params) {
-  const std::filesystem::path& scenario_file = rd.path();
-  const YAML::Node c = rd.section(rd.load(), "cameras");
-  if (!c.IsDefined() || c.IsNull()) return default_rig(world, params.width, params.height);
-  rd.mapping(c, "cameras", {"rig_file", "camera0", "camera1"});
-  if (c["rig_file"]) {
-    if (c["camera0"] || c["camera1"])
-      rd.fail("cameras", "give rig_file or camera0/camera1, not both");
-    std::filesystem::path rig = rd.text(c["rig_file"], "cameras.rig_file");
-    if (rig.is_relative()) rig = scenario_file.parent_path() / rig;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(rig, ec))
-      rd.fail("cameras.rig_file", "no such rig file: " + rig.string());
-    return core::read_rig(rig);  // its errors name the rig file and its key
+namespace {
+
+// A file a `cameras:` key names: relative paths from the scenario's folder; a regular file.
+std::filesystem::path named_file(const Reader& rd, const YAML::Node& n, const std::string& key) {
+  std::filesystem::path p = rd.text(n, key);
+  if (p.is_relative()) p = rd.path().parent_path() / p;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) rd.fail(key, "no such file: " + p.string());
+  return p;
+}
+
+// cameras: {camera_info: [left.yaml, right.yaml], extrinsics: extrinsics.yml, X_WC0: [16]}.
+core::StereoRig camera_info_rig(const Reader& rd, const YAML::Node& c) {
+  const YAML::Node info = c["camera_info"];
+  if (!info.IsSequence() || info.size() != 2)
+    rd.fail("cameras.camera_info",
+            "expected [left.yaml, right.yaml] (ROS camera_info of camera 0 and camera 1), got " +
+                core::describe_yaml(info));
+  if (!c["extrinsics"])
+    rd.fail("cameras.extrinsics", "required with camera_info: OpenCV's extrinsics.yml (R, T)");
+  const auto left = named_file(rd, info[0], "cameras.camera_info[0]");
+  const auto right = named_file(rd, info[1], "cameras.camera_info[1]");
+  const auto extrinsics = named_file(rd, c["extrinsics"], "cameras.extrinsics");
+  core::Pose X_WC0 = core::Pose::Identity();
+  if (c["X_WC0"]) {
+    const auto v = rd.numbers(c["X_WC0"], "cameras.X_WC0", 16, "[16 numbers, X_WC0 row by row]");
+    X_WC0 = core::pose_from_matrix(
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data()), rd.file(),
+        "cameras.X_WC0");
   }
-  if (!c["camera0"] || !c["camera1"])
-    rd.fail("cameras", "expected rig_file, or both camera0 and camera1");
-  core::StereoRig rig = default_rig(world, params.width, params.height);
+  return core::read_camera_info_rig(left, right, extrinsics, X_WC0);  // errors name those files
+}
+
+// cameras: {camera0: {...}, camera1: {...}}: the default rig's image size, cameras looking at
+// target_W from eye_W.
+core::StereoRig inline_rig(const Reader& rd, const YAML::Node& c, core::StereoRig rig) {
   for (int i = 0; i < 2; ++i) {
     const std::string key = "cameras.camera" + std::to_string(i);
     const YAML::Node n = c["camera" + std::to_string(i)];
@@ -116,6 +134,28 @@ core::StereoRig load_rig(const core::YamlReader& rd, const world::WorldParams& w
     cam.X_WC = core::look_at(eye, target, up);
   }
   return rig;
+}
+
+}  // namespace
+
+core::StereoRig load_rig(const core::YamlReader& rd, const world::WorldParams& world,
+                         const RenderParams& params) {
+  const YAML::Node c = rd.section(rd.load(), "cameras");
+  if (!c.IsDefined() || c.IsNull()) return default_rig(world, params.width, params.height);
+  rd.mapping(c, "cameras",
+             {"rig_file", "camera_info", "extrinsics", "X_WC0", "camera0", "camera1"});
+  const int sources =
+      (c["rig_file"] ? 1 : 0) + (c["camera_info"] ? 1 : 0) + (c["camera0"] || c["camera1"] ? 1 : 0);
+  const std::string choices = "rig_file, camera_info (+ extrinsics, X_WC0), or camera0 and camera1";
+  if (sources != 1) rd.fail("cameras", "expected one of " + choices);
+  if (!c["camera_info"] && (c["extrinsics"] || c["X_WC0"]))
+    rd.fail(c["extrinsics"] ? "cameras.extrinsics" : "cameras.X_WC0",
+            "goes with camera_info (expected one of " + choices + ")");
+  if (c["rig_file"])  // its errors name the rig file and its key
+    return core::read_rig(named_file(rd, c["rig_file"], "cameras.rig_file"));
+  if (c["camera_info"]) return camera_info_rig(rd, c);
+  if (!c["camera0"] || !c["camera1"]) rd.fail("cameras", "expected both camera0 and camera1");
+  return inline_rig(rd, c, default_rig(world, params.width, params.height));
 }
 
 }  // namespace trackgrasp::render

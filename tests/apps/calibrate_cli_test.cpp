@@ -1,8 +1,12 @@
 // `trackgrasp calibrate` end to end: the built binary, run as a user would.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "support/test_support.hpp"
 #include "trackgrasp/core/camera.hpp"
@@ -84,13 +88,48 @@ TEST_F(CalibrateCli, RealPairsGiveAReadableRigAndAPairWithoutABoardIsSkippedWith
   core::Mat4 expected;
   expected << 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1;
   EXPECT_LT((rig.cameras[0].X_WC.matrix() - expected).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_EQ(std::distance(fs::directory_iterator(out_), {}), 1);  // no temporary left
+  EXPECT_EQ(std::distance(fs::directory_iterator(out_), {}), 5);  // no temporary left
+  EXPECT_NE(r.out.find("rig.left.yaml"), std::string::npos) << r.out;
+
+  // Beside the rig: ROS camera_info per camera, parsed here with yaml-cpp alone, K and D the
+  // rig's to 1e-12; and OpenCV's stereo_calib pair, read with cv::FileStorage.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& cam = rig.cameras[i];
+    const YAML::Node n =
+        YAML::LoadFile((out_ / (i == 0 ? "rig.left.yaml" : "rig.right.yaml")).string());
+    EXPECT_EQ(n["image_width"].as<int>(), 640);
+    EXPECT_EQ(n["image_height"].as<int>(), 480);
+    EXPECT_EQ(n["distortion_model"].as<std::string>(), "plumb_bob");
+    const auto K = n["camera_matrix"]["data"].as<std::vector<double>>();
+    const auto D = n["distortion_coefficients"]["data"].as<std::vector<double>>();
+    ASSERT_EQ(K.size(), 9u);
+    ASSERT_EQ(D.size(), 5u);
+    for (int k = 0; k < 9; ++k)
+      EXPECT_NEAR(K[static_cast<std::size_t>(k)], cam.K()(k / 3, k % 3), 1e-12);
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_NEAR(D[k], cam.dist[k], 1e-12);
+    const auto P = n["projection_matrix"]["data"].as<std::vector<double>>();
+    ASSERT_EQ(P.size(), 12u);
+    if (i == 1) {
+      EXPECT_NEAR(P[3], -P[0] * rig.baseline_m(), 1e-9) << "ROS: Tx = -fx' baseline";
+    }
+  }
+  cv::FileStorage ex((out_ / "rig.extrinsics.yml").string(), cv::FileStorage::READ);
+  cv::Mat T;
+  ex["T"] >> T;
+  ASSERT_EQ(T.total(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(T.at<double>(k), rig.T()(k), 1e-12);
+  cv::FileStorage in((out_ / "rig.intrinsics.yml").string(), cv::FileStorage::READ);
+  cv::Mat M2;
+  in["M2"] >> M2;
+  ASSERT_EQ(M2.rows, 3);
+  EXPECT_NEAR(M2.at<double>(0, 0), rig.cameras[1].fx, 1e-12);
 }
 
 TEST_F(CalibrateCli, HelpShowsAnExample) {
   const auto r = run_command({TRACKGRASP_CLI, "calibrate", "--help"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("trackgrasp calibrate --left"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rig.left.yaml"), std::string::npos) << "the files beside the rig";
 }
 
 TEST_F(CalibrateCli, GlobMatchingNothingIsAnErrorNamingThePattern) {

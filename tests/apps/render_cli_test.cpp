@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "support/test_support.hpp"
+#include "trackgrasp/core/camera.hpp"
 #include "trackgrasp/pipe_emu/frame_source.hpp"
 
 namespace trackgrasp {
@@ -63,9 +65,10 @@ TEST_F(RenderCli, WritesAPngPerCameraPerCycleTheGroundTruthAndTheRig) {
   const auto r = render({"--cycles", "3", "--out", out().string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(names_in(out()),
-            (std::vector<std::string>{"cam0_000000.png", "cam0_000001.png", "cam0_000002.png",
-                                      "cam1_000000.png", "cam1_000001.png", "cam1_000002.png",
-                                      "ground_truth.csv", "rig.yml"}))
+            (std::vector<std::string>{
+                "cam0_000000.png", "cam0_000001.png", "cam0_000002.png", "cam1_000000.png",
+                "cam1_000001.png", "cam1_000002.png", "ground_truth.csv", "rig.extrinsics.yml",
+                "rig.intrinsics.yml", "rig.left.yaml", "rig.right.yaml", "rig.yml"}))
       << "and no temporary left behind";
   std::ifstream csv(out() / "ground_truth.csv");
   std::string header, row;
@@ -87,8 +90,10 @@ TEST_F(RenderCli, TheSameScenarioGivesByteIdenticalFramesOnEveryRun) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
   ASSERT_EQ(render({"--cycles", "2", "--out", a.string(), "--camera", "1"}).exit_code, 0);
   ASSERT_EQ(render({"--cycles", "2", "--out", b.string(), "--camera", "1"}).exit_code, 0);
-  EXPECT_EQ(names_in(a), (std::vector<std::string>{"cam1_000000.png", "cam1_000001.png",
-                                                   "ground_truth.csv", "rig.yml"}));
+  EXPECT_EQ(names_in(a),
+            (std::vector<std::string>{"cam1_000000.png", "cam1_000001.png", "ground_truth.csv",
+                                      "rig.extrinsics.yml", "rig.intrinsics.yml", "rig.left.yaml",
+                                      "rig.right.yaml", "rig.yml"}));
   for (const char* f : {"cam1_000000.png", "cam1_000001.png", "ground_truth.csv"})
     EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
 }
@@ -97,7 +102,9 @@ TEST_F(RenderCli, VideoHoldsEveryCycleAndEglRendersToo) {
   const auto r = render({"--cycles", "12", "--out", out().string(), "--video", "--gl", "egl"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(names_in(out()),
-            (std::vector<std::string>{"cam0.avi", "cam1.avi", "ground_truth.csv", "rig.yml"}));
+            (std::vector<std::string>{"cam0.avi", "cam1.avi", "ground_truth.csv",
+                                      "rig.extrinsics.yml", "rig.intrinsics.yml", "rig.left.yaml",
+                                      "rig.right.yaml", "rig.yml"}));
   for (const char* f : {"cam0.avi", "cam1.avi"}) {
     auto video = pipe_emu::open_video(out() / f);
     core::Plane<std::uint8_t> frame(256, 256);
@@ -117,6 +124,39 @@ TEST_F(RenderCli, AScenarioFileSetsSizeNoiseAndCameras) {
   core::Plane<std::uint8_t> frame(128, 96);
   EXPECT_TRUE(frames->next(frame.view()));
   EXPECT_NE(r.out.find("128x96"), std::string::npos) << r.out;
+}
+
+TEST_F(RenderCli, ItsCameraInfoPairAsAScenarioRendersTheSameRigAndFrames) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(render({"--cycles", "1", "--out", a.string(), "--camera", "0"}).exit_code, 0);
+  const core::StereoRig rig = core::read_rig(a / "rig.yml");
+  std::string X = "[";
+  char buf[32];
+  for (int k = 0; k < 16; ++k) {  // X_WC0 row by row, 17 significant digits
+    std::snprintf(buf, sizeof buf, "%.17g", rig.cameras[0].X_WC.matrix()(k / 4, k % 4));
+    X += (k ? ", " : "") + std::string(buf);
+  }
+  const fs::path s = scenario(
+      "cameras:\n  camera_info: [a/rig.left.yaml, a/rig.right.yaml]\n"
+      "  extrinsics: a/rig.extrinsics.yml\n  X_WC0: " +
+      X + "]\n");
+  const auto r =
+      render({"--scenario", s.string(), "--cycles", "1", "--out", b.string(), "--camera", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const core::StereoRig back = core::read_rig(b / "rig.yml");
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_LT((back.cameras[i].K() - rig.cameras[i].K()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((back.cameras[i].X_WC.matrix() - rig.cameras[i].X_WC.matrix()).cwiseAbs().maxCoeff(),
+              1e-12);
+  }
+  EXPECT_EQ(slurp(a / "cam0_000000.png"), slurp(b / "cam0_000000.png"));
+  // A camera_info the scenario names that is broken: one line naming that file and the field.
+  std::string left = slurp(a / "rig.left.yaml");
+  left.replace(left.find("plumb_bob"), 9, "equidistant");
+  std::ofstream(a / "rig.left.yaml", std::ios::trunc) << left;
+  fs::remove_all(out());
+  expect_clean_failure({"--scenario", s.string(), "--cycles", "1", "--out", out().string()},
+                       (a / "rig.left.yaml").string());
 }
 
 TEST_F(RenderCli, AMissingScenarioIsAnErrorNamingIt) {

@@ -3,11 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "support/test_support.hpp"
+#include "trackgrasp/core/camera_info.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 
@@ -137,6 +139,79 @@ TEST_F(RenderScenario, AMissingOrBrokenFileIsAnErrorNamingIt) {
   }
   const auto broken = write("render: {width_px: 256\n");
   EXPECT_THROW(load_render_params(broken), core::Error);
+}
+
+// X_WC0 as the scenario's 16 numbers, row by row, 17 significant digits (read back exactly).
+std::string pose_list(const core::Pose& X) {
+  std::string s = "[";
+  char buf[32];
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", X.matrix()(r, c));
+      s += (r + c == 0 ? "" : ", ") + std::string(buf);
+    }
+  return s + "]";
+}
+
+TEST_F(RenderScenario, ACameraInfoPairWithExtrinsicsAndX_WC0GivesTheRigTheyWereWrittenFrom) {
+  const auto w = world::default_world_params();
+  core::StereoRig rig = default_rig(w, 200, 150);
+  rig.cameras[1].fx = 333.0;
+  rig.cameras[0].dist = {-0.1, 0.02, 1e-3, -2e-4, 0.003};
+  std::filesystem::create_directories(dir_ / "cal");
+  core::write_stereo_files(core::stereo_files_beside(dir_ / "cal" / "rig.yml"), rig);
+  const auto file = write(
+      "cameras:\n  camera_info: [cal/rig.left.yaml, cal/rig.right.yaml]\n"
+      "  extrinsics: cal/rig.extrinsics.yml\n  X_WC0: " +
+      pose_list(rig.cameras[0].X_WC) + "\n");
+  const core::StereoRig back = load_rig(file, w, RenderParams{});
+  constexpr double kTol = 1e-12;  // the bound for the round trip
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back.cameras[i].width, 200);
+    EXPECT_EQ(back.cameras[i].height, 150);
+    EXPECT_LT((back.cameras[i].K() - rig.cameras[i].K()).cwiseAbs().maxCoeff(), kTol);
+    for (std::size_t k = 0; k < 5; ++k)
+      EXPECT_NEAR(back.cameras[i].dist[k], rig.cameras[i].dist[k], kTol);
+    EXPECT_LT((back.cameras[i].X_WC.matrix() - rig.cameras[i].X_WC.matrix()).cwiseAbs().maxCoeff(),
+              kTol);
+  }
+  // Without X_WC0 camera 0 is the world frame.
+  const auto origin = write(
+      "cameras:\n  camera_info: [cal/rig.left.yaml, cal/rig.right.yaml]\n"
+      "  extrinsics: cal/rig.extrinsics.yml\n",
+      "origin.yml");
+  EXPECT_TRUE(load_rig(origin, w, RenderParams{}).cameras[0].X_WC.isApprox(core::Pose::Identity()));
+}
+
+TEST_F(RenderScenario, CameraInfoKeysThatAreMissingMalformedOrMixedAreErrorsNamingTheKey) {
+  core::write_stereo_files(core::stereo_files_beside(dir_ / "rig.yml"),
+                           default_rig(world::default_world_params()));
+  core::write_rig(dir_ / "rig.yml", default_rig(world::default_world_params()));
+  const std::string pair = "  camera_info: [rig.left.yaml, rig.right.yaml]\n";
+  const std::string ext = "  extrinsics: rig.extrinsics.yml\n";
+  expect_error("cameras:\n" + pair, "cameras.extrinsics");
+  expect_error("cameras:\n  camera_info: [rig.left.yaml]\n" + ext, "cameras.camera_info");
+  expect_error("cameras:\n  camera_info: rig.left.yaml\n" + ext, "cameras.camera_info");
+  expect_error("cameras:\n  camera_info: [rig.left.yaml, nope.yaml]\n" + ext,
+               "cameras.camera_info[1]");
+  expect_error("cameras:\n" + pair + "  extrinsics: nope.yml\n", "cameras.extrinsics");
+  expect_error("cameras:\n" + pair + ext + "  X_WC0: [1, 0, 0]\n", "cameras.X_WC0");
+  expect_error(
+      "cameras:\n" + pair + ext + "  X_WC0: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n",
+      "cameras.X_WC0");
+  expect_error("cameras:\n" + pair + ext + "  rig_file: rig.yml\n", "cameras");
+  expect_error("cameras:\n  rig_file: rig.yml\n" + ext, "cameras.extrinsics");
+  expect_error("cameras:\n" + pair + ext + "  camera_inf: x\n", "cameras.camera_inf");
+  // A bad file the pair names: the error names that file and its field.
+  std::ofstream(dir_ / "bad.yaml") << "image_width: 256\n";
+  const auto file = write("cameras:\n  camera_info: [bad.yaml, rig.right.yaml]\n" + ext);
+  try {
+    (void)load_rig(file, world::default_world_params(), RenderParams{});
+    FAIL() << "a camera_info without its keys was accepted";
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.source(), (dir_ / "bad.yaml").string()) << e.what();
+    EXPECT_EQ(e.field(), "image_height") << e.what();
+  }
 }
 
 }  // namespace

@@ -15,6 +15,34 @@
 
 namespace trackgrasp::testing {
 
+core::StereoRig sample_rig() {
+  core::StereoRig rig;
+  core::PinholeCamera c0;
+  c0.width = 640;
+  c0.height = 480;
+  c0.fx = 533.301436371651;
+  c0.fy = 533.364941094973;
+  c0.cx = 342.126991458760;
+  c0.cy = 234.044826861909;
+  c0.dist = {-0.2809399042703903, 0.02909778932046276, 0.001119151225447380, -5.494215615104199e-05,
+             0.1521200802925852};
+  c0.X_WC =
+      core::make_pose(Eigen::AngleAxisd(0.3, core::Vec3(1, 2, 3).normalized()).toRotationMatrix(),
+                      core::Vec3(0.1, -0.7, 1.3));
+  core::PinholeCamera c1 = c0;
+  c1.fx = 538.4;
+  c1.fy = 537.9;
+  c1.cx = 328.3;
+  c1.cy = 248.8;
+  c1.dist = {-0.29, 0.15, -7e-4, 6e-4, -0.075};
+  c1.X_WC =
+      c0.X_WC * core::make_pose(
+                    Eigen::AngleAxisd(-0.2, core::Vec3(0, 1, 0.1).normalized()).toRotationMatrix(),
+                    core::Vec3(0.95, 0.02, 0.1));
+  rig.cameras = {c0, c1};
+  return rig;
+}
+
 void randomize_intrinsics(std::mt19937& rng, core::PinholeCamera& c, bool distorted, double fx_lo,
                           double fx_span) {
   std::uniform_real_distribution<double> u(0.0, 1.0);

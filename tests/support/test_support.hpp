@@ -30,6 +30,10 @@ core::Plane<T> random_plane(int width, int height, std::uint32_t seed, int lo, i
   return p;
 }
 
+/// A 640 x 480 rig with OpenCV-sample-like intrinsics and distortion, camera 0 posed off the
+/// world's axes and camera 1 0.95 m to its right, turned 0.2 rad about (nearly) y.
+core::StereoRig sample_rig();
+
 /// Random 640 x 480 intrinsics for `camera` (fx in [fx_lo, fx_lo + fx_span], fy within ±10 %,
 /// principal point within 20 px of the centre) and, when `distorted`, a moderate distortion
 /// that stays monotonic over normalised |x|, |y| < 0.6. The pose is left to the caller.

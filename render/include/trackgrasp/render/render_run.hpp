@@ -14,6 +14,8 @@
 //   ground_truth.csv                         cycle,t_s,train_x_m,train_y_m,train_z_m,
 //                                            train_heading_rad,q1_rad,...,q6_rad
 //   rig.yml                                  the cameras (core rig file)
+//   rig.left.yaml, rig.right.yaml            the same as ROS camera_info, and as OpenCV's
+//   rig.intrinsics.yml, rig.extrinsics.yml   stereo_calib pair (core/camera_info.hpp)
 // Cycle c is simulated time c/60 s (world::world_state_at at cycles_to_ticks(c)); the sensor's
 // frame counter is c. Everything is checked and the GL context created before the first file
 // is written, so bad input leaves out_dir untouched.

@@ -16,6 +16,9 @@
 //       jaw_opening_m: 0.09
 //     cameras:                   # absent: default_rig(world, width_px, height_px)
 //       rig_file: rig.yml        # a core rig file (relative paths: from the scenario's folder), or
+//       camera_info: [rig.left.yaml, rig.right.yaml]   # ROS camera_info of camera 0, 1 with
+//       extrinsics: rig.extrinsics.yml  # OpenCV's (R, T) and optionally X_WC0: [16 numbers, row
+//                                #   by row] (default identity; core/camera_info.hpp), or
 //       camera0: {K: [fx, fy, cx, cy], D: [k1, k2, p1, p2, k3], eye_W: [x, y, z],
 //                 target_W: [x, y, z], up_W: [0, 0, 1]}
 //       camera1: {...}           # inline cameras take render.width_px/height_px; D, up_W optional
@@ -41,7 +44,8 @@ RenderParams load_render_params(const std::filesystem::path& scenario_file);
 RenderParams load_render_params(const core::YamlReader& reader);
 
 /// The rig from the `cameras:` section, or default_rig(world, params.width, params.height) when
-/// the section is absent. A rig file's errors name the rig file.
+/// the section is absent. Exactly one of rig_file, camera_info (+ extrinsics, X_WC0) and
+/// camera0/camera1. A rig file's or camera_info file's errors name that file.
 core::StereoRig load_rig(const std::filesystem::path& scenario_file,
                          const world::WorldParams& world, const RenderParams& params);
 core::StereoRig load_rig(const core::YamlReader& reader, const world::WorldParams& world,
