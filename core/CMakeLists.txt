@@ -1,5 +1,6 @@
 # Eigen (geometry.hpp) and yaml-cpp (yaml_reader.hpp) are part of core's public face; OpenCV's FileStorage reads the rig files.
-trackgrasp_module(core DEPS Eigen3::Eigen yaml-cpp PRIVATE_DEPS OpenSSL::Crypto opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+# zstd compresses the MCAP writer's chunks.
+trackgrasp_module(core DEPS Eigen3::Eigen yaml-cpp PRIVATE_DEPS OpenSSL::Crypto PkgConfig::ZSTD opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(trackgrasp_core PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The version and git commit compiled in (core/build_info.hpp): regenerated at every build, the

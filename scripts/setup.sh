@@ -21,7 +21,12 @@ PACKAGES=(
   python3                # .ci/run reads the benchmark JSON
   slurm-wlm munge        # tests/slurm: a real single-node Slurm runs a sweep's job array
   liburdfdom-dev libkdl-parser-dev  # tests/interop: the URDF export read back by urdfdom, KDL
+  libzstd-dev            # the MCAP recording's chunks (`trackgrasp sim --record`)
 )
+# Node.js and npm run the MCAP recording's independent reader (tests/interop/read_mcap.mjs);
+# Debian's packages only where the machine has no npm of its own (a NodeSource nodejs bundles
+# npm and conflicts with Debian's npm package).
+command -v npm > /dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -34,6 +39,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
+
+# The reader's npm packages (@mcap/core, fzstd), at the versions package-lock.json pins.
+npm ci --prefix tests/interop/node --no-audit --no-fund --loglevel=error
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)"

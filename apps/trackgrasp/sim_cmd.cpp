@@ -20,6 +20,8 @@ struct SimFlags {
   std::vector<std::string> sets;
   bool video = false, view = false, snapshots = false;
   std::string dump, dump_cycles = "30:32";
+  std::string record;
+  int record_images_every = 6;
 };
 
 void run(const SimFlags& f) {
@@ -31,6 +33,11 @@ void run(const SimFlags& f) {
     s.run.video_path = std::filesystem::path(f.out) / "video.avi";
   }
   s.run.view = f.view;
+  s.run.record_path = f.record;
+  s.run.record_images_every = f.record_images_every;
+  if (f.record_images_every < 1 || f.record_images_every > 3600)
+    throw core::Error("--record-images-every", std::to_string(f.record_images_every),
+                      "an integer in [1, 3600] vision cycles");
   if (f.snapshots) {
     std::error_code ec;
     std::filesystem::create_directories(f.out, ec);
@@ -71,6 +78,8 @@ void run(const SimFlags& f) {
   std::fputs(sim::run_report(r, s.run.duration_s).c_str(), stdout);
   std::printf("wrote %s (summary.json, timeseries.csv, transitions.csv, timing.json)\n",
               f.out.c_str());
+  if (!f.record.empty())
+    std::printf("recorded %s (MCAP, Foxglove schemas: docs/interop.md)\n", f.record.c_str());
   if (r.summary.dumped_cycles > 0)
     std::printf("dumped the PIPE stages of %lld measurement(s) into %s\n",
                 static_cast<long long>(r.summary.dumped_cycles), f.dump.c_str());
@@ -95,12 +104,16 @@ void add_sim_command(CLI::App& app) {
       "closure time, displacement during TRACK and at closure, jaw error, lifted, packets),\n"
       "timeseries.csv (one row per vision cycle), transitions.csv, timing.json,\n"
       "scenario_resolved.yaml and, with gnuplot, arc_length.png, setpoints_xyz.png, track_xy.png.\n"
+      "--record FILE writes the run as an MCAP file with Foxglove's schemas (JSON): both\n"
+      "cameras' images with the centroids, prediction and set point as annotations, the 3-D\n"
+      "scene, the frames (/tf), the schema state and the key series (docs/interop.md).\n"
       "Examples:\n"
       "  trackgrasp sim --out run/\n"
       "  trackgrasp sim --scenario scenarios/speed_30.yaml --out run30/\n"
       "  trackgrasp sim --set speed=0.1 --set filter=paper --set seed=7 --out run/\n"
       "  trackgrasp sim --set control.link.drop_probability=0.2 --out lossy/\n"
       "  trackgrasp sim --video --set duration=12 --out run/\n"
+      "  trackgrasp sim --record run.mcap --out run/      # open run.mcap in Foxglove\n"
       "  xvfb-run -a trackgrasp sim --view --out run/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
@@ -117,6 +130,13 @@ void add_sim_command(CLI::App& app) {
   cmd->add_flag("--view", f->view,
                 "A live window (OpenCV highgui): both views and the XY plot, refreshed every "
                 "500 ms of sim time; needs a display (xvfb-run -a works)");
+  cmd->add_option("--record", f->record,
+                  "Also write the run as an MCAP recording (zstd chunks, indexed) with Foxglove's "
+                  "schemas in JSON, to this file; open it in Foxglove and scrub the run");
+  cmd->add_option("--record-images-every", f->record_images_every,
+                  "--record: both cameras' images (and their annotations) every N vision cycles "
+                  "(1: 60 Hz; every other topic is recorded every cycle)")
+      ->capture_default_str();
   cmd->add_option("--dump", f->dump,
                   "Render mode: PIPE stage dumps (docs/stage_dumps.md) into this folder");
   cmd->add_option("--dump-cycles", f->dump_cycles,

@@ -12,11 +12,11 @@ namespace trackgrasp::sim::detail {
 using core::Ticks;
 using core::Vec3;
 
-namespace {
-
 core::Pose train_at(const ArmRunConfig& c, const world::Track& track, Ticks tick) {
   return world::world_state_at(c.world, track, tick, world::ArmState{}).train.X_WTrain;
 }
+
+namespace {
 
 double rms(double sum2, std::size_t n) {
   return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0;

@@ -58,7 +58,7 @@ class HostBlock {
   control::SetpointPacket perfect_packet(core::Ticks now, std::uint16_t seq);
   const ArmRunConfig& c_;
   const world::Track& track_;
-  std::mt19937_64 rng_;  // kPerfect's noise
+  std::mt19937_64 rng_;       // kPerfect's noise
   core::StereoRig true_rig_;  // the cameras that make the images (CameraVision holds it)
   core::StereoRig rig_;       // the host's: true_rig_ (the oracle) or its own calibration
   std::unique_ptr<CameraVision> cameras_;
@@ -203,6 +203,9 @@ struct RowInputs {
   std::optional<double> packet_heading_error_rad;
 };
 ArmRow make_row(const ArmRunConfig& config, const world::Track& track, const RowInputs& in);
+
+/// The true Train frame at `tick` (the scenario's motion; the arm plays no part).
+core::Pose train_at(const ArmRunConfig& config, const world::Track& track, core::Ticks tick);
 
 /// The summary's counters from the blocks at the end of a run.
 void collect_counters(const HostBlock& host, const LineBlock& line, control::SharedLink& link,

@@ -7,6 +7,7 @@
 #include "arm_loop.hpp"
 #include "arm_start.hpp"
 #include "loop_view.hpp"
+#include "run_recording.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::sim {
@@ -27,6 +28,8 @@ void ArmRunConfig::validate() const {
   control.validate();
   if (!(duration_s > 0.0 && duration_s <= 3600.0))
     throw core::Error("arm", "duration_s", "a duration in (0, 3600] s");
+  if (record_images_every < 1 || record_images_every > 3600)
+    throw core::Error("arm", "record_images_every", "an integer in [1, 3600] vision cycles");
   if (latency_cycles < 0 || latency_cycles > 600)
     throw core::Error("arm", "latency_cycles", "0 to 600 vision cycles");
   if (!(host_noise_m >= 0.0 && host_noise_m <= 0.1))
@@ -156,8 +159,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   detail::HostBlock host(c, track);
   const core::StereoRig cameras = detail::true_rig_of(c);  // the views draw what they see
   std::optional<detail::LoopView> view;                    // (it holds the rig)
-  if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty())
-    view.emplace(c, track, cameras);
+  const bool recording = !c.record_path.empty();
+  if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty() || recording)
+    view.emplace(c, track, cameras);  // the recording's images are the view's
+  std::optional<detail::RunRecorder> recorder;
+  if (recording) recorder.emplace(c, track, cameras);
   const bool draw_arm = view.has_value() || c.vision == HostVision::kRender;
   ArmRunResult out;
   detail::ContactObserver contact(c, out.summary);
@@ -204,9 +210,11 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
         {t, &so, &trajectory.command(), &plant, &host, X_WT, X_WTrain, e, heading_error_rad});
     metrics.on_row(so.state, so.stable_count, e, out.summary);
     if (view) show(*view, t, now, host, row);
+    if (recorder) recorder->cycle(t, now, row, out.transitions, view->frames());
     out.rows.push_back(std::move(row));
   }
   if (view) view->finish();
+  if (recorder) recorder->finish(out.transitions);
   out.summary.oracles = oracles_on(c);
   out.summary.host_calibration = host.calibration();
   finish_summary(out.summary, contact.held(), host.first_measurement());

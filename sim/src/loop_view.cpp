@@ -65,6 +65,7 @@ void LoopView::cycle(core::Ticks t, const world::WorldState& w, const host::Host
                              own_[1].view());
     views = {own_[0].cview(), own_[1].cview()};
   }
+  frames_ = views;
   Trail tr;
   tr.train = w.train.X_WTrain.translation();
   tr.tool = w.arm.X_WT.translation();

@@ -32,6 +32,8 @@ class LoopView {
              const std::array<core::ConstImageView<std::uint8_t>, 2>* frames);
   /// Closes the window and moves the video into place.
   void finish();
+  /// Both cameras' images of the last cycle() (valid until the next one; the MCAP recording's).
+  const std::array<core::ConstImageView<std::uint8_t>, 2>& frames() const { return frames_; }
 
  private:
   void draw_xy();
@@ -42,6 +44,7 @@ class LoopView {
   const core::StereoRig& rig_;
   std::unique_ptr<render::Renderer> renderer_;
   std::array<core::Plane<std::uint8_t>, 2> own_;
+  std::array<core::ConstImageView<std::uint8_t>, 2> frames_{};
   std::unique_ptr<render::AtomicVideo> video_;
   bool window_ = false;
   struct Trail {

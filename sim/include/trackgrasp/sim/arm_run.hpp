@@ -153,6 +153,13 @@ struct ArmRunConfig {
   /// cycle of every schema state, snapshot_NN_STATE.png in this folder (NN counts them from 00;
   /// the paper's Figs. 4 and 19: docs/paper_figures.md).
   std::filesystem::path snapshot_dir;
+  /// Non-empty: the run as an MCAP recording with Foxglove's schemas (docs/interop.md, "A run as
+  /// a recording"): every vision cycle's frames, scene, series and schema state, and both
+  /// cameras' images with their annotations every record_images_every cycles ([1, 3600]; the
+  /// default 6 is 10 Hz: a 256² mono8 image with sensor noise barely compresses, and at 60 Hz
+  /// the two cameras make most of the file).
+  std::filesystem::path record_path;
+  int record_images_every = 6;
   // kRender: PIPE stage dumps of the measurements captured at vision cycles [first, last].
   std::filesystem::path dump_dir;
   std::int64_t dump_first_cycle = 0, dump_last_cycle = 4;
