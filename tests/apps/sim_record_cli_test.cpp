@@ -85,6 +85,12 @@ TEST(SimRecordCli, TheRecordingIsReadBackByMcapCoreWithEveryChannelCountAndTimeO
   // Deterministic: the same scenario and seed give the same bytes.
   const Recorded again = record(dir, "b", {"--set", "duration=2", "--record-images-every", "3"});
   EXPECT_EQ(testing::read_file_bytes(r.mcap), testing::read_file_bytes(again.mcap));
+  // Recording observes the run and changes nothing in it.
+  const auto plain =
+      run_command({TRACKGRASP_CLI, "sim", "--set", "duration=2", "--out", (dir / "p").string()});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  for (const char* f : {"summary.json", "timeseries.csv", "transitions.csv"})
+    EXPECT_EQ(testing::read_file_bytes(dir / "p" / f), testing::read_file_bytes(r.out / f)) << f;
   fs::remove_all(dir);
 }
 
