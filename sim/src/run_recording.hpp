@@ -8,9 +8,9 @@
 //                        train, world → camera_0 / camera_1), /scene (foxglove.SceneUpdate: the
 //                        table, the track, the train, the arm's links, the gripper, the host's
 //                        prediction, the set point and the measurement), /schema/state, /series
-//   every images_every   /camera_i/image (foxglove.RawImage, mono8: what camera i of the true rig
-//   cycles (i = 0, 1)    saw), /camera_i/annotations (foxglove.ImageAnnotations: the centroids
-//                        read out this cycle, the host's prediction, the set point and the true
+//   every K cycles       /camera_i/image (foxglove.RawImage, mono8: what camera i of the true rig
+//   (K: record_images_   saw), /camera_i/annotations (foxglove.ImageAnnotations: the centroids
+//   every; i = 0, 1)     read out this cycle, the host's prediction, the set point and the true
 //                        train centre projected), /camera_i/calibration
 //                        (foxglove.CameraCalibration)
 //   at each transition   /schema/transitions

@@ -14,7 +14,7 @@
 //
 // The file (every integer little-endian, every record <opcode u8><length u64><content>):
 //     magic  Header(profile, library)
-//     Metadata records (add_metadata, before the first chunk they follow)
+//     Metadata records, each where add_metadata was called (it closes the open chunk)
 //     { Chunk(zstd: Schema, Channel and Message records)  Message Index per channel in it }…
 //     Data End(CRC-32 of every byte before it, magic included)
 //     summary: Schema… Channel… Statistics Metadata Index… Chunk Index…
