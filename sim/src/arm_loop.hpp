@@ -209,6 +209,9 @@ struct RowInputs {
 };
 ArmRow make_row(const ArmRunConfig& config, const world::Track& track, const RowInputs& in);
 
+/// The true Train frame at `tick` (the scenario's motion; the arm plays no part).
+core::Pose train_at(const ArmRunConfig& config, const world::Track& track, core::Ticks tick);
+
 /// The summary's counters from the blocks at the end of a run.
 void collect_counters(const HostBlock& host, const LineBlock& line, control::SharedLink& link,
                       const TrajectoryBlock& trajectory, const PlantBlock& plant, ArmSummary& sum);
