@@ -66,7 +66,7 @@ HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
     rig_ = calibration_->rig;
   }
   const host::HostParams p = host_params(c, rig_);
-  cameras_ = std::make_unique<CameraVision>(c, true_rig_);
+  cameras_ = std::make_unique<CameraVision>(c, true_rig_, rig_);
   if (p.bias_synthesis) synthetic_lap_ = std::make_unique<SyntheticLap>(c, true_rig_);
   host_ = std::make_unique<host::Host>(p, synthetic_lap_.get());
 }

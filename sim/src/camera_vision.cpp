@@ -9,7 +9,8 @@ namespace trackgrasp::sim::detail {
 using core::Ticks;
 using core::Vec3;
 
-CameraVision::CameraVision(const ArmRunConfig& c, const core::StereoRig& rig)
+CameraVision::CameraVision(const ArmRunConfig& c, const core::StereoRig& rig,
+                           const core::StereoRig& host_rig)
     : c_(c),
       rig_(rig),
       latency_(static_cast<std::size_t>(c.latency_cycles)),
@@ -18,6 +19,7 @@ CameraVision::CameraVision(const ArmRunConfig& c, const core::StereoRig& rig)
       fault_rng_(c.seed ^ 0xd1b54a32d192ed03ULL) {
   if (c.vision == HostVision::kRender) {
     source_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, c.render_vision);
+    source_->set_window_rig(host_rig);
     if (!c.dump_dir.empty())
       source_->set_stage_dump(c.dump_dir, c.dump_first_cycle, c.dump_last_cycle);
   }

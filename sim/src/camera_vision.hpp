@@ -28,8 +28,11 @@ namespace trackgrasp::sim::detail {
 
 class CameraVision {
  public:
-  /// `rig`: the cameras that make the images (and, in this simulator, the host's rig).
-  CameraVision(const ArmRunConfig& config, const core::StereoRig& rig);
+  /// `rig`: the cameras that make the images; `host_rig`: the host's calibration of them, which
+  /// the search window it programs is projected through (the render mode). Both must outlive
+  /// this.
+  CameraVision(const ArmRunConfig& config, const core::StereoRig& rig,
+               const core::StereoRig& host_rig);
   /// Vision cycle at t with the world now and the search window the host programs for it.
   std::optional<host::CentroidReadout> cycle(core::Ticks t, const world::WorldState& now,
                                              const std::optional<TrainPrediction>& window);

@@ -102,7 +102,7 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
                                            const core::StereoRig& rig,
                                            const render::RenderParams& render,
                                            const RenderVisionParams& vision)
-    : world_(world), rig_(rig), vision_(vision) {
+    : world_(world), rig_(rig), window_rig_(rig), vision_(vision) {
   vision_.validate();
   const int w = rig.cameras[0].width, h = rig.cameras[0].height;
   if (rig.cameras[1].width != w || rig.cameras[1].height != h)
@@ -128,6 +128,14 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
 }
 
 RenderCentroidSource::~RenderCentroidSource() = default;
+
+void RenderCentroidSource::set_window_rig(const core::StereoRig& rig) {
+  for (std::size_t c = 0; c < 2; ++c)
+    if (rig.cameras[c].width != rig_.cameras[c].width ||
+        rig.cameras[c].height != rig_.cameras[c].height)
+      throw core::Error("vision", "window rig", "the rendered cameras' image size");
+  window_rig_ = rig;
+}
 
 int RenderCentroidSource::latency_cycles() const { return pipe_->latency_cycles(); }
 
@@ -177,7 +185,7 @@ void RenderCentroidSource::render_ego_frames(const world::WorldState& w, std::in
 RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
     int c, const std::optional<TrainPrediction>& predicted) {
   core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
-  const core::PinholeCamera& cam = rig_.cameras[static_cast<std::size_t>(c)];
+  const core::PinholeCamera& cam = window_rig_.cameras[static_cast<std::size_t>(c)];
   const int w_px = keep.width, h_px = keep.height;
   PixelBox box{0, 0, w_px, h_px};  // the box that may keep pixels
   if (!(predicted && vision_.window_radius_m > 0.0)) {

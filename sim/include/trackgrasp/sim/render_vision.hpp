@@ -162,11 +162,17 @@ class RenderCentroidSource {
   /// this cycle (captured latency_cycles() ago); nullopt while the pipe fills. Throws
   /// core::Error("vision", "t", ...) when t is not the next vision cycle.
   /// `predicted`: the host's prediction of the train for this cycle; with window_radius_m > 0
-  /// it restricts the measurement to the search window around it. nullopt: the whole image
-  /// (acquisition; much less accurate with the arm in view, see the doc).
+  /// it restricts the measurement to the search window around it, projected through the
+  /// window rig (set_window_rig). nullopt: the whole image (acquisition; much less accurate
+  /// with the arm in view, see the doc).
   std::optional<StereoCentroids> cycle(core::Ticks t, const world::WorldState& w,
                                        const std::optional<TrainPrediction>& predicted = {});
 
+  /// The cameras the search window is projected through: the host's own (it programs the
+  /// window from its prediction, DESIGN §10), which may differ from the rig the frames are
+  /// rendered with; the same image size. Until set: the rendering rig. Throws core::Error for
+  /// another image size.
+  void set_window_rig(const core::StereoRig& rig);
   /// The camera's frame of the latest cycle (for a --video overlay).
   core::ConstImageView<std::uint8_t> frame(int camera) const;
   /// The keep mask handed to the PIPE this cycle (0 = dropped).
@@ -195,7 +201,8 @@ class RenderCentroidSource {
   std::optional<StereoCentroids> step_pipe();
 
   world::WorldParams world_;
-  core::StereoRig rig_;
+  core::StereoRig rig_;         // renders the frames
+  core::StereoRig window_rig_;  // projects the search window (set_window_rig)
   RenderVisionParams vision_;
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<pipe_emu::PipeEmulator> pipe_;
