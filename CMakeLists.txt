@@ -52,6 +52,19 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(GL REQUIRED IMPORTED_TARGET gl)
+# Optional: the Halide peer of the PIPE benchmark (bench/halide_peer.hpp), Debian's
+# libhalide14-0-dev. Without it the benchmark says the peer was not built.
+option(TRACKGRASP_WITH_HALIDE "Build the Halide peer of the PIPE benchmark when Halide is found" ON)
+if(TRACKGRASP_WITH_HALIDE)
+  # Debian's HalideConfig loads LLVMConfig, whose checks compile C: the C language must be on.
+  enable_language(C)
+  find_package(Halide QUIET)
+endif()
+if(Halide_FOUND)
+  message(STATUS "trackgrasp: Halide ${Halide_VERSION} found: the PIPE benchmark has a Halide peer")
+else()
+  message(STATUS "trackgrasp: Halide not found (or TRACKGRASP_WITH_HALIDE=OFF): no Halide peer")
+endif()
 
 add_subdirectory(core)
 add_subdirectory(world)

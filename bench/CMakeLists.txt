@@ -1,6 +1,6 @@
 # The PIPE benchmark (DESIGN §9).
-#  - trackgrasp_bench_report: the workloads, the OpenCV peer and the report behind
-#    `trackgrasp bench pipe` (the CLI links it).
+#  - trackgrasp_bench_report: the workloads, the OpenCV peer, the Halide peer (when Halide is
+#    found) and the report behind `trackgrasp bench pipe` (the CLI links it).
 #  - pipe_bench (BUILD_BENCHMARKS): the same workloads under Google Benchmark, plus the
 #    allocs_per_cycle counter that shows the emulator's step() does not allocate.
 add_library(trackgrasp_bench_report STATIC machine_info.cpp opencv_peer.cpp pipe_report.cpp
@@ -13,6 +13,16 @@ target_link_libraries(trackgrasp_bench_report
           trackgrasp::control trackgrasp::sim)
 target_compile_definitions(trackgrasp_bench_report PRIVATE TRACKGRASP_VERSION="${PROJECT_VERSION}")
 trackgrasp_warnings(trackgrasp_bench_report)
+# The Halide peer, when Halide was found (top-level CMakeLists.txt): TRACKGRASP_HAVE_HALIDE says
+# to the workloads and the tests whether bench/halide_peer.cpp is in.
+if(Halide_FOUND)
+  target_sources(trackgrasp_bench_report PRIVATE halide_peer.cpp)
+  target_link_libraries(trackgrasp_bench_report PRIVATE Halide::Halide)
+  target_compile_definitions(trackgrasp_bench_report PUBLIC TRACKGRASP_HAVE_HALIDE=1
+                             PRIVATE TRACKGRASP_HALIDE_VERSION="${Halide_VERSION}")
+else()
+  target_compile_definitions(trackgrasp_bench_report PUBLIC TRACKGRASP_HAVE_HALIDE=0)
+endif()
 
 # Counting replacements of the global operator new, for the allocs_per_* counters and for the
 # tests that show a hot path does not allocate (tests/CMakeLists.txt links it there too).

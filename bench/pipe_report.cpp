@@ -100,8 +100,8 @@ std::string fmt_ratio(double r) { return r < 100.0 ? fmt("%.1fx", r) : fmt("%.0f
 const PipeRecord* opencv_peer_of(const PipeReport& r, const PipeRecord& rec) {
   // Both arms as views: `? "cycle" : rec.stage` would make a temporary std::string, and the
   // view would dangle (clang's -Wdangling-gsl found it).
-  const std::string_view stage = rec.stage == "cycle_stagewise" ? std::string_view("cycle")
-                                                                 : std::string_view(rec.stage);
+  const std::string_view stage =
+      rec.stage == "cycle_stagewise" ? std::string_view("cycle") : std::string_view(rec.stage);
   return r.find(stage, "opencv", rec.width, rec.threads);
 }
 
@@ -206,13 +206,72 @@ const char* kImplNotes[][2] = {
      "as simd with EmulatorOptions.threads = 2 (the cycle) or the two cameras' "
      "kernel calls run concurrently in a TBB arena of 2 threads (a stage)"},
     {"opencv", "the equivalent composed of OpenCV calls (bench/opencv_peer.hpp), 2 cameras"},
+    {"halide",
+     "the Halide 14 peer (bench/halide_peer.hpp), JIT-compiled once per size, 1 thread (no "
+     "parallel loop), bit-exact with the scalar reference (checked on the run's frames before "
+     "timing); the cycle is two HalideCamera (ingest + fused measure + host centroid), a stage "
+     "its own pipeline per camera"},
 };
+
+const char* kHalideNotBuilt = "Halide peer: not built (libhalide14-0-dev missing)";
+
+// The Halide peer's time for (stage, side) on one thread, or nullptr.
+const PipeRecord* halide_peer_of(const PipeReport& r, const PipeRecord& rec) {
+  return r.find(rec.stage, "halide", rec.width, 1);
+}
 
 const char* kNoiseNote =
     "cycle_noisy = cycle on the same frames plus seeded Gaussian sensor noise (sigma 1 grey "
     "level): noise-free synthetic frames have It = 0 on the still background, which flatters a "
     "schedule that skips rows without motion; the targets are judged on cycle, as the issue "
     "defines them, and their on_noisy_frames companion shows the same check on noisy frames";
+
+// The Halide peer's provenance for the table: version, target, compile time and exactness.
+void print_halide_notes(const PipeReport& r, std::ostream& out) {
+  if (!r.halide_built) {
+    out << kHalideNotBuilt << ".\n";
+    return;
+  }
+  std::string compiled, inexact;
+  std::string version, target;
+  for (const PipeReport::HalideAtSize& h : r.halide) {
+    version = h.status.version;
+    target = h.status.target;
+    compiled += (compiled.empty() ? "" : ", ") + fmt("%.0f ms", h.status.compile_ms) + " at " +
+                std::to_string(h.side);
+    if (!h.status.exact)
+      inexact += " NOT bit-exact at " + std::to_string(h.side) + " (" +
+                 h.status.mismatches.front() + "): its figures are withheld.";
+  }
+  out << "Halide: " << version << ", target " << target
+      << ", 1 thread (no parallel loop); JIT compile (not timed per cycle) " << compiled << "; "
+      << (inexact.empty() ? "bit-exact with the scalar reference on every size's frames." : inexact)
+      << "\n";
+}
+
+nlohmann::ordered_json halide_json(const PipeReport& r) {
+  using json = nlohmann::ordered_json;
+  if (!r.halide_built) return {{"built", false}, {"note", kHalideNotBuilt}};
+  json sizes = json::array();
+  std::string version, target;
+  for (const PipeReport::HalideAtSize& h : r.halide) {
+    version = h.status.version;
+    target = h.status.target;
+    sizes.push_back({{"side", h.side},
+                     {"compile_ms", h.status.compile_ms},
+                     {"check_ms", h.status.check_ms},
+                     {"bit_exact", h.status.exact},
+                     {"mismatches", h.status.mismatches}});
+  }
+  return {{"built", true},
+          {"version", version},
+          {"target", target},
+          {"threads", 1},
+          {"ratio",
+           "ratio_vs_halide = the Halide peer's time / the record's time, same size and "
+           "stage, 1 thread; records of impl halide exist only where bit_exact"},
+          {"sizes", std::move(sizes)}};
+}
 
 }  // namespace
 
@@ -294,10 +353,22 @@ PipeReport run_pipe_bench(const PipeBenchOptions& options, std::ostream* progres
                         "expected a side in " + std::to_string(pipe_emu::kMinSide) + ".." +
                             std::to_string(pipe_emu::kMaxWideSide));
 
+  report.halide_built = TRACKGRASP_HAVE_HALIDE;
   for (const int side : report.sizes) {
     const PipeFixture fixture(side, side);  // one size at a time: 2048² needs ~0.5 GB
     const std::string profile(pipe_emu::profile_name(fixture.params().profile));
+    const HalideStatus& halide = fixture.halide();
+    if (halide.built) {
+      report.halide.push_back({side, halide});
+      if (progress != nullptr)
+        *progress << "bench pipe: " << side << "x" << side << " halide peer compiled in "
+                  << fmt("%.0f", halide.compile_ms) << " ms, "
+                  << (halide.exact ? "bit-exact" : "NOT bit-exact: " + halide.mismatches.front())
+                  << " (check " << fmt("%.0f", halide.check_ms) << " ms)\n"
+                  << std::flush;
+    }
     for (const WorkloadSpec& spec : PipeFixture::specs()) {
+      if (spec.impl == Impl::kHalide && !halide.exact) continue;  // no figure that is not exact
       Timing t{};
       {
         const std::unique_ptr<Workload> w = fixture.make(spec);
@@ -338,6 +409,7 @@ void print_pipe_table(const PipeReport& r, std::ostream& out) {
       << "Timing: " << r.timing.describe() << ".\n"
       << "OpenCV: " << kOpenCvThreadsNote << ".\n"
       << "Noise: " << kNoiseNote << ".\n";
+  print_halide_notes(r, out);
   const auto cell = [&](std::string_view stage, std::string_view impl, int side, int threads) {
     const PipeRecord* rec = r.find(stage, impl, side, threads);
     return rec ? fmt_us(rec->us_per_cycle) : std::string("-");
@@ -359,27 +431,35 @@ void print_pipe_table(const PipeReport& r, std::ostream& out) {
   for (const int side : r.sizes) {
     const PipeRecord* any = r.find("cycle", "simd", side, 1);
     out << "\n" << side << " x " << side << (any ? " (profile " + any->profile + ")" : "") << "\n";
-    std::snprintf(line, sizeof line, "%-16s %9s %9s %9s %9s %9s | %8s %9s %9s %8s %8s\n", "stage",
-                  "scalar", "simd", "simd_tbb", "opencv", "opencv2t", "simd/sc", "head:simd",
-                  "head:tbb", "cv/simd", "cv2t/tbb");
+    std::snprintf(line, sizeof line, "%-16s %9s %9s %9s %9s %9s %9s | %8s %9s %9s %8s %8s %8s\n",
+                  "stage", "scalar", "simd", "simd_tbb", "opencv", "opencv2t", "halide", "simd/sc",
+                  "head:simd", "head:tbb", "cv/simd", "cv2t/tbb", "hl/simd");
     out << line;
     for (const std::string& stage : stage_names()) {
-      std::snprintf(line, sizeof line, "%-16s %9s %9s %9s %9s %9s | %8s %9s %9s %8s %8s\n",
+      std::snprintf(line, sizeof line, "%-16s %9s %9s %9s %9s %9s %9s | %8s %9s %9s %8s %8s %8s\n",
                     stage.c_str(), cell(stage, "scalar", side, 1).c_str(),
                     cell(stage, "simd", side, 1).c_str(), cell(stage, "simd_tbb", side, 2).c_str(),
                     cell(stage, "opencv", side, 1).c_str(), cell(stage, "opencv", side, 2).c_str(),
+                    cell(stage, "halide", side, 1).c_str(),
                     ratio(stage, "scalar", 1, "simd", 1, side).c_str(),
                     headroom(stage, "simd", side, 1).c_str(),
                     headroom(stage, "simd_tbb", side, 2).c_str(),
                     ratio(stage, "opencv", 1, "simd", 1, side).c_str(),
-                    ratio(stage, "opencv", 2, "simd_tbb", 2, side).c_str());
+                    ratio(stage, "opencv", 2, "simd_tbb", 2, side).c_str(),
+                    ratio(stage, "halide", 1, "simd", 1, side).c_str());
       out << line;
     }
+    if (r.find("cycle", "halide", side, 1) != nullptr)
+      out << "ours (simd) vs Halide, 1 thread: cycle "
+          << ratio("cycle", "halide", 1, "simd", 1, side) << ", cycle_noisy "
+          << ratio("cycle_noisy", "halide", 1, "simd", 1, side)
+          << " (Halide time / ours; > 1x = ours faster)\n";
   }
   out << "\nColumns: µs per cycle for scalar, simd (1 thread), simd_tbb (2 threads), opencv "
-         "(1 thread), opencv2t (2 threads); simd/sc = scalar time / simd time; head = (1/60 s) / "
-         "time; cv/simd = OpenCV time / simd time (1 thread each); cv2t/tbb = the same on 2 "
-         "threads. cycle = fused schedule, cycle_stagewise = stage by stage, cycle_noisy = "
+         "(1 thread), opencv2t (2 threads), halide (the Halide peer, 1 thread); simd/sc = scalar "
+         "time / simd time; head = (1/60 s) / time; cv/simd = OpenCV time / simd time (1 thread "
+         "each); cv2t/tbb = the same on 2 threads; hl/simd = Halide time / simd time (1 thread "
+         "each). cycle = fused schedule, cycle_stagewise = stage by stage, cycle_noisy = "
          "cycle on the same frames with sigma-1 sensor noise.\n";
   out << "\nTargets (issue; one thread, two cameras; judged on cycle, the synthetic scene's "
          "frames; cycle_noisy shown beside them):\n";
@@ -447,9 +527,13 @@ std::string pipe_report_json(const PipeReport& r) {
     const PipeRecord* cv = opencv_peer_of(r, rec);
     o["ratio_vs_opencv"] =
         cv != nullptr ? json(cv->us_per_cycle / rec.us_per_cycle) : json(nullptr);
+    const PipeRecord* hl = rec.threads == 1 ? halide_peer_of(r, rec) : nullptr;
+    o["ratio_vs_halide"] =
+        hl != nullptr ? json(hl->us_per_cycle / rec.us_per_cycle) : json(nullptr);
     records.push_back(std::move(o));
   }
   j["records"] = std::move(records);
+  j["halide"] = halide_json(r);
   json targets = json::object();
   for (const TargetResult& t : r.targets) {
     json o = {{"description", t.description},

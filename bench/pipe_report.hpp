@@ -17,12 +17,16 @@
 //
 // Units: µs per cycle = the time of one 1/60 s cycle's work for both cameras; headroom =
 // (1/60 s) / that time; ratio to OpenCV = OpenCV's time / ours, at the same size, stage and
-// thread count (OpenCV under cv::setNumThreads(threads)).
+// thread count (OpenCV under cv::setNumThreads(threads)); ratio to Halide = the Halide peer's
+// time / ours, at the same size and stage, one thread each. A Halide figure is reported only
+// where the peer was bit-exact on that size's frames (HalideStatus).
 #include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "bench/pipe_workloads.hpp"
 
 namespace trackgrasp::bench {
 
@@ -53,7 +57,7 @@ TimingMethod timing_method(bool quick);
 /// One measured (stage, impl, size, threads).
 struct PipeRecord {
   std::string stage;  // a name of stage_names(); "cycle" = the whole cycle
-  std::string impl;   // scalar, simd, simd_tbb, opencv
+  std::string impl;   // scalar, simd, simd_tbb, opencv, halide
   int width = 0;
   int height = 0;
   int threads = 1;
@@ -97,6 +101,12 @@ struct PipeReport {
   TimingMethod timing;
   std::vector<PipeRecord> records;
   std::vector<TargetResult> targets;
+  bool halide_built = false;  // TRACKGRASP_HAVE_HALIDE
+  struct HalideAtSize {
+    int side = 0;
+    HalideStatus status;
+  };
+  std::vector<HalideAtSize> halide;  // per measured size, in `sizes` order (built only)
 
   /// The record for (stage, impl, side, threads), or nullptr.
   const PipeRecord* find(std::string_view stage, std::string_view impl, int side,

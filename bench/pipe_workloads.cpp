@@ -5,12 +5,16 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <optional>
 #include <random>
 
 #include "bench/opencv_peer.hpp"
+#if TRACKGRASP_HAVE_HALIDE
+#include "bench/halide_peer.hpp"
+#endif
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 #include "trackgrasp/pipe_emu/kernels.hpp"
@@ -198,6 +202,31 @@ struct FixtureInputs {
       opencv_peer::spatial(as_mat(s.smoothed[1].cview()), cv_gx[static_cast<std::size_t>(c)],
                            cv_gy[static_cast<std::size_t>(c)], params);
     }
+    make_halide_peer(last + 1);
+  }
+
+  // Compiles the Halide peer and checks it bit-exact against the scalar reference on the first
+  // `frames` frames of both cameras' rings, noise-free and noisy.
+  void make_halide_peer([[maybe_unused]] int frames) {
+#if TRACKGRASP_HAVE_HALIDE
+    halide_status.built = true;
+    halide = std::make_unique<HalidePeer>(params, width, height);
+    halide_status.compile_ms = halide->compile_ms();
+    halide_status.version = HalidePeer::version();
+    halide_status.target = halide->target();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int c = 0; c < kCameras; ++c)
+      for (const bool noisy : {false, true}) {
+        std::vector<ConstImageView<std::uint8_t>> f;
+        for (int k = 0; k < frames; ++k) f.push_back(frame(c, k, noisy));
+        for (const std::string& line : check_halide_peer(*halide, f))
+          halide_status.mismatches.push_back("camera " + std::to_string(c) +
+                                             (noisy ? ", noisy" : "") + " frames: " + line);
+      }
+    halide_status.check_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    halide_status.exact = halide_status.mismatches.empty();
+#endif
   }
 
   ConstImageView<std::uint8_t> frame(int camera, long k, bool noisy = false) const {
@@ -213,6 +242,10 @@ struct FixtureInputs {
   std::array<std::vector<Plane<std::uint8_t>>, kCameras> noisy_ring;  // the same + noise
   std::vector<pipe_emu::StageImages> stages;                          // [camera]
   std::array<cv::Mat, kCameras> cv_gx, cv_gy;  // the peer's stage 5 output: its stage 6 input
+  HalideStatus halide_status;
+#if TRACKGRASP_HAVE_HALIDE
+  std::unique_ptr<HalidePeer> halide;
+#endif
 };
 }  // namespace detail
 
@@ -451,18 +484,19 @@ class EmulatorWorkload final : public Workload {
   std::int64_t sink_ = 0;  // keeps the results observable
 };
 
-class OpenCvCycleWorkload final : public Workload {
+// A peer's whole cycle for both cameras (Camera: OpenCvPeer or HalideCamera): each camera
+// ingests its new frame and, once three are buffered, measures.
+template <typename Camera>
+class PeerCycleWorkload final : public Workload {
  public:
-  OpenCvCycleWorkload(const FixtureInputs& in, int threads, bool noisy) : in_(in), noisy_(noisy) {
-    cv::setNumThreads(threads);
-    for (int c = 0; c < kCameras; ++c) peers_.emplace_back(in.params, in.width, in.height);
-  }
+  PeerCycleWorkload(const FixtureInputs& in, bool noisy, std::vector<Camera> cameras)
+      : in_(in), noisy_(noisy), cameras_(std::move(cameras)) {}
 
   void run() override {
     for (int c = 0; c < kCameras; ++c) {
-      OpenCvPeer& peer = peers_[static_cast<std::size_t>(c)];
-      peer.ingest(in_.frame(c, k_, noisy_));
-      if (peer.ready()) sink_ += peer.measure().count;
+      Camera& cam = cameras_[static_cast<std::size_t>(c)];
+      cam.ingest(in_.frame(c, k_, noisy_));
+      if (cam.ready()) sink_ += cam.measure().count;
     }
     ++k_;
   }
@@ -471,10 +505,61 @@ class OpenCvCycleWorkload final : public Workload {
  private:
   const FixtureInputs& in_;
   bool noisy_;
-  std::vector<OpenCvPeer> peers_;
+  std::vector<Camera> cameras_;
   long k_ = 0;
   std::int64_t sink_ = 0;
 };
+
+std::unique_ptr<Workload> make_opencv_cycle(const FixtureInputs& in, int threads, bool noisy) {
+  cv::setNumThreads(threads);
+  std::vector<OpenCvPeer> peers;
+  for (int c = 0; c < kCameras; ++c) peers.emplace_back(in.params, in.width, in.height);
+  return std::make_unique<PeerCycleWorkload<OpenCvPeer>>(in, noisy, std::move(peers));
+}
+
+#if TRACKGRASP_HAVE_HALIDE
+// A kernel stage of the Halide peer for both cameras, on the same inputs as ours.
+class HalideStageWorkload final : public Workload {
+ public:
+  HalideStageWorkload(const FixtureInputs& in, std::string_view stage) {
+    for (int c = 0; c < kCameras; ++c) {
+      out_.push_back(std::make_unique<pipe_emu::StageImages>(in.params, in.width, in.height));
+      runs_.push_back(
+          in.halide->bind_stage(stage, in.stages[static_cast<std::size_t>(c)], *out_.back()));
+    }
+  }
+  void run() override {
+    for (auto& r : runs_) r->run();
+  }
+
+ private:
+  std::vector<std::unique_ptr<pipe_emu::StageImages>> out_;  // [camera]
+  std::vector<std::unique_ptr<HalideStageRun>> runs_;
+};
+
+#endif
+
+std::unique_ptr<Workload> make_halide_workload(const FixtureInputs& in, const StageInfo& info,
+                                               bool cycle, bool noisy) {
+  if (!in.halide_status.built)
+    throw core::Error("bench", "halide", "not built (libhalide14-0-dev missing)");
+  if (!in.halide_status.exact)
+    throw core::Error("bench", "halide",
+                      "not bit-exact on this fixture: " + in.halide_status.mismatches.front());
+  if (info.id == StageId::kCycleStagewise)
+    throw core::Error("bench", info.name, "has no Halide peer (cycle is the Halide cycle)");
+#if TRACKGRASP_HAVE_HALIDE
+  if (cycle) {
+    std::vector<HalideCamera> cameras;
+    for (int c = 0; c < kCameras; ++c) cameras.emplace_back(*in.halide);
+    return std::make_unique<PeerCycleWorkload<HalideCamera>>(in, noisy, std::move(cameras));
+  }
+  return std::make_unique<HalideStageWorkload>(in, info.name);
+#else
+  (void)cycle, (void)noisy;
+  return nullptr;  // not reached: built is false
+#endif
+}
 
 }  // namespace
 
@@ -488,6 +573,8 @@ std::string_view impl_name(Impl impl) {
       return "simd_tbb";
     case Impl::kOpenCv:
       return "opencv";
+    case Impl::kHalide:
+      return "halide";
   }
   return "?";
 }
@@ -515,6 +602,7 @@ PipeFixture::~PipeFixture() = default;
 int PipeFixture::width() const { return in_->width; }
 int PipeFixture::height() const { return in_->height; }
 const PipeParams& PipeFixture::params() const { return in_->params; }
+const HalideStatus& PipeFixture::halide() const { return in_->halide_status; }
 
 const std::vector<WorkloadSpec>& PipeFixture::specs() {
   static const std::vector<WorkloadSpec> kSpecs = [] {
@@ -530,6 +618,9 @@ const std::vector<WorkloadSpec>& PipeFixture::specs() {
         v.push_back({s.name, Impl::kOpenCv, 1});
         v.push_back({s.name, Impl::kOpenCv, 2});
       }
+      // The Halide peer has every stage and both cycles, on one thread.
+      if (TRACKGRASP_HAVE_HALIDE && s.id != StageId::kCycleStagewise)
+        v.push_back({s.name, Impl::kHalide, 1});
     }
     return v;
   }();
@@ -542,9 +633,13 @@ std::unique_ptr<Workload> PipeFixture::make(const WorkloadSpec& spec) const {
     throw core::Error("bench", "threads", "expected 1..64");
   const bool noisy = info.id == StageId::kCycleNoisy;
   const bool cycle = noisy || info.id == StageId::kCycle || info.id == StageId::kCycleStagewise;
+  if (spec.impl == Impl::kHalide) {
+    if (spec.threads != 1) throw core::Error("bench", "threads", "the Halide peer runs on 1");
+    return make_halide_workload(*in_, info, cycle, noisy);
+  }
   if (spec.impl == Impl::kOpenCv) {
     if (!info.has_peer) throw core::Error("bench", spec.stage, "has no OpenCV peer of its own");
-    if (cycle) return std::make_unique<OpenCvCycleWorkload>(*in_, spec.threads, noisy);
+    if (cycle) return make_opencv_cycle(*in_, spec.threads, noisy);
     return std::make_unique<OpenCvStageWorkload>(*in_, info.id, spec.threads);
   }
   if (cycle) {

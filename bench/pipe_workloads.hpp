@@ -15,7 +15,8 @@
 //    three buffered frames, stage 12 (host centroid) and the delay line. Frames come from a
 //    pre-rendered ring, so rendering is not timed. impl scalar = BackendKind::kScalar,
 //    simd = kFused on 1 thread, simd_tbb = kFused with EmulatorOptions.threads = 2,
-//    opencv = two OpenCvPeer (ingest + measure).
+//    opencv = two OpenCvPeer (ingest + measure), halide = two HalideCamera (ingest + measure,
+//    bench/halide_peer.hpp; built only with Halide).
 //  - stage "cycle_stagewise": as "cycle" with BackendKind::kSimd (every stage a full image).
 //  - stage "cycle_noisy": as "cycle" on the same frames plus seeded Gaussian sensor noise
 //    (sigma 1 grey level, as a camera has, DESIGN §5). Noise-free synthetic frames have It = 0
@@ -24,11 +25,16 @@
 //  - a kernel stage ("smooth", "lut", ...): that kernel of kernels.hpp, per camera, on the
 //    stage's real input (the scene's intermediates at a cycle where the block moves);
 //    simd_tbb runs the two cameras' calls concurrently in a TBB arena of 2 threads; opencv is
-//    the peer's call(s) for that stage (opencv_peer.hpp).
+//    the peer's call(s) for that stage (opencv_peer.hpp); halide is the Halide peer's pipeline
+//    of that stage (HalidePeer::bind_stage), per camera.
 //  - stage "centroid": stages 10–12 together (ramp-AND, both histograms, host centroid), whose
 //    single OpenCV counterpart is cv::moments.
 // Our workloads never allocate in run() (pipe_bench counts operator new to show it); the
-// OpenCV ones may, inside OpenCV.
+// OpenCV ones may, inside OpenCV, and the Halide ones do, in Halide's JIT realize.
+// The Halide peer is compiled, and checked bit-exact against the scalar reference on this
+// fixture's frames (noise-free and noisy, both cameras), when the fixture is made;
+// PipeFixture::halide() says how that went, and make() refuses a Halide workload that is not
+// exact.
 //
 // Sizes: up to 256 x 256 the `pipe1993` profile (the 1993 hardware), beyond it `wide`.
 #include <memory>
@@ -40,8 +46,8 @@
 
 namespace trackgrasp::bench {
 
-enum class Impl { kScalar, kSimd, kSimdTbb, kOpenCv };
-/// "scalar", "simd", "simd_tbb", "opencv" — the JSON's impl values.
+enum class Impl { kScalar, kSimd, kSimdTbb, kOpenCv, kHalide };
+/// "scalar", "simd", "simd_tbb", "opencv", "halide" — the JSON's impl values.
 std::string_view impl_name(Impl impl);
 
 struct WorkloadSpec {
@@ -73,6 +79,17 @@ namespace detail {
 struct FixtureInputs;  // pipe_workloads.cpp
 }  // namespace detail
 
+/// The Halide peer at one fixture's size (all empty / false when it is not built).
+struct HalideStatus {
+  bool built = false;       // TRACKGRASP_HAVE_HALIDE
+  bool exact = false;       // check_halide_peer found nothing on this fixture's frames
+  double compile_ms = 0.0;  // building and JIT-compiling its pipelines (not timed per cycle)
+  double check_ms = 0.0;    // the bit-exactness check (scalar reference included)
+  std::string version;      // Halide's, e.g. "14.0.0"
+  std::string target;       // the Halide target compiled for
+  std::vector<std::string> mismatches;  // check_halide_peer's lines, prefixed with the frames
+};
+
 class PipeFixture {
  public:
   static constexpr int kCameras = 2;
@@ -87,8 +104,10 @@ class PipeFixture {
   int width() const;
   int height() const;
   const pipe_emu::PipeParams& params() const;
+  const HalideStatus& halide() const;
 
-  /// Every (stage, impl, threads) the benchmark measures, in table order; the same at every size.
+  /// Every (stage, impl, threads) the benchmark measures, in table order; the same at every size
+  /// (halide ones only when the peer is built).
   static const std::vector<WorkloadSpec>& specs();
   /// A ready-to-run workload for `spec` (sets cv::setNumThreads for opencv ones). It refers to
   /// this fixture, which must outlive it.

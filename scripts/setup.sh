@@ -21,6 +21,7 @@ PACKAGES=(
   python3                # .ci/run reads the benchmark JSON
   slurm-wlm munge        # tests/slurm: a real single-node Slurm runs a sweep's job array
   liburdfdom-dev libkdl-parser-dev  # tests/interop: the URDF export read back by urdfdom, KDL
+  libhalide14-0-dev      # the Halide peer of `trackgrasp bench pipe` (optional: built when found)
 )
 
 missing=()
