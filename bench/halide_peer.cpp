@@ -457,6 +457,7 @@ double HalidePeer::compile_ms() const { return p_->compile_ms; }
 std::string HalidePeer::target() const { return p_->target.to_string(); }
 // Halide.h has no version macro; CMake passes find_package's Halide_VERSION.
 std::string HalidePeer::version() { return TRACKGRASP_HALIDE_VERSION; }
+std::string HalidePeer::host_target() { return Halide::get_host_target().to_string(); }
 
 // ---------------------------------------------------------------------------------------------
 // Running bound pipelines.

@@ -10,7 +10,7 @@
 // own frames before it times anything, and reports no Halide figure that is not exact.
 //
 // Usage:
-//     HalidePeer peer(params, 256, 256);              // JIT compile: ~1 s, peer.compile_ms()
+//     HalidePeer peer(params, 256, 256);              // JIT compile: seconds, compile_ms()
 //     HalideCamera cam(peer);                         // one per camera, allocates its buffers
 //     cam.ingest(frame);                              // stages 1–2 (per captured frame)
 //     if (cam.ready()) use(cam.measure());            // stages 4–11 + the host centroid (12)
@@ -74,6 +74,8 @@ class HalidePeer {
   std::string target() const;
   /// Halide's version, "14.0.0".
   static std::string version();
+  /// The Halide target of this CPU (what a peer made here compiles for).
+  static std::string host_target();
 
   /// The pipeline of one kernel stage (a name of stage_names() from "digitize" to "histogram",
   /// or "centroid" = stages 10–11 from the mask, as the benchmark's "centroid" row), reading

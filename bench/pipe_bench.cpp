@@ -2,13 +2,15 @@
 //
 // The same workloads as `trackgrasp bench pipe` (bench/pipe_workloads.hpp), two cameras per
 // iteration, at 256², 512², 1024² and 2048². Names are pipe/<stage>/<impl>/<side>:
-//   kernel stages and "centroid"   scalar, simd, simd_2t (cameras in parallel), opencv, opencv_2t
+//   kernel stages and "centroid"   scalar, simd, simd_2t (cameras in parallel), opencv, opencv_2t,
+//                                  halide (when built)
 //   cycle (PipeEmulator::step)     scalar, simd (stage by stage), fused, fused_2t, opencv,
-//   opencv_2t
-// Every non-OpenCV benchmark reports `allocs_per_cycle`: global operator new calls per
+//   opencv_2t, halide (when built)
+// Every benchmark of ours reports `allocs_per_cycle`: global operator new calls per
 // iteration, counted by the replacement operators of bench/alloc_counter.cpp. It must be 0 — the
 // project's proof that the hot path does not allocate (CONVENTIONS "Images"). OpenCV allocates
-// through its own allocator, which this counter does not see, so it is not reported for the peer.
+// through its own allocator, which this counter does not see, and Halide's JIT realize
+// allocates its argument lists, so it is not reported for the peers.
 //
 //     ./pipe_bench --benchmark_filter='pipe/cycle/.*/256'
 #include <benchmark/benchmark.h>
@@ -68,7 +70,7 @@ std::string benchmark_name(const WorkloadSpec& s, int side) {
     stage = "cycle";
     impl = two ? "simd_2t" : "simd";
   } else if ((s.stage == "cycle" || s.stage == "cycle_noisy") && s.impl != Impl::kScalar &&
-             s.impl != Impl::kOpenCv) {
+             s.impl != Impl::kOpenCv && s.impl != Impl::kHalide) {
     impl = two ? "fused_2t" : "fused";
   } else if (two) {
     impl = s.impl == Impl::kSimdTbb ? "simd_2t" : impl + "_2t";  // opencv_2t
@@ -82,7 +84,7 @@ void run_workload(benchmark::State& state, WorkloadCache& cache, int side, const
   const std::int64_t before = trackgrasp::bench::operator_new_calls();
   for (auto _ : state) w.run();
   const std::int64_t news = trackgrasp::bench::operator_new_calls() - before;
-  if (spec.impl != Impl::kOpenCv) {
+  if (spec.impl != Impl::kOpenCv && spec.impl != Impl::kHalide) {
     state.counters["allocs_per_cycle"] =
         benchmark::Counter(static_cast<double>(news), benchmark::Counter::kAvgIterations);
     if (news != 0)

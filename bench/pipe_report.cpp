@@ -226,27 +226,28 @@ const char* kNoiseNote =
     "schedule that skips rows without motion; the targets are judged on cycle, as the issue "
     "defines them, and their on_noisy_frames companion shows the same check on noisy frames";
 
-// The Halide peer's provenance for the table: version, target, compile time and exactness.
+// What became of the Halide peer at one size, in one line.
+std::string halide_status_line(const HalideStatus& h) {
+  if (!h.skipped.empty()) return "not run (" + h.skipped + ")";
+  const std::string compiled = "compiled in " + fmt("%.0f", h.compile_ms) + " ms (not timed)";
+  const std::string check = " (check " + fmt("%.0f", h.check_ms) + " ms)";
+  if (h.exact) return compiled + ", bit-exact with the scalar reference" + check;
+  return compiled + ", NOT bit-exact (" + h.mismatches.front() + "): figures withheld" + check;
+}
+
+// The Halide peer's provenance for the table: version, target, and per size what became of it.
 void print_halide_notes(const PipeReport& r, std::ostream& out) {
   if (!r.halide_built) {
     out << kHalideNotBuilt << ".\n";
     return;
   }
-  std::string compiled, inexact;
-  std::string version, target;
+  std::string version, target, sizes;
   for (const PipeReport::HalideAtSize& h : r.halide) {
-    version = h.status.version;
-    target = h.status.target;
-    compiled += (compiled.empty() ? "" : ", ") + fmt("%.0f ms", h.status.compile_ms) + " at " +
-                std::to_string(h.side);
-    if (!h.status.exact)
-      inexact += " NOT bit-exact at " + std::to_string(h.side) + " (" +
-                 h.status.mismatches.front() + "): its figures are withheld.";
+    if (!h.status.version.empty()) version = h.status.version, target = h.status.target;
+    sizes += "; at " + std::to_string(h.side) + " " + halide_status_line(h.status);
   }
-  out << "Halide: " << version << ", target " << target
-      << ", 1 thread (no parallel loop); JIT compile (not timed per cycle) " << compiled << "; "
-      << (inexact.empty() ? "bit-exact with the scalar reference on every size's frames." : inexact)
-      << "\n";
+  out << "Halide: " << version << ", target " << target << ", 1 thread (no parallel loop)" << sizes
+      << ".\n";
 }
 
 nlohmann::ordered_json halide_json(const PipeReport& r) {
@@ -255,9 +256,9 @@ nlohmann::ordered_json halide_json(const PipeReport& r) {
   json sizes = json::array();
   std::string version, target;
   for (const PipeReport::HalideAtSize& h : r.halide) {
-    version = h.status.version;
-    target = h.status.target;
+    if (!h.status.version.empty()) version = h.status.version, target = h.status.target;
     sizes.push_back({{"side", h.side},
+                     {"skipped", h.status.skipped.empty() ? json(nullptr) : json(h.status.skipped)},
                      {"compile_ms", h.status.compile_ms},
                      {"check_ms", h.status.check_ms},
                      {"bit_exact", h.status.exact},
@@ -361,14 +362,12 @@ PipeReport run_pipe_bench(const PipeBenchOptions& options, std::ostream* progres
     if (halide.built) {
       report.halide.push_back({side, halide});
       if (progress != nullptr)
-        *progress << "bench pipe: " << side << "x" << side << " halide peer compiled in "
-                  << fmt("%.0f", halide.compile_ms) << " ms, "
-                  << (halide.exact ? "bit-exact" : "NOT bit-exact: " + halide.mismatches.front())
-                  << " (check " << fmt("%.0f", halide.check_ms) << " ms)\n"
+        *progress << "bench pipe: " << side << "x" << side << " halide peer "
+                  << halide_status_line(halide) << "\n"
                   << std::flush;
     }
     for (const WorkloadSpec& spec : PipeFixture::specs()) {
-      if (spec.impl == Impl::kHalide && !halide.exact) continue;  // no figure that is not exact
+      if (spec.impl == Impl::kHalide && !halide.exact) continue;  // not exact (or not run)
       Timing t{};
       {
         const std::unique_ptr<Workload> w = fixture.make(spec);

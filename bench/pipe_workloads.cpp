@@ -210,9 +210,15 @@ struct FixtureInputs {
   void make_halide_peer([[maybe_unused]] int frames) {
 #if TRACKGRASP_HAVE_HALIDE
     halide_status.built = true;
+    halide_status.version = HalidePeer::version();
+    halide_status.target = HalidePeer::host_target();
+    if (width < HalidePeer::kMinSide || height < HalidePeer::kMinSide) {
+      halide_status.skipped =
+          "the Halide peer needs >= " + std::to_string(HalidePeer::kMinSide) + " px each side";
+      return;
+    }
     halide = std::make_unique<HalidePeer>(params, width, height);
     halide_status.compile_ms = halide->compile_ms();
-    halide_status.version = HalidePeer::version();
     halide_status.target = halide->target();
     const auto t0 = std::chrono::steady_clock::now();
     for (int c = 0; c < kCameras; ++c)

@@ -88,6 +88,7 @@ struct HalideStatus {
   std::string version;      // Halide's, e.g. "14.0.0"
   std::string target;       // the Halide target compiled for
   std::vector<std::string> mismatches;  // check_halide_peer's lines, prefixed with the frames
+  std::string skipped;  // why the peer was not made at this size (below its kMinSide), or empty
 };
 
 class PipeFixture {

@@ -42,8 +42,10 @@ std::set<std::string> files_in(const fs::path& dir) {
 
 using Key = std::tuple<std::string, std::string, int>;  // stage, impl, threads
 
-// What the issue asks for, written out independently of the implementation's spec list.
-std::set<Key> expected_records() {
+// What the issue asks for, written out independently of the implementation's spec list; with
+// `halide` (the peer was built and ran bit-exact) every stage but cycle_stagewise has a Halide
+// record on one thread.
+std::set<Key> expected_records(bool halide) {
   std::set<Key> keys;
   const auto all = [&](const std::string& stage, bool opencv) {
     keys.insert({stage, "scalar", 1});
@@ -65,6 +67,11 @@ std::set<Key> expected_records() {
   for (const Key& k : {Key{"cycle_noisy", "simd", 1}, Key{"cycle_noisy", "simd_tbb", 2},
                        Key{"cycle_noisy", "opencv", 1}, Key{"cycle_noisy", "opencv", 2}})
     keys.insert(k);
+  if (halide)
+    for (const char* s :
+         {"digitize", "smooth", "temporal", "spatial", "denominator", "lut", "threshold",
+          "isolated", "ramp_and", "histogram", "centroid", "cycle", "cycle_noisy"})
+      keys.insert({s, "halide", 1});
   return keys;
 }
 
@@ -98,7 +105,24 @@ TEST_F(BenchPipeCli, QuickRunWritesEveryStageAndImplWithPositiveTimesAndMetadata
     const double us = r.at("us_per_cycle").get<double>();
     EXPECT_TRUE(std::isfinite(us) && us > 0.0) << r.dump();
   }
-  EXPECT_EQ(seen, expected_records());
+  // The Halide peer: built or not, the JSON says so; where built, it ran bit-exact at 64².
+  const nlohmann::json& halide = j.at("halide");
+  const bool halide_built = halide.at("built").get<bool>();
+  if (halide_built) {
+    ASSERT_EQ(halide.at("sizes").size(), 1u) << halide.dump();
+    EXPECT_TRUE(halide.at("sizes")[0].at("bit_exact").get<bool>()) << halide.dump();
+    EXPECT_GT(halide.at("sizes")[0].at("compile_ms").get<double>(), 0.0);
+    EXPECT_NE(table.find("hl/simd"), std::string::npos) << table;
+  } else {
+    EXPECT_NE(table.find("Halide peer: not built (libhalide14-0-dev missing)"), std::string::npos)
+        << table;
+  }
+  for (const auto& r : j.at("records")) {
+    if (r.at("impl") == "simd" && (r.at("stage") == "cycle" || r.at("stage") == "cycle_noisy")) {
+      EXPECT_EQ(r.at("ratio_vs_halide").is_number(), halide_built) << r.dump();
+    }
+  }
+  EXPECT_EQ(seen, expected_records(halide_built));
 
   EXPECT_FALSE(j.at("cpu_model").get<std::string>().empty());
   EXPECT_FALSE(j.at("simd_target").get<std::string>().empty());
