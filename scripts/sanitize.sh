@@ -7,7 +7,9 @@
 #   SUITES="core control" FUZZ_TARGETS=fuzz_rig bash scripts/sanitize.sh
 #
 # Build: clang, -DTRACKGRASP_SANITIZE=address,undefined -DTRACKGRASP_FUZZ=ON (the libraries
-# also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks.
+# also carry libFuzzer's coverage, -fsanitize=fuzzer-no-link), RelWithDebInfo, no benchmarks,
+# no Halide peer (bench code whose JIT-compiled pipelines no sanitizer sees into; the Release
+# suite checks it bit-exact).
 # Tests: every <suite>_quick_tests binary (less the tests <SUITE>_FILTER leaves out, below),
 # TEST_PARALLEL suites at a time, with LeakSanitizer on (detect_leaks=1); the suites
 # that load Mesa (render, sim) use scripts/lsan.supp for the leaks inside libOSMesa (the file
@@ -60,7 +62,8 @@ logs="$BUILD_DIR/sanitize-logs"
 echo "sanitize: configure $BUILD_DIR (clang, address+undefined, fuzz)"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKGRASP_SANITIZE=address,undefined \
-      -DTRACKGRASP_FUZZ=ON -DTRACKGRASP_WERROR=OFF -DBUILD_BENCHMARKS=OFF > /dev/null
+      -DTRACKGRASP_FUZZ=ON -DTRACKGRASP_WERROR=OFF -DBUILD_BENCHMARKS=OFF \
+      -DTRACKGRASP_WITH_HALIDE=OFF > /dev/null
 # A suite's binary: <suite>_quick_tests; "apps" is apps_tests (the CLI's tests: they run the
 # sanitized `trackgrasp` itself, as a subprocess that inherits ASAN_OPTIONS and LSAN_OPTIONS).
 suite_bin() { if [ "$1" = apps ]; then echo apps_tests; else echo "${1}_quick_tests"; fi; }

@@ -22,6 +22,7 @@ PACKAGES=(
   slurm-wlm munge        # tests/slurm: a real single-node Slurm runs a sweep's job array
   liburdfdom-dev libkdl-parser-dev  # tests/interop: the URDF export read back by urdfdom, KDL
   libzstd-dev            # the MCAP recording's chunks (`trackgrasp sim --record`)
+  libhalide14-0-dev      # the Halide peer of `trackgrasp bench pipe` (optional: built when found)
 )
 # Node.js and npm run the MCAP recording's independent reader (tests/interop/read_mcap.mjs);
 # Debian's packages only where the machine has no npm of its own (a NodeSource nodejs bundles
