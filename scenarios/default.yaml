@@ -166,6 +166,10 @@ sim:
                                # train (m, horizontally; 0: none): the arm in the train's image
   start_tool_W: null           # the start pose's tool point [x, y, z] (m, W); null: hovering
                                # over the train's start
+  start_q6: most_room          # the start's wrist turn: most_room, the jaw-across q6 + kπ
+                               # highest in its range (the most room for a train that turns the
+                               # jaws counter-clockwise); mid_range, the one nearest q6's middle
+                               # (room both ways, for a path that may turn either way)
   host_calibration:            # the host's own rig (with oracle.true_rig: false; docs/host.md):
     views: 15                  #   chessboards rendered in the air through the true cameras
     square_m: 0.06             #   with the cameras' sensor model; 9 x 6 inner corners

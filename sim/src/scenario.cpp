@@ -43,6 +43,7 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "ray_gap_max_m",
                                            "arm_coast_m",
                                            "start_tool_W",
+                                           "start_q6",
                                            "bias_calibrate_after_m",
                                            "bias_calibration_m",
                                            "bias_cell_m",
@@ -283,6 +284,9 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   // A point [x, y, z], or null / absent: the hover over the train's start.
   if (const YAML::Node v = node("start_tool_W"); v.IsDefined() && !v.IsNull())
     c.start_tool_W = r.vec3(v, "sim.start_tool_W");
+  if (const YAML::Node v = node("start_q6"); v.IsDefined())
+    c.start_q6_most_room =
+        r.one_of<bool>(v, "sim.start_q6", {{"most_room", true}, {"mid_range", false}});
   if (const YAML::Node v = node("altitude"); v.IsDefined())
     c.altitude_from_track =
         r.one_of<bool>(v, "sim.altitude", {{"filtered", false}, {"track", true}});

@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "support/test_support.hpp"
+#include "trackgrasp/control/puma560.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/world/world.hpp"
 
@@ -234,6 +237,25 @@ TEST(ArmRunModelVision, WithoutTheQ6RoomGateLimitHalfTurnsSpoilGrasps) {
     without += run_arm(c).summary.success;
   }
   EXPECT_GT(with_gate, without);
+}
+
+// The start pose's q6 (sim.start_q6): mid_range, for a path that may turn either way, starts
+// within a quarter turn of q6's middle; most_room (the default, for a train that turns the
+// jaws counter-clockwise) at the highest jaw-across equivalent that keeps 0.1 rad off the top.
+TEST(ArmRunModelVision, TheStartQ6IsMidRangeOrHasTheMostRoomForACounterClockwiseTrack) {
+  ArmRunConfig c = model_run(1);
+  c.duration_s = 0.1;
+  const double most_room = run_arm(c).rows.front().q_actual[5];
+  c.start_q6_most_room = false;
+  const double mid = run_arm(c).rows.front().q_actual[5];
+  const double q6_max = control::kPuma560Joints[5].max_rad;
+  EXPECT_LE(std::abs(mid), 0.5 * std::numbers::pi + 1e-9);
+  EXPECT_GE(most_room, mid);
+  EXPECT_LE(most_room, q6_max - 0.1);
+  EXPECT_GT(most_room + std::numbers::pi, q6_max - 0.1);
+  // Both are jaws across the same train: they differ by whole half turns.
+  const double k = (most_room - mid) / std::numbers::pi;
+  EXPECT_NEAR(k, std::round(k), 1e-6);
 }
 
 // Parked tracking (scenarios/render.yaml's strategy, here with the vision model): the arm

@@ -109,6 +109,9 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   EXPECT_FALSE(s.run.render_vision.ego_render);
   EXPECT_EQ(s.run.render_vision.ego_dilate_px, 5);
   EXPECT_TRUE(default_error_names({"sim.altitude=sky"}, "sim.altitude"));
+  EXPECT_TRUE(d.run.start_q6_most_room);
+  EXPECT_FALSE(load_sim_scenario("default", {"sim.start_q6=mid_range"}).run.start_q6_most_room);
+  EXPECT_TRUE(default_error_names({"sim.start_q6=top"}, "sim.start_q6"));
   EXPECT_TRUE(default_error_names({"sim.warmup_measurements=0"}, "sim.warmup_measurements"));
   // Superseded and removed (issue 21): each is now an unknown key, named in the error.
   for (const char* removed :
