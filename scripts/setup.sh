@@ -19,6 +19,7 @@ PACKAGES=(
   xvfb xauth             # `trackgrasp sim --view` under a virtual display (its test, headless CI)
   clang libclang-rt-14-dev clang-format  # scripts/sanitize.sh: ASan/UBSan + libFuzzer; formatting
   python3                # .ci/run reads the benchmark JSON
+  python3-yaml           # scripts/first_sight_table.py reads the scenario files
   slurm-wlm munge        # tests/slurm: a real single-node Slurm runs a sweep's job array
   liburdfdom-dev libkdl-parser-dev  # tests/interop: the URDF export read back by urdfdom, KDL
   libzstd-dev            # the MCAP recording's chunks (`trackgrasp sim --record`)

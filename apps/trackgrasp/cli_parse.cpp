@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/sim/scenario.hpp"
 
 namespace trackgrasp::apps {
 namespace {
@@ -57,6 +58,17 @@ tracking::FilterParams parse_filter_params(const std::vector<std::string>& items
     p[kv.substr(0, eq)] = v;
   }
   return p;
+}
+
+std::vector<std::string> with_parameter_sets(const std::vector<std::string>& params,
+                                             const std::vector<std::string>& sets) {
+  std::vector<std::string> out;
+  for (const std::string& file : params) {
+    const std::vector<std::string> items = sim::parameter_set_overrides(file);
+    out.insert(out.end(), items.begin(), items.end());
+  }
+  out.insert(out.end(), sets.begin(), sets.end());
+  return out;
 }
 
 }  // namespace trackgrasp::apps

@@ -23,6 +23,10 @@ Size parse_size(const std::string& text, const std::string& flag);
 Range parse_range(const std::string& text, const std::string& flag);
 /// A whole decimal number, nothing else.
 int parse_int(const std::string& text, const std::string& flag);
+/// The overrides of the --params files (sim::parameter_set_overrides, in the files' order)
+/// followed by the --set items, which therefore win.
+std::vector<std::string> with_parameter_sets(const std::vector<std::string>& params,
+                                             const std::vector<std::string>& sets);
 /// --param NAME=VALUE items as filter parameters; throws core::Error("--param", item, ...).
 tracking::FilterParams parse_filter_params(const std::vector<std::string>& items);
 

@@ -17,7 +17,7 @@ namespace {
 
 struct SimFlags {
   std::string scenario = "default", out;
-  std::vector<std::string> sets;
+  std::vector<std::string> params, sets;
   bool video = false, view = false, snapshots = false;
   std::string dump, dump_cycles = "30:32";
   std::string record;
@@ -25,7 +25,8 @@ struct SimFlags {
 };
 
 void run(const SimFlags& f) {
-  sim::SimScenario s = sim::load_sim_scenario(f.scenario, f.sets);  // validates all
+  sim::SimScenario s =
+      sim::load_sim_scenario(f.scenario, with_parameter_sets(f.params, f.sets));  // validates all
   if (f.video) {
     std::error_code ec;
     std::filesystem::create_directories(f.out, ec);
@@ -112,12 +113,16 @@ void add_sim_command(CLI::App& app) {
       "  trackgrasp sim --scenario scenarios/speed_30.yaml --out run30/\n"
       "  trackgrasp sim --set speed=0.1 --set filter=paper --set seed=7 --out run/\n"
       "  trackgrasp sim --set control.link.drop_probability=0.2 --out lossy/\n"
+      "  trackgrasp sim --params scenarios/params/first_sight.yaml --out first/\n"
       "  trackgrasp sim --video --set duration=12 --out run/\n"
       "  trackgrasp sim --record run.mcap --out run/      # open run.mcap in Foxglove\n"
       "  xvfb-run -a trackgrasp sim --view --out run/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
   cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
       ->capture_default_str();
+  cmd->add_option("--params", f->params,
+                  "A named parameter set (scenarios/params/*.yaml): the file's keys override the "
+                  "scenario's, before any --set (docs/sim.md, \"Parameter sets\")");
   cmd->add_option("--set", f->sets,
                   "Override KEY=VALUE: a dotted key (world.train.s0_m=0.3) or speed=, filter=, "
                   "mode=, seed=, duration=, pixel_noise=");

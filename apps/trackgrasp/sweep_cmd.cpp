@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/sim/sweep.hpp"
@@ -28,7 +29,7 @@ extern "C" void on_stop_signal(int sig) {
 
 struct SweepFlags {
   std::string scenario = "default", out, shard = "0/1", resume;
-  std::vector<std::string> sets, vary;
+  std::vector<std::string> params, sets, vary;
   int seeds = 10, threads = 0;
   std::uint64_t first_seed = 1;
   double run_timeout_s = 0;
@@ -72,7 +73,7 @@ sim::SweepPlan plan_of(const SweepFlags& f) {
   if (f.out.empty()) throw core::Error("sweep", "--out", "an output directory (or --resume DIR)");
   sim::SweepPlan plan;
   plan.scenario = f.scenario;
-  plan.sets = f.sets;
+  plan.sets = with_parameter_sets(f.params, f.sets);
   for (const auto& v : f.vary) plan.axes.push_back(sim::parse_sweep_axis(v));
   plan.seeds = f.seeds;
   plan.first_seed = f.first_seed;
@@ -144,6 +145,9 @@ void add_sweep_commands(CLI::App& app) {
       "  trackgrasp sweep --scenario scenarios/packet_loss.yaml --vary "
       "control.link.drop_probability=0,0.2,0.5 --seeds 20 --out loss/\n"
       "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 50 --shard 1/4 --out shard1/\n"
+      "  trackgrasp sweep --scenario scenarios/kidney.yaml --params "
+      "scenarios/params/first_sight.yaml "
+      "--vary speed=0.1,0.2,0.3 --seeds 100 --out first/\n"
       "  trackgrasp sweep --resume sw/\n"
       "  trackgrasp sweep --vary speed=0.1,0.3 --seeds 5 --list --out runs/ | parallel -j 8");
   cmd->add_option("--out", f->out, "Output directory (created if absent)");
@@ -154,6 +158,8 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
       ->capture_default_str();
   cmd->add_option("--vary", f->vary, "An axis KEY=V1,V2,... (keys as for sim --set)");
+  cmd->add_option("--params", f->params,
+                  "A named parameter set (as for sim --params), before any --set");
   cmd->add_option("--set", f->sets, "A fixed override KEY=VALUE (as for sim --set)");
   cmd->add_option("--seeds", f->seeds, "Seeds per cell")->capture_default_str();
   cmd->add_option("--first-seed", f->first_seed, "The first seed")->capture_default_str();

@@ -303,6 +303,43 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
 
 }  // namespace
 
+namespace {
+
+void flatten_parameter_set(const std::string& file, const std::string& prefix,
+                           const YAML::Node& node, std::vector<std::string>& out) {
+  for (const auto& item : node) {
+    const std::string key = prefix + item.first.as<std::string>();
+    const YAML::Node& value = item.second;
+    if (value.IsMap() && value.size() > 0) {
+      flatten_parameter_set(file, key + ".", value, out);
+      continue;
+    }
+    if (!value.IsDefined() || (value.IsMap() && value.size() == 0))
+      throw core::Error(file, key, "a value");
+    YAML::Emitter text;
+    text << YAML::Flow << value;
+    out.push_back(key + "=" + text.c_str());
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> parameter_set_overrides(const std::string& file) {
+  YAML::Node doc;
+  try {
+    doc = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw core::Error(file, "--params", "a readable parameter-set file");
+  } catch (const YAML::Exception& e) {
+    throw core::Error(file, "line " + std::to_string(e.mark.line + 1), "valid YAML: " + e.msg);
+  }
+  if (!doc.IsMap() || doc.size() == 0)
+    throw core::Error(file, "document", "a map of the scenario keys the set overrides");
+  std::vector<std::string> out;
+  flatten_parameter_set(file, "", doc, out);
+  return out;
+}
+
 std::string_view default_scenario_yaml() { return detail::kDefaultScenarioYaml; }
 
 std::string_view to_string(HostVision mode) {

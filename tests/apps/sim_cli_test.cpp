@@ -66,6 +66,34 @@ TEST(SimCli, BadOverridesFailNamingTheKeyAndWriteNothing) {
   std::filesystem::remove_all(dir);
 }
 
+// --params: the set's keys are the run's first overrides (a --set after them wins), listed in
+// the provenance; a set that is not a map of keys fails in one line naming it, writing nothing.
+TEST(SimCli, AParameterSetGoesBeforeTheSetItemsAndABadOneFailsNamingItsFile) {
+  const auto dir = testing::make_scratch_dir("sim_cli_params");
+  const auto out = dir / "run";
+  const auto set = dir / "set.yaml";
+  std::ofstream(set) << "control:\n  grasp:\n    min_track_m: 0\n    stable_steps: 30\n";
+  auto r =
+      run_command({TRACKGRASP_CLI, "sim", "--params", set.string(), "--set",
+                   "control.grasp.stable_steps=20", "--set", "duration=1", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(out / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("provenance").at("overrides"),
+            nlohmann::json::array({"control.grasp.min_track_m=0", "control.grasp.stable_steps=30",
+                                   "control.grasp.stable_steps=20", "duration=1"}));
+  const std::string resolved = testing::read_file_bytes(out / "scenario_resolved.yaml");
+  EXPECT_NE(resolved.find("stable_steps: 20"), std::string::npos);
+  std::filesystem::remove_all(out);
+  std::ofstream(set) << "- 1\n- 2\n";
+  r = run_command({TRACKGRASP_CLI, "sim", "--params", set.string(), "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(set.string()), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SimCli, VideoHasOneFramePerVisionCycleOfBothViews) {
   const auto dir = testing::make_scratch_dir("sim_cli_video");
   const auto out = dir / "run";

@@ -268,5 +268,42 @@ TEST(SimScenario, AMissingFileIsNamed) {
   EXPECT_NE(e.find("/nonexistent/scenario.yaml"), std::string::npos) << e;
 }
 
+// A parameter set (--params) is the overrides its nested keys stand for, in the file's order,
+// leaves in YAML flow style; the --set items after them win; a file that is not a map of keys
+// fails naming itself.
+TEST(SimScenario, AParameterSetIsItsKeysAsOverridesBeforeTheSetItems) {
+  const fs::path dir = testing::make_scratch_dir("param_set");
+  const fs::path file = dir / "set.yaml";
+  std::ofstream(file) << "control:\n  grasp: {min_track_m: 0, consistency_lag_s: 0.1}\n"
+                         "sim:\n  start_tool_W: [0.25, -0.45, 0.3]\n  filter: local\n";
+  const std::vector<std::string> items = parameter_set_overrides(file.string());
+  const std::vector<std::string> expected = {
+      "control.grasp.min_track_m=0", "control.grasp.consistency_lag_s=0.1",
+      "sim.start_tool_W=[0.25, -0.45, 0.3]", "sim.filter=local"};
+  EXPECT_EQ(items, expected);
+  std::vector<std::string> sets = items;
+  sets.push_back("control.grasp.min_track_m=1.5");  // a later --set wins
+  const SimScenario s = load_sim_scenario("default", sets);
+  EXPECT_EQ(s.run.control.grasp.min_track_m, 1.5);
+  EXPECT_EQ(s.run.control.grasp.consistency_lag_s, 0.1);
+  ASSERT_TRUE(s.run.start_tool_W.has_value());
+  EXPECT_EQ(s.run.start_tool_W->y(), -0.45);
+  // The shipped set loads over every shipped layout.
+  const std::vector<std::string> first_sight =
+      parameter_set_overrides(testing::repo_scenario("params/first_sight.yaml").string());
+  EXPECT_EQ(load_sim_scenario("default", first_sight).run.control.grasp.min_track_m, 0.0);
+  for (const char* bad : {"[1, 2]\n", "{}\n", "control: {grasp: {}}\n", "a: [\n"}) {
+    std::ofstream(file) << bad;
+    try {
+      parameter_set_overrides(file.string());
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const core::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(parameter_set_overrides((dir / "absent.yaml").string()), core::Error);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace trackgrasp::sim

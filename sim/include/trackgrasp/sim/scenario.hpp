@@ -57,6 +57,14 @@ SimScenario load_sim_scenario(const std::string& file_or_default,
 SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML::Node document,
                                        const std::vector<std::string>& overrides = {});
 
+/// A named parameter set (scenarios/params/*.yaml, docs/sim.md "Parameter sets"): a file with
+/// a scenario's shape holding only the keys it sets. Returns it as KEY=VALUE overrides (dotted
+/// keys, each leaf in YAML flow style), in the file's order, to go before the user's --set
+/// items (which then win). Throws core::Error(file, key, expected) for an unreadable file, a
+/// YAML error, a document that is not a map, or an empty map; the keys themselves are checked
+/// where the overrides are applied, as every --set is.
+std::vector<std::string> parameter_set_overrides(const std::string& file);
+
 /// The text of the built-in default scenario (scenarios/default.yaml).
 std::string_view default_scenario_yaml();
 
