@@ -3,13 +3,13 @@
 #    found) and the report behind `trackgrasp bench pipe` (the CLI links it).
 #  - pipe_bench (BUILD_BENCHMARKS): the same workloads under Google Benchmark, plus the
 #    allocs_per_cycle counter that shows the emulator's step() does not allocate.
-add_library(trackgrasp_bench_report STATIC machine_info.cpp opencv_peer.cpp pipe_report.cpp
+add_library(trackgrasp_bench_report STATIC bound_probe.cpp machine_info.cpp opencv_peer.cpp pipe_report.cpp
                                            pipe_workloads.cpp render_report.cpp sim_report.cpp)
 # Headers are included as "bench/<name>.hpp".
 target_include_directories(trackgrasp_bench_report PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(trackgrasp_bench_report
   PUBLIC trackgrasp::pipe_emu ${OpenCV_LIBS}
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json trackgrasp::render trackgrasp::world
+  PRIVATE hwy::hwy TBB::tbb nlohmann_json::nlohmann_json trackgrasp::render trackgrasp::world
           trackgrasp::control trackgrasp::sim)
 target_compile_definitions(trackgrasp_bench_report PRIVATE TRACKGRASP_VERSION="${PROJECT_VERSION}")
 trackgrasp_warnings(trackgrasp_bench_report)

@@ -25,7 +25,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The issue's targets (one thread, two cameras).
+// The issues' targets (one thread, two cameras), all judged on cycle_noisy. Issue 26 item 2
+// ("the dense path"): at 256² and 2048² at most half the Halide peer's time, and at 256² at most
+// 30 µs.
+constexpr double kTargetNoisySmallUs = 30.0;
+constexpr double kTargetHalideTimeRatio = 0.5;  // ours / the Halide peer's time
+// The earlier issue's targets.
 constexpr int kTargetSmallSide = 256;
 constexpr double kTargetSmallCycleUs = 25.0;
 constexpr double kTargetSmallHeadroom = 650.0;
@@ -105,8 +110,8 @@ const PipeRecord* opencv_peer_of(const PipeReport& r, const PipeRecord& rec) {
   return r.find(stage, "opencv", rec.width, rec.threads);
 }
 
-// A target's figure for the whole cycle `stage` ("cycle", or "cycle_noisy" for the same check
-// on noisy frames), or nothing when this run did not measure it.
+// A target's figure for the whole cycle `stage` ("cycle_noisy", the judged one, or "cycle" for
+// the same check on the noise-free frames), or nothing when this run did not measure it.
 using Measure = std::function<std::optional<double>(std::string_view stage)>;
 
 TargetResult make_target(std::string name, std::string description, std::string comparison,
@@ -118,11 +123,11 @@ TargetResult make_target(std::string name, std::string description, std::string 
   t.limit = limit;
   t.unit = std::move(unit);
   const auto passes = [&t](double v) { return t.comparison == "<=" ? v <= t.limit : v >= t.limit; };
-  t.measured = measure("cycle");
+  t.measured = measure("cycle_noisy");
   t.met = t.measured && passes(*t.measured);
-  if (!t.measured) t.note = "not measured in this run (size not in --sizes)";
-  t.noisy_measured = measure("cycle_noisy");
-  t.noisy_met = t.noisy_measured && passes(*t.noisy_measured);
+  if (!t.measured) t.note = "not measured in this run (size not in --sizes, or no Halide peer)";
+  t.clean_measured = measure("cycle");
+  t.clean_met = t.clean_measured && passes(*t.clean_measured);
   return t;
 }
 
@@ -140,17 +145,34 @@ std::vector<TargetResult> evaluate_targets(const PipeReport& r) {
       return std::nullopt;
     };
   };
-  const auto vs_opencv = [&r](int side) -> Measure {
-    return [&r, side](std::string_view stage) -> std::optional<double> {
+  const auto peer_over_ours = [&r](std::string_view peer, int side) -> Measure {
+    return [&r, peer, side](std::string_view stage) -> std::optional<double> {
       const PipeRecord* ours = r.find(stage, "simd", side, 1);
-      const PipeRecord* cv = r.find(stage, "opencv", side, 1);
-      if (ours != nullptr && cv != nullptr) return cv->us_per_cycle / ours->us_per_cycle;
+      const PipeRecord* other = r.find(stage, peer, side, 1);
+      if (ours != nullptr && other != nullptr) return other->us_per_cycle / ours->us_per_cycle;
       return std::nullopt;
+    };
+  };
+  const auto vs_opencv = [&](int side) { return peer_over_ours("opencv", side); };
+  // ours / Halide's time, the inverse of the table's hl/simd column.
+  const auto vs_halide = [&](int side) -> Measure {
+    return [inverse = peer_over_ours("halide", side)](std::string_view stage) {
+      const std::optional<double> v = inverse(stage);
+      return v ? std::optional<double>(1.0 / *v) : std::nullopt;
     };
   };
   const auto sq = [](int side) { return std::to_string(side) + "x" + std::to_string(side); };
 
   std::vector<TargetResult> out;
+  out.push_back(make_target("noisy_256_us",
+                            "whole cycle on noisy frames, 2 cameras at 256x256, simd (fused), "
+                            "1 thread (issue 26)",
+                            "<=", kTargetNoisySmallUs, "us_per_cycle", us(kTargetSmallSide)));
+  for (const int side : {kTargetSmallSide, kTargetLargeSide})
+    out.push_back(make_target("noisy_vs_halide_" + std::to_string(side),
+                              "our time / the Halide peer's, whole cycle on noisy frames at " +
+                                  sq(side) + ", both 1 thread (issue 26)",
+                              "<=", kTargetHalideTimeRatio, "x", vs_halide(side)));
   out.push_back(make_target("cycle_256_us",
                             "whole cycle, 2 cameras at 256x256, simd (fused), 1 thread",
                             "<=", kTargetSmallCycleUs, "us_per_cycle", us(kTargetSmallSide)));
@@ -181,7 +203,7 @@ std::vector<TargetResult> evaluate_targets(const PipeReport& r) {
   if (!every.measured) {
     std::string missing;
     for (const int side : issue_sizes())
-      if (!vs_opencv(side)("cycle"))
+      if (!vs_opencv(side)("cycle_noisy"))
         missing += (missing.empty() ? "" : ", ") + std::to_string(side);
     every.note = "sizes not measured in this run: " + missing;
   }
@@ -222,9 +244,9 @@ const PipeRecord* halide_peer_of(const PipeReport& r, const PipeRecord& rec) {
 
 const char* kNoiseNote =
     "cycle_noisy = cycle on the same frames plus seeded Gaussian sensor noise (sigma 1 grey "
-    "level): noise-free synthetic frames have It = 0 on the still background, which flatters a "
-    "schedule that skips rows without motion; the targets are judged on cycle, as the issue "
-    "defines them, and their on_noisy_frames companion shows the same check on noisy frames";
+    "level), the dense frames a real camera gives: every target is judged on it (DESIGN §9, "
+    "issue 26); cycle (noise-free synthetic frames, It = 0 on the still background, which lets "
+    "the fused schedule skip rows without motion) is shown beside it";
 
 // What became of the Halide peer at one size, in one line.
 std::string halide_status_line(const HalideStatus& h) {
@@ -272,6 +294,71 @@ nlohmann::ordered_json halide_json(const PipeReport& r) {
            "ratio_vs_halide = the Halide peer's time / the record's time, same size and "
            "stage, 1 thread; records of impl halide exist only where bit_exact"},
           {"sizes", std::move(sizes)}};
+}
+
+// The lower bound at the fixture's size, its probes timed now, in this run. The working set is
+// what a cycle of the emulator workload streams over: both cameras' ring of captured frames
+// and their frame buffers (3 digitized + 3 smoothed planes).
+BoundAtSize probe_bound(const PipeFixture& fx, const TimingMethod& timing) {
+  const double pixels = static_cast<double>(fx.width()) * fx.height();
+  const std::size_t planes = PipeFixture::kCameras * (PipeFixture::kDefaultRingFrames + 6);
+  BoundAtSize b;
+  b.side = fx.width();
+  b.cost = pipe_cost(fx.params());
+  b.probe = run_bound_probe(planes * static_cast<std::size_t>(pixels), timing.min_batch_ms);
+  b.bound = lower_bound(b.cost, b.probe, PipeFixture::kCameras * pixels);
+  return b;
+}
+
+// One line per size under the table: the judged figure, its companions and the bound.
+void print_judged_line(const PipeReport& r, int side, std::ostream& out) {
+  const PipeRecord* noisy = r.find("cycle_noisy", "simd", side, 1);
+  const PipeRecord* clean = r.find("cycle", "simd", side, 1);
+  const PipeRecord* hl = r.find("cycle_noisy", "halide", side, 1);
+  const BoundAtSize* b = r.bound_at(side);
+  if (noisy == nullptr) return;
+  out << "judged: cycle_noisy (simd, 1 thread) " << fmt_us(noisy->us_per_cycle) << " us";
+  if (clean != nullptr) out << " (cycle " << fmt_us(clean->us_per_cycle) << " us)";
+  if (hl != nullptr)
+    out << "; ours / Halide " << fmt("%.2f", noisy->us_per_cycle / hl->us_per_cycle) << "x (Halide "
+        << fmt_us(hl->us_per_cycle) << " us)";
+  if (b != nullptr && b->bound.bound_us > 0.0) {
+    out << "; lower bound " << fmt_us(b->bound.bound_us) << " us = max(memory "
+        << fmt_us(b->bound.memory_us) << " us: " << fmt("%.1f", b->cost.bytes_per_pixel)
+        << " B/px at " << fmt("%.1f", b->probe.copy_bytes_per_ns) << " GB/s over "
+        << fmt("%.1f", static_cast<double>(b->probe.working_set_bytes) / 1e6) << " MB, compute "
+        << fmt_us(b->bound.compute_us) << " us: " << fmt("%.3f", b->cost.vector_ops_per_pixel)
+        << " vector ops/px at " << fmt("%.2f", b->probe.vector_ops_per_ns) << " ops/ns x "
+        << b->probe.lanes16 << " lanes); ratio to bound "
+        << fmt("%.2f", noisy->us_per_cycle / b->bound.bound_us) << "x";
+  }
+  out << "\n";
+}
+
+nlohmann::ordered_json bound_json(const BoundAtSize& b, const PipeReport& r) {
+  using json = nlohmann::ordered_json;
+  const auto ratio = [&](std::string_view stage) {
+    const PipeRecord* rec = r.find(stage, "simd", b.side, 1);
+    return rec != nullptr && b.bound.bound_us > 0.0 ? json(rec->us_per_cycle / b.bound.bound_us)
+                                                    : json(nullptr);
+  };
+  return {{"side", b.side},
+          {"cameras", PipeFixture::kCameras},
+          {"bytes_per_pixel", b.cost.bytes_per_pixel},
+          {"vector_ops_per_pixel", b.cost.vector_ops_per_pixel},
+          {"ops_lanes", 16},
+          {"derivation", b.cost.derivation},
+          {"probe",
+           {{"working_set_bytes", b.probe.working_set_bytes},
+            {"copy_gb_per_s", b.probe.copy_bytes_per_ns},
+            {"vector_ops_per_ns", b.probe.vector_ops_per_ns},
+            {"lanes16", b.probe.lanes16}}},
+          {"memory_us", b.bound.memory_us},
+          {"compute_us", b.bound.compute_us},
+          {"bound_us", b.bound.bound_us},
+          // Only the dense frames do all the work the bound counts: the noise-free cycle skips
+          // still rows, so the bound is no bound for it.
+          {"ratio_to_bound", {{"cycle_noisy", ratio("cycle_noisy")}}}};
 }
 
 }  // namespace
@@ -325,6 +412,12 @@ TimingMethod timing_method(bool quick) {
   return m;
 }
 
+const BoundAtSize* PipeReport::bound_at(int side) const {
+  for (const BoundAtSize& b : bounds)
+    if (b.side == side) return &b;
+  return nullptr;
+}
+
 const PipeRecord* PipeReport::find(std::string_view stage, std::string_view impl, int side,
                                    int threads) const {
   for (const PipeRecord& r : records)
@@ -366,6 +459,11 @@ PipeReport run_pipe_bench(const PipeBenchOptions& options, std::ostream* progres
                   << halide_status_line(halide) << "\n"
                   << std::flush;
     }
+    report.bounds.push_back(probe_bound(fixture, report.timing));
+    if (progress != nullptr)
+      *progress << "bench pipe: " << side << "x" << side << " lower bound "
+                << fmt_us(report.bounds.back().bound.bound_us) << " us\n"
+                << std::flush;
     for (const WorkloadSpec& spec : PipeFixture::specs()) {
       if (spec.impl == Impl::kHalide && !halide.exact) continue;  // not exact (or not run)
       Timing t{};
@@ -453,6 +551,7 @@ void print_pipe_table(const PipeReport& r, std::ostream& out) {
           << ratio("cycle", "halide", 1, "simd", 1, side) << ", cycle_noisy "
           << ratio("cycle_noisy", "halide", 1, "simd", 1, side)
           << " (Halide time / ours; > 1x = ours faster)\n";
+    print_judged_line(r, side, out);
   }
   out << "\nColumns: µs per cycle for scalar, simd (1 thread), simd_tbb (2 threads), opencv "
          "(1 thread), opencv2t (2 threads), halide (the Halide peer, 1 thread); simd/sc = scalar "
@@ -460,19 +559,20 @@ void print_pipe_table(const PipeReport& r, std::ostream& out) {
          "each); cv2t/tbb = the same on 2 threads; hl/simd = Halide time / simd time (1 thread "
          "each). cycle = fused schedule, cycle_stagewise = stage by stage, cycle_noisy = "
          "cycle on the same frames with sigma-1 sensor noise.\n";
-  out << "\nTargets (issue; one thread, two cameras; judged on cycle, the synthetic scene's "
-         "frames; cycle_noisy shown beside them):\n";
+  out << "\nTargets (one thread, two cameras; judged on cycle_noisy, the noisy frames; cycle, "
+         "the noise-free frames, shown beside them):\n";
   const auto value = [](const TargetResult& t, const std::optional<double>& v) {
     if (!v) return std::string("-");
-    return t.unit == "x" ? fmt_ratio(*v) : fmt_us(*v) + " us";
+    if (t.unit != "x") return fmt_us(*v) + " us";
+    return *v < 1.0 ? fmt("%.2fx", *v) : fmt_ratio(*v);
   };
   for (const TargetResult& t : r.targets) {
-    const std::string limit = t.unit == "x" ? fmt_ratio(t.limit) : fmt_us(t.limit) + " us";
+    const std::string limit = t.unit == "x" ? value(t, t.limit) : fmt_us(t.limit) + " us";
     const char* verdict = t.met ? "met" : (t.measured ? "MISSED" : "not met (not measured)");
-    const char* noisy_verdict = t.noisy_met ? "met" : (t.noisy_measured ? "MISSED" : "-");
-    std::snprintf(line, sizeof line, "  %-28s %s %-10s measured %-11s %-23s noisy %-11s %s\n",
+    const char* clean_verdict = t.clean_met ? "met" : (t.clean_measured ? "MISSED" : "-");
+    std::snprintf(line, sizeof line, "  %-28s %s %-10s cycle_noisy %-11s %-23s (cycle %-11s %s)\n",
                   t.name.c_str(), t.comparison.c_str(), limit.c_str(), value(t, t.measured).c_str(),
-                  verdict, value(t, t.noisy_measured).c_str(), noisy_verdict);
+                  verdict, value(t, t.clean_measured).c_str(), clean_verdict);
     out << line;
     if (!t.note.empty()) out << "      (" << t.note << ")\n";
   }
@@ -529,10 +629,24 @@ std::string pipe_report_json(const PipeReport& r) {
     const PipeRecord* hl = rec.threads == 1 ? halide_peer_of(r, rec) : nullptr;
     o["ratio_vs_halide"] =
         hl != nullptr ? json(hl->us_per_cycle / rec.us_per_cycle) : json(nullptr);
+    if (rec.stage == "cycle_noisy") {
+      const BoundAtSize* b = r.bound_at(rec.width);
+      o["ratio_to_bound"] = b != nullptr && b->bound.bound_us > 0.0
+                                ? json(rec.us_per_cycle / b->bound.bound_us)
+                                : json(nullptr);
+    }
     records.push_back(std::move(o));
   }
   j["records"] = std::move(records);
   j["halide"] = halide_json(r);
+  json bounds = json::array();
+  for (const BoundAtSize& b : r.bounds) bounds.push_back(bound_json(b, r));
+  j["lower_bound"] = {{"model",
+                       "bound_us = max(bytes_per_pixel x pixels / copy bandwidth, "
+                       "vector_ops_per_pixel x pixels x 16 / lanes16 / vector_ops_per_ns), "
+                       "pixels = cameras x side^2; both probes timed in this run "
+                       "(bench/bound_probe.hpp, bench/README.md)"},
+                      {"sizes", std::move(bounds)}};
   json targets = json::object();
   for (const TargetResult& t : r.targets) {
     json o = {{"description", t.description},
@@ -542,10 +656,15 @@ std::string pipe_report_json(const PipeReport& r) {
               {"measured", t.measured ? json(*t.measured) : json(nullptr)},
               {"met", t.met}};
     if (!t.note.empty()) o["note"] = t.note;
-    o["on_noisy_frames"] = {
-        {"stage", "cycle_noisy"},
-        {"measured", t.noisy_measured ? json(*t.noisy_measured) : json(nullptr)},
-        {"met", t.noisy_met}};
+    o["judged_stage"] = "cycle_noisy";
+    o["on_clean_frames"] = {
+        {"stage", "cycle"},
+        {"measured", t.clean_measured ? json(*t.clean_measured) : json(nullptr)},
+        {"met", t.clean_met}};
+    // The judged figure again, under the name older reports used for it.
+    o["on_noisy_frames"] = {{"stage", "cycle_noisy"},
+                            {"measured", t.measured ? json(*t.measured) : json(nullptr)},
+                            {"met", t.met}};
     targets[t.name] = std::move(o);
   }
   j["targets"] = std::move(targets);

@@ -19,13 +19,16 @@
 // (1/60 s) / that time; ratio to OpenCV = OpenCV's time / ours, at the same size, stage and
 // thread count (OpenCV under cv::setNumThreads(threads)); ratio to Halide = the Halide peer's
 // time / ours, at the same size and stage, one thread each. A Halide figure is reported only
-// where the peer was bit-exact on that size's frames (HalideStatus).
+// where the peer was bit-exact on that size's frames (HalideStatus). ratio to bound = the
+// cycle_noisy time / the lower bound probed at that size in the same run (bound_probe.hpp).
+// The targets are judged on cycle_noisy, the dense frames; cycle is reported beside it.
 #include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "bench/bound_probe.hpp"
 #include "bench/pipe_workloads.hpp"
 
 namespace trackgrasp::bench {
@@ -68,21 +71,29 @@ struct PipeRecord {
   std::string profile;  // pipe1993 or wide
 };
 
-/// One of the issue's targets, evaluated honestly: a target whose size was not measured in
-/// this run is reported as not met, with a note saying why.
+/// One of the issues' targets, evaluated honestly: a target whose size was not measured in
+/// this run is reported as not met, with a note saying why. Every target is judged on
+/// cycle_noisy, the dense frames a real camera gives (DESIGN §9, issue 26); the same check on the
+/// noise-free frames (stage "cycle", where the fused schedule skips still rows) is kept beside it.
 struct TargetResult {
   std::string name;
   std::string description;
   std::string comparison;  // "<=" or ">="
   double limit = 0.0;
   std::string unit;
-  std::optional<double> measured;  // on the synthetic scene's frames (stage "cycle")
+  std::optional<double> measured;  // the judged figure: on the noisy frames (stage "cycle_noisy")
   bool met = false;
   std::string note;
-  // The same check on the noisy frames (stage "cycle_noisy"): not the issue's target, the
-  // honest companion of it (pipe_workloads.hpp says why).
-  std::optional<double> noisy_measured;
-  bool noisy_met = false;
+  std::optional<double> clean_measured;  // the same check on stage "cycle"
+  bool clean_met = false;
+};
+
+/// The lower bound of the whole cycle at one size (bound_probe.hpp), probed in this run.
+struct BoundAtSize {
+  int side = 0;
+  PipeCost cost;
+  ProbeResult probe;
+  LowerBound bound;  // for both cameras
 };
 
 struct PipeReport {
@@ -107,6 +118,10 @@ struct PipeReport {
     HalideStatus status;
   };
   std::vector<HalideAtSize> halide;  // per measured size, in `sizes` order (built only)
+  std::vector<BoundAtSize> bounds;   // per measured size, in `sizes` order
+
+  /// The bound at `side`, or nullptr.
+  const BoundAtSize* bound_at(int side) const;
 
   /// The record for (stage, impl, side, threads), or nullptr.
   const PipeRecord* find(std::string_view stage, std::string_view impl, int side,

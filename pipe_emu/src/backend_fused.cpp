@@ -50,20 +50,33 @@ inline bool s_pixel(const MeasureJob& j, const uint16_t* vs, const int16_t* vd, 
   return it >= j.it_min && normal_flow_value(j.gain, it, d) >= j.threshold;
 }
 
-// S for the pixels [x, x + Lanes(du)) into bits (x a multiple of 8, so whole bytes).
-// The constants come by value: the byte stores into `bits` may alias anything
-// a reference points to, which would make the compiler reload (and recompute) them per vector.
-template <int kShift, class D>
-HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16_t* vs,
-                         const int16_t* vd, const uint8_t* it_row, int x, uint8_t* bits) {
+// S for the pixels [x, x + Lanes(du)) into bits (x a multiple of 8, so whole bytes); returns
+// whether the vector was skipped (no It reaches it_min). The constants come by value: the byte
+// stores into `bits` may alias anything a reference points to, which would make the compiler
+// reload (and recompute) them per vector.
+//  - kSkip: test first whether any It reaches it_min and skip the Sobel if none does. Where
+//    nearly every vector has one (sensor noise), the test is pure cost: dense rows run without.
+//  - floor_check: keep the conjunct It ≥ it_min. It is implied by the multiply-compare when
+//    it_min = ⌈T/K⌉ (see above), so it only matters when it_floor is larger.
+// The compare is written as its complement, clear ⟺ K·It ≤ rhs ⟺ K·It ∸ rhs = 0 (one
+// saturating subtract and one compare, where an unsigned greater-than costs two sign flips more).
+template <int kShift, bool kSkip, class D>
+HWY_INLINE bool s_vector(D du, int it_min, int gain, int threshold, bool floor_check,
+                         const uint16_t* vs, const int16_t* vd, const uint8_t* it_row, int x,
+                         uint8_t* bits) {
   const hn::RebindToSigned<D> di;
   const hn::Rebind<uint8_t, D> d8;
   const auto it = hn::PromoteTo(du, hn::LoadU(d8, it_row + x));
-  // Nothing below ⌈T/K⌉ can be set.
-  constexpr std::size_t kBytes = hn::MaxLanes(D()) / 8;
-  if (hn::AllFalse(du, hn::Gt(it, hn::Set(du, static_cast<uint16_t>(it_min - 1))))) {
-    std::memset(bits + x / 8, 0, kBytes);
-    return;
+  // It ≤ 255, so the signed compare is exact (an unsigned one costs two sign flips on x86).
+  const auto it_ok = hn::RebindMask(
+      du, hn::Gt(hn::BitCast(di, it), hn::Set(di, static_cast<int16_t>(it_min - 1))));
+  if constexpr (kSkip) {
+    // Nothing below ⌈T/K⌉ can be set.
+    constexpr std::size_t kBytes = hn::MaxLanes(D()) / 8;
+    if (hn::AllFalse(du, it_ok)) {
+      std::memset(bits + x / 8, 0, kBytes);
+      return true;
+    }
   }
   const auto gx = hn::Sub(hn::BitCast(di, hn::LoadU(du, vs + x + 1)),
                           hn::BitCast(di, hn::LoadU(du, vs + x - 1)));
@@ -86,10 +99,11 @@ HWY_INLINE void s_vector(D du, int it_min, int gain, int threshold, const uint16
   const auto lhs = hn::Mul(it, hn::Set(du, static_cast<uint16_t>(gain)));
   const auto rhs = hn::Sub(hn::Mul(dd, hn::Set(du, static_cast<uint16_t>(threshold))),
                            hn::AverageRound(dd, hn::Set(du, 1)));
+  const auto clear = hn::Eq(hn::SaturatedSub(lhs, rhs), hn::Zero(du));
   // It ≥ it_min: redundant for it_min = ⌈T/K⌉, the LUT's noise floor when it_floor is larger.
-  const auto set =
-      hn::And(hn::Gt(lhs, rhs), hn::Gt(it, hn::Set(du, static_cast<uint16_t>(it_min - 1))));
+  const auto set = floor_check ? hn::AndNot(clear, it_ok) : hn::Not(clear);
   hn::StoreMaskBits(du, set, bits + x / 8);
+  return false;
 }
 
 // Stage 4 for row y into `it_out` (u8 lanes), and a cheap first look: does It reach ⌈T/K⌉
@@ -129,27 +143,32 @@ void sobel_vertical_row(const MeasureJob& j, BandBuffers& buf, int y) {
 
 // S row y for 1 ≤ T ≤ 255 into `bits` (all of words [0, buf.words) written), from the
 // vertical sums of y (sobel_vertical_row). Whether any bit ended up set is not tracked: a test per
-// vector costs more than emit_row's skipping of zero words.
-template <int kShift>
-void s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
+// vector costs more than emit_row's skipping of zero words. Returns how many vectors were
+// skipped (always 0 without kSkip).
+template <int kShift, bool kSkip>
+int s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
   const int w = j.width;
   const uint8_t* a = j.a.row(y);
   const uint8_t* b = j.b.row(y);
   const uint16_t* vs = buf.sobel_vs[y & 1];
   const int16_t* vd = buf.sobel_vd[y & 1];
   int x = 0;
+  int skipped = 0;
 #if HWY_TARGET != HWY_SCALAR  // one-lane vectors cannot pack whole bytes of bits
   const int gain = j.gain;
   const int t = j.threshold;
   const int it_min = j.it_min;
+  const bool floor_check = j.floor_check;
   const uint8_t* it_row = buf.it_row[y & 1];
   uint8_t* bytes = reinterpret_cast<uint8_t*>(bits);
   const hn::ScalableTag<uint16_t> du;
   const int n = static_cast<int>(hn::Lanes(du));
-  for (; x + n <= w; x += n) s_vector<kShift>(du, it_min, gain, t, vs, vd, it_row, x, bytes);
+  for (; x + n <= w; x += n)
+    skipped += s_vector<kShift, kSkip>(du, it_min, gain, t, floor_check, vs, vd, it_row, x, bytes);
   if (n > 8) {  // a narrower vector for what is left, then single pixels
     const hn::CappedTag<uint16_t, 8> du8;
-    for (; x + 8 <= w; x += 8) s_vector<kShift>(du8, it_min, gain, t, vs, vd, it_row, x, bytes);
+    for (; x + 8 <= w; x += 8)
+      s_vector<kShift, kSkip>(du8, it_min, gain, t, floor_check, vs, vd, it_row, x, bytes);
   }
 #endif
   // The vectors wrote whole bytes up to x (a multiple of 8); the rest, up to the end of the
@@ -159,6 +178,7 @@ void s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
               static_cast<std::size_t>(8 * buf.words - written));
   for (; x < w; ++x)
     if (s_pixel(j, vs, vd, a, b, x)) bits[x >> 6] |= uint64_t{1} << (x & 63);
+  return skipped;
 }
 
 // Every pixel of [0, w) set (T ≤ 0: V ≥ T always).
@@ -225,6 +245,12 @@ void flush_columns(BandBuffers& buf) {
   std::fill_n(buf.col8, cols, uint8_t{0});
 }
 
+// A row is dense when its per-vector skip test skipped fewer than 1 in kDenseSkipFraction
+// vectors; the test is then left out until the next sampled row, kDenseSampleRows later.
+// Either way the S bits are the same: the test only avoids computing bits that come out 0.
+constexpr int kDenseSkipFraction = 8;
+constexpr int kDenseSampleRows = 8;
+
 // Rows [y0, y1) of stages 4–11. S rows y0 − 1 .. y1 are computed (the halo rows by both
 // neighbouring bands). Two pipelining rules keep every load away from stores still in flight
 // (a load that straddles earlier, narrower stores cannot be store-forwarded and stalls):
@@ -255,6 +281,8 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
   int lookahead_row = -2;  // the row whose temporal_row answer is in lookahead_moves
   bool lookahead_moves = false;
   const bool formula = j.threshold >= 1 && j.threshold <= 255;
+  const int vectors_per_row = j.width / static_cast<int>(hn::Lanes(hn::ScalableTag<uint16_t>()));
+  bool dense = false;  // the last sampled row skipped fewer than 1 / kDenseSkipFraction vectors
   for (int r = y0 - 1; r <= y1; ++r) {
     const int slot = (r - y0 + 1) & 3;
     uint64_t* bits = buf.s_rows[slot];
@@ -274,7 +302,13 @@ void measure_rows(const MeasureJob& j, BandBuffers& buf, int y0, int y1) {
             vertical_done = r + 1;
           }
         }
-        s_row<kShift>(j, buf, r, bits);
+        // Dense rows (sensor noise: almost every vector has an It ≥ it_min) drop the
+        // per-vector skip test; every kDenseSampleRows-th row runs with it to re-decide.
+        if (dense && (r - y0) % kDenseSampleRows != 0) {
+          s_row<kShift, false>(j, buf, r, bits);
+        } else {
+          dense = kDenseSkipFraction * s_row<kShift, true>(j, buf, r, bits) < vectors_per_row;
+        }
         any = true;
       }
     }
@@ -439,6 +473,8 @@ void FusedBackend::measure(const FrameSet& frames, Histograms& out) {
   job.threshold = params_.threshold;
   // max(⌈T/K⌉, it_floor), used for 1 ≤ T ≤ 255: no pixel with a smaller It can be set.
   job.it_min = std::max((job.threshold + job.gain - 1) / job.gain, params_.it_floor);
+  // The conjunct It ≥ it_min matters only when the floor is above ⌈T/K⌉.
+  job.floor_check = job.it_min > (job.threshold + job.gain - 1) / job.gain;
   job.row_counts = row_counts_.data();
   job.keep = frames.keep;
   for_each_band([&](int k) {

@@ -16,7 +16,9 @@
 //          V ≥ T  ⟺  D ≥ 1  and  K·It ≥ T·D − ⌊D/2⌋        (derivation in backend_fused.cpp)
 //      whose operands fit u16; T ≤ 0 sets every pixel, T ≥ 256 none. A row (or vector) whose
 //      It never reaches ⌈T/K⌉ — the smallest It the inequality admits — is all clear and
-//      skips the Sobel.
+//      skips the Sobel. Dense rows (sensor noise puts an It ≥ 1 in nearly every vector) leave
+//      the per-vector test out: a row that skipped fewer than 1 in 8 vectors makes the next
+//      rows run without it, and every 8th row runs with it again to re-decide.
 //   2. M(y), stage 9, from S(y − 1 .. y + 1) in a ring of S rows (u64 words: a shift per
 //      neighbour), formed once S(y + 2) is done so that it never loads fresh stores.
 //   3. Stages 10–11 without images: each set pixel of M adds 1 to its column's and its row's
@@ -81,6 +83,8 @@ struct MeasureJob {
   int gain = 16;
   int threshold = 10;
   int it_min = 1;  // max(⌈T/K⌉, it_floor): no pixel with a smaller It is set (1 ≤ T ≤ 255)
+  bool floor_check =
+      false;  // it_min > ⌈T/K⌉: the multiply-compare alone does not imply It ≥ it_min
   std::uint32_t* row_counts = nullptr;        // [height]: set M pixels per row (each band its rows)
   core::ConstImageView<std::uint8_t> keep{};  // stage 10's mask input (FrameSet::keep) or none
 };

@@ -79,6 +79,23 @@ Frames scene_frames(int w, int h, int camera) {
   return f;
 }
 
+// The synthetic scene with seeded Gaussian sensor noise of sigma grey levels on rows
+// [noisy_from, h) — the dense frames of the benchmark's cycle_noisy (bench/pipe_workloads.cpp),
+// where almost every vector has an It ≥ 1 and the fused schedule runs its dense rows. With
+// noisy_from > 0 the still rows above stay sparse, so a band switches between the two.
+Frames noisy_scene_frames(int w, int h, int camera, std::uint32_t seed, double sigma = 1.0,
+                          int noisy_from = 0) {
+  Frames f = scene_frames(w, h, camera);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (auto& p : f)
+    for (int y = noisy_from; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        p.row(y)[x] =
+            static_cast<std::uint8_t>(std::clamp(std::lround(p.row(y)[x] + noise(rng)), 0L, 255L));
+  return f;
+}
+
 std::string describe(const PipeParams& p) {
   return std::string(profile_name(p.profile)) +
          (p.smooth_kernel == SmoothKernel::kBinomial5x5 ? " 5x5" : " 3x3") +
@@ -140,6 +157,10 @@ void expect_on_all_frame_kinds(const PipeParams& params, int w, int h, std::uint
   if (w >= 32 && h >= 32) {
     SCOPED_TRACE("synthetic scene");
     expect_fused_equals_scalar(params, scene_frames(w, h, static_cast<int>(seed % 2)));
+  }
+  if (w >= 32 && h >= 32) {
+    SCOPED_TRACE("synthetic scene with sigma-1 sensor noise");
+    expect_fused_equals_scalar(params, noisy_scene_frames(w, h, static_cast<int>(seed % 2), seed));
   }
 }
 
@@ -245,6 +266,45 @@ TEST(FusedBackend, LutNoiseFloorMatchesTheScalarTableForManyFloorsThresholdsAndG
         expect_fused_equals_scalar(p, frames);
         if (::testing::Test::HasFailure()) return;
       }
+}
+
+// The dense path (issue 26): on noisy frames nearly every vector has It ≥ 1, so rows run
+// without the per-vector skip test and re-decide every few rows; noise on the lower rows only
+// makes a band switch from sparse to dense. Odd sizes leave narrow vectors and single pixels at
+// the end of each row; thresholds and floors move the It ≥ it_min conjunct in and out.
+TEST(FusedBackend, EqualsScalarOnNoisyFramesWhereTheDenseRowsRun) {
+  const std::uint32_t seed = 26;
+  SCOPED_TRACE("noise seed " + std::to_string(seed));
+  struct Case {
+    Profile profile;
+    int w, h, noisy_from;
+    double sigma;
+  };
+  for (const Case c :
+       {Case{Profile::kPipe1993, 256, 256, 0, 1.0}, Case{Profile::kPipe1993, 61, 37, 0, 1.0},
+        Case{Profile::kPipe1993, 203, 97, 40, 1.0}, Case{Profile::kWide, 257, 131, 0, 2.0},
+        Case{Profile::kWide, 333, 71, 29, 1.0}}) {
+    for (const int camera : {0, 1}) {
+      const Frames f = noisy_scene_frames(
+          c.w, c.h, camera, seed + static_cast<std::uint32_t>(camera), c.sigma, c.noisy_from);
+      for (const auto& [t, floor, gain] :
+           {std::array<int, 3>{10, 1, 16}, {10, 3, 16}, {1, 0, 1}, {40, 1, 255}, {255, 2, 16}}) {
+        PipeParams p = default_params(c.profile);
+        p.threshold = t;
+        p.it_floor = floor;
+        p.lut_gain = gain;
+        SCOPED_TRACE(describe(p) + " " + std::to_string(c.w) + "x" + std::to_string(c.h) +
+                     " noisy from row " + std::to_string(c.noisy_from) + " camera " +
+                     std::to_string(camera));
+        // 256²: two row bands as well (2 row threads), each deciding dense rows on its own.
+        const Outcome o = expect_fused_equals_scalar(p, f, c.w * c.h >= 65536 ? 2 : 1);
+        if (t == 10 && floor == 1) {
+          EXPECT_GT(o.moving, 0) << "noise should set pixels";
+        }
+        if (::testing::Test::HasFailure()) return;
+      }
+    }
+  }
 }
 
 TEST(FusedBackend, StillFramesGiveAnEmptyMotionHistogramWithTheWrappedBinZero) {
