@@ -163,6 +163,7 @@ int s_row(const MeasureJob& j, const BandBuffers& buf, int y, uint64_t* bits) {
   uint8_t* bytes = reinterpret_cast<uint8_t*>(bits);
   const hn::ScalableTag<uint16_t> du;
   const int n = static_cast<int>(hn::Lanes(du));
+#pragma GCC unroll 4
   for (; x + n <= w; x += n)
     skipped += s_vector<kShift, kSkip>(du, it_min, gain, t, floor_check, vs, vd, it_row, x, bytes);
   if (n > 8) {  // a narrower vector for what is left, then single pixels

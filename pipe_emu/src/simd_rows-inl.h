@@ -37,6 +37,9 @@ HWY_INLINE void for_each_vector(int w, int n, const Body& body, const Pixel& pix
     return;
   }
   int x = 0;
+  // Unrolled: the kernels are bound by instructions issued, and the loop control is a third of
+  // a short body (measured with callgrind, docs/journal/2026-12-24-dense-path.md).
+#pragma GCC unroll 4
   for (; x + n <= w; x += n) body(x);
   if (x < w) body(w - n);
 }
