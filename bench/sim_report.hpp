@@ -1,11 +1,16 @@
 #pragma once
 // `trackgrasp bench sim`: simulated time over wall time of the closed loop (`trackgrasp sim`
 // on the built-in default scenario) for each vision mode, on one thread, against the issue's
-// targets (model ≥ 500x real time, render ≥ 5x). The median of `runs` runs (min, max kept:
-// the spread shows the other jobs on a shared machine).
+// targets (model ≥ 500x real time, render ≥ 30x). The median of `runs` runs (min, max kept:
+// the spread shows the other jobs on a shared machine), and for the median run where each
+// vision cycle's time went (sim::LoopTimes): the scene render, the ego-mask render, read-back,
+// sensor model, search window and ego mask, PIPE, repairs, host, bias lap, arm, the rest, and
+// the set-up (once per run, not per cycle).
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include "trackgrasp/sim/arm_run.hpp"
 
 namespace trackgrasp::bench {
 
@@ -23,10 +28,21 @@ struct SimBenchRecord {
   double target = 0;  // required ratio
   bool met = false;
   bool success = false;  // the run grasped (a sanity check that the loop did its job)
+  sim::LoopTimes times;  // the median run's breakdown
 };
+
+/// One line of the per-cycle breakdown: microseconds per vision cycle.
+struct CycleShare {
+  const char* name;
+  double us;
+};
+/// The median run's breakdown of `record`, µs per vision cycle (setup: µs per cycle too, spread
+/// over the run), in the table's order; its entries add up to the wall time per cycle.
+std::vector<CycleShare> cycle_breakdown_us(const SimBenchRecord& record);
 
 struct SimReport {
   std::string cpu_model, utc, version;
+  std::string lp_num_threads;  // the LP_NUM_THREADS environment variable, "" when unset
   double load_average = -1;
   std::vector<SimBenchRecord> records;
 };

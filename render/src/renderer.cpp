@@ -18,6 +18,7 @@
 #include "trackgrasp/render/renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -153,6 +154,19 @@ void check_output(const core::PinholeCamera& cam, std::size_t i,
         "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
 }
 
+// `region` must lie inside camera i's image.
+void check_region(const core::PinholeCamera& cam, std::size_t i, const PixelRect& region) {
+  if (region.empty()) return;
+  if (region.x0 < 0 || region.y0 < 0 || region.x1 > cam.width || region.y1 > cam.height)
+    throw core::Error("render", "camera" + std::to_string(i) + " region",
+                      "expected a rectangle inside the " + std::to_string(cam.width) + "x" +
+                          std::to_string(cam.height) + " image");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
 // One camera's slot in the shared framebuffer.
@@ -247,11 +261,18 @@ struct Renderer::Impl {
   void set_frame_state() const;
   // Whether fbo_bg holds anything other than the static layers of `L`.
   bool background_stale(const SceneLayers& L) const;
-  // fbo_bg's colour, depth and stencil into fbo_ms; fbo_ms bound with depth, stencil, scissor.
-  void restore_background() const;
-  // Resolve, then each wanted slot into its view (remapped when distorting).
-  void read_back(const std::array<bool, 2>& want,
+  // fbo_bg's colour, depth and stencil into fbo_ms over the regions (framebuffer coordinates,
+  // region_in_fb); fbo_ms bound with depth, stencil, scissor.
+  void restore_background(const std::array<PixelRect, 2>& fb_regions) const;
+  // Resolve, then each wanted slot's region into its view (remapped when distorting).
+  void read_back(const std::array<PixelRect, 2>& regions,
                  const std::array<core::ImageView<std::uint8_t>, 2>& outs);
+  // Camera i's image region as drawn: the whole canvas when distorting (PixelRect of the slot).
+  PixelRect drawn_region(std::size_t i, const PixelRect& region) const {
+    const CameraSlot& s = slots[i];
+    if (region.empty()) return {};
+    return s.distort ? PixelRect::whole(s.canvas.width, s.canvas.height) : region;
+  }
 
   struct DrawPass;
   void create_drawing_fbo(GlBackend backend, GLuint& fbo, GLuint& color, GLuint& depth);
@@ -388,12 +409,15 @@ void set_up_distortion(CameraSlot& s, const core::PinholeCamera& cam) {
   s.scratch.reset(s.canvas.width, s.canvas.height);
 }
 
-// Slot `s` of the bound read framebuffer into `out` (camera size), through the scratch canvas
-// and the remap when distorting. Leaves GL_PACK_ROW_LENGTH set.
-void read_slot(const detail::GlApi& gl, CameraSlot& s, const core::ImageView<std::uint8_t>& out) {
+// Region `r` of slot `s` of the bound read framebuffer into the same pixels of `out` (camera
+// size); when distorting, the whole slot through the scratch canvas and the remap. Leaves
+// GL_PACK_ROW_LENGTH set.
+void read_slot(const detail::GlApi& gl, CameraSlot& s, const core::ImageView<std::uint8_t>& out,
+               const PixelRect& r) {
   if (!s.distort) {
     gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(out.stride_bytes));
-    gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE, out.data);
+    gl.ReadPixels(s.x0 + r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RED, GL_UNSIGNED_BYTE,
+                  out.row(r.y0) + r.x0);
     return;
   }
   gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(s.scratch.stride_bytes()));
@@ -579,32 +603,44 @@ bool Renderer::Impl::background_stale(const SceneLayers& L) const {
          bg_layers.track != L.track || bg_layers.flat != L.flat;
 }
 
-void Renderer::Impl::restore_background() const {
+void Renderer::Impl::restore_background(const std::array<PixelRect, 2>& regions) const {
   gl.Disable(GL_SCISSOR_TEST);
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_bg);
   gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_ms);
-  gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height,
-                     GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT, GL_NEAREST);
+  // Only what will be drawn and read: a blit per slot region (a copy, so a region of it is the
+  // whole blit's pixels there).
+  for (std::size_t i = 0; i < 2; ++i) {
+    const PixelRect r = drawn_region(i, regions[i]);
+    if (r.empty()) continue;
+    const int x0 = slots[i].x0 + r.x0, x1 = slots[i].x0 + r.x1;
+    gl.BlitFramebuffer(x0, r.y0, x1, r.y1, x0, r.y0, x1, r.y1,
+                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT,
+                       GL_NEAREST);
+  }
   gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms);
   gl.Enable(GL_DEPTH_TEST);
   gl.Enable(GL_STENCIL_TEST);
   gl.Enable(GL_SCISSOR_TEST);
 }
 
-void Renderer::Impl::read_back(const std::array<bool, 2>& want,
+void Renderer::Impl::read_back(const std::array<PixelRect, 2>& regions,
                                const std::array<core::ImageView<std::uint8_t>, 2>& outs) {
   GLuint read_fbo = fbo_ms;
   if (samples > 0) {
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve);
-    gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height, GL_COLOR_BUFFER_BIT,
-                       GL_NEAREST);
+    for (std::size_t i = 0; i < 2; ++i) {  // the resolve is per pixel: a region of it suffices
+      const PixelRect r = drawn_region(i, regions[i]);
+      if (r.empty()) continue;
+      const int x0 = slots[i].x0 + r.x0, x1 = slots[i].x0 + r.x1;
+      gl.BlitFramebuffer(x0, r.y0, x1, r.y1, x0, r.y0, x1, r.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
     read_fbo = fbo_resolve;
   }
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) read_slot(gl, slots[i], outs[i]);
+    if (!regions[i].empty()) read_slot(gl, slots[i], outs[i], drawn_region(i, regions[i]));
   gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
 }
 
@@ -621,8 +657,13 @@ struct Renderer::Impl::DrawPass {
 
   // Viewport and scissor on slot `s`; later programs take its clip matrix.
   void set_camera(const CameraSlot& s) {
+    set_camera(s, PixelRect::whole(s.canvas.width, s.canvas.height));
+  }
+  // The same with the scissor on region `r` of the slot only: the viewport (so every
+  // vertex's window position) stays the whole slot's, the scissor drops fragments outside r.
+  void set_camera(const CameraSlot& s, const PixelRect& r) {
     gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
-    gl.Scissor(s.x0, 0, s.canvas.width, s.canvas.height);
+    gl.Scissor(s.x0 + r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
     camera = &s;
   }
   void bind_vbo(GLuint vbo) const;
@@ -896,27 +937,38 @@ void Renderer::set_chessboard(const std::optional<Chessboard>& board) {
 void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
                              core::ImageView<std::uint8_t> out0,
                              core::ImageView<std::uint8_t> out1) {
-  draw_and_read(state, frame, true, true, out0, out1);
+  render_stereo(state, frame, out0, out1,
+                {PixelRect::whole(rig_.cameras[0].width, rig_.cameras[0].height),
+                 PixelRect::whole(rig_.cameras[1].width, rig_.cameras[1].height)});
+}
+
+void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
+                             core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1,
+                             const std::array<PixelRect, 2>& regions) {
+  draw_and_read(state, frame, {out0, out1}, regions);
 }
 
 void Renderer::render(const world::WorldState& state, int camera, std::int64_t frame,
                       core::ImageView<std::uint8_t> out) {
   if (camera != 0 && camera != 1)
     throw core::Error("render", "camera", "expected 0 or 1, got " + std::to_string(camera));
-  if (camera == 0)
-    draw_and_read(state, frame, true, false, out, {});
-  else
-    draw_and_read(state, frame, false, true, {}, out);
+  const std::size_t c = static_cast<std::size_t>(camera);
+  std::array<core::ImageView<std::uint8_t>, 2> outs{};
+  std::array<PixelRect, 2> regions{};
+  outs[c] = out;
+  regions[c] = PixelRect::whole(rig_.cameras[c].width, rig_.cameras[c].height);
+  draw_and_read(state, frame, outs, regions);
 }
 
-void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame, bool cam0,
-                             bool cam1, core::ImageView<std::uint8_t> out0,
-                             core::ImageView<std::uint8_t> out1) {
+void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
+                             const std::array<core::ImageView<std::uint8_t>, 2>& outs,
+                             const std::array<PixelRect, 2>& regions) {
   Impl& r = *impl_;
-  const std::array<bool, 2> want = {cam0, cam1};
-  const std::array<core::ImageView<std::uint8_t>, 2> outs = {out0, out1};
-  for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) check_output(rig_.cameras[i], i, outs[i]);
+  for (std::size_t i = 0; i < 2; ++i) {
+    check_region(rig_.cameras[i], i, regions[i]);
+    if (!regions[i].empty()) check_output(rig_.cameras[i], i, outs[i]);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(gl_mutex());  // released before the sensor model
   r.ctx->make_current();
   const detail::GlApi& gl = r.gl;
@@ -928,23 +980,38 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
   r.set_frame_state();
   Impl::DrawPass pass(r, L);
   if (r.background_stale(L)) pass.draw_background();
-  r.restore_background();
+  r.restore_background(regions);
   const core::Mat4 X_WTrain = state.train.X_WTrain.matrix();
   for (std::size_t i = 0; i < 2; ++i) {
-    if (!want[i]) continue;
-    pass.set_camera(r.slots[i]);
+    const PixelRect drawn = r.drawn_region(i, regions[i]);
+    if (drawn.empty()) continue;
+    pass.set_camera(r.slots[i], drawn);
     pass.draw_moving(X_WTrain);
     if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) pass.draw_shadows(X_WTrain);
+    times_.pixels += drawn.area();
   }
   gl.Disable(GL_SCISSOR_TEST);
   gl.Disable(GL_STENCIL_TEST);
-  r.read_back(want, outs);
+  gl.Finish();  // the rasterisation (llvmpipe runs it here), timed apart from the read-back
+  const auto t1 = std::chrono::steady_clock::now();
+  r.read_back(regions, outs);
   if (const GLenum e = gl.GetError(); e != GL_NO_ERROR)
     throw core::Error("--gl", std::string(gl_backend_name(params_.gl)),
                       "GL error " + std::to_string(e) + " while rendering");
   lock.unlock();
-  for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) r.sensor.apply(static_cast<int>(i), frame, outs[i]);
+  const auto t2 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (regions[i].empty()) continue;
+    // A distorting camera was read whole (read_slot): its sensor effects too.
+    const core::PinholeCamera& cam = rig_.cameras[i];
+    const PixelRect out_region =
+        r.slots[i].distort ? PixelRect::whole(cam.width, cam.height) : regions[i];
+    r.sensor.apply(static_cast<int>(i), frame, outs[i], out_region);
+  }
+  times_.gl_s += std::chrono::duration<double>(t1 - t0).count();
+  times_.readback_s += std::chrono::duration<double>(t2 - t1).count();
+  times_.sensor_s += seconds_since(t2);
+  ++times_.calls;
 }
 
 }  // namespace trackgrasp::render

@@ -68,21 +68,31 @@ double Sensor::gain(int camera, std::int64_t frame) const {
 }
 
 void Sensor::apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t> image) const {
-  if (!active()) return;
+  apply(camera, frame, image, PixelRect::whole(image.width, image.height));
+}
+
+void Sensor::apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t> image,
+                   const PixelRect& region) const {
+  if (!active() || region.empty()) return;
+  if (region.x0 < 0 || region.y0 < 0 || region.x1 > image.width || region.y1 > image.height)
+    throw core::Error("render", "sensor region", "expected a rectangle inside the image");
   const float g = static_cast<float>(gain(camera, frame));
   const float* table = noise_.data();  // σ · z: a pixel costs a load and a multiply-add
   const std::uint64_t key = frame_key(params_.seed, camera, frame);
   const bool noisy = params_.noise_sigma_grey > 0.0;
   // One 64-bit hash feeds four pixels (16 bits each); hash k of row y is number
-  // y · ceil(W / 4) + k + 1 of the frame's stream, so rows do not depend on one another.
+  // y · ceil(W / 4) + k + 1 of the frame's stream, so rows do not depend on one another and a
+  // region starts at the hash of its first group of four (x0 / 4) — the whole image's values.
   const int groups = (image.width + 3) / 4;
   constexpr int kChunk = 64;  // pixels per pass: the noise of a chunk, then the arithmetic
   float n[kChunk];
-  for (int y = 0; y < image.height; ++y) {
+  const int gx0 = region.x0 & ~3;  // the first group's first column
+  for (int y = region.y0; y < region.y1; ++y) {
     std::uint8_t* row = image.row(y);
-    std::uint64_t counter = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(groups);
-    for (int x0 = 0; x0 < image.width; x0 += kChunk) {
-      const int len = std::min(kChunk, image.width - x0);  // a multiple of 4 but at the end
+    std::uint64_t counter = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(groups) +
+                            static_cast<std::uint64_t>(gx0 / 4);
+    for (int x0 = gx0; x0 < region.x1; x0 += kChunk) {
+      const int len = std::min(kChunk, region.x1 - x0);
       if (noisy) {
         for (int j = 0; j < len; j += 4) {
           const std::uint64_t bits = mix64(key + (++counter) * kGolden);
@@ -92,9 +102,11 @@ void Sensor::apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t>
         for (int j = 0; j < len; ++j) n[j] = 0.0f;
       }
       // Branch-free (vectorises): truncating v + ½ and clamping to [0, 255] is
-      // min(255, floor(max(0, v) + ½)) for every v, the formula in sensor.hpp.
+      // min(255, floor(max(0, v) + ½)) for every v, the formula in sensor.hpp. The columns of
+      // the first group left of the region are not written.
+      const int skip = std::max(0, region.x0 - x0);
       std::uint8_t* px = row + x0;
-      for (int j = 0; j < len; ++j) {
+      for (int j = skip; j < len; ++j) {
         const int v = static_cast<int>(g * static_cast<float>(px[j]) + n[j] + 0.5f);
         px[j] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
       }

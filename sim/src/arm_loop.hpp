@@ -48,6 +48,8 @@ class HostBlock {
   /// The vision host and its cameras (null for kPerfect).
   const host::Host* host() const { return host_.get(); }
   const CameraVision* cameras() const { return cameras_.get(); }
+  /// The bias calibration's synthetic lap (bias_synthesis), else null.
+  const SyntheticLap* synthetic_lap() const { return synthetic_lap_.get(); }
   const core::StereoRig& rig() const { return rig_; }
   /// The capture tick of the host's first measurement (perfect host: its first packet's).
   std::optional<core::Ticks> first_measurement() const { return first_measurement_; }

@@ -172,11 +172,19 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   Ticks end = core::seconds_to_ticks(c.duration_s);
   out.rows.reserve(static_cast<std::size_t>(end / core::kTicksPerCycle) + 1);
   std::uint16_t seq = 0;
+  LoopTimes& times = out.times;  // wall clock only: nothing below reads it
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  times.setup_s = since(wall0);
   for (Ticks next_vision = 0;;) {
     const Ticks t = std::min(next_vision, trajectory.next_period());
     if (t > end) break;
     const bool vision_tick = t == next_vision;
+    auto t_arm = Clock::now();
     plant.advance_to(t);
+    times.arm_s += since(t_arm);
     const core::Pose X_WT = plant.tool_pose();
     const world::TrainState train = world::world_state_at(c.world, track, t, {}).train;
     const core::Pose& X_WTrain = train.X_WTrain;
@@ -189,17 +197,23 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
     if (vision_tick) {
       next_vision += core::kTicksPerCycle;
       now = world_for_vision(c, track, t, plant, X_WT, X_WTrain, draw_arm);
-      if (const std::optional<control::SetpointPacket> packet =
-              host.cycle(t, now, plant.servo.q(), seq)) {
+      const auto t_host = Clock::now();
+      const std::optional<control::SetpointPacket> packet =
+          host.cycle(t, now, plant.servo.q(), seq);
+      times.host_s += since(t_host);
+      ++times.vision_cycles;
+      if (packet) {
         line.send(t, *packet);
         ++seq;
         packet_error = metrics.on_packet(*packet);
       }
     }
+    t_arm = Clock::now();
     line.release_due(t);
     trajectory.poll(t);
     if (t == trajectory.next_period()) trajectory.step(t, X_WT, plant);
     plant.gripper.advance_to(t);
+    times.arm_s += since(t_arm);
     const detail::ToolError e = detail::tool_error(X_WT, X_WTrain, c.control.grasp.grasp_height_m);
     contact.observe(t, X_WT, X_WTrain, plant.gripper, e);
     const control::GraspSchemaOutput& so = trajectory.planner().last();
@@ -222,6 +236,14 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.summary.sim_over_wall = wall > 0.0 ? c.duration_s / wall : 0.0;
+  times.total_s = wall;
+  // The host's cycle ran the cameras (and the bias lap): its own share is what is left.
+  if (const detail::CameraVision* v = host.cameras()) {
+    times.vision_s = v->seconds();
+    if (const RenderCentroidSource* src = v->render_source()) times.render = src->times();
+  }
+  if (const detail::SyntheticLap* lap = host.synthetic_lap()) times.bias_lap_s = lap->seconds();
+  times.host_s -= times.vision_s + times.bias_lap_s;
   return out;
 }
 

@@ -2,6 +2,7 @@
 #include "camera_vision.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace trackgrasp::sim::detail {
@@ -20,6 +21,9 @@ CameraVision::CameraVision(const ArmRunConfig& c, const core::StereoRig& rig,
   if (c.vision == HostVision::kRender) {
     source_ = std::make_unique<RenderCentroidSource>(c.world, rig_, c.render, c.render_vision);
     source_->set_window_rig(host_rig);
+    // What a video, a window, the snapshots or a recording show is the whole frame.
+    if (!c.video_path.empty() || c.view || !c.snapshot_dir.empty() || !c.record_path.empty())
+      source_->set_whole_frames(true);
     if (!c.dump_dir.empty())
       source_->set_stage_dump(c.dump_dir, c.dump_first_cycle, c.dump_last_cycle);
   }
@@ -27,10 +31,12 @@ CameraVision::CameraVision(const ArmRunConfig& c, const core::StereoRig& rig,
 
 std::optional<host::CentroidReadout> CameraVision::cycle(
     Ticks t, const world::WorldState& now, const std::optional<TrainPrediction>& window) {
+  const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t cycle_no = t / core::kTicksPerCycle;
   window_ring_[static_cast<std::size_t>(cycle_no % std::ssize(window_ring_))] = window;
   std::optional<host::CentroidReadout> r =
       source_ ? rendered_centroids(t, now, window) : model_centroids(t, now);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r) return std::nullopt;
   inject_faults(*r);
   for (int i = 0; i < 2; ++i)

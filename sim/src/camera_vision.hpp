@@ -42,6 +42,8 @@ class CameraVision {
   std::uint64_t distractor_cycles() const { return distractor_cycles_; }
   /// kRender: the source (its frames for the video); null in the model mode.
   const RenderCentroidSource* render_source() const { return source_.get(); }
+  /// Wall-clock seconds spent in cycle() so far (`trackgrasp bench sim`'s breakdown).
+  double seconds() const { return seconds_; }
 
  private:
   std::optional<host::CentroidReadout> model_centroids(core::Ticks t, const world::WorldState& now);
@@ -60,6 +62,7 @@ class CameraVision {
   std::mt19937_64 rng_;                                      // kModel's pixel noise
   std::mt19937_64 fault_rng_;  // its own stream: enabling a fault leaves the pixel noise alone
   std::uint64_t outliers_ = 0, frames_dropped_ = 0, distractor_cycles_ = 0;
+  double seconds_ = 0.0;
 };
 
 }  // namespace trackgrasp::sim::detail

@@ -2,6 +2,7 @@
 #include "trackgrasp/sim/render_vision.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -48,6 +49,10 @@ void paint_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Ve
   }
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void check(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw core::Error("vision", field, expected);
 }
@@ -77,6 +82,13 @@ void RenderVisionParams::validate() const {
             window_half_length_m <= 2.0,
         "window_half_length_m", "a half length in [0, 2] m");
   check(min_pixels >= 1 && min_pixels <= 65536, "min_pixels", "an integer in 1..65536");
+  check(render_window_slack_px >= 0 && render_window_slack_px <= 64, "render_window_slack_px",
+        "an integer in 0..64");
+}
+
+int pipe_filter_margin_px(const pipe_emu::PipeParams& pipe) {
+  const int smooth = pipe.smooth_kernel == pipe_emu::SmoothKernel::kBinomial5x5 ? 2 : 1;
+  return smooth + 1 + 1;  // + the 3x3 gradient of I1 + the 3x3 isolated-pixel removal
 }
 
 RenderVisionParams default_render_vision_params() {
@@ -121,9 +133,20 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
   }
   if (vision_.ego_render) {
     ego_tmp_.reset(w, h);
-    // Rows the vertical pass reads at the border (clamped) were written by the same cycle's
-    // horizontal pass only inside the box: start from zeros.
-    for (int y = 0; y < h; ++y) std::fill(ego_tmp_.row(y), ego_tmp_.row(y) + w, 0);
+    ego_hot_.reset(w, h);
+    ego_near_.reset(w, h);
+    ego_row_.assign(static_cast<std::size_t>(w) + 4, 0);
+  }
+  pipe_margin_px_ = pipe_filter_margin_px(vision_.pipe);
+  if (vision_.render_window) {
+    repair_backend_ = pipe_emu::make_backend(vision_.backend, vision_.pipe, w, h);
+    for (std::size_t k = 0; k < 3; ++k) {
+      repair_raw_[k].reset(w, h);
+      repair_digitized_[k].reset(w, h);
+      repair_smoothed_[k].reset(w, h);
+    }
+    repair_hist_ = pipe_emu::Histograms(vision_.pipe, w, h);
+    overrides_.resize(static_cast<std::size_t>(pipe_->latency_cycles() + 1));
   }
 }
 
@@ -159,27 +182,129 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
                       "the next vision cycle (" +
                           std::to_string(first_tick_ + calls_ * core::kTicksPerCycle) + " ticks)");
   const std::int64_t frame = t / core::kTicksPerCycle;
-  renderer_->render_stereo(w, frame, frames_[0].view(), frames_[1].view());
   const std::size_t slot = static_cast<std::size_t>(calls_ % 3);
-  if (vision_.ego_render) render_ego_frames(w, frame, slot);
+  ++times_.cycles;
   // The keep mask for the measurement computed now (frames n − 2 .. n): the search window
-  // (when there is a prediction) less the arm's motion in those frames. Only the window's
-  // bounding box is drawn into, so the mask costs little once tracking.
-  for (int c = 0; c < 2; ++c) {
-    const PixelBox box = keep_window(c, predicted);
-    if (vision_.ego_render && box.x1 > box.x0 && box.y1 > box.y0) drop_ego_motion(c, slot, box);
-  }
-  return step_pipe();
+  // (when there is a prediction) less the arm's motion in those frames. The window comes
+  // first: it says which pixels of the frames the measurement can count (windowed rendering).
+  auto t0 = std::chrono::steady_clock::now();
+  const Rects boxes = {keep_window(0, predicted), keep_window(1, predicted)};
+  times_.mask_s += seconds_since(t0);
+  render_scene(w, frame, boxes, slot);
+  if (vision_.ego_render) render_ego_frames(w, frame, slot, boxes);
+  // Only the window's bounding box is drawn into, so the mask costs little once tracking.
+  t0 = std::chrono::steady_clock::now();
+  for (std::size_t c = 0; c < 2; ++c)
+    if (vision_.ego_render && !boxes[c].empty())
+      drop_ego_motion(static_cast<int>(c), slot, boxes[c]);
+  times_.mask_s += seconds_since(t0);
+  if (windowing() && calls_ >= 2) repair_measurements(boxes, slot);
+  t0 = std::chrono::steady_clock::now();
+  std::optional<StereoCentroids> out = step_pipe();
+  times_.pipe_s += seconds_since(t0);
+  return out;
+}
+
+render::PixelRect RenderCentroidSource::draw_rect(const PixelBox& box, int margin_px) const {
+  const int w = frames_[0].width(), h = frames_[0].height();
+  // Whole frames: not windowing, or the window lost (its prediction out of view: the next
+  // measurements may find it anywhere).
+  if (!windowing() || box.empty()) return render::PixelRect::whole(w, h);
+  return box.grown(margin_px, w, h);
+}
+
+void RenderCentroidSource::render_scene(const world::WorldState& w, std::int64_t frame,
+                                        const Rects& boxes, std::size_t slot) {
+  const int margin = pipe_margin_px_ + vision_.render_window_slack_px;
+  Drawn& d = drawn_[slot];
+  d.w = w;
+  d.frame = frame;
+  d.scene = {draw_rect(boxes[0], margin), draw_rect(boxes[1], margin)};
+  const render::RenderTimes before = renderer_->times();
+  renderer_->render_stereo(w, frame, frames_[0].view(), frames_[1].view(), d.scene);
+  const render::RenderTimes& after = renderer_->times();
+  times_.scene_gl_s += after.gl_s - before.gl_s;
+  times_.scene_readback_s += after.readback_s - before.readback_s;
+  times_.scene_sensor_s += after.sensor_s - before.sensor_s;
+  times_.scene_pixels += after.pixels - before.pixels;
 }
 
 void RenderCentroidSource::render_ego_frames(const world::WorldState& w, std::int64_t frame,
-                                             std::size_t slot) {
+                                             std::size_t slot, const Rects& boxes) {
+  const render::RenderTimes before = renderer_->times();
+  // What drop_ego_motion reads of frames n and n − 2: the box grown by the dilation and the
+  // 5x5 smoothing; frame n also serves as n + 2's I0, hence the slack.
+  const int need_px = vision_.ego_dilate_px + 2;
+  const int w_px = frames_[0].width(), h_px = frames_[0].height();
+  Drawn& d = drawn_[slot];
+  d.ego = {draw_rect(boxes[0], need_px + vision_.render_window_slack_px),
+           draw_rect(boxes[1], need_px + vision_.render_window_slack_px)};
   // The scene without the train: the arm and its shadow only move. Drawn by the simulator's
   // own renderer from the true world (an oracle: simulator_oracle.hpp).
-  detail::render_without_train(*renderer_, w, frame, ego_[slot][0].view(), ego_[slot][1].view());
-  if (calls_ == 0)  // frames before the first: the same image
-    for (std::size_t k = 1; k < 3; ++k)
+  detail::render_without_train(*renderer_, w, frame, ego_[slot][0].view(), ego_[slot][1].view(),
+                               d.ego);
+  if (calls_ == 0) {  // frames before the first: the same image
+    for (std::size_t k = 1; k < 3; ++k) {
       for (std::size_t c = 0; c < 2; ++c) core::copy_pixels(ego_[0][c].cview(), ego_[k][c].view());
+      drawn_[k] = d;
+    }
+  } else if (windowing()) {
+    // Frame n − 2 (slot n + 1 mod 3) re-drawn where this window reaches beyond it.
+    const std::size_t old = (slot + 1) % 3;
+    Drawn& o = drawn_[old];
+    Rects more{};
+    for (std::size_t c = 0; c < 2; ++c) {
+      const render::PixelRect need = boxes[c].grown(need_px, w_px, h_px);
+      if (!o.ego[c].contains(need)) more[c] = need;
+    }
+    if (!more[0].empty() || !more[1].empty()) {
+      detail::render_without_train(*renderer_, o.w, o.frame, ego_[old][0].view(),
+                                   ego_[old][1].view(), more);
+      for (std::size_t c = 0; c < 2; ++c) o.ego[c] = o.ego[c].united(more[c]);
+    }
+  }
+  const render::RenderTimes& after = renderer_->times();
+  times_.ego_gl_s += after.gl_s - before.gl_s;
+  times_.ego_readback_s += after.readback_s - before.readback_s;
+  times_.ego_sensor_s += after.sensor_s - before.sensor_s;
+  times_.ego_pixels += after.pixels - before.pixels;
+}
+
+void RenderCentroidSource::repair_measurements(const Rects& boxes, std::size_t slot) {
+  const int w_px = frames_[0].width(), h_px = frames_[0].height();
+  const std::array<std::size_t, 3> slots = {(slot + 1) % 3, (slot + 2) % 3, slot};  // n − 2 .. n
+  for (std::size_t c = 0; c < 2; ++c) {
+    // The pixels the measurement of camera c reads in each frame.
+    const render::PixelRect need = boxes[c].grown(pipe_margin_px_, w_px, h_px);
+    if (drawn_[slots[0]].scene[c].contains(need) && drawn_[slots[1]].scene[c].contains(need))
+      continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    // Frames n − 2 and n − 1 re-drawn over `need` (no kept pixel reads the rest of the scratch
+    // frames), frame n as drawn this cycle; then stages 1–12 as the PIPE runs them.
+    for (std::size_t k = 0; k < 3; ++k) {
+      core::ImageView<std::uint8_t> raw = repair_raw_[k].view();
+      if (k == 2) {
+        core::copy_pixels(frames_[c].cview(), raw);
+      } else {
+        const Drawn& d = drawn_[slots[k]];
+        std::array<core::ImageView<std::uint8_t>, 2> outs{};
+        outs[c] = raw;
+        Rects region{};
+        region[c] = need;
+        renderer_->render_stereo(d.w, d.frame, outs[0], outs[1], region);
+      }
+      repair_backend_->ingest(raw, repair_digitized_[k].view(), repair_smoothed_[k].view());
+    }
+    const pipe_emu::FrameSet set{repair_smoothed_[0].cview(), repair_smoothed_[1].cview(),
+                                 repair_smoothed_[2].cview(), keep_[c].cview()};
+    repair_backend_->measure(set, repair_hist_);
+    const pipe_emu::Centroid m = pipe_emu::centroid_from_histograms(repair_hist_);
+    const std::int64_t captured = calls_ - 2;
+    overrides_[static_cast<std::size_t>(captured) % overrides_.size()][c] =
+        Override{captured, m.valid, m.count, m.cx_px, m.cy_px};
+    ++times_.repairs;
+    times_.repair_s += seconds_since(t0);
+  }
 }
 
 RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
@@ -215,7 +340,10 @@ RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
 void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelBox& box) {
   // I0 = frame n − 2 (slot n + 1 mod 3) against I2 = frame n (slot n mod 3), the difference
   // smoothed as the PIPE smooths (5x5 binomial, separable, ×256) so that the threshold
-  // compares with its It (the sensor noise averages out as it does there).
+  // compares with its It (the sensor noise averages out as it does there). A pixel is "hot"
+  // where |smoothed difference| ≥ threshold; every pixel of the box within ego_dilate_px
+  // (Chebyshev) of a hot one is dropped. Separable passes over whole rows (no clamping inside
+  // a row, so they vectorise); the dilation as a horizontal then a vertical OR.
   core::ImageView<std::uint8_t> keep = keep_[static_cast<std::size_t>(c)].view();
   const int w_px = keep.width, h_px = keep.height;
   const auto [x0, y0, x1, y1] = box;
@@ -223,33 +351,50 @@ void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelB
   const core::Plane<std::uint8_t>& b = ego_[(slot + 1) % 3][static_cast<std::size_t>(c)];
   const int r = vision_.ego_dilate_px;
   const int thr = 256 * vision_.ego_threshold_grey;
-  constexpr int kTaps[5] = {1, 4, 6, 4, 1};
   const int bx0 = std::max(0, x0 - r), bx1 = std::min(w_px, x1 + r);
   const int by0 = std::max(0, y0 - r), by1 = std::min(h_px, y1 + r);
-  // Horizontal pass over the rows the vertical pass needs.
+  // Horizontal pass over the rows the vertical pass needs: the difference of the row with its
+  // ends replicated (the clamped taps), then the five taps.
+  std::int32_t* d = ego_row_.data() + 2;  // d[-2 .. w_px + 1]
+  const int dx0 = std::max(0, bx0 - 2), dx1 = std::min(w_px, bx1 + 2);
   for (int y = std::max(0, by0 - 2); y < std::min(h_px, by1 + 2); ++y) {
     const std::uint8_t* ra = a.row(y);
     const std::uint8_t* rb = b.row(y);
+    for (int x = dx0; x < dx1; ++x) d[x] = static_cast<int>(ra[x]) - static_cast<int>(rb[x]);
+    for (int k = 1; k <= 2; ++k) {  // the clamp at the image's ends
+      if (dx0 == 0) d[-k] = d[0];
+      if (dx1 == w_px) d[w_px - 1 + k] = d[w_px - 1];
+    }
     std::int32_t* out = ego_tmp_.row(y);
+    for (int x = bx0; x < bx1; ++x)
+      out[x] = d[x - 2] + 4 * d[x - 1] + 6 * d[x] + 4 * d[x + 1] + d[x + 2];
+  }
+  // Vertical pass (rows clamped), threshold, and the dilation's horizontal OR over ±r.
+  for (int y = by0; y < by1; ++y) {
+    const std::int32_t* t[5];
+    for (int k = -2; k <= 2; ++k) t[k + 2] = ego_tmp_.row(std::clamp(y + k, 0, h_px - 1));
+    std::uint8_t* hot = ego_hot_.row(y);
     for (int x = bx0; x < bx1; ++x) {
-      int sum = 0;
-      for (int k = -2; k <= 2; ++k) {
-        const int xx = std::clamp(x + k, 0, w_px - 1);
-        sum += kTaps[k + 2] * (static_cast<int>(ra[xx]) - static_cast<int>(rb[xx]));
-      }
-      out[x] = sum;
+      const int sum = t[0][x] + 4 * t[1][x] + 6 * t[2][x] + 4 * t[3][x] + t[4][x];
+      hot[x] = (sum >= thr || sum <= -thr) ? 1 : 0;
+    }
+    std::uint8_t* near = ego_near_.row(y);
+    for (int x = x0; x < x1; ++x) {
+      std::uint8_t any = 0;
+      for (int k = std::max(bx0, x - r); k <= std::min(bx1 - 1, x + r); ++k) any |= hot[k];
+      near[x] = any;
     }
   }
-  for (int y = by0; y < by1; ++y)
-    for (int x = bx0; x < bx1; ++x) {
-      int sum = 0;
-      for (int k = -2; k <= 2; ++k)
-        sum += kTaps[k + 2] * ego_tmp_.row(std::clamp(y + k, 0, h_px - 1))[x];
-      if (std::abs(sum) < thr) continue;
-      for (int yy = std::max(y0, y - r); yy <= std::min(y1 - 1, y + r); ++yy)
-        std::memset(keep.row(yy) + std::max(x0, x - r), 0,
-                    static_cast<std::size_t>(std::min(x1 - 1, x + r) - std::max(x0, x - r) + 1));
+  // The dilation's vertical OR, inside the box: the pixels to drop.
+  for (int y = y0; y < y1; ++y) {
+    std::uint8_t* row = keep.row(y);
+    const int ya = std::max(by0, y - r), yb = std::min(by1 - 1, y + r);
+    for (int x = x0; x < x1; ++x) {
+      std::uint8_t any = 0;
+      for (int yy = ya; yy <= yb; ++yy) any |= ego_near_.row(yy)[x];
+      if (any) row[x] = 0;
     }
+  }
 }
 
 std::optional<StereoCentroids> RenderCentroidSource::step_pipe() {
@@ -278,8 +423,18 @@ std::optional<StereoCentroids> RenderCentroidSource::step_pipe() {
       sc.capture_tick + (pair == pipe_emu::TemporalPair::kI0I2   ? core::kTicksPerCycle
                          : pair == pipe_emu::TemporalPair::kI0I1 ? core::kTicksPerCycle / 2
                                                                  : 3 * core::kTicksPerCycle / 2);
-  for (const pipe_emu::CameraMeasurement& m : out) {
+  for (pipe_emu::CameraMeasurement m : out) {
     const std::size_t c = static_cast<std::size_t>(m.camera);
+    if (!overrides_.empty()) {  // a repaired measurement (repair_measurements)
+      Override& o = overrides_[static_cast<std::size_t>(captured) % overrides_.size()][c];
+      if (o.captured == captured) {
+        m.valid = o.valid;
+        m.count = o.count;
+        m.cx_px = o.cx_px;
+        m.cy_px = o.cy_px;
+        o.captured = -1;
+      }
+    }
     sc.pixels[c] = m.count;
     if (m.valid && m.count >= vision_.min_pixels) sc.uv[c] = Vec2(m.cx_px, m.cy_px);
   }
@@ -343,10 +498,10 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
   if (section.IsMap() && section["ego_render"])
     r.fail("vision.ego_render",
            "moved to oracle.ego_render (an oracle: the simulator's renderer; docs/host.md)");
-  const YamlFields f =
-      r.mapping(section, s,
-                {"sensor", "pipe", "backend", "ego_threshold_grey", "ego_dilate_px",
-                 "window_radius_m", "window_half_length_m", "min_pixels"});
+  const YamlFields f = r.mapping(
+      section, s,
+      {"sensor", "pipe", "backend", "ego_threshold_grey", "ego_dilate_px", "window_radius_m",
+       "window_half_length_m", "min_pixels", "render_window", "render_window_slack_px"});
   if (const YAML::Node n = field(f, "sensor"); n.IsDefined()) {
     const std::string ss = s + ".sensor";
     const YamlFields g = r.mapping(n, ss, {"noise_sigma_grey", "gain_flicker", "seed"});
@@ -370,6 +525,10 @@ void read_render_vision_params(const YamlReader& r, const YAML::Node& section,
   r.non_negative(f, s, "window_half_length_m", p.window_half_length_m);
   if (const YAML::Node v = field(f, "min_pixels"); v.IsDefined())
     p.min_pixels = static_cast<int>(r.integer(v, s + ".min_pixels", 1, 65536));
+  if (const YAML::Node v = field(f, "render_window"); v.IsDefined())
+    p.render_window = r.boolean(v, s + ".render_window");
+  if (const YAML::Node v = field(f, "render_window_slack_px"); v.IsDefined())
+    p.render_window_slack_px = static_cast<int>(r.integer(v, s + ".render_window_slack_px", 0, 64));
   try {
     p.validate();
   } catch (const core::Error& e) {

@@ -1,6 +1,8 @@
 // The simulator oracle (simulator_oracle.hpp): what the loop's host gets from the simulator.
 #include "simulator_oracle.hpp"
 
+#include <chrono>
+
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 
@@ -12,12 +14,13 @@ core::StereoRig true_rig_of(const ArmRunConfig& c) {
 
 void render_without_train(render::Renderer& renderer, const world::WorldState& w,
                           std::int64_t frame, core::ImageView<std::uint8_t> out0,
-                          core::ImageView<std::uint8_t> out1) {
+                          core::ImageView<std::uint8_t> out1,
+                          const std::array<render::PixelRect, 2>& regions) {
   const render::SceneLayers scene = renderer.layers();
   render::SceneLayers no_train = scene;
   no_train.train = false;
   renderer.set_layers(no_train);
-  renderer.render_stereo(w, frame, out0, out1);
+  renderer.render_stereo(w, frame, out0, out1, regions);
   renderer.set_layers(scene);
 }
 
@@ -35,9 +38,11 @@ std::optional<host::SyntheticScene::Readout> SyntheticLap::cycle(
     core::Ticks t, const core::Vec3& put_W, double heading_rad,
     const host::TrainPrediction& window) {
   if (!now_) throw core::Error("oracle", "synthetic lap", "set_world before the host's cycle");
+  const auto t0 = std::chrono::steady_clock::now();
   world::WorldState w = *now_;
   w.train.X_WTrain = world::train_pose(put_W, heading_rad);
   const std::optional<StereoCentroids> sc = source_->cycle(t, w, window);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!sc) return std::nullopt;
   return Readout{sc->capture_tick, sc->measurement_tick, sc->uv};
 }

@@ -28,10 +28,12 @@ namespace trackgrasp::sim::detail {
 /// only as the oracle `true_rig` (ArmRunConfig::oracle_true_rig); else it calibrates its own.
 core::StereoRig true_rig_of(const ArmRunConfig& config);
 
-/// The ego-motion mask's frames (an oracle): `renderer` draws the world `w` without the train.
+/// The ego-motion mask's frames (an oracle): `renderer` draws the world `w` without the train,
+/// only the pixels of regions[c] of camera c (Renderer::render_stereo's regions).
 void render_without_train(render::Renderer& renderer, const world::WorldState& w,
                           std::int64_t frame, core::ImageView<std::uint8_t> out0,
-                          core::ImageView<std::uint8_t> out1);
+                          core::ImageView<std::uint8_t> out1,
+                          const std::array<render::PixelRect, 2>& regions);
 
 /// The bias calibration's synthetic scene (an oracle): the world as it was at the latest
 /// set_world (the arm included) with the train put where the host says, rendered and run
@@ -44,10 +46,13 @@ class SyntheticLap : public host::SyntheticScene {
   void set_world(const world::WorldState& now) { now_ = &now; }
   std::optional<Readout> cycle(core::Ticks t, const core::Vec3& put_W, double heading_rad,
                                const host::TrainPrediction& window) override;
+  /// Wall-clock seconds spent in cycle() so far (`trackgrasp bench sim`'s breakdown).
+  double seconds() const { return seconds_; }
 
  private:
   std::unique_ptr<RenderCentroidSource> source_;
   const world::WorldState* now_ = nullptr;
+  double seconds_ = 0.0;
 };
 
 }  // namespace trackgrasp::sim::detail

@@ -2,6 +2,7 @@
 // How the cameras' images are made, as data (DESIGN §5): the GL backend, the image size, the
 // sensor's effects. No GL here: a module that only configures rendering (sim's scenario and
 // loop configuration) includes this header, not renderer.hpp.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -10,6 +11,34 @@
 namespace trackgrasp::render {
 
 enum class GlBackend { kOsmesa, kEgl };
+
+/// A rectangle of a camera's image: columns [x0, x1), rows [y0, y1), in pixels (row 0 the top).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  std::int64_t area() const {
+    return empty() ? 0 : static_cast<std::int64_t>(x1 - x0) * static_cast<std::int64_t>(y1 - y0);
+  }
+  /// Whether every pixel of `r` lies in this one (an empty r always does).
+  bool contains(const PixelRect& r) const {
+    return r.empty() || (x0 <= r.x0 && y0 <= r.y0 && r.x1 <= x1 && r.y1 <= y1);
+  }
+  /// This rectangle grown by `px` on every side, then clipped to a width x height image
+  /// (an empty one stays empty).
+  PixelRect grown(int px, int width, int height) const {
+    if (empty()) return {};
+    return {std::max(0, x0 - px), std::max(0, y0 - px), std::min(width, x1 + px),
+            std::min(height, y1 + px)};
+  }
+  /// The smallest rectangle holding both (an empty one adds nothing).
+  PixelRect united(const PixelRect& r) const {
+    if (r.empty()) return *this;
+    if (empty()) return r;
+    return {std::min(x0, r.x0), std::min(y0, r.y0), std::max(x1, r.x1), std::max(y1, r.y1)};
+  }
+  static PixelRect whole(int width, int height) { return {0, 0, width, height}; }
+  friend bool operator==(const PixelRect&, const PixelRect&) = default;
+};
 
 /// The camera's sensor effects (sensor.hpp).
 struct SensorParams {

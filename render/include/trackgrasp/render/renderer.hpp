@@ -20,6 +20,12 @@
 // Timing contract: render_stereo() draws both cameras in one GL pass into one framebuffer
 // (side by side), reads them back and applies the sensor; it allocates nothing once the arm
 // and markers stop changing (the arm mesh is rebuilt only when its link poses change).
+// Regions: render_stereo(..., regions) draws, reads back and gives the sensor effects to only
+// the pixels of one rectangle per camera (a GL scissor; the viewport and projection stay the
+// whole image's), so inside the rectangle the pixels equal the whole frame's bit for bit and
+// outside it the caller's image is left as it was (tests/render/region_test.cpp; docs/render.md,
+// "Regions"). With distortion a camera is always drawn whole (its pixels sample the whole
+// undistorted canvas).
 // Determinism: the GL image depends on the world state only; the sensor effects on
 // (sensor.seed, camera, frame) only — the same inputs give byte-identical frames (sensor.hpp).
 // Threads: a Renderer and its GL context belong to the thread that uses it (gl_context.hpp).
@@ -65,6 +71,15 @@ struct SceneLayers {
   }
 };
 
+/// Where a renderer's time went, summed over its calls (steady_clock; `trackgrasp bench sim`'s
+/// breakdown). `gl_s` is the draw calls and the rasterisation (up to a glFinish), `readback_s`
+/// the MSAA resolve and glReadPixels, `sensor_s` the noise and flicker; `pixels` counts the
+/// pixels drawn (both cameras).
+struct RenderTimes {
+  double gl_s = 0.0, readback_s = 0.0, sensor_s = 0.0;
+  std::int64_t calls = 0, pixels = 0;
+};
+
 /// A small bright sphere at a world point, drawn unlit in `grey` (tests, overlays).
 struct Marker {
   core::Vec3 p_W = core::Vec3::Zero();
@@ -106,6 +121,12 @@ class Renderer {
   /// the vision cycle). out0/out1 must have the sizes of rig.cameras[0]/[1]; Error otherwise.
   void render_stereo(const world::WorldState& state, std::int64_t frame,
                      core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1);
+  /// Both cameras, only the pixels of regions[c] of camera c (see "Regions" above): the rest of
+  /// out_c is not written. An empty region skips that camera. Throws core::Error when a region
+  /// is not inside its image.
+  void render_stereo(const world::WorldState& state, std::int64_t frame,
+                     core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1,
+                     const std::array<PixelRect, 2>& regions);
   /// One camera (0 or 1).
   void render(const world::WorldState& state, int camera, std::int64_t frame,
               core::ImageView<std::uint8_t> out);
@@ -121,6 +142,9 @@ class Renderer {
   void set_chessboard(const std::optional<Chessboard>& board);
 
   const GlInfo& gl_info() const;
+  /// The time spent so far (RenderTimes), from the construction or the last reset_times().
+  const RenderTimes& times() const { return times_; }
+  void reset_times() { times_ = {}; }
   const core::StereoRig& rig() const { return rig_; }
   const RenderParams& params() const { return params_; }
   /// The shadow point of p_W: where the light's ray through p_W meets the table plane
@@ -131,13 +155,15 @@ class Renderer {
   struct Impl;
   /// Deletes the GL objects (the context current); the destructor, under the set-up lock.
   void release_gl();
-  void draw_and_read(const world::WorldState& state, std::int64_t frame, bool cam0, bool cam1,
-                     core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1);
+  void draw_and_read(const world::WorldState& state, std::int64_t frame,
+                     const std::array<core::ImageView<std::uint8_t>, 2>& outs,
+                     const std::array<PixelRect, 2>& regions);
 
   world::WorldParams world_;
   core::StereoRig rig_;
   RenderParams params_;
   SceneLayers layers_;
+  RenderTimes times_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -31,6 +31,10 @@ class Sensor {
   double gain(int camera, std::int64_t frame) const;
   /// Applies gain and noise in place. Allocates nothing.
   void apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t> image) const;
+  /// The same, to the pixels of `region` only (inside the image): each of them gets exactly
+  /// the value the whole-image apply() gives it (the noise is keyed by its own index).
+  void apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t> image,
+             const PixelRect& region) const;
   bool active() const { return params_.noise_sigma_grey > 0.0 || params_.gain_flicker > 0.0; }
   const SensorParams& params() const { return params_; }
 

@@ -272,10 +272,26 @@ struct ArmSummary {
   double sim_over_wall = 0.0;
 };
 
+/// Where a run's wall-clock time went (steady_clock, seconds summed over the run): `trackgrasp
+/// bench sim`'s per-cycle breakdown. Not written to any of the run's files (they stay
+/// deterministic).
+struct LoopTimes {
+  std::int64_t vision_cycles = 0;
+  double setup_s = 0;     // before the first tick: start pose, host calibration, renderers
+  double vision_s = 0;    // the cameras and the PIPE (model: projection and noise)
+  double host_s = 0;      // the host's cycle less the cameras and the bias lap
+  double bias_lap_s = 0;  // the bias calibration's synthetic lap (an oracle; render+cal)
+  double arm_s = 0;       // the line, the trajectory generator, the servos and the gripper
+  double total_s = 0;     // run_arm as a whole (the rest: world state, observers, rows, view)
+  /// The render mode's cameras (RenderCentroidSource): renders, read-back, sensor, PIPE.
+  std::optional<RenderVisionTimes> render;
+};
+
 struct ArmRunResult {
   std::vector<ArmRow> rows;  // one per vision cycle
   std::vector<ArmTransition> transitions;
   ArmSummary summary;
+  LoopTimes times;
 };
 
 ArmRunResult run_arm(const ArmRunConfig& config);

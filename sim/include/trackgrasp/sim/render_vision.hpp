@@ -33,6 +33,18 @@
 //                   ego_threshold_grey, grown by ego_dilate_px), inside the window's box.
 // The defaults and what they achieve: docs/render_vision.md.
 //
+// Windowed rendering (render_window, docs/render_vision.md "Windowed rendering"): each cycle
+// draws, reads back and gives the sensor effects to only the rectangle of each frame that the
+// PIPE's measurements can reach — the search window's box grown by the PIPE's filter margin
+// (pipe_filter_margin_px: smoothing, gradient, isolated-pixel removal) and by
+// render_window_slack_px for the next two measurements, which read this frame too; whole frames
+// without a window (acquisition, the prediction out of view), with stage dumps and for
+// set_whole_frames. A measurement whose window reaches beyond what its three frames had drawn
+// is recomputed from frames re-drawn there (the repair: one more backend of the same program,
+// overriding what the PIPE's delay line gives out for it). So every centroid equals the
+// whole-frame rendering's bit for bit (tests/sim/render_window_test.cpp); the pixels outside
+// the drawn rectangles are stale and nobody counts them.
+//
 // Allocation: everything is sized in the constructor; cycle() allocates nothing, a moving arm
 // included (tests/sim/render_vision_test.cpp counts operator new around cycle()).
 // Determinism: the same (world, rig, render, vision) parameters and the same sequence of world
@@ -121,11 +133,37 @@ struct RenderVisionParams {
   double window_half_length_m = 0.09;
   /// A camera's centroid from fewer moving pixels is "no motion found" (nullopt).
   int min_pixels = 6;
+  /// Windowed rendering (the header's "Windowed rendering"): draw only what the PIPE's
+  /// measurements can count; false draws every frame whole (the reference; same centroids).
+  bool render_window = true;
+  /// Pixels drawn beyond this cycle's window box and filter margin, so that the next two
+  /// measurements (their windows a pixel or two further along) find this frame drawn; a window
+  /// that moves further costs a repair, not a different result. 0..64.
+  int render_window_slack_px = 8;
   /// Throws core::Error("vision", field, expected).
   void validate() const;
 };
 
 RenderVisionParams default_render_vision_params();
+
+/// The pixels around a kept pixel that its PIPE measurement reads in each of the three frames:
+/// the smoothing's radius (1 for 3x3, 2 for 5x5), the 3x3 gradient's 1 and the 3x3 isolated-pixel
+/// removal's 1 (DESIGN §4, stages 2, 5, 9); the temporal derivative, D, the LUT, the threshold
+/// and the ramp-AND are per pixel.
+int pipe_filter_margin_px(const pipe_emu::PipeParams& pipe);
+
+/// Where a RenderCentroidSource's time went, summed over its cycles (steady_clock; `trackgrasp
+/// bench sim`'s breakdown). Seconds; pixels drawn count both cameras.
+struct RenderVisionTimes {
+  std::int64_t cycles = 0;
+  double scene_gl_s = 0, scene_readback_s = 0, scene_sensor_s = 0;  // the frames the PIPE reads
+  double ego_gl_s = 0, ego_readback_s = 0, ego_sensor_s = 0;        // the ego mask's frames
+  double mask_s = 0;         // the search window and the ego-motion drop
+  double pipe_s = 0;         // the emulated PIPE's step (stages 1–12, both cameras)
+  double repair_s = 0;       // re-drawn frames and recomputed measurements (render_window)
+  std::int64_t repairs = 0;  // measurements recomputed (per camera)
+  std::int64_t scene_pixels = 0, ego_pixels = 0;  // drawn
+};
 
 /// Reads the optional `vision:` mapping `section` of a scenario into p, strictly (unknown keys
 /// are errors naming the nearest known key; bad values name the dotted key):
@@ -184,21 +222,42 @@ class RenderCentroidSource {
   /// Throws core::Error("--dump", ...) when DIR cannot be created or A > B.
   void set_stage_dump(const std::filesystem::path& dir, std::int64_t first, std::int64_t last);
   std::int64_t dumped_cycles() const { return dumped_; }
+  /// Draw every frame whole from the next cycle on (a --video or a window shows frame()), or
+  /// back to the windowed rendering of RenderVisionParams::render_window.
+  void set_whole_frames(bool whole) { whole_frames_ = whole; }
+  const RenderVisionTimes& times() const { return times_; }
   const RenderVisionParams& params() const { return vision_; }
   const render::Renderer& renderer() const { return *renderer_; }
 
  private:
-  struct PixelBox {  // [x0, x1) x [y0, y1)
-    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  using PixelBox = render::PixelRect;
+  using Rects = std::array<render::PixelRect, 2>;
+  /// What was drawn of the frame of one call (slot = call mod 3), to re-draw it (the repair).
+  struct Drawn {
+    world::WorldState w;
+    std::int64_t frame = 0;  // the sensor's frame number
+    Rects scene{}, ego{};    // the rectangles drawn of the PIPE's frame and of the ego frame
   };
-  /// ego_render: the train-less frames of this cycle into slot `slot`.
-  void render_ego_frames(const world::WorldState& w, std::int64_t frame, std::size_t slot);
+  /// The frame of this call drawn over what its windowed rendering needs (or whole).
+  void render_scene(const world::WorldState& w, std::int64_t frame, const Rects& boxes,
+                    std::size_t slot);
+  /// ego_render: the train-less frames of this cycle into slot `slot`, and frame n − 2's where
+  /// this cycle's window reaches beyond what it had drawn.
+  void render_ego_frames(const world::WorldState& w, std::int64_t frame, std::size_t slot,
+                         const Rects& boxes);
   /// Camera c's keep mask set to the search window (or all); returns the box that may keep.
   PixelBox keep_window(int c, const std::optional<TrainPrediction>& predicted);
   /// Drops from camera c's keep mask, inside box, the pixels where the ego frames change.
   void drop_ego_motion(int c, std::size_t slot, const PixelBox& box);
+  /// render_window: for each camera whose measurement (frames n − 2 .. n) reads pixels that
+  /// frames n − 2 or n − 1 did not draw, that measurement recomputed from frames re-drawn
+  /// there; the PIPE's own result for it is replaced when it comes out (step_pipe).
+  void repair_measurements(const Rects& boxes, std::size_t slot);
   /// The PIPE's step on this cycle's frames and keep masks (and the stage dump).
   std::optional<StereoCentroids> step_pipe();
+  /// The rectangle to draw around a window box (whole frames when not windowing).
+  render::PixelRect draw_rect(const PixelBox& box, int margin_px) const;
+  bool windowing() const { return vision_.render_window && !whole_frames_ && !dump_; }
 
   world::WorldParams world_;
   core::StereoRig rig_;         // renders the frames
@@ -214,10 +273,30 @@ class RenderCentroidSource {
   // Per camera, the keep mask of the measurement computed this cycle.
   // ego_render: the train-less frames of the last three cycles (slot = call mod 3), per camera.
   std::array<std::array<core::Plane<std::uint8_t>, 2>, 3> ego_;
-  core::Plane<std::int32_t> ego_tmp_;  // the horizontally smoothed difference
+  core::Plane<std::int32_t> ego_tmp_;   // the horizontally smoothed difference
+  core::Plane<std::uint8_t> ego_hot_;   // 1 where the smoothed difference reaches the threshold
+  core::Plane<std::uint8_t> ego_near_;  // 1 within ego_dilate_px of a hot pixel along its row
+  std::vector<std::int32_t> ego_row_;   // one row's difference, its ends replicated (2 a side)
   std::array<core::Plane<std::uint8_t>, 2> keep_;
   core::Ticks first_tick_ = 0;
   std::int64_t calls_ = 0;
+  // Windowed rendering.
+  bool whole_frames_ = false;
+  int pipe_margin_px_ = 0;
+  std::array<Drawn, 3> drawn_;  // slot = call mod 3
+  // The repair: a backend of the PIPE's program, its three frames, the recomputed centroids
+  // (slot = cycle captured mod (latency + 1), per camera; captured −1: none).
+  struct Override {
+    std::int64_t captured = -1;
+    bool valid = false;
+    std::int64_t count = 0;
+    double cx_px = 0, cy_px = 0;
+  };
+  std::unique_ptr<pipe_emu::Backend> repair_backend_;
+  std::array<core::Plane<std::uint8_t>, 3> repair_raw_, repair_digitized_, repair_smoothed_;
+  pipe_emu::Histograms repair_hist_;
+  std::vector<std::array<Override, 2>> overrides_;
+  RenderVisionTimes times_;
 };
 
 }  // namespace trackgrasp::sim
