@@ -20,6 +20,10 @@ SimReport run_sim_bench(const SimBenchOptions& o, std::ostream* progress) {
   r.utc = utc_now_iso8601();
   r.version = trackgrasp_version();
   r.load_average = load_average_1min();
+  // One core (the measure): llvmpipe rasterises on the calling thread unless the caller
+  // asked for threads. Set before this process makes its first GL context (llvmpipe reads it
+  // once); a value already in the environment is kept.
+  setenv("LP_NUM_THREADS", "0", 0);
   if (const char* lp = std::getenv("LP_NUM_THREADS")) r.lp_num_threads = lp;
   const double duration = o.quick ? 10.0 : o.duration_s;
   const int runs = o.quick ? 1 : std::max(1, o.runs);

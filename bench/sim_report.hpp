@@ -5,7 +5,8 @@
 // the spread shows the other jobs on a shared machine), and for the median run where each
 // vision cycle's time went (sim::LoopTimes): the scene render, the ego-mask render, read-back,
 // sensor model, search window and ego mask, PIPE, repairs, host, bias lap, arm, the rest, and
-// the set-up (once per run, not per cycle).
+// the set-up (once per run, not per cycle). llvmpipe on the calling thread (LP_NUM_THREADS=0,
+// set unless the environment has a value): the whole loop on one core.
 #include <ostream>
 #include <string>
 #include <vector>

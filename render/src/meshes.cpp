@@ -306,13 +306,15 @@ void build_train_shadow_proxy(MeshBuilder& m, const world::TrainParams& p) {
         MeshBuilder::kAllFaces);
 }
 
-void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments) {
+void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments,
+               std::array<std::size_t, 7>* link_ends) {
   const std::array<double, 7>& kRadius = world::kArmLinkRadiusM;
   constexpr double kDrum = world::kArmJointDrumExtraM;
   constexpr double kAlbedo = 0.82;  // the PUMA's cream paint
   const Pose& X_WS = arm.X_WL[0];
   // Pedestal: from the shoulder down its length along −z_S.
   m.cylinder(X_WS, kRadius[0], -kPedestalHeightM, -0.05, segments + 4, 0.6, false, true);
+  if (link_ends) (*link_ends)[0] = m.size();
   for (std::size_t i = 1; i <= 6; ++i) {
     const Pose& A = arm.X_WL[i - 1];
     const Pose& B = arm.X_WL[i];
@@ -324,6 +326,7 @@ void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments) {
                0.7);
     m.cylinder_between(p0, mid, r, segments, kAlbedo);
     m.cylinder_between(mid, p1, r, segments, kAlbedo);
+    if (link_ends) (*link_ends)[i] = m.size();
   }
 }
 

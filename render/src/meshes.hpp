@@ -29,6 +29,7 @@ static_assert(sizeof(Vertex) == 9 * sizeof(float));
 class MeshBuilder {
  public:
   std::vector<Vertex>& vertices() { return v_; }
+  const std::vector<Vertex>& vertices() const { return v_; }
   std::size_t size() const { return v_.size(); }
 
   /// Faces of a box, by the local axis they face along: kMinusZ is the bottom.
@@ -79,7 +80,9 @@ void build_train(MeshBuilder& m, const world::TrainParams& p);
 /// The PUMA 560 drawn from its DH link frames in W: pedestal, a cylinder along each link's
 /// d (along z_{i−1}) and a (along x_i) offsets, a drum on each joint axis. `segments` sets
 /// the cylinders' roundness (the shadow pass uses a coarser arm).
-void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments = 8);
+/// With `link_ends`, (*link_ends)[i] := m.size() after the pedestal (i = 0) and after link i.
+void build_arm(MeshBuilder& m, const world::ArmState& arm, int segments = 8,
+               std::array<std::size_t, 7>* link_ends = nullptr);
 /// A coarse stand-in for the locomotive's shadow: its frame, boiler and cab as boxes.
 void build_train_shadow_proxy(MeshBuilder& m, const world::TrainParams& p);
 /// The parallel-jaw gripper in W: flange from T6, palm, and two fingers whose inner faces lie

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -228,6 +229,20 @@ struct Renderer::Impl {
   Range train, train_shadow;
   GLuint vbo_arm = 0;  // arm, gripper, coarse arm for the shadow (W), rebuilt when it moves
   Range arm, gripper, arm_shadow;
+  // The moving meshes as parts (the arm: pedestal and links 1..6) with their bounding boxes in
+  // the mesh frame: a draw restricted to a region skips the parts whose projection cannot
+  // reach it (DrawPass::draw_parts), which llvmpipe would otherwise transform and set up only
+  // to scissor away.
+  struct Part {
+    Range range;
+    core::Vec3 lo = core::Vec3::Zero(), hi = core::Vec3::Zero();
+  };
+  struct Parts {
+    std::array<Part, 7> part{};
+    int n = 0;
+    Range all;  // every part: one draw call when nothing can be skipped
+  };
+  Parts train_parts, train_shadow_parts, arm_parts, gripper_parts, arm_shadow_parts;
   world::ArmState arm_cached;
   bool arm_valid = false;
   MeshBuilder arm_mesh;
@@ -277,6 +292,10 @@ struct Renderer::Impl {
   struct DrawPass;
   void create_drawing_fbo(GlBackend backend, GLuint& fbo, GLuint& color, GLuint& depth);
   void create_resolve_fbo(GlBackend backend);
+
+  // Parts of `m` split at the vertex counts ends[0..n) (the last one its size): the ranges
+  // and their bounding boxes.
+  static Parts parts_of(const MeshBuilder& m, std::size_t first, const std::size_t* ends, int n);
 
   // Appends what `build` adds to `m` and records those vertices as `range`.
   template <class Build>
@@ -565,14 +584,45 @@ void Renderer::Impl::upload_static_meshes(const world::WorldParams& world) {
   detail::build_train_shadow_proxy(train_mesh, world.train);
   train_shadow = {train.count, static_cast<GLsizei>(train_mesh.size()) - train.count};
   upload(gl, vbo_train, train_mesh.vertices(), GL_STATIC_DRAW);
+  const std::size_t train_end = static_cast<std::size_t>(train.count), all_end = train_mesh.size();
+  train_parts = parts_of(train_mesh, 0, &train_end, 1);
+  train_shadow_parts = parts_of(train_mesh, train_end, &all_end, 1);
+}
+
+Renderer::Impl::Parts Renderer::Impl::parts_of(const MeshBuilder& m, std::size_t first,
+                                               const std::size_t* ends, int n) {
+  Parts ps;
+  ps.n = n;
+  std::size_t begin = first;
+  const std::vector<Vertex>& v = m.vertices();
+  for (int i = 0; i < n; ++i) {
+    Part& p = ps.part[static_cast<std::size_t>(i)];
+    const std::size_t end = ends[i];
+    p.range = {static_cast<GLint>(begin), static_cast<GLsizei>(end - begin)};
+    p.lo = core::Vec3::Constant(std::numeric_limits<double>::infinity());
+    p.hi = -p.lo;
+    for (std::size_t k = begin; k < end; ++k) {
+      const core::Vec3 q(v[k].p[0], v[k].p[1], v[k].p[2]);
+      p.lo = p.lo.cwiseMin(q);
+      p.hi = p.hi.cwiseMax(q);
+    }
+    begin = end;
+  }
+  ps.all = {static_cast<GLint>(first), static_cast<GLsizei>(begin - first)};
+  return ps;
 }
 
 void Renderer::Impl::rebuild_arm_mesh(const world::ArmState& arm_state) {
   MeshBuilder& m = arm_mesh;
   m.vertices().clear();
-  mark(m, arm, [&] { detail::build_arm(m, arm_state); });
+  std::array<std::size_t, 7> ends{};
+  mark(m, arm, [&] { detail::build_arm(m, arm_state, 8, &ends); });
+  arm_parts = parts_of(m, 0, ends.data(), 7);
   mark(m, gripper, [&] { detail::build_gripper(m, arm_state); });
-  mark(m, arm_shadow, [&] { detail::build_arm(m, arm_state, 4); });
+  const std::size_t gripper_end = m.size();
+  gripper_parts = parts_of(m, static_cast<std::size_t>(gripper.first), &gripper_end, 1);
+  mark(m, arm_shadow, [&] { detail::build_arm(m, arm_state, 4, &ends); });
+  arm_shadow_parts = parts_of(m, static_cast<std::size_t>(arm_shadow.first), ends.data(), 7);
   upload(gl, vbo_arm, arm_mesh.vertices(), GL_DYNAMIC_DRAW);
   arm_cached = arm_state;
   arm_valid = true;
@@ -651,6 +701,8 @@ struct Renderer::Impl::DrawPass {
   const detail::GlApi& gl;
   const SceneLayers& L;
   const CameraSlot* camera = nullptr;  // whose u_clip the programs need (set_camera)
+  PixelRect region;                    // the scissor, in the slot's pixels
+  bool whole = true;                   // the scissor is the whole slot: nothing is skipped
   const core::Mat4 I = core::Mat4::Identity();
 
   DrawPass(Impl& impl, const SceneLayers& layers) : r(impl), gl(impl.gl), L(layers) {}
@@ -665,7 +717,20 @@ struct Renderer::Impl::DrawPass {
     gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
     gl.Scissor(s.x0 + r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
     camera = &s;
+    region = r;
+    whole = s.distort || r == PixelRect::whole(s.canvas.width, s.canvas.height);
   }
+  // Whether part p placed by `model` (projective for the shadows) may cover a pixel of the
+  // region: false only when all eight corners of its box lie in front of the camera and their
+  // projections' bounding box, grown by a pixel, misses the region.
+  bool may_reach(const Part& p, const core::Mat4& model) const;
+  // The parts of `ps` that may reach the region, as in draw (runs of them merged into one call).
+  void draw_parts(const Parts& ps, const core::Mat4& model, GLuint texture, double period_m,
+                  double tex_amount) const;
+  // The program and uniforms of draw() for `model`.
+  void prepare(const core::Mat4& model, GLuint texture, double period_m, double tex_amount) const;
+  // DrawArrays over the parts of `ps` that may reach the region (`model` places them).
+  void draw_reaching(const Parts& ps, const core::Mat4& model) const;
   void bind_vbo(GLuint vbo) const;
   const Program& use(Shading k) const;
   void draw(const Range& range, const core::Mat4& model, GLuint texture, double period_m,
@@ -707,6 +772,68 @@ const Renderer::Impl::Program& Renderer::Impl::DrawPass::use(Shading k) const {
 void Renderer::Impl::DrawPass::draw(const Range& range, const core::Mat4& model, GLuint texture,
                                     double period_m, double tex_amount) const {
   if (range.count <= 0) return;
+  prepare(model, texture, period_m, tex_amount);
+  gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+}
+
+bool Renderer::Impl::DrawPass::may_reach(const Part& p, const core::Mat4& model) const {
+  if (whole) return true;
+  const core::PinholeCamera& cam = camera->canvas;
+  const core::Mat3 R_CW = cam.X_WC.linear().transpose();
+  const core::Vec3 p_CW = -(R_CW * cam.X_WC.translation());
+  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
+  for (int k = 0; k < 8; ++k) {
+    const core::Vec3 corner((k & 1) ? p.hi.x() : p.lo.x(), (k & 2) ? p.hi.y() : p.lo.y(),
+                            (k & 4) ? p.hi.z() : p.lo.z());
+    const Eigen::Vector4d q = model * corner.homogeneous();
+    if (!(q.w() > 1e-9)) return true;  // at or beyond infinity (the shadow's map)
+    const core::Vec3 c = R_CW * (q.head<3>() / q.w()) + p_CW;
+    if (!(c.z() > 1e-3)) return true;  // at or behind the camera: GL clips, do not guess
+    const double u = cam.fx * c.x() / c.z() + cam.cx, v = cam.fy * c.y() / c.z() + cam.cy;
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+    v0 = std::min(v0, v);
+    v1 = std::max(v1, v);
+  }
+  // A pixel (x, y) is covered only if its centre (x, y) lies in a projected triangle, so in
+  // [u0, u1] x [v0, v1]; one pixel more for the rasteriser's fixed point.
+  return u1 + 1.0 >= region.x0 && u0 - 1.0 <= region.x1 - 1 && v1 + 1.0 >= region.y0 &&
+         v0 - 1.0 <= region.y1 - 1;
+}
+
+void Renderer::Impl::DrawPass::draw_reaching(const Parts& ps, const core::Mat4& model) const {
+  if (whole) {
+    if (ps.all.count > 0) gl.DrawArrays(GL_TRIANGLES, ps.all.first, ps.all.count);
+    return;
+  }
+  GLint first = 0;
+  GLsizei count = 0;  // the run of reaching parts being merged
+  for (int i = 0; i < ps.n; ++i) {
+    const Part& p = ps.part[static_cast<std::size_t>(i)];
+    if (p.range.count > 0 && may_reach(p, model)) {
+      if (count == 0) first = p.range.first;
+      count += p.range.count;
+      continue;
+    }
+    if (count > 0) gl.DrawArrays(GL_TRIANGLES, first, count);
+    count = 0;
+  }
+  if (count > 0) gl.DrawArrays(GL_TRIANGLES, first, count);
+}
+
+void Renderer::Impl::DrawPass::draw_parts(const Parts& ps, const core::Mat4& model, GLuint texture,
+                                          double period_m, double tex_amount) const {
+  if (ps.all.count <= 0) return;
+  bool any = whole;
+  for (int i = 0; i < ps.n && !any; ++i)
+    any = may_reach(ps.part[static_cast<std::size_t>(i)], model);
+  if (!any) return;
+  prepare(model, texture, period_m, tex_amount);
+  draw_reaching(ps, model);
+}
+
+void Renderer::Impl::DrawPass::prepare(const core::Mat4& model, GLuint texture, double period_m,
+                                       double tex_amount) const {
   const auto m = to_gl(model);
   if (L.flat) {
     const Program& pr = use(kUnlit);
@@ -722,7 +849,6 @@ void Renderer::Impl::DrawPass::draw(const Range& range, const core::Mat4& model,
     const Program& pr = use(kPlain);
     gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
   }
-  gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
 }
 
 // Step 0 (the file's comment): the static layers of L into fbo_bg for both slots; the
@@ -762,12 +888,12 @@ void Renderer::Impl::DrawPass::draw_moving(const core::Mat4& X_WTrain) const {
   gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   if (L.train) {
     bind_vbo(r.vbo_train);
-    draw(r.train, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
+    draw_parts(r.train_parts, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
   }
   if (L.arm || L.gripper) {
     bind_vbo(r.vbo_arm);
-    if (L.arm) draw(r.arm, I, 0, 1.0, 0.0);
-    if (L.gripper) draw(r.gripper, I, 0, 1.0, 0.0);
+    if (L.arm) draw_parts(r.arm_parts, I, 0, 1.0, 0.0);
+    if (L.gripper) draw_parts(r.gripper_parts, I, 0, 1.0, 0.0);
   }
   if (r.markers.count > 0) draw_markers();
   if (L.chessboard && r.board_spec) draw_chessboard();
@@ -808,19 +934,20 @@ void Renderer::Impl::DrawPass::draw_shadows(const core::Mat4& X_WTrain) const {
   gl.StencilFunc(GL_EQUAL, 1, 0xFF);
   gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
   const Program& pr = use(kShadow);
-  const auto shadow = [&](const Range& range, const core::Mat4& model) {
-    if (range.count <= 0) return;
-    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(r.shadow_matrix * model).data());
-    gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+  const auto shadow = [&](const Parts& ps, const core::Mat4& model) {
+    if (ps.all.count <= 0) return;
+    const core::Mat4 flat = r.shadow_matrix * model;
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(flat).data());
+    draw_reaching(ps, flat);
   };
   if (L.train) {
     bind_vbo(r.vbo_train);
-    shadow(r.train_shadow, X_WTrain);
+    shadow(r.train_shadow_parts, X_WTrain);
   }
   if (L.arm || L.gripper) {
     bind_vbo(r.vbo_arm);
-    if (L.arm) shadow(r.arm_shadow, I);
-    if (L.gripper) shadow(r.gripper, I);
+    if (L.arm) shadow(r.arm_shadow_parts, I);
+    if (L.gripper) shadow(r.gripper_parts, I);
   }
   gl.Disable(GL_BLEND);
   gl.DepthMask(GL_TRUE);

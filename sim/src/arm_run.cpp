@@ -139,6 +139,16 @@ void finish_summary(ArmSummary& sum, bool held, std::optional<Ticks> first_measu
     sum.time_to_closure_s = sum.time_of_closure_s - sum.first_measurement_s;
 }
 
+/// The host's cycle ran the cameras (and the bias lap): its own share is what is left.
+void split_host_time(const detail::HostBlock& host, LoopTimes& times) {
+  if (const detail::CameraVision* v = host.cameras()) {
+    times.vision_s = v->seconds();
+    if (const RenderCentroidSource* src = v->render_source()) times.render = src->times();
+  }
+  if (const detail::SyntheticLap* lap = host.synthetic_lap()) times.bias_lap_s = lap->seconds();
+  times.host_s -= times.vision_s + times.bias_lap_s;
+}
+
 }  // namespace
 
 /// The scheduler: one integer clock, the blocks stepped at their rates in arm_loop.hpp's order.
@@ -237,13 +247,7 @@ ArmRunResult run_arm(const ArmRunConfig& c) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.summary.sim_over_wall = wall > 0.0 ? c.duration_s / wall : 0.0;
   times.total_s = wall;
-  // The host's cycle ran the cameras (and the bias lap): its own share is what is left.
-  if (const detail::CameraVision* v = host.cameras()) {
-    times.vision_s = v->seconds();
-    if (const RenderCentroidSource* src = v->render_source()) times.render = src->times();
-  }
-  if (const detail::SyntheticLap* lap = host.synthetic_lap()) times.bias_lap_s = lap->seconds();
-  times.host_s -= times.vision_s + times.bias_lap_s;
+  split_host_time(host, times);
   return out;
 }
 

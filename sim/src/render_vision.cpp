@@ -75,7 +75,8 @@ void RenderVisionParams::validate() const {
         "sensor.gain_flicker", "a relative gain σ in [0, 0.5]");
   check(ego_threshold_grey >= 0 && ego_threshold_grey <= 255, "ego_threshold_grey",
         "an integer in 0..255");
-  check(ego_dilate_px >= 0 && ego_dilate_px <= 16, "ego_dilate_px", "an integer in 0..16");
+  check(ego_dilate_px >= 0 && ego_dilate_px <= kMaxEgoDilatePx, "ego_dilate_px",
+        "an integer in 0..16");
   check(std::isfinite(window_radius_m) && window_radius_m >= 0.0 && window_radius_m <= 2.0,
         "window_radius_m", "a radius in [0, 2] m (0: no window)");
   check(std::isfinite(window_half_length_m) && window_half_length_m >= 0.0 &&
@@ -133,9 +134,10 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
   }
   if (vision_.ego_render) {
     ego_tmp_.reset(w, h);
-    ego_hot_.reset(w, h);
     ego_near_.reset(w, h);
     ego_row_.assign(static_cast<std::size_t>(w) + 4, 0);
+    ego_hot_row_.assign(static_cast<std::size_t>(w) + 2 * kMaxEgoDilatePx, 0);
+    ego_any_row_.assign(static_cast<std::size_t>(w), 0);
   }
   pipe_margin_px_ = pipe_filter_margin_px(vision_.pipe);
   if (vision_.render_window) {
@@ -369,31 +371,33 @@ void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelB
     for (int x = bx0; x < bx1; ++x)
       out[x] = d[x - 2] + 4 * d[x - 1] + 6 * d[x] + 4 * d[x + 1] + d[x + 2];
   }
-  // Vertical pass (rows clamped), threshold, and the dilation's horizontal OR over ±r.
+  // Vertical pass (rows clamped), threshold, and the dilation's horizontal OR over ±r (the hot
+  // row has r zeros beyond each end of [bx0, bx1), so the OR needs no bounds).
+  std::uint8_t* hot = ego_hot_row_.data() + kMaxEgoDilatePx;  // hot[bx0 − r .. bx1 + r)
+  for (int x = bx0 - r; x < bx0; ++x) hot[x] = 0;
+  for (int x = bx1; x < bx1 + r; ++x) hot[x] = 0;
   for (int y = by0; y < by1; ++y) {
     const std::int32_t* t[5];
     for (int k = -2; k <= 2; ++k) t[k + 2] = ego_tmp_.row(std::clamp(y + k, 0, h_px - 1));
-    std::uint8_t* hot = ego_hot_.row(y);
     for (int x = bx0; x < bx1; ++x) {
       const int sum = t[0][x] + 4 * t[1][x] + 6 * t[2][x] + 4 * t[3][x] + t[4][x];
       hot[x] = (sum >= thr || sum <= -thr) ? 1 : 0;
     }
     std::uint8_t* near = ego_near_.row(y);
-    for (int x = x0; x < x1; ++x) {
-      std::uint8_t any = 0;
-      for (int k = std::max(bx0, x - r); k <= std::min(bx1 - 1, x + r); ++k) any |= hot[k];
-      near[x] = any;
-    }
+    for (int x = x0; x < x1; ++x) near[x] = 0;
+    for (int k = -r; k <= r; ++k)
+      for (int x = x0; x < x1; ++x) near[x] |= hot[x + k];
   }
   // The dilation's vertical OR, inside the box: the pixels to drop.
+  std::uint8_t* any = ego_any_row_.data();
   for (int y = y0; y < y1; ++y) {
-    std::uint8_t* row = keep.row(y);
-    const int ya = std::max(by0, y - r), yb = std::min(by1 - 1, y + r);
-    for (int x = x0; x < x1; ++x) {
-      std::uint8_t any = 0;
-      for (int yy = ya; yy <= yb; ++yy) any |= ego_near_.row(yy)[x];
-      if (any) row[x] = 0;
+    for (int x = x0; x < x1; ++x) any[x] = 0;
+    for (int yy = std::max(by0, y - r); yy <= std::min(by1 - 1, y + r); ++yy) {
+      const std::uint8_t* near = ego_near_.row(yy);
+      for (int x = x0; x < x1; ++x) any[x] |= near[x];
     }
+    std::uint8_t* row = keep.row(y);
+    for (int x = x0; x < x1; ++x) row[x] = any[x] ? 0 : row[x];
   }
 }
 

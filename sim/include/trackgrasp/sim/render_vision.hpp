@@ -146,6 +146,9 @@ struct RenderVisionParams {
 
 RenderVisionParams default_render_vision_params();
 
+/// RenderVisionParams::ego_dilate_px's largest value.
+inline constexpr int kMaxEgoDilatePx = 16;
+
 /// The pixels around a kept pixel that its PIPE measurement reads in each of the three frames:
 /// the smoothing's radius (1 for 3x3, 2 for 5x5), the 3x3 gradient's 1 and the 3x3 isolated-pixel
 /// removal's 1 (DESIGN §4, stages 2, 5, 9); the temporal derivative, D, the LUT, the threshold
@@ -274,9 +277,11 @@ class RenderCentroidSource {
   // ego_render: the train-less frames of the last three cycles (slot = call mod 3), per camera.
   std::array<std::array<core::Plane<std::uint8_t>, 2>, 3> ego_;
   core::Plane<std::int32_t> ego_tmp_;   // the horizontally smoothed difference
-  core::Plane<std::uint8_t> ego_hot_;   // 1 where the smoothed difference reaches the threshold
   core::Plane<std::uint8_t> ego_near_;  // 1 within ego_dilate_px of a hot pixel along its row
   std::vector<std::int32_t> ego_row_;   // one row's difference, its ends replicated (2 a side)
+  // One row's hot pixels (smoothed difference at the threshold), kMaxEgoDilatePx zeros a side;
+  // one row's vertical OR of ego_near_.
+  std::vector<std::uint8_t> ego_hot_row_, ego_any_row_;
   std::array<core::Plane<std::uint8_t>, 2> keep_;
   core::Ticks first_tick_ = 0;
   std::int64_t calls_ = 0;
