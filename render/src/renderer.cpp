@@ -12,8 +12,11 @@
 //      point light's projection matrix, no depth test, drawn only where stencil = 1 and then
 //      stencil := 2, so each receiver pixel is darkened once, to ambient / (ambient + diffuse ·
 //      l_z) of its value (the light's direct term removed: the table in the occluder's shadow).
-// Then the MSAA resolve (one blit for both cameras), one glReadPixels per camera straight into
-// the caller's view (no row flip: projection.hpp), the optional distortion remap, the sensor.
+// Then the MSAA resolve, one glReadPixels per camera straight into the caller's view (no row
+// flip: projection.hpp), the optional distortion remap, the sensor. With regions (renderer.hpp,
+// "Regions") steps 1–3, the resolve, the read-back and the sensor cover only each camera's
+// region (a scissor, the viewport unchanged), and the moving meshes' parts that cannot reach it
+// are not drawn (DrawPass::may_reach).
 // Why it is built this way (llvmpipe's cost model): render/README.md.
 #include "trackgrasp/render/renderer.hpp"
 

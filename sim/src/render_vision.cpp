@@ -200,7 +200,8 @@ std::optional<StereoCentroids> RenderCentroidSource::cycle(
     if (vision_.ego_render && !boxes[c].empty())
       drop_ego_motion(static_cast<int>(c), slot, boxes[c]);
   times_.mask_s += seconds_since(t0);
-  if (windowing() && calls_ >= 2) repair_measurements(boxes, slot);
+  // (Checked whenever windowing may have drawn the older frames: also after set_whole_frames.)
+  if (vision_.render_window && calls_ >= 2) repair_measurements(boxes, slot);
   t0 = std::chrono::steady_clock::now();
   std::optional<StereoCentroids> out = step_pipe();
   times_.pipe_s += seconds_since(t0);
@@ -250,7 +251,7 @@ void RenderCentroidSource::render_ego_frames(const world::WorldState& w, std::in
       for (std::size_t c = 0; c < 2; ++c) core::copy_pixels(ego_[0][c].cview(), ego_[k][c].view());
       drawn_[k] = d;
     }
-  } else if (windowing()) {
+  } else if (vision_.render_window) {
     // Frame n − 2 (slot n + 1 mod 3) re-drawn where this window reaches beyond it.
     const std::size_t old = (slot + 1) % 3;
     Drawn& o = drawn_[old];

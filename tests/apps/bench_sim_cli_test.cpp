@@ -26,8 +26,9 @@ TEST(BenchSimCli, QuickRunReportsEveryModeAgainstItsTarget) {
     modes.insert(rec.at("mode").get<std::string>());
     EXPECT_GT(rec.at("sim_over_wall").get<double>(), 0.0);
     // A reference record (render-whole: whole frames) has no target of its own.
-    if (!rec.value("reference", false))
+    if (!rec.value("reference", false)) {
       EXPECT_GT(rec.at("target_sim_over_wall").get<double>(), 0.0);
+    }
     EXPECT_GT(rec.at("wall_s_median").get<double>(), 0.0);
     // The per-cycle breakdown adds up to the wall time per cycle (it has a rest term, "other").
     double sum = 0.0;

@@ -1,9 +1,11 @@
 // Windowed rendering in the render vision mode (render_vision.hpp, "Windowed rendering"): drawing
 // only what the PIPE's measurements can count gives the centroids of whole-frame rendering bit
 // for bit — while tracking, when the window jumps (a repair), when it is lost and while
-// acquiring — and the closed loop's summary and time series do not change.
+// acquiring — allocating nothing per cycle, and the closed loop's summary and time series do
+// not change.
 #include <gtest/gtest.h>
 
+#include "bench/alloc_counter.hpp"
 #include "render_vision_eval.hpp"
 #include "support/test_support.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
@@ -41,13 +43,16 @@ TEST(RenderWindow, CentroidsEqualWholeFrameRenderingBitForBit) {
   control::JointVector q{};
   std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
   int outputs = 0, seen = 0;
+  std::int64_t allocations = 0;  // in the windowed source's cycles, repairs included
   for (int k = 0; k < 75; ++k) {
     const core::Ticks t = core::cycles_to_ticks(k);
     world::WorldState w = world::world_state_at(wp, track, t, world::ArmState{});
     w.arm = testing::arm_for(wp, eq, ArmMotion::kFollow, k, w, q);  // the arm moves in view
     const std::optional<TrainPrediction> p = prediction_for(wp, w, k);
     const auto a = whole.cycle(t, w, p);
+    const auto before = bench::operator_new_calls();
     const auto b = windowed.cycle(t, w, p);
+    if (k >= 3) allocations += bench::operator_new_calls() - before;
     ASSERT_EQ(a.has_value(), b.has_value()) << k;
     if (!a) continue;
     ++outputs;
@@ -65,6 +70,7 @@ TEST(RenderWindow, CentroidsEqualWholeFrameRenderingBitForBit) {
   const RenderVisionTimes& tw = windowed.times();
   const RenderVisionTimes& tf = whole.times();
   EXPECT_GT(tw.repairs, 0) << "the jumps must exercise the repair";
+  EXPECT_EQ(allocations, 0) << "allocations inside the windowed cycle()";
   EXPECT_EQ(tf.repairs, 0);
   // While tracking a frame is a small part of the image.
   EXPECT_LT(tw.scene_pixels, tf.scene_pixels / 2);

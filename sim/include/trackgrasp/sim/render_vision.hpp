@@ -181,6 +181,8 @@ struct RenderVisionTimes {
 ///     window_radius_m: 0.07  # 0: no window
 ///     window_half_length_m: 0.09
 ///     min_pixels: 6
+///     render_window: true    # draw only what the PIPE counts (false: whole frames)
+///     render_window_slack_px: 8
 /// An absent section leaves p as it is. Then p.validate(), reported under "vision.<field>".
 void read_render_vision_params(const core::YamlReader& reader, const YAML::Node& section,
                                RenderVisionParams& p);
