@@ -12,13 +12,18 @@
 //      point light's projection matrix, no depth test, drawn only where stencil = 1 and then
 //      stencil := 2, so each receiver pixel is darkened once, to ambient / (ambient + diffuse ·
 //      l_z) of its value (the light's direct term removed: the table in the occluder's shadow).
-// Then the MSAA resolve (one blit for both cameras), one glReadPixels per camera straight into
-// the caller's view (no row flip: projection.hpp), the optional distortion remap, the sensor.
+// Then the MSAA resolve, one glReadPixels per camera straight into the caller's view (no row
+// flip: projection.hpp), the optional distortion remap, the sensor. With regions (renderer.hpp,
+// "Regions") steps 1–3, the resolve, the read-back and the sensor cover only each camera's
+// region (a scissor, the viewport unchanged), and the moving meshes' parts that cannot reach it
+// are not drawn (DrawPass::may_reach).
 // Why it is built this way (llvmpipe's cost model): render/README.md.
 #include "trackgrasp/render/renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -153,6 +158,19 @@ void check_output(const core::PinholeCamera& cam, std::size_t i,
         "expected a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " view");
 }
 
+// `region` must lie inside camera i's image.
+void check_region(const core::PinholeCamera& cam, std::size_t i, const PixelRect& region) {
+  if (region.empty()) return;
+  if (region.x0 < 0 || region.y0 < 0 || region.x1 > cam.width || region.y1 > cam.height)
+    throw core::Error("render", "camera" + std::to_string(i) + " region",
+                      "expected a rectangle inside the " + std::to_string(cam.width) + "x" +
+                          std::to_string(cam.height) + " image");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
 // One camera's slot in the shared framebuffer.
@@ -214,6 +232,20 @@ struct Renderer::Impl {
   Range train, train_shadow;
   GLuint vbo_arm = 0;  // arm, gripper, coarse arm for the shadow (W), rebuilt when it moves
   Range arm, gripper, arm_shadow;
+  // The moving meshes as parts (the arm: pedestal and links 1..6) with their bounding boxes in
+  // the mesh frame: a draw restricted to a region skips the parts whose projection cannot
+  // reach it (DrawPass::draw_parts), which llvmpipe would otherwise transform and set up only
+  // to scissor away.
+  struct Part {
+    Range range;
+    core::Vec3 lo = core::Vec3::Zero(), hi = core::Vec3::Zero();
+  };
+  struct Parts {
+    std::array<Part, 7> part{};
+    int n = 0;
+    Range all;  // every part: one draw call when nothing can be skipped
+  };
+  Parts train_parts, train_shadow_parts, arm_parts, gripper_parts, arm_shadow_parts;
   world::ArmState arm_cached;
   bool arm_valid = false;
   MeshBuilder arm_mesh;
@@ -247,15 +279,26 @@ struct Renderer::Impl {
   void set_frame_state() const;
   // Whether fbo_bg holds anything other than the static layers of `L`.
   bool background_stale(const SceneLayers& L) const;
-  // fbo_bg's colour, depth and stencil into fbo_ms; fbo_ms bound with depth, stencil, scissor.
-  void restore_background() const;
-  // Resolve, then each wanted slot into its view (remapped when distorting).
-  void read_back(const std::array<bool, 2>& want,
+  // fbo_bg's colour, depth and stencil into fbo_ms over the regions (framebuffer coordinates,
+  // region_in_fb); fbo_ms bound with depth, stencil, scissor.
+  void restore_background(const std::array<PixelRect, 2>& fb_regions) const;
+  // Resolve, then each wanted slot's region into its view (remapped when distorting).
+  void read_back(const std::array<PixelRect, 2>& regions,
                  const std::array<core::ImageView<std::uint8_t>, 2>& outs);
+  // Camera i's image region as drawn: the whole canvas when distorting (PixelRect of the slot).
+  PixelRect drawn_region(std::size_t i, const PixelRect& region) const {
+    const CameraSlot& s = slots[i];
+    if (region.empty()) return {};
+    return s.distort ? PixelRect::whole(s.canvas.width, s.canvas.height) : region;
+  }
 
   struct DrawPass;
   void create_drawing_fbo(GlBackend backend, GLuint& fbo, GLuint& color, GLuint& depth);
   void create_resolve_fbo(GlBackend backend);
+
+  // Parts of `m` split at the vertex counts ends[0..n) (the last one its size): the ranges
+  // and their bounding boxes.
+  static Parts parts_of(const MeshBuilder& m, std::size_t first, const std::size_t* ends, int n);
 
   // Appends what `build` adds to `m` and records those vertices as `range`.
   template <class Build>
@@ -388,12 +431,15 @@ void set_up_distortion(CameraSlot& s, const core::PinholeCamera& cam) {
   s.scratch.reset(s.canvas.width, s.canvas.height);
 }
 
-// Slot `s` of the bound read framebuffer into `out` (camera size), through the scratch canvas
-// and the remap when distorting. Leaves GL_PACK_ROW_LENGTH set.
-void read_slot(const detail::GlApi& gl, CameraSlot& s, const core::ImageView<std::uint8_t>& out) {
+// Region `r` of slot `s` of the bound read framebuffer into the same pixels of `out` (camera
+// size); when distorting, the whole slot through the scratch canvas and the remap. Leaves
+// GL_PACK_ROW_LENGTH set.
+void read_slot(const detail::GlApi& gl, CameraSlot& s, const core::ImageView<std::uint8_t>& out,
+               const PixelRect& r) {
   if (!s.distort) {
     gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(out.stride_bytes));
-    gl.ReadPixels(s.x0, 0, s.canvas.width, s.canvas.height, GL_RED, GL_UNSIGNED_BYTE, out.data);
+    gl.ReadPixels(s.x0 + r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RED, GL_UNSIGNED_BYTE,
+                  out.row(r.y0) + r.x0);
     return;
   }
   gl.PixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(s.scratch.stride_bytes()));
@@ -541,14 +587,45 @@ void Renderer::Impl::upload_static_meshes(const world::WorldParams& world) {
   detail::build_train_shadow_proxy(train_mesh, world.train);
   train_shadow = {train.count, static_cast<GLsizei>(train_mesh.size()) - train.count};
   upload(gl, vbo_train, train_mesh.vertices(), GL_STATIC_DRAW);
+  const std::size_t train_end = static_cast<std::size_t>(train.count), all_end = train_mesh.size();
+  train_parts = parts_of(train_mesh, 0, &train_end, 1);
+  train_shadow_parts = parts_of(train_mesh, train_end, &all_end, 1);
+}
+
+Renderer::Impl::Parts Renderer::Impl::parts_of(const MeshBuilder& m, std::size_t first,
+                                               const std::size_t* ends, int n) {
+  Parts ps;
+  ps.n = n;
+  std::size_t begin = first;
+  const std::vector<Vertex>& v = m.vertices();
+  for (int i = 0; i < n; ++i) {
+    Part& p = ps.part[static_cast<std::size_t>(i)];
+    const std::size_t end = ends[i];
+    p.range = {static_cast<GLint>(begin), static_cast<GLsizei>(end - begin)};
+    p.lo = core::Vec3::Constant(std::numeric_limits<double>::infinity());
+    p.hi = -p.lo;
+    for (std::size_t k = begin; k < end; ++k) {
+      const core::Vec3 q(v[k].p[0], v[k].p[1], v[k].p[2]);
+      p.lo = p.lo.cwiseMin(q);
+      p.hi = p.hi.cwiseMax(q);
+    }
+    begin = end;
+  }
+  ps.all = {static_cast<GLint>(first), static_cast<GLsizei>(begin - first)};
+  return ps;
 }
 
 void Renderer::Impl::rebuild_arm_mesh(const world::ArmState& arm_state) {
   MeshBuilder& m = arm_mesh;
   m.vertices().clear();
-  mark(m, arm, [&] { detail::build_arm(m, arm_state); });
+  std::array<std::size_t, 7> ends{};
+  mark(m, arm, [&] { detail::build_arm(m, arm_state, 8, &ends); });
+  arm_parts = parts_of(m, 0, ends.data(), 7);
   mark(m, gripper, [&] { detail::build_gripper(m, arm_state); });
-  mark(m, arm_shadow, [&] { detail::build_arm(m, arm_state, 4); });
+  const std::size_t gripper_end = m.size();
+  gripper_parts = parts_of(m, static_cast<std::size_t>(gripper.first), &gripper_end, 1);
+  mark(m, arm_shadow, [&] { detail::build_arm(m, arm_state, 4, &ends); });
+  arm_shadow_parts = parts_of(m, static_cast<std::size_t>(arm_shadow.first), ends.data(), 7);
   upload(gl, vbo_arm, arm_mesh.vertices(), GL_DYNAMIC_DRAW);
   arm_cached = arm_state;
   arm_valid = true;
@@ -579,32 +656,44 @@ bool Renderer::Impl::background_stale(const SceneLayers& L) const {
          bg_layers.track != L.track || bg_layers.flat != L.flat;
 }
 
-void Renderer::Impl::restore_background() const {
+void Renderer::Impl::restore_background(const std::array<PixelRect, 2>& regions) const {
   gl.Disable(GL_SCISSOR_TEST);
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_bg);
   gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_ms);
-  gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height,
-                     GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT, GL_NEAREST);
+  // Only what will be drawn and read: a blit per slot region (a copy, so a region of it is the
+  // whole blit's pixels there).
+  for (std::size_t i = 0; i < 2; ++i) {
+    const PixelRect r = drawn_region(i, regions[i]);
+    if (r.empty()) continue;
+    const int x0 = slots[i].x0 + r.x0, x1 = slots[i].x0 + r.x1;
+    gl.BlitFramebuffer(x0, r.y0, x1, r.y1, x0, r.y0, x1, r.y1,
+                       GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT,
+                       GL_NEAREST);
+  }
   gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms);
   gl.Enable(GL_DEPTH_TEST);
   gl.Enable(GL_STENCIL_TEST);
   gl.Enable(GL_SCISSOR_TEST);
 }
 
-void Renderer::Impl::read_back(const std::array<bool, 2>& want,
+void Renderer::Impl::read_back(const std::array<PixelRect, 2>& regions,
                                const std::array<core::ImageView<std::uint8_t>, 2>& outs) {
   GLuint read_fbo = fbo_ms;
   if (samples > 0) {
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve);
-    gl.BlitFramebuffer(0, 0, fb_width, fb_height, 0, 0, fb_width, fb_height, GL_COLOR_BUFFER_BIT,
-                       GL_NEAREST);
+    for (std::size_t i = 0; i < 2; ++i) {  // the resolve is per pixel: a region of it suffices
+      const PixelRect r = drawn_region(i, regions[i]);
+      if (r.empty()) continue;
+      const int x0 = slots[i].x0 + r.x0, x1 = slots[i].x0 + r.x1;
+      gl.BlitFramebuffer(x0, r.y0, x1, r.y1, x0, r.y0, x1, r.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
     read_fbo = fbo_resolve;
   }
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) read_slot(gl, slots[i], outs[i]);
+    if (!regions[i].empty()) read_slot(gl, slots[i], outs[i], drawn_region(i, regions[i]));
   gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
 }
 
@@ -615,16 +704,36 @@ struct Renderer::Impl::DrawPass {
   const detail::GlApi& gl;
   const SceneLayers& L;
   const CameraSlot* camera = nullptr;  // whose u_clip the programs need (set_camera)
+  PixelRect region;                    // the scissor, in the slot's pixels
+  bool whole = true;                   // the scissor is the whole slot: nothing is skipped
   const core::Mat4 I = core::Mat4::Identity();
 
   DrawPass(Impl& impl, const SceneLayers& layers) : r(impl), gl(impl.gl), L(layers) {}
 
   // Viewport and scissor on slot `s`; later programs take its clip matrix.
   void set_camera(const CameraSlot& s) {
-    gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
-    gl.Scissor(s.x0, 0, s.canvas.width, s.canvas.height);
-    camera = &s;
+    set_camera(s, PixelRect::whole(s.canvas.width, s.canvas.height));
   }
+  // The same with the scissor on region `r` of the slot only: the viewport (so every
+  // vertex's window position) stays the whole slot's, the scissor drops fragments outside r.
+  void set_camera(const CameraSlot& s, const PixelRect& r) {
+    gl.Viewport(s.x0, 0, s.canvas.width, s.canvas.height);
+    gl.Scissor(s.x0 + r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
+    camera = &s;
+    region = r;
+    whole = s.distort || r == PixelRect::whole(s.canvas.width, s.canvas.height);
+  }
+  // Whether part p placed by `model` (projective for the shadows) may cover a pixel of the
+  // region: false only when all eight corners of its box lie in front of the camera and their
+  // projections' bounding box, grown by a pixel, misses the region.
+  bool may_reach(const Part& p, const core::Mat4& model) const;
+  // The parts of `ps` that may reach the region, as in draw (runs of them merged into one call).
+  void draw_parts(const Parts& ps, const core::Mat4& model, GLuint texture, double period_m,
+                  double tex_amount) const;
+  // The program and uniforms of draw() for `model`.
+  void prepare(const core::Mat4& model, GLuint texture, double period_m, double tex_amount) const;
+  // DrawArrays over the parts of `ps` that may reach the region (`model` places them).
+  void draw_reaching(const Parts& ps, const core::Mat4& model) const;
   void bind_vbo(GLuint vbo) const;
   const Program& use(Shading k) const;
   void draw(const Range& range, const core::Mat4& model, GLuint texture, double period_m,
@@ -666,6 +775,68 @@ const Renderer::Impl::Program& Renderer::Impl::DrawPass::use(Shading k) const {
 void Renderer::Impl::DrawPass::draw(const Range& range, const core::Mat4& model, GLuint texture,
                                     double period_m, double tex_amount) const {
   if (range.count <= 0) return;
+  prepare(model, texture, period_m, tex_amount);
+  gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+}
+
+bool Renderer::Impl::DrawPass::may_reach(const Part& p, const core::Mat4& model) const {
+  if (whole) return true;
+  const core::PinholeCamera& cam = camera->canvas;
+  const core::Mat3 R_CW = cam.X_WC.linear().transpose();
+  const core::Vec3 p_CW = -(R_CW * cam.X_WC.translation());
+  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
+  for (int k = 0; k < 8; ++k) {
+    const core::Vec3 corner((k & 1) ? p.hi.x() : p.lo.x(), (k & 2) ? p.hi.y() : p.lo.y(),
+                            (k & 4) ? p.hi.z() : p.lo.z());
+    const Eigen::Vector4d q = model * corner.homogeneous();
+    if (!(q.w() > 1e-9)) return true;  // at or beyond infinity (the shadow's map)
+    const core::Vec3 c = R_CW * (q.head<3>() / q.w()) + p_CW;
+    if (!(c.z() > 1e-3)) return true;  // at or behind the camera: GL clips, do not guess
+    const double u = cam.fx * c.x() / c.z() + cam.cx, v = cam.fy * c.y() / c.z() + cam.cy;
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+    v0 = std::min(v0, v);
+    v1 = std::max(v1, v);
+  }
+  // A pixel (x, y) is covered only if its centre (x, y) lies in a projected triangle, so in
+  // [u0, u1] x [v0, v1]; one pixel more for the rasteriser's fixed point.
+  return u1 + 1.0 >= region.x0 && u0 - 1.0 <= region.x1 - 1 && v1 + 1.0 >= region.y0 &&
+         v0 - 1.0 <= region.y1 - 1;
+}
+
+void Renderer::Impl::DrawPass::draw_reaching(const Parts& ps, const core::Mat4& model) const {
+  if (whole) {
+    if (ps.all.count > 0) gl.DrawArrays(GL_TRIANGLES, ps.all.first, ps.all.count);
+    return;
+  }
+  GLint first = 0;
+  GLsizei count = 0;  // the run of reaching parts being merged
+  for (int i = 0; i < ps.n; ++i) {
+    const Part& p = ps.part[static_cast<std::size_t>(i)];
+    if (p.range.count > 0 && may_reach(p, model)) {
+      if (count == 0) first = p.range.first;
+      count += p.range.count;
+      continue;
+    }
+    if (count > 0) gl.DrawArrays(GL_TRIANGLES, first, count);
+    count = 0;
+  }
+  if (count > 0) gl.DrawArrays(GL_TRIANGLES, first, count);
+}
+
+void Renderer::Impl::DrawPass::draw_parts(const Parts& ps, const core::Mat4& model, GLuint texture,
+                                          double period_m, double tex_amount) const {
+  if (ps.all.count <= 0) return;
+  bool any = whole;
+  for (int i = 0; i < ps.n && !any; ++i)
+    any = may_reach(ps.part[static_cast<std::size_t>(i)], model);
+  if (!any) return;
+  prepare(model, texture, period_m, tex_amount);
+  draw_reaching(ps, model);
+}
+
+void Renderer::Impl::DrawPass::prepare(const core::Mat4& model, GLuint texture, double period_m,
+                                       double tex_amount) const {
   const auto m = to_gl(model);
   if (L.flat) {
     const Program& pr = use(kUnlit);
@@ -681,7 +852,6 @@ void Renderer::Impl::DrawPass::draw(const Range& range, const core::Mat4& model,
     const Program& pr = use(kPlain);
     gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, m.data());
   }
-  gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
 }
 
 // Step 0 (the file's comment): the static layers of L into fbo_bg for both slots; the
@@ -721,12 +891,12 @@ void Renderer::Impl::DrawPass::draw_moving(const core::Mat4& X_WTrain) const {
   gl.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   if (L.train) {
     bind_vbo(r.vbo_train);
-    draw(r.train, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
+    draw_parts(r.train_parts, X_WTrain, r.tex_train, kTrainTexturePeriodM, 0.6);
   }
   if (L.arm || L.gripper) {
     bind_vbo(r.vbo_arm);
-    if (L.arm) draw(r.arm, I, 0, 1.0, 0.0);
-    if (L.gripper) draw(r.gripper, I, 0, 1.0, 0.0);
+    if (L.arm) draw_parts(r.arm_parts, I, 0, 1.0, 0.0);
+    if (L.gripper) draw_parts(r.gripper_parts, I, 0, 1.0, 0.0);
   }
   if (r.markers.count > 0) draw_markers();
   if (L.chessboard && r.board_spec) draw_chessboard();
@@ -767,19 +937,20 @@ void Renderer::Impl::DrawPass::draw_shadows(const core::Mat4& X_WTrain) const {
   gl.StencilFunc(GL_EQUAL, 1, 0xFF);
   gl.StencilOp(GL_KEEP, GL_KEEP, GL_INCR);
   const Program& pr = use(kShadow);
-  const auto shadow = [&](const Range& range, const core::Mat4& model) {
-    if (range.count <= 0) return;
-    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(r.shadow_matrix * model).data());
-    gl.DrawArrays(GL_TRIANGLES, range.first, range.count);
+  const auto shadow = [&](const Parts& ps, const core::Mat4& model) {
+    if (ps.all.count <= 0) return;
+    const core::Mat4 flat = r.shadow_matrix * model;
+    gl.UniformMatrix4fv(pr.u_model, 1, GL_FALSE, to_gl(flat).data());
+    draw_reaching(ps, flat);
   };
   if (L.train) {
     bind_vbo(r.vbo_train);
-    shadow(r.train_shadow, X_WTrain);
+    shadow(r.train_shadow_parts, X_WTrain);
   }
   if (L.arm || L.gripper) {
     bind_vbo(r.vbo_arm);
-    if (L.arm) shadow(r.arm_shadow, I);
-    if (L.gripper) shadow(r.gripper, I);
+    if (L.arm) shadow(r.arm_shadow_parts, I);
+    if (L.gripper) shadow(r.gripper_parts, I);
   }
   gl.Disable(GL_BLEND);
   gl.DepthMask(GL_TRUE);
@@ -896,27 +1067,38 @@ void Renderer::set_chessboard(const std::optional<Chessboard>& board) {
 void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
                              core::ImageView<std::uint8_t> out0,
                              core::ImageView<std::uint8_t> out1) {
-  draw_and_read(state, frame, true, true, out0, out1);
+  render_stereo(state, frame, out0, out1,
+                {PixelRect::whole(rig_.cameras[0].width, rig_.cameras[0].height),
+                 PixelRect::whole(rig_.cameras[1].width, rig_.cameras[1].height)});
+}
+
+void Renderer::render_stereo(const world::WorldState& state, std::int64_t frame,
+                             core::ImageView<std::uint8_t> out0, core::ImageView<std::uint8_t> out1,
+                             const std::array<PixelRect, 2>& regions) {
+  draw_and_read(state, frame, {out0, out1}, regions);
 }
 
 void Renderer::render(const world::WorldState& state, int camera, std::int64_t frame,
                       core::ImageView<std::uint8_t> out) {
   if (camera != 0 && camera != 1)
     throw core::Error("render", "camera", "expected 0 or 1, got " + std::to_string(camera));
-  if (camera == 0)
-    draw_and_read(state, frame, true, false, out, {});
-  else
-    draw_and_read(state, frame, false, true, {}, out);
+  const std::size_t c = static_cast<std::size_t>(camera);
+  std::array<core::ImageView<std::uint8_t>, 2> outs{};
+  std::array<PixelRect, 2> regions{};
+  outs[c] = out;
+  regions[c] = PixelRect::whole(rig_.cameras[c].width, rig_.cameras[c].height);
+  draw_and_read(state, frame, outs, regions);
 }
 
-void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame, bool cam0,
-                             bool cam1, core::ImageView<std::uint8_t> out0,
-                             core::ImageView<std::uint8_t> out1) {
+void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
+                             const std::array<core::ImageView<std::uint8_t>, 2>& outs,
+                             const std::array<PixelRect, 2>& regions) {
   Impl& r = *impl_;
-  const std::array<bool, 2> want = {cam0, cam1};
-  const std::array<core::ImageView<std::uint8_t>, 2> outs = {out0, out1};
-  for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) check_output(rig_.cameras[i], i, outs[i]);
+  for (std::size_t i = 0; i < 2; ++i) {
+    check_region(rig_.cameras[i], i, regions[i]);
+    if (!regions[i].empty()) check_output(rig_.cameras[i], i, outs[i]);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(gl_mutex());  // released before the sensor model
   r.ctx->make_current();
   const detail::GlApi& gl = r.gl;
@@ -928,23 +1110,38 @@ void Renderer::draw_and_read(const world::WorldState& state, std::int64_t frame,
   r.set_frame_state();
   Impl::DrawPass pass(r, L);
   if (r.background_stale(L)) pass.draw_background();
-  r.restore_background();
+  r.restore_background(regions);
   const core::Mat4 X_WTrain = state.train.X_WTrain.matrix();
   for (std::size_t i = 0; i < 2; ++i) {
-    if (!want[i]) continue;
-    pass.set_camera(r.slots[i]);
+    const PixelRect drawn = r.drawn_region(i, regions[i]);
+    if (drawn.empty()) continue;
+    pass.set_camera(r.slots[i], drawn);
     pass.draw_moving(X_WTrain);
     if (L.shadows && !L.flat && (L.train || L.arm || L.gripper)) pass.draw_shadows(X_WTrain);
+    times_.pixels += drawn.area();
   }
   gl.Disable(GL_SCISSOR_TEST);
   gl.Disable(GL_STENCIL_TEST);
-  r.read_back(want, outs);
+  gl.Finish();  // the rasterisation (llvmpipe runs it here), timed apart from the read-back
+  const auto t1 = std::chrono::steady_clock::now();
+  r.read_back(regions, outs);
   if (const GLenum e = gl.GetError(); e != GL_NO_ERROR)
     throw core::Error("--gl", std::string(gl_backend_name(params_.gl)),
                       "GL error " + std::to_string(e) + " while rendering");
   lock.unlock();
-  for (std::size_t i = 0; i < 2; ++i)
-    if (want[i]) r.sensor.apply(static_cast<int>(i), frame, outs[i]);
+  const auto t2 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (regions[i].empty()) continue;
+    // A distorting camera was read whole (read_slot): its sensor effects too.
+    const core::PinholeCamera& cam = rig_.cameras[i];
+    const PixelRect out_region =
+        r.slots[i].distort ? PixelRect::whole(cam.width, cam.height) : regions[i];
+    r.sensor.apply(static_cast<int>(i), frame, outs[i], out_region);
+  }
+  times_.gl_s += std::chrono::duration<double>(t1 - t0).count();
+  times_.readback_s += std::chrono::duration<double>(t2 - t1).count();
+  times_.sensor_s += seconds_since(t2);
+  ++times_.calls;
 }
 
 }  // namespace trackgrasp::render
