@@ -164,6 +164,12 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
   return p_;
 }
 
+core::Vec3 ToolMotionShaper::coast_point() const {
+  core::Vec3 coast = p_start_ + v_start_ * dt_;
+  move_into_workspace(workspace_, coast);
+  return coast;
+}
+
 void ToolMotionShaper::scale_last_step(double s) {
   if (!(dt_ > 0.0)) return;  // no step yet
   const core::Vec3 coast = coast_point();

@@ -211,6 +211,29 @@ TEST(ToolShaper, BrakesForTheFloorWithinItsAcceleration) {
   EXPECT_FALSE(s.clamp_to_workspace().floor);  // the last resort was not needed
 }
 
+TEST(ToolShaper, AStepScaledBackToItsCoastStaysInsideTheWorkspace) {
+  // The trajectory task scales a step back towards its coast when the joints cannot follow
+  // it (scale_last_step). Scaled to the coast step after step, the point keeps its speed: it
+  // must still stop at the workspace's edge, not coast through it.
+  ToolWorkspace w;
+  w.x_min = 0.25;
+  ToolMotionShaper s;
+  s.set_workspace(w);
+  s.reset(Vec3(0.40, 0.4, 0.12));
+  for (int k = 1; k <= 10; ++k) s.step(Vec3(0.40 - 0.1 * kDt * k, 0.4, 0.12), kDt);
+  ASSERT_LT(s.velocity().x(), -0.05);  // moving towards the edge
+  double lowest_x = 1.0;
+  for (int k = 11; k <= 200; ++k) {
+    s.step(Vec3(0.40 - 0.1 * kDt * k, 0.4, 0.12), kDt);
+    s.clamp_to_workspace(1e-3);
+    s.scale_last_step(0.0);
+    lowest_x = std::min(lowest_x, s.position().x());
+  }
+  EXPECT_GE(lowest_x, w.x_min - 1e-9);
+  EXPECT_NEAR(s.velocity().x(), 0.0, 1e-9);
+  EXPECT_NEAR(s.position().y(), 0.4, 1e-9);
+}
+
 TEST(ToolShaper, BadParametersNameTheirField) {
   const auto field = [](ToolShaperParams p) {
     try {

@@ -137,11 +137,15 @@ class ToolMotionShaper {
   ToolWorkspaceClamp clamp_to_workspace(double side_tolerance_m = 0.0);
 
   /// Where the last step would have put the point with no acceleration (its start plus its
-  /// velocity there times dt), and that step redone with its acceleration scaled by s ∈ [0, 1]:
+  /// velocity there times dt), moved into the workspace (move_into_workspace, no tolerance),
+  /// and that step redone with its acceleration scaled by s ∈ [0, 1]:
   /// p = coast + s·(p − coast), v = (p − start)/dt. The trajectory task scales a step back
   /// when the joints could not follow it (their commanded acceleration, through the IK, past
-  /// their limit), which the Jacobian map alone does not bound where it curves.
-  core::Vec3 coast_point() const { return p_start_ + v_start_ * dt_; }
+  /// their limit), which the Jacobian map alone does not bound where it curves. Why the coast
+  /// is kept inside: a point scaled back to its coast step after step keeps its speed, braking
+  /// or not, and coasted through the table's edge (0.1 m/s for 9 s; render mode, 20 cm/s,
+  /// seed 10: the tool 0.2 m outside the safety box).
+  core::Vec3 coast_point() const;
   void scale_last_step(double s);
 
   const core::Vec3& position() const { return p_; }
