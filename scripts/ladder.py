@@ -54,6 +54,8 @@ RUNGS = [
     ("no oracle", "scenarios/render.yaml with no oracle at all: no ego mask, no bias map, "
      "its own rig", "scenarios/render.yaml", ["oracle.ego_render=false",
                                              "oracle.bias_synthesis=false"]),
+    ("honest bias model", "no oracle, and the bias map from the host's own scene (a box of the "
+     "train's size through its calibrated rig: sim.bias_model)", None, ["sim.bias_model=true"]),
 ]
 
 

@@ -44,11 +44,23 @@ host::HostParams host_params(const ArmRunConfig& c, const core::StereoRig& rig) 
   p.hold_altitude = c.hold_altitude;
   p.altitude_from_track = c.altitude_from_track;
   p.warmup_measurements = c.warmup_measurements;
-  p.bias_synthesis = c.bias_synthesis && c.vision == HostVision::kRender;
+  p.bias_synthesis = (c.bias_synthesis || c.bias_model) && c.vision == HostVision::kRender;
   p.bias_calibrate_after_m = c.bias_calibrate_after_m;
   p.bias_calibration_m = c.bias_calibration_m;
   p.bias_cell_m = c.bias_cell_m;
   return p;
+}
+
+host::TrainModelSceneParams train_model_params(const ArmRunConfig& c, const core::StereoRig& rig) {
+  host::TrainModelSceneParams m;
+  m.rig = rig;
+  m.length_m = c.world.train.length_m;
+  m.width_m = c.world.train.width_m;
+  m.height_m = c.world.train.height_m;
+  m.pipe = c.render_vision.pipe;
+  m.min_pixels = c.render_vision.min_pixels;
+  m.texture_cell_m = c.bias_model_texture_m;
+  return m;
 }
 
 HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
@@ -67,8 +79,15 @@ HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
   }
   const host::HostParams p = host_params(c, rig_);
   cameras_ = std::make_unique<CameraVision>(c, true_rig_, rig_);
-  if (p.bias_synthesis) synthetic_lap_ = std::make_unique<SyntheticLap>(c, true_rig_);
-  host_ = std::make_unique<host::Host>(p, synthetic_lap_.get());
+  host::SyntheticScene* scene = nullptr;
+  if (p.bias_synthesis && c.bias_synthesis) {
+    synthetic_lap_ = std::make_unique<SyntheticLap>(c, true_rig_);
+    scene = synthetic_lap_.get();
+  } else if (p.bias_synthesis) {
+    bias_model_ = std::make_unique<host::TrainModelScene>(train_model_params(c, rig_));
+    scene = bias_model_.get();
+  }
+  host_ = std::make_unique<host::Host>(p, scene);
 }
 
 std::optional<control::SetpointPacket> HostBlock::cycle(Ticks t, const world::WorldState& now,

@@ -28,6 +28,7 @@
 #include "trackgrasp/control/trajectory_generator.hpp"
 #include "trackgrasp/core/delay_line.hpp"
 #include "trackgrasp/host/host.hpp"
+#include "trackgrasp/host/train_model_scene.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
 #include "trackgrasp/sim/safety.hpp"
 
@@ -64,7 +65,8 @@ class HostBlock {
   core::StereoRig true_rig_;  // the cameras that make the images (CameraVision holds it)
   core::StereoRig rig_;       // the host's: true_rig_ (the oracle) or its own calibration
   std::unique_ptr<CameraVision> cameras_;
-  std::unique_ptr<SyntheticLap> synthetic_lap_;  // bias_synthesis (an oracle)
+  std::unique_ptr<SyntheticLap> synthetic_lap_;        // bias_synthesis (an oracle)
+  std::unique_ptr<host::TrainModelScene> bias_model_;  // bias_model (the host's own scene)
   std::unique_ptr<host::Host> host_;
   std::optional<core::Ticks> first_measurement_;
   std::optional<HostCalibration> calibration_;
@@ -74,6 +76,10 @@ class HostBlock {
 /// (DESIGN §10: the rig as given, its arm's base and gripper, the train's height, the table
 /// plane and the track's rail-top height).
 host::HostParams host_params(const ArmRunConfig& config, const core::StereoRig& rig);
+/// The host's own bias-calibration scene (bias_model): its rig, the train's declared size and
+/// the cameras' PIPE program (DESIGN §10), nothing of the scene's appearance.
+host::TrainModelSceneParams train_model_params(const ArmRunConfig& config,
+                                               const core::StereoRig& rig);
 
 /// The serial line between host and trajectory generator with FaultParams::link_bursts: a
 /// packet sent in a burst is lost or corrupted with the burst's probabilities and held back by

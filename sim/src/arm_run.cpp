@@ -36,6 +36,8 @@ void ArmRunConfig::validate() const {
     throw core::Error("arm", "host_noise_m", "a noise σ in [0, 0.1] m");
   if (!(gate_m >= 0.0 && gate_m <= 10.0))
     throw core::Error("arm", "gate_m", "a gate in [0, 10] m (0: none)");
+  if (bias_synthesis && bias_model)
+    throw core::Error("arm", "bias_model", "not with oracle.bias_synthesis (one bias calibration)");
   if (warmup_measurements < 1 || warmup_measurements > 6000)
     throw core::Error("arm", "warmup_measurements", "an integer in [1, 6000]");
   if (!(arm_coast_m >= 0.0 && arm_coast_m <= 10.0))

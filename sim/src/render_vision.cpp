@@ -423,11 +423,8 @@ std::optional<StereoCentroids> RenderCentroidSource::step_pipe() {
   StereoCentroids sc;
   const core::Cycles captured = out[0].cycle_captured;  // both cameras: the same cycle
   sc.capture_tick = first_tick_ + core::cycles_to_ticks(captured);
-  const pipe_emu::TemporalPair pair = vision_.pipe.temporal_pair;
   sc.measurement_tick =
-      sc.capture_tick + (pair == pipe_emu::TemporalPair::kI0I2   ? core::kTicksPerCycle
-                         : pair == pipe_emu::TemporalPair::kI0I1 ? core::kTicksPerCycle / 2
-                                                                 : 3 * core::kTicksPerCycle / 2);
+      sc.capture_tick + pipe_emu::measurement_offset_ticks(vision_.pipe.temporal_pair);
   for (pipe_emu::CameraMeasurement m : out) {
     const std::size_t c = static_cast<std::size_t>(m.camera);
     if (!overrides_.empty()) {  // a repaired measurement (repair_measurements)

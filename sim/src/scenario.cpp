@@ -44,6 +44,8 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "arm_coast_m",
                                            "start_tool_W",
                                            "start_q6",
+                                           "bias_model",
+                                           "bias_model_texture_m",
                                            "bias_calibrate_after_m",
                                            "bias_calibration_m",
                                            "bias_cell_m",
@@ -277,6 +279,9 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("warmup_measurements"); v.IsDefined())
     c.warmup_measurements = static_cast<int>(r.integer(v, "sim.warmup_measurements", 1, 6000));
   r.in_range(f, "sim", "arm_coast_m", 0.0, 10.0, c.arm_coast_m);
+  if (const YAML::Node v = node("bias_model"); v.IsDefined())
+    c.bias_model = r.boolean(v, "sim.bias_model");
+  r.in_range(f, "sim", "bias_model_texture_m", 0.0, 1.0, c.bias_model_texture_m);
   r.in_range(f, "sim", "bias_calibrate_after_m", 0.0, 100.0, c.bias_calibrate_after_m);
   r.in_range(f, "sim", "bias_calibration_m", 0.1, 10.0, c.bias_calibration_m);
   r.in_range(f, "sim", "bias_cell_m", 0.005, 0.2, c.bias_cell_m);

@@ -26,7 +26,7 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
                             "--list", "--seeds", "3", "--out", "L"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> rungs = lines_of(r.out);
-  ASSERT_EQ(rungs.size(), 10u) << r.out;
+  ASSERT_EQ(rungs.size(), 11u) << r.out;
   EXPECT_EQ(rungs.front().rfind("trackgrasp sweep --scenario scenarios/paper1993.yaml --vary", 0),
             0u)
       << rungs.front();
@@ -34,6 +34,9 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
             "trackgrasp sweep --scenario scenarios/render.yaml --vary speed=0.1,0.2,0.3 --seeds 3 "
             "--threads 2 --out L/rung7");
   EXPECT_NE(rungs[8].find("--set oracle.true_rig=true"), std::string::npos) << rungs[8];
+  // The honest bias model holds the no-oracle rung and adds the host's own scene.
+  const std::string no_oracle = rungs[9].substr(0, rungs[9].find(" --vary"));
+  EXPECT_EQ(rungs[10].rfind(no_oracle + " --set sim.bias_model=true --vary", 0), 0u) << rungs[10];
   // Within the paper1993 rungs each command holds the one before it (less its --vary tail).
   for (std::size_t k = 1; k < 7; ++k) {
     const std::string prev = rungs[k - 1].substr(0, rungs[k - 1].find(" --vary"));

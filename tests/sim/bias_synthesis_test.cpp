@@ -77,5 +77,31 @@ TEST(BiasSynthesis, TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway) {
   EXPECT_EQ(again.xy_rms_mm, e_on.xy_rms_mm);
 }
 
+// The honest host's own calibration scene (sim.bias_model: host::TrainModelScene, a box of the
+// train's size through its calibrated rig; no oracle): the same lap, the same map, and from
+// then on the measurements nearer the truth with no oracle in the summary (measured, seed 1,
+// 8–11 s: XY 10.8 → 7.5 mm RMS, vertical mean −15.6 → −7.2 mm).
+TEST(BiasSynthesis, TheHostsOwnTrainModelTakesTheErrorDownWithNoOracle) {
+  const auto run = [](bool model) {
+    ArmRunConfig c = load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                                       {"duration=11", "speed=0.3", "oracle.ego_render=false",
+                                        "oracle.bias_synthesis=false"})
+                         .run;
+    c.bias_model = model;
+    return run_arm(c);
+  };
+  const ArmRunResult off = run(false), on = run(true);
+  constexpr double kFromS = 8.0;
+  const MeasuredError e_off = measured_error(off, kFromS), e_on = measured_error(on, kFromS);
+  ASSERT_GT(e_off.n, 150);
+  ASSERT_GT(e_on.n, 150);
+  EXPECT_TRUE(on.summary.oracles.empty());
+  EXPECT_EQ(e_off.rows_corrected, 0u);
+  EXPECT_GT(e_on.corrected, static_cast<int>(0.95 * e_on.n));
+  EXPECT_GT(e_on.first_corrected_s, 6.5);
+  EXPECT_LT(e_on.xy_rms_mm, 0.85 * e_off.xy_rms_mm);
+  EXPECT_LT(std::abs(e_on.vertical_mean_mm), 0.6 * std::abs(e_off.vertical_mean_mm));
+}
+
 }  // namespace
 }  // namespace trackgrasp::sim

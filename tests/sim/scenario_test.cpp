@@ -155,6 +155,16 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
   EXPECT_TRUE(default_error_names({"sim.bias_calibrate_after_m=-1"}, "sim.bias_calibrate_after_m"));
   EXPECT_TRUE(default_error_names({"sim.bias_calibration_m=0"}, "sim.bias_calibration_m"));
   EXPECT_TRUE(default_error_names({"sim.bias_cell_m=1"}, "sim.bias_cell_m"));
+  // The host's own calibration scene (honest), not together with the oracle's.
+  EXPECT_FALSE(d.run.bias_model);
+  const SimScenario m =
+      load_sim_scenario("default", {"sim.bias_model=true", "sim.bias_model_texture_m=0.01"});
+  EXPECT_TRUE(m.run.bias_model);
+  EXPECT_EQ(m.run.bias_model_texture_m, 0.01);
+  EXPECT_TRUE(default_error_names({"sim.bias_model=3"}, "sim.bias_model"));
+  EXPECT_TRUE(default_error_names({"sim.bias_model_texture_m=2"}, "sim.bias_model_texture_m"));
+  EXPECT_TRUE(
+      default_error_names({"sim.bias_model=true", "oracle.bias_synthesis=true"}, "bias_model"));
   EXPECT_TRUE(default_error_names({"sim.bias_smoothing_cycles=8"}, "sim.bias_smoothing_cycles"))
       << "the old synthesis' key is gone";
   // The shipped render scenario: the render mode with parked tracking.

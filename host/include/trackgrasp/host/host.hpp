@@ -20,9 +20,10 @@
 // What it knows (HostParams, DESIGN §10): the cameras as calibrated, its own arm (base pose,
 // gripper length, kinematics from control/), the train's height, the table plane and the
 // track's rail-top height, and its own settings. It links core, pipe_emu, tracking and
-// control — never render or world. The one thing it cannot do from that alone, the bias
-// calibration's synthetic lap, goes through a SyntheticScene that the caller provides (in
-// sim/, the SimulatorOracle: an oracle, named as such).
+// control — never render or world. The bias calibration's synthetic lap goes through a
+// SyntheticScene that the caller provides: the host's own TrainModelScene (its known box
+// through its calibrated rig: honest), or in sim/ the simulator's SyntheticLap (the renderer:
+// an oracle, named as such).
 //
 // Timing: cycle() at every vision tick, in order; the readout's capture_tick is at most the
 // current tick. Determinism: no randomness; the same inputs give the same packets.
@@ -63,8 +64,9 @@ struct CentroidReadout {
 /// with a synthetic train put at rail-top point put_W facing heading_rad, through a second
 /// PIPE of the same program and latency. One call per vision cycle of its own time base t
 /// (consecutive multiples of a cycle); returns that PIPE's readout (nullopt while it fills).
-/// A host cannot render its scene's appearance (DESIGN §10): whoever implements this is an
-/// oracle.
+/// A host cannot render its scene's appearance (DESIGN §10): an implementation that does
+/// (sim's SyntheticLap) is an oracle; one that draws only what the host knows
+/// (TrainModelScene) is not.
 class SyntheticScene {
  public:
   struct Readout {

@@ -28,6 +28,8 @@
 #include <string>
 #include <string_view>
 
+#include "trackgrasp/core/ticks.hpp"
+
 namespace trackgrasp::pipe_emu {
 
 /// `pipe1993`: 256 x 256 at most, 8-bit ramps, 256-bin histograms with 16-bit wrapping bins —
@@ -39,6 +41,13 @@ enum class SmoothKernel { kBinomial3x3, kBinomial5x5 };
 enum class Border { kReplicate, kZero };
 /// Which two of the three buffered frames the temporal derivative differences.
 enum class TemporalPair { kI0I1, kI1I2, kI0I2 };
+/// The mean capture time of the two frames a measurement differenced, after its I0's capture
+/// (DESIGN §4: a measurement is time-stamped there): I0−I1 ½ cycle, I0−I2 1, I1−I2 1½.
+inline core::Ticks measurement_offset_ticks(TemporalPair pair) {
+  return pair == TemporalPair::kI0I2   ? core::kTicksPerCycle
+         : pair == TemporalPair::kI0I1 ? core::kTicksPerCycle / 2
+                                       : 3 * core::kTicksPerCycle / 2;
+}
 
 enum class Stage : int {
   kDigitize = 0,

@@ -142,6 +142,14 @@ struct ArmRunConfig {
   /// the filter's prediction for it. Only a forecast that comes round to its start turning
   /// once is taken for a lap (else it is tried again 0.25 m later). docs/host.md.
   bool bias_synthesis = false;
+  /// kRender, honest: the same bias calibration with the host's own scene instead of the
+  /// renderer (host::TrainModelScene: a box of the train's size through the host's calibrated
+  /// rig into a PIPE of the same program; no appearance, light or shadow). Not with
+  /// bias_synthesis.
+  bool bias_model = false;
+  /// The model's surface detail: cells of this side (m, [0, 1]; 0: plain faces;
+  /// host::TrainModelSceneParams::texture_cell_m).
+  double bias_model_texture_m = 0.006;
   double bias_calibrate_after_m = 2.0;
   double bias_calibration_m = 1.7;
   double bias_cell_m = 0.02;
