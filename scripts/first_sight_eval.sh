@@ -18,7 +18,8 @@ args=("$@")
 tg=build/apps/trackgrasp/trackgrasp
 mkdir -p "$out"
 
-for layout in default eased figure8 kidney random conveyor; do
+layouts=(default eased figure8 kidney random conveyor)
+for layout in "${layouts[@]}"; do
   "$tg" sweep --scenario "scenarios/$layout.yaml" "${args[@]}" --vary speed=0.1,0.2,0.3 \
     --seeds "$seeds" --threads 2 --quiet --out "$out/$layout"
 done
@@ -27,6 +28,7 @@ done
 "$tg" sweep --scenario scenarios/random.yaml "${args[@]}" \
   --vary world.track.random.seed=$(seq -s, 1 20) --vary speed=0.1,0.2,0.3 \
   --seeds "$random_seeds" --threads 2 --quiet --out "$out/random_1_20"
-python3 scripts/first_sight_table.py "$out" > "$out/table.md.tmp"
+python3 scripts/first_sight_table.py "$out" "${layouts[@]}" reversal random_1_20 \
+  > "$out/table.md.tmp"
 mv "$out/table.md.tmp" "$out/table.md"
 cat "$out/table.md"

@@ -1,6 +1,11 @@
 #!/usr/bin/env python3
 """The table of scripts/first_sight_eval.sh: one row per layout and speed from OUT/*/results.csv.
 
+    python3 scripts/first_sight_table.py OUT [LAYOUT ...]
+
+LAYOUT: the row order (OUT/LAYOUT/results.csv; the eval script passes its own list); none: every
+folder of OUT with a results.csv, by name.
+
 Columns: runs, success, median time from the host's first measurement to closure (all runs that
 closed), closures before the first lap after the first measurement ends (the lap's length over
 the speed; an open path's length: before its end), median |closure cross| (runs that closed),
@@ -15,8 +20,6 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-LAYOUTS = ["default", "eased", "figure8", "kidney", "random", "conveyor", "reversal",
-           "random_1_20"]
 NAMES = {"default": "stadium", "random": "random (seed 1)", "random_1_20": "random, seeds 1-20",
          "conveyor": "conveyor (open)"}
 
@@ -53,11 +56,11 @@ def cell(rows, lap_m, speed):
             f"{median(cross, '{:.1f} mm')} | {sum(int(r['safety_violations'] or 0) for r in rows)}")
 
 
-def main(out):
+def main(out, layouts):
     print("| layout | speed | runs | success | median time to closure | closed in the first lap "
           "| median \\|closure cross\\| | safety violations |")
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for layout in LAYOUTS:
+    for layout in layouts or sorted(p.parent.name for p in Path(out).glob("*/results.csv")):
         path = Path(out) / layout / "results.csv"
         if not path.exists():
             continue
@@ -71,4 +74,4 @@ def main(out):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "first_sight")
+    main(sys.argv[1] if len(sys.argv) > 1 else "first_sight", sys.argv[2:])

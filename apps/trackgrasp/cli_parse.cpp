@@ -65,6 +65,13 @@ std::vector<std::string> with_parameter_sets(const std::vector<std::string>& par
   std::vector<std::string> out;
   for (const std::string& file : params) {
     const std::vector<std::string> items = sim::parameter_set_overrides(file);
+    // A key no scenario has is the set's mistake: named against its file, not the scenario.
+    try {
+      sim::load_sim_scenario("default", items);
+    } catch (const core::Error& e) {
+      if (e.expected().rfind("unknown key", 0) == 0)
+        throw core::Error(file, e.field(), e.expected());
+    }
     out.insert(out.end(), items.begin(), items.end());
   }
   out.insert(out.end(), sets.begin(), sets.end());

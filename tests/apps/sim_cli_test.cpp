@@ -67,7 +67,8 @@ TEST(SimCli, BadOverridesFailNamingTheKeyAndWriteNothing) {
 }
 
 // --params: the set's keys are the run's first overrides (a --set after them wins), listed in
-// the provenance; a set that is not a map of keys fails in one line naming it, writing nothing.
+// the provenance; a set that is not a map of keys, or names a key no scenario has, fails in one
+// line naming it, writing nothing.
 TEST(SimCli, AParameterSetGoesBeforeTheSetItemsAndABadOneFailsNamingItsFile) {
   const auto dir = testing::make_scratch_dir("sim_cli_params");
   const auto out = dir / "run";
@@ -90,6 +91,13 @@ TEST(SimCli, AParameterSetGoesBeforeTheSetItemsAndABadOneFailsNamingItsFile) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(set.string()), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // A key no scenario has: the set's file and the key are named, not the scenario.
+  std::ofstream(set) << "control:\n  grasp:\n    min_track_mm: 0\n";
+  r = run_command({TRACKGRASP_CLI, "sim", "--params", set.string(), "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.find("trackgrasp: " + set.string() + ": control.grasp.min_track_mm"), 0u)
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   std::filesystem::remove_all(dir);
 }
