@@ -42,6 +42,17 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
     const std::string prev = rungs[k - 1].substr(0, rungs[k - 1].find(" --vary"));
     EXPECT_EQ(rungs[k].rfind(prev + " --set ", 0), 0u) << "rung " << k << ": " << rungs[k];
   }
+  // --rungs: those rungs only, the same commands.
+  const auto some =
+      testing::run_command({"python3", std::string(TRACKGRASP_SOURCE_DIR) + "/scripts/ladder.py",
+                            "--list", "--seeds", "3", "--out", "L", "--rungs", "9-10"});
+  ASSERT_EQ(some.exit_code, 0) << some.err;
+  EXPECT_EQ(lines_of(some.out), (std::vector<std::string>{rungs[9], rungs[10]}));
+  EXPECT_EQ(
+      testing::run_command({"python3", std::string(TRACKGRASP_SOURCE_DIR) + "/scripts/ladder.py",
+                            "--list", "--rungs", "11"})
+          .exit_code,
+      2);
   const auto bad = testing::run_command(
       {"python3", std::string(TRACKGRASP_SOURCE_DIR) + "/scripts/ladder.py", "--seeds", "0"});
   EXPECT_EQ(bad.exit_code, 2);
