@@ -10,6 +10,7 @@
 #include <span>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/mix64.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
 
 namespace trackgrasp::host {
@@ -86,6 +87,21 @@ struct ImageQuad {
   }
 };
 
+/// The grey of face quad q at image point (u, v): its face grey, with texture_cell_m > 0 a
+/// fixed pseudo-random grey within ±texture_contrast per square cell of the face (splitmix64
+/// of face and cell) — surface detail of our choosing, not the object's.
+int grey_at(const TrainModelSceneParams& p, const ImageQuad& q, double u, double v) {
+  if (!(p.texture_cell_m > 0.0)) return q.grey;
+  const Eigen::Vector3d st = q.to_face * Eigen::Vector3d(u, v, 1.0);
+  const auto i = static_cast<std::int64_t>(std::floor(st.x() / st.z() / p.texture_cell_m));
+  const auto j = static_cast<std::int64_t>(std::floor(st.y() / st.z() / p.texture_cell_m));
+  const std::uint64_t z = core::mix64((static_cast<std::uint64_t>(q.face) << 58) ^
+                                      (static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL) ^
+                                      (static_cast<std::uint64_t>(j) * 0xc2b2ae3d27d4eb4fULL));
+  const auto span = static_cast<std::uint64_t>(2 * p.texture_contrast + 1);
+  return std::clamp(q.grey + static_cast<int>(z % span) - p.texture_contrast, 0, 255);
+}
+
 }  // namespace
 
 void TrainModelSceneParams::validate() const {
@@ -126,24 +142,6 @@ void TrainModelScene::fill(int c, const PixelRect& r, int grey) {
   core::Plane<std::uint8_t>& f = frames_[static_cast<std::size_t>(c)];
   for (int y = r.y0; y < r.y1; ++y)
     std::memset(f.row(y) + r.x0, grey, static_cast<std::size_t>(std::max(0, r.x1 - r.x0)));
-}
-
-/// The grey of face quad q at image point (u, v): its face grey, with texture_cell_m > 0 a
-/// fixed pseudo-random grey within ±texture_contrast per square cell of the face (splitmix64
-/// of face and cell) — surface detail of our choosing, not the object's.
-static int grey_at(const TrainModelSceneParams& p, const ImageQuad& q, double u, double v) {
-  if (!(p.texture_cell_m > 0.0)) return q.grey;
-  const Eigen::Vector3d st = q.to_face * Eigen::Vector3d(u, v, 1.0);
-  const auto i = static_cast<std::int64_t>(std::floor(st.x() / st.z() / p.texture_cell_m));
-  const auto j = static_cast<std::int64_t>(std::floor(st.y() / st.z() / p.texture_cell_m));
-  std::uint64_t z = (static_cast<std::uint64_t>(q.face) << 58) ^
-                    (static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL) ^
-                    (static_cast<std::uint64_t>(j) * 0xc2b2ae3d27d4eb4fULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  const auto span = static_cast<std::uint64_t>(2 * p.texture_contrast + 1);
-  return std::clamp(q.grey + static_cast<int>(z % span) - p.texture_contrast, 0, 255);
 }
 
 TrainModelScene::PixelRect TrainModelScene::draw_box(int c, const Vec3& put_W, double heading) {

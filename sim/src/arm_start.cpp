@@ -9,6 +9,7 @@
 
 #include "trackgrasp/control/jaw_alignment.hpp"
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/mix64.hpp"
 #include "trackgrasp/world/arm_geometry.hpp"
 
 namespace trackgrasp::sim::detail {
@@ -78,10 +79,7 @@ void most_q6_room(double train_speed_mps, StartPose& s) {
 }  // namespace
 
 std::uint64_t mix_seed(std::uint64_t component, std::uint64_t run) {
-  std::uint64_t z = component + 0x9e3779b97f4a7c15ULL * (run + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
+  return core::mix64(component + 0x9e3779b97f4a7c15ULL * (run + 1));
 }
 
 StartPose choose_start_pose(const ArmRunConfig& c, const world::Track& track,
