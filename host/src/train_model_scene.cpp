@@ -134,10 +134,6 @@ TrainModelScene::TrainModelScene(const TrainModelSceneParams& params) : p_(param
 
 TrainModelScene::~TrainModelScene() = default;
 
-core::ConstImageView<std::uint8_t> TrainModelScene::frame(int camera) const {
-  return frames_.at(static_cast<std::size_t>(camera)).cview();
-}
-
 void TrainModelScene::fill(int c, const PixelRect& r, int grey) {
   core::Plane<std::uint8_t>& f = frames_[static_cast<std::size_t>(c)];
   for (int y = r.y0; y < r.y1; ++y)

@@ -71,8 +71,6 @@ class TrainModelScene : public SyntheticScene {
   /// `window` is not used: nothing but the box moves in this scene.
   std::optional<Readout> cycle(core::Ticks t, const core::Vec3& put_W, double heading_rad,
                                const TrainPrediction& window) override;
-  /// The frame camera c was last given (tests, debugging).
-  core::ConstImageView<std::uint8_t> frame(int camera) const;
 
  private:
   /// A pixel rectangle [x0, x1) x [y0, y1), clipped to the image.
