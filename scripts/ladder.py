@@ -57,6 +57,9 @@ RUNGS = [
                                              "oracle.bias_synthesis=false"]),
     ("honest bias model", "no oracle, and the bias map from the host's own scene (a box of the "
      "train's size through its calibrated rig: sim.bias_model)", None, ["sim.bias_model=true"]),
+    ("honest host", "the honest set (scenarios/params/honest_host.yaml): the model's pixels "
+     "point-sampled, half the height error taken off along the line of sight", None,
+     ["sim.bias_model_samples=1", "sim.altitude_sight_share=0.5"]),
 ]
 
 

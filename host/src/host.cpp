@@ -52,6 +52,19 @@ Vec3 Host::rail_under_centre(const Vec3& centre_W) const {
   return centre_W - Vec3(0, 0, 0.5 * p_.train_height_m);
 }
 
+Vec3 Host::slid_to_centre_height(const Vec3& p_W) const {
+  if (!p_.altitude_from_track || p_.height_error_along_sight <= 0.0) return p_W;
+  const Vec3 eye =
+      0.5 * (p_.rig.cameras[0].X_WC.translation() + p_.rig.cameras[1].X_WC.translation());
+  const Vec3 sight = p_W - eye;
+  // A line of sight within ~6° of the table's plane would slide the point far: keep it.
+  if (!(std::abs(sight.z()) > 0.1 * sight.norm())) return p_W;
+  const double centre_z = centre_over_rail(Vec3(0, 0, p_.rail_top_z_m)).z();
+  Vec3 slid = p_W - sight * (p_.height_error_along_sight * (p_W.z() - centre_z) / sight.z());
+  slid.z() = centre_z;  // the rest of the height error: a vertical one
+  return slid;
+}
+
 Host::RailTopPoint Host::rail_top_point(const core::Vec2& uv0, const core::Vec2& uv1) const {
   RailTopPoint r;
   const tracking::Triangulation tri =
@@ -60,7 +73,7 @@ Host::RailTopPoint Host::rail_top_point(const core::Vec2& uv0, const core::Vec2&
   r.ray_gap_m = tri.ray_gap_m;
   r.gap_rejected = p_.ray_gap_max_m > 0.0 && tri.ray_gap_m > p_.ray_gap_max_m;
   // The centroid sits at the train's centre; the schema wants the rail top under it.
-  if (!r.gap_rejected) r.p_W = rail_under_centre(tri.p_W);
+  if (!r.gap_rejected) r.p_W = rail_under_centre(slid_to_centre_height(tri.p_W));
   return r;
 }
 

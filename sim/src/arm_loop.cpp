@@ -43,6 +43,7 @@ host::HostParams host_params(const ArmRunConfig& c, const core::StereoRig& rig) 
   p.arm_coast_m = c.arm_coast_m;
   p.hold_altitude = c.hold_altitude;
   p.altitude_from_track = c.altitude_from_track;
+  p.height_error_along_sight = c.altitude_sight_share;
   p.warmup_measurements = c.warmup_measurements;
   p.bias_synthesis = (c.bias_synthesis || c.bias_model) && c.vision == HostVision::kRender;
   p.bias_calibrate_after_m = c.bias_calibrate_after_m;
@@ -60,6 +61,7 @@ host::TrainModelSceneParams train_model_params(const ArmRunConfig& c, const core
   m.pipe = c.render_vision.pipe;
   m.min_pixels = c.render_vision.min_pixels;
   m.texture_cell_m = c.bias_model_texture_m;
+  m.samples_per_axis = c.bias_model_samples;
   return m;
 }
 

@@ -39,6 +39,7 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "gate_m",
                                            "hold_altitude",
                                            "altitude",
+                                           "altitude_sight_share",
                                            "warmup_measurements",
                                            "ray_gap_max_m",
                                            "arm_coast_m",
@@ -46,6 +47,7 @@ const std::vector<std::string> kSimKeys = {"mode",
                                            "start_q6",
                                            "bias_model",
                                            "bias_model_texture_m",
+                                           "bias_model_samples",
                                            "bias_calibrate_after_m",
                                            "bias_calibration_m",
                                            "bias_cell_m",
@@ -282,6 +284,8 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("bias_model"); v.IsDefined())
     c.bias_model = r.boolean(v, "sim.bias_model");
   r.in_range(f, "sim", "bias_model_texture_m", 0.0, 1.0, c.bias_model_texture_m);
+  if (const YAML::Node v = node("bias_model_samples"); v.IsDefined())
+    c.bias_model_samples = static_cast<int>(r.integer(v, "sim.bias_model_samples", 1, 16));
   r.in_range(f, "sim", "bias_calibrate_after_m", 0.0, 100.0, c.bias_calibrate_after_m);
   r.in_range(f, "sim", "bias_calibration_m", 0.1, 10.0, c.bias_calibration_m);
   r.in_range(f, "sim", "bias_cell_m", 0.005, 0.2, c.bias_cell_m);
@@ -295,6 +299,7 @@ void read_sim(const YamlReader& r, const YAML::Node& root, SimScenario& s) {
   if (const YAML::Node v = node("altitude"); v.IsDefined())
     c.altitude_from_track =
         r.one_of<bool>(v, "sim.altitude", {{"filtered", false}, {"track", true}});
+  r.in_range(f, "sim", "altitude_sight_share", 0.0, 1.0, c.altitude_sight_share);
   // The host predicts capture + latency + look-ahead: the whole vision delay is compensated
   // and the paper's 100 ms goes on top (the trajectory generator's α-β-γ covers its period).
   const YAML::Node ctl = r.section(root, "control");

@@ -26,7 +26,7 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
                             "--list", "--seeds", "3", "--out", "L"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> rungs = lines_of(r.out);
-  ASSERT_EQ(rungs.size(), 11u) << r.out;
+  ASSERT_EQ(rungs.size(), 12u) << r.out;
   EXPECT_EQ(rungs.front().rfind("trackgrasp sweep --scenario scenarios/paper1993.yaml --vary", 0),
             0u)
       << rungs.front();
@@ -37,6 +37,14 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
   // The honest bias model holds the no-oracle rung and adds the host's own scene.
   const std::string no_oracle = rungs[9].substr(0, rungs[9].find(" --vary"));
   EXPECT_EQ(rungs[10].rfind(no_oracle + " --set sim.bias_model=true --vary", 0), 0u) << rungs[10];
+  // The honest host: the model with the honest set's two more settings — the parameter set
+  // scenarios/params/honest_host.yaml over scenarios/render.yaml.
+  const std::string model = rungs[10].substr(0, rungs[10].find(" --vary"));
+  EXPECT_EQ(rungs[11].rfind(model + " --set sim.bias_model_samples=1 --set "
+                                    "sim.altitude_sight_share=0.5 --vary",
+                            0),
+            0u)
+      << rungs[11];
   // Within the paper1993 rungs each command holds the one before it (less its --vary tail).
   for (std::size_t k = 1; k < 7; ++k) {
     const std::string prev = rungs[k - 1].substr(0, rungs[k - 1].find(" --vary"));
@@ -50,7 +58,7 @@ TEST(LadderScript, RungsClimbFromPaper1993ToRenderYamlOneChangeAtATime) {
   EXPECT_EQ(lines_of(some.out), (std::vector<std::string>{rungs[9], rungs[10]}));
   EXPECT_EQ(
       testing::run_command({"python3", std::string(TRACKGRASP_SOURCE_DIR) + "/scripts/ladder.py",
-                            "--list", "--rungs", "11"})
+                            "--list", "--rungs", "12"})
           .exit_code,
       2);
   const auto bad = testing::run_command(

@@ -121,6 +121,32 @@ TEST(Host, TheEpipolarGateRefusesAPairThatSeesTwoPoints) {
   EXPECT_EQ(host.counters().ray_gap_rejected, 1u);
 }
 
+TEST(Host, AMeasurementSlidesAlongItsLineOfSightToTheKnownHeight) {
+  // A centroid pair that both see the train 3 cm too far along the cameras' line of sight (the
+  // depth error of a stereo point): with the whole height error taken along the line of sight
+  // (height_error_along_sight 1) the host slides the point back along it to the train's known
+  // centre height, and finds the rail top; with the height alone replaced (0) it keeps the
+  // horizontal error.
+  HostParams p = test_params();
+  p.altitude_from_track = true;
+  const Vec3 rail = train_at(0);
+  const Vec3 centre = rail + Vec3(0, 0, 0.5 * kTrainHeightM);
+  const Vec3 eye =
+      0.5 * (p.rig.cameras[0].X_WC.translation() + p.rig.cameras[1].X_WC.translation());
+  const Vec3 seen = centre + 0.03 * (centre - eye).normalized();
+  const CentroidReadout r = readout_of(p.rig, seen - Vec3(0, 0, 0.5 * kTrainHeightM), 0);
+  Host height_only(p);
+  height_only.cycle(0, r, parked(), 0);
+  ASSERT_TRUE(height_only.last().measurement_W);
+  EXPECT_GT((*height_only.last().measurement_W - rail).head<2>().norm(), 0.015);
+  p.height_error_along_sight = 1.0;
+  Host along_ray(p);
+  along_ray.cycle(0, r, parked(), 0);
+  ASSERT_TRUE(along_ray.last().measurement_W);
+  EXPECT_LT((*along_ray.last().measurement_W - rail).norm(), 1e-6)
+      << along_ray.last().measurement_W->transpose();
+}
+
 TEST(Host, TheValidationGateDropsAnOutlierOnceTheFilterIsWarm) {
   const HostParams p = test_params();
   Host host(p);

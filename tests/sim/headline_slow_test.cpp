@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "support/test_support.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
@@ -67,6 +68,32 @@ TEST(Headline, RenderModeGraspsAt20CmPerSecondWithTheClosureUnder10Mm) {
 }
 TEST(Headline, RenderModeGraspsAt30CmPerSecondWithTheClosureUnder10Mm) {
   expect_render_grasp("0.3");
+}
+
+// README, the honest host: `--params scenarios/params/honest_host.yaml` over render.yaml, no
+// oracle, 100 seeds: 100 / 100 / 89 %, median |closure cross| 1.9 / 0.4 / 2.1 mm. Seed 1 of
+// each speed: grasped, with no oracle in the summary and the closure within the 5 mm.
+void expect_honest_grasp(const std::string& speed) {
+  std::vector<std::string> sets =
+      parameter_set_overrides(testing::repo_scenario("params/honest_host.yaml").string());
+  sets.push_back("speed=" + speed);
+  const ArmRunConfig c =
+      load_sim_scenario(testing::repo_scenario("render.yaml").string(), sets).run;
+  const ArmRunResult r = run_arm(c);
+  EXPECT_TRUE(r.summary.oracles.empty()) << "speed " << speed;
+  EXPECT_TRUE(r.summary.success) << "speed " << speed << ": " << r.summary.failure_reason;
+  EXPECT_LT(std::abs(r.summary.closure_cross_mm), 5.0) << "speed " << speed;
+  EXPECT_EQ(r.summary.safety.violations(), 0u) << "speed " << speed;
+}
+
+TEST(Headline, TheHonestHostGraspsAt10CmPerSecondWithinFiveMillimetres) {
+  expect_honest_grasp("0.1");
+}
+TEST(Headline, TheHonestHostGraspsAt20CmPerSecondWithinFiveMillimetres) {
+  expect_honest_grasp("0.2");
+}
+TEST(Headline, TheHonestHostGraspsAt30CmPerSecondWithinFiveMillimetres) {
+  expect_honest_grasp("0.3");
 }
 
 // README, `trackgrasp filter-eval`: best 4.7 / 6.2 / 9.7 mm RMS at 30 cm/s, 0.35 s, for

@@ -105,6 +105,10 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
       load_sim_scenario("default", {"sim.altitude=track", "sim.warmup_measurements=45",
                                     "oracle.ego_render=false", "vision.ego_dilate_px=5"});
   EXPECT_TRUE(s.run.altitude_from_track);
+  EXPECT_EQ(s.run.altitude_sight_share, 0.0);
+  EXPECT_EQ(load_sim_scenario("default", {"sim.altitude_sight_share=0.5"}).run.altitude_sight_share,
+            0.5);
+  EXPECT_TRUE(default_error_names({"sim.altitude_sight_share=1.5"}, "sim.altitude_sight_share"));
   EXPECT_EQ(s.run.warmup_measurements, 45);
   EXPECT_FALSE(s.run.render_vision.ego_render);
   EXPECT_EQ(s.run.render_vision.ego_dilate_px, 5);
@@ -161,6 +165,10 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
       load_sim_scenario("default", {"sim.bias_model=true", "sim.bias_model_texture_m=0.01"});
   EXPECT_TRUE(m.run.bias_model);
   EXPECT_EQ(m.run.bias_model_texture_m, 0.01);
+  EXPECT_EQ(m.run.bias_model_samples, 4);
+  EXPECT_EQ(load_sim_scenario("default", {"sim.bias_model_samples=1"}).run.bias_model_samples, 1);
+  EXPECT_TRUE(default_error_names({"sim.bias_model_samples=0"}, "sim.bias_model_samples"));
+  EXPECT_TRUE(default_error_names({"sim.bias_model_samples=17"}, "sim.bias_model_samples"));
   EXPECT_TRUE(default_error_names({"sim.bias_model=3"}, "sim.bias_model"));
   EXPECT_TRUE(default_error_names({"sim.bias_model_texture_m=2"}, "sim.bias_model_texture_m"));
   EXPECT_TRUE(
@@ -302,6 +310,15 @@ TEST(SimScenario, AParameterSetIsItsKeysAsOverridesBeforeTheSetItems) {
   const std::vector<std::string> first_sight =
       parameter_set_overrides(testing::repo_scenario("params/first_sight.yaml").string());
   EXPECT_EQ(load_sim_scenario("default", first_sight).run.control.grasp.min_track_m, 0.0);
+  // The honest host's set over the render scenario: no oracle left on.
+  const SimScenario honest = load_sim_scenario(
+      testing::repo_scenario("render.yaml").string(),
+      parameter_set_overrides(testing::repo_scenario("params/honest_host.yaml").string()));
+  EXPECT_TRUE(honest.run.bias_model);
+  EXPECT_GT(honest.run.altitude_sight_share, 0.0);
+  EXPECT_FALSE(honest.run.render_vision.ego_render);
+  EXPECT_FALSE(honest.run.bias_synthesis);
+  EXPECT_FALSE(honest.run.uses_true_rig());
   for (const char* bad : {"[1, 2]\n", "{}\n", "control: {grasp: {}}\n", "a: [\n"}) {
     std::ofstream(file) << bad;
     try {

@@ -92,12 +92,18 @@ struct HostParams {
   // Its settings (scenario `sim:`; docs/sim.md).
   std::string filter = "best";
   tracking::FilterParams filter_params;
-  double host_horizon_s = 0.35;         // the packets predict capture + this; (0, 5]
-  double gate_m = 0.05;                 // validation gate: XY distance from the prediction; 0: none
-  double ray_gap_max_m = 0.02;          // epipolar gate: the triangulation's ray gap; 0: none
-  double arm_coast_m = 0.0;             // arm-proximity coast: tool to train, XY; 0: none
-  bool hold_altitude = true;            // packets carry the filtered height and no vertical speed
-  bool altitude_from_track = false;     // … the rail-top height instead (and so do measurements)
+  double host_horizon_s = 0.35;      // the packets predict capture + this; (0, 5]
+  double gate_m = 0.05;              // validation gate: XY distance from the prediction; 0: none
+  double ray_gap_max_m = 0.02;       // epipolar gate: the triangulation's ray gap; 0: none
+  double arm_coast_m = 0.0;          // arm-proximity coast: tool to train, XY; 0: none
+  bool hold_altitude = true;         // packets carry the filtered height and no vertical speed
+  bool altitude_from_track = false;  // … the rail-top height instead (and so do measurements)
+  /// With altitude_from_track, [0, 1]: the share of a triangulated point's height error (its
+  /// height against the train's known centre height) taken to lie along its line of sight
+  /// (from the cameras' midpoint), where a stereo point's depth error lies: the point slides
+  /// along that line by this share of the error, and the rest is taken off its height. 0: the
+  /// height alone is replaced (its horizontal place kept).
+  double height_error_along_sight = 0.0;
   int warmup_measurements = 30;         // no packet before the filter has this many; [1, 6000]
   bool bias_synthesis = false;          // the synthetic-lap bias calibration (needs a scene)
   double bias_calibrate_after_m = 2.0;  // path tracked (∫ estimated speed) before it
@@ -168,6 +174,9 @@ class Host {
   RailTopPoint rail_top_point(const core::Vec2& uv0, const core::Vec2& uv1) const;
   core::Vec3 centre_over_rail(const core::Vec3& rail_top_W) const;
   core::Vec3 rail_under_centre(const core::Vec3& centre_W) const;
+  /// The triangulated centre with its height error's share along its line of sight taken off
+  /// (height_error_along_sight); unchanged without altitude_from_track.
+  core::Vec3 slid_to_centre_height(const core::Vec3& p_W) const;
   /// The pair's rail-top point, bias-corrected (none: no pair, or the epipolar gate).
   std::optional<core::Vec3> measure(const CentroidReadout& r, const tracking::FilterOutput& prior);
   /// Arm-proximity coast: true when m was taken while the moving tool was near the train.

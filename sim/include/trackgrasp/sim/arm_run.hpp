@@ -122,6 +122,8 @@ struct ArmRunConfig {
   /// instead of the filtered one; and in any case the measurements given to the filter have
   /// that height, so that the filter's path lies in the track's plane.
   bool altitude_from_track = false;
+  /// With altitude_from_track: host::HostParams::height_error_along_sight ([0, 1]).
+  double altitude_sight_share = 0.0;
   /// No packet before the filter has this many measurements (the arm holds its start pose
   /// meanwhile); [1, 6000].
   int warmup_measurements = 30;
@@ -150,6 +152,9 @@ struct ArmRunConfig {
   /// The model's surface detail: cells of this side (m, [0, 1]; 0: plain faces;
   /// host::TrainModelSceneParams::texture_cell_m).
   double bias_model_texture_m = 0.006;
+  /// The model's coverage samples per pixel and axis ([1, 16]; 1: each pixel the grey at its
+  /// centre, a hard edge; host::TrainModelSceneParams::samples_per_axis).
+  int bias_model_samples = 4;
   double bias_calibrate_after_m = 2.0;
   double bias_calibration_m = 1.7;
   double bias_cell_m = 0.02;
