@@ -60,6 +60,9 @@ Vec3 Host::slid_to_centre_height(const Vec3& p_W) const {
   // A line of sight within ~6° of the table's plane would slide the point far: keep it.
   if (!(std::abs(sight.z()) > 0.1 * sight.norm())) return p_W;
   const double centre_z = centre_over_rail(Vec3(0, 0, p_.rail_top_z_m)).z();
+  // A point outside the train's own height is not the train's centroid alone (the arm's
+  // motion above it, say): its height says nothing of its depth error.
+  if (!(std::abs(p_W.z() - centre_z) <= 0.5 * p_.train_height_m)) return p_W;
   Vec3 slid = p_W - sight * (p_.height_error_along_sight * (p_W.z() - centre_z) / sight.z());
   slid.z() = centre_z;  // the rest of the height error: a vertical one
   return slid;

@@ -113,7 +113,8 @@ TEST(Host, TheEpipolarGateRefusesAPairThatSeesTwoPoints) {
   const HostParams p = test_params();
   Host host(p);
   CentroidReadout r = readout_of(p.rig, train_at(0), 0);
-  r.uv[1] = *r.uv[1] + Vec2(0, 40);  // camera 1's centroid on something else
+  const Vec2 seen = r.uv[1].value_or(Vec2::Zero());
+  r.uv[1] = Vec2(seen + Vec2(0, 40));  // camera 1's centroid on something else
   host.cycle(0, r, parked(), 0);
   EXPECT_FALSE(host.last().measurement_W);
   EXPECT_EQ(host.last().dropped, "ray_gap");
@@ -145,6 +146,14 @@ TEST(Host, AMeasurementSlidesAlongItsLineOfSightToTheKnownHeight) {
   ASSERT_TRUE(along_ray.last().measurement_W);
   EXPECT_LT((*along_ray.last().measurement_W - rail).norm(), 1e-6)
       << along_ray.last().measurement_W->transpose();
+  // A point higher than the train's own top is not the train's centroid alone (the arm moving
+  // above it): it keeps its horizontal place.
+  const Vec3 above = centre + Vec3(0, 0, 0.04) + 0.01 * (centre - eye).normalized();
+  const CentroidReadout r_above = readout_of(p.rig, above - Vec3(0, 0, 0.5 * kTrainHeightM), 0);
+  Host high(p);
+  high.cycle(0, r_above, parked(), 0);
+  ASSERT_TRUE(high.last().measurement_W);
+  EXPECT_LT((high.last().measurement_W->head<2>() - above.head<2>()).norm(), 1e-6);
 }
 
 TEST(Host, TheValidationGateDropsAnOutlierOnceTheFilterIsWarm) {

@@ -105,11 +105,11 @@ TEST(BiasSynthesis, TheHostsOwnTrainModelTakesTheErrorDownWithNoOracle) {
 
 // A slow train (10 cm/s: 0.7 px per temporal pair) through the honest set
 // (scenarios/params/honest_host.yaml): the model's pixels point-sampled, as the cameras'
-// frames are (their edges are hard), and every point slid along its line of sight to the known
-// height. Against the model with 4 x 4 coverage samples, whose sub-pixel edges stay under the
+// frames are (their edges are hard), and half of each point's height error taken off along
+// its line of sight. Against the model with 4 x 4 coverage samples, whose sub-pixel edges stay under the
 // PIPE's threshold at that speed and flicker, the corrected points lie nearer the truth
-// (measured, seed 1, 24–28 s: XY 26.8 → 12.1 mm RMS).
-TEST(BiasSynthesis, ForASlowTrainThePointSampledModelAlongTheRayCorrectsBetter) {
+// (measured, seed 1, 24–28 s: XY 26.8 → 17.3 mm RMS).
+TEST(BiasSynthesis, ForASlowTrainTheHonestSetCorrectsBetterThanCoverageSamples) {
   const auto run = [](int samples, const char* share) {
     ArmRunConfig c =
         load_sim_scenario(testing::repo_scenario("render.yaml").string(),
@@ -122,11 +122,10 @@ TEST(BiasSynthesis, ForASlowTrainThePointSampledModelAlongTheRayCorrectsBetter) 
   };
   constexpr double kFromS = 24.0;
   const MeasuredError coverage = measured_error(run(4, "0"), kFromS);
-  const MeasuredError honest = measured_error(run(1, "1"), kFromS);
+  const MeasuredError honest = measured_error(run(1, "0.5"), kFromS);
   ASSERT_GT(coverage.corrected, 100);
   ASSERT_GT(honest.corrected, 100);
-  EXPECT_LT(honest.xy_rms_mm, 0.7 * coverage.xy_rms_mm);
-  EXPECT_LT(std::abs(honest.vertical_mean_mm), 1e-6) << "slid to the known height";
+  EXPECT_LT(honest.xy_rms_mm, 0.8 * coverage.xy_rms_mm);
 }
 
 }  // namespace

@@ -71,7 +71,7 @@ TEST(Headline, RenderModeGraspsAt30CmPerSecondWithTheClosureUnder10Mm) {
 }
 
 // README, the honest host: `--params scenarios/params/honest_host.yaml` over render.yaml, no
-// oracle, 100 seeds: 100 / 100 / 89 %, median |closure cross| 1.9 / 0.4 / 2.1 mm. Seed 1 of
+// oracle, 100 seeds: 99 / 100 / 99 %, median |closure cross| 1.9 / 1.9 / 2.0 mm. Seed 1 of
 // each speed: grasped, with no oracle in the summary and the closure within the 5 mm.
 void expect_honest_grasp(const std::string& speed) {
   std::vector<std::string> sets =

@@ -102,7 +102,8 @@ struct HostParams {
   /// height against the train's known centre height) taken to lie along its line of sight
   /// (from the cameras' midpoint), where a stereo point's depth error lies: the point slides
   /// along that line by this share of the error, and the rest is taken off its height. 0: the
-  /// height alone is replaced (its horizontal place kept).
+  /// height alone is replaced (its horizontal place kept). A point outside the train's own
+  /// height (centre ± train_height_m / 2) is not slid: it is not the train's centroid alone.
   double height_error_along_sight = 0.0;
   int warmup_measurements = 30;         // no packet before the filter has this many; [1, 6000]
   bool bias_synthesis = false;          // the synthetic-lap bias calibration (needs a scene)
