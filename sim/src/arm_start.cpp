@@ -23,8 +23,9 @@ using core::Vec3;
 constexpr double kToolFloorMarginM = 0.025;
 constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
 // The inner reach clamp: with the tool pointing down at the hover height, joint 3 reaches its
-// folded limit 0.34 m from axis 1; the default track's nearest point is 0.43 m out.
-constexpr double kMinToolRadiusM = 0.36;
+// folded limit 0.34 m from axis 1; the default track's nearest point is 0.43 m out. world/
+// draws random tracks inside the same numbers (world/arm_geometry.hpp).
+constexpr double kMinToolRadiusM = world::kToolReachMinM;
 
 /// printf into a std::string (error messages with numbers).
 template <typename... Args>

@@ -43,6 +43,20 @@ TEST(Paths, ATrackOutOfReachIsAnErrorNamingTheFirstArcLength) {
   }
 }
 
+TEST(Paths, EveryRandomSeedDrawsATrackThatPassesTheLoopsReachCheck) {
+  // The random layout's draw stays in the tool's reach over the table (world's
+  // tool_reach_region); the loop checks the same workspace at 1 cm before a run. Seeds 2, 4, 5
+  // and 6 drew tracks that came within 0.36 m of axis 1 before the region was part of the draw
+  // (tests/world/path_test.cpp checks more seeds against the region itself).
+  for (const int seed : {1, 2, 4, 5, 6}) {
+    SCOPED_TRACE(seed);
+    SimScenario s = load_sim_scenario(
+        testing::repo_scenario("random.yaml").string(),
+        {"world.track.random.seed=" + std::to_string(seed), "sim.duration_s=0.05"});
+    EXPECT_NO_THROW(run_arm(s.run));
+  }
+}
+
 TEST(Paths, EveryShippedLayoutIsInReachAndTheTimeToClosureIsRecorded) {
   for (const char* name : {"eased", "figure8", "kidney", "random"}) {
     const SimScenario s =

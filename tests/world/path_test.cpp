@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 #include "trackgrasp/world/world.hpp"
 
 namespace trackgrasp::world {
@@ -161,6 +162,43 @@ TEST(Path, ARandomTrackIsTheSameForOneSeedClosedSmoothAndWithinItsCurvature) {
   EXPECT_LT((a.at(0.0).p_W - a.at(a.length_m() - 1e-9).p_W).norm(), 1e-6) << "closes";
   p.random.seed = 8;
   EXPECT_GT((Track(p).at(0.3).p_W - a.at(0.3).p_W).norm(), 1e-3) << "another seed, another track";
+}
+
+TEST(Path, ARandomTrackIsDrawnInsideItsRegion) {
+  // The loader's region (the tool's reach over the default table) holds every point of every
+  // seed's track; a hand-built TrackParams keeps the whole plane, so its draw is the first one.
+  const WorldParams w = default_world_params();
+  const PlanarRegion reach = tool_reach_region(w);
+  EXPECT_EQ(w.track.random.region.min_radius_m, kToolReachMinM);
+  EXPECT_EQ(w.track.random.region.max_radius_m, kToolReachMaxM);
+  int redrawn = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {  // each draw ~0.2 s
+    TrackParams p = w.track;
+    p.kind = TrackKind::kRandom;
+    p.random.seed = seed;
+    const Track in(p);
+    for (double s = 0.0; s < in.length_m(); s += 0.01) {
+      const Vec3 q = in.at(s).p_W;
+      ASSERT_TRUE(reach.contains(q.x(), q.y())) << "seed " << seed << " s " << s;
+    }
+    p.random.region = PlanarRegion{};
+    const Track anywhere(p);
+    if ((anywhere.at(0.3).p_W - in.at(0.3).p_W).norm() > 1e-9) ++redrawn;
+  }
+  EXPECT_GT(redrawn, 0) << "some first draws leave the reach (seeds 2, 4, 5, 6)";
+  EXPECT_LT(redrawn, 8) << "the others keep their first draw";
+}
+
+TEST(Path, APlanarRegionHoldsWhatLiesInItsRectangleAndRing) {
+  PlanarRegion g;
+  g.x_min = 0.0, g.x_max = 1.0, g.y_min = -1.0, g.y_max = 1.0;
+  g.min_radius_m = 0.4, g.max_radius_m = 0.8;
+  EXPECT_TRUE(g.contains(0.6, 0.0));
+  EXPECT_FALSE(g.contains(0.3, 0.0));               // inside the ring's hole
+  EXPECT_FALSE(g.contains(0.7, 0.5));               // beyond its outer radius
+  EXPECT_FALSE(g.contains(-0.1, 0.5));              // off the rectangle
+  EXPECT_FALSE(g.contains(0.405, 0.0, 0.01));       // not 1 cm to spare
+  EXPECT_TRUE(PlanarRegion{}.contains(-5.0, 7.0));  // the default: the whole plane
 }
 
 TEST(Path, ARandomTrackThatCannotMeetItsCurvatureIsAnError) {

@@ -290,6 +290,12 @@ void Track::build_random() {
                          params_.centre_W.y() + sw * cx + cw * cy, lerp(d.th) + params_.yaw_rad,
                          lerp(d.k) / scale, 0.0});
     }
+    // Out of the region (the tool's reach over the table): the next draw. 1 mm to spare
+    // covers the clothoid between the pieces' starts (0.8 mm apart) and rounding.
+    constexpr double kRegionMarginM = 1e-3;
+    if (!std::all_of(pieces_.begin(), pieces_.end(),
+                     [&](const Piece& q) { return r.region.contains(q.x0, q.y0, kRegionMarginM); }))
+      continue;
     for (std::size_t i = 0; i < pieces_.size(); ++i) {
       const double k_next = pieces_[(i + 1) % pieces_.size()].k0;
       pieces_[i].dk = (k_next - pieces_[i].k0) / pieces_[i].len;
@@ -299,7 +305,8 @@ void Track::build_random() {
     return;
   }
   throw core::Error("world.track", "random.max_curvature_1pm",
-                    "a bound a drawn track of this length can meet (none in 1000 draws)");
+                    "a bound a drawn track of this length can meet inside the tool's reach over "
+                    "the table (none in 1000 draws)");
 }
 
 }  // namespace trackgrasp::world

@@ -4,10 +4,34 @@
 #include <cmath>
 
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/world/arm_geometry.hpp"
 
 namespace trackgrasp::world {
 
-WorldParams default_world_params() { return WorldParams{}; }
+WorldParams default_world_params() {
+  WorldParams p;
+  p.track.random.region = tool_reach_region(p);
+  return p;
+}
+
+bool PlanarRegion::contains(double x, double y, double margin_m) const {
+  const double r = std::hypot(x - about_x, y - about_y);
+  return x >= x_min + margin_m && x <= x_max - margin_m && y >= y_min + margin_m &&
+         y <= y_max - margin_m && r >= min_radius_m + margin_m && r <= max_radius_m - margin_m;
+}
+
+PlanarRegion tool_reach_region(const WorldParams& p) {
+  PlanarRegion g;
+  g.x_min = p.table.centre_W.x() - 0.5 * p.table.size_x_m;
+  g.x_max = p.table.centre_W.x() + 0.5 * p.table.size_x_m;
+  g.y_min = p.table.centre_W.y() - 0.5 * p.table.size_y_m;
+  g.y_max = p.table.centre_W.y() + 0.5 * p.table.size_y_m;
+  g.about_x = p.X_WS.translation().x();
+  g.about_y = p.X_WS.translation().y();
+  g.min_radius_m = kToolReachMinM;
+  g.max_radius_m = kToolReachMaxM;
+  return g;
+}
 
 ArmState arm_state_from_links(const Pose& X_WS, const std::array<Pose, 7>& X_SL,
                               double gripper_length_m, const std::array<double, 6>& q,

@@ -160,6 +160,17 @@ void read_track(const Reader& r, const YAML::Node& node, TrackParams& t) {
   }
 }
 
+void read_table(const Reader& r, const Fields& wf, TableParams& table) {
+  const auto it = wf.find("table");
+  if (it == wf.end()) return;
+  const std::string s = "world.table";
+  const Fields f = r.mapping(it->second, s, {"size_x_m", "size_y_m", "centre_W", "texture_seed"});
+  r.positive(f, s, "size_x_m", table.size_x_m);
+  r.positive(f, s, "size_y_m", table.size_y_m);
+  r.point(f, s, "centre_W", table.centre_W);
+  r.seed(f, s, "texture_seed", table.texture_seed);
+}
+
 WorldParams read_world(const Reader& r, const YAML::Node& node) {
   WorldParams p = default_world_params();
   const std::string w = "world";
@@ -168,14 +179,7 @@ WorldParams read_world(const Reader& r, const YAML::Node& node) {
   read_pose(r, wf, w, "X_WS", p.X_WS);
   r.non_negative(wf, w, "gripper_length_m", p.gripper_length_m);
 
-  if (const auto it = wf.find("table"); it != wf.end()) {
-    const std::string s = w + ".table";
-    const Fields f = r.mapping(it->second, s, {"size_x_m", "size_y_m", "centre_W", "texture_seed"});
-    r.positive(f, s, "size_x_m", p.table.size_x_m);
-    r.positive(f, s, "size_y_m", p.table.size_y_m);
-    r.point(f, s, "centre_W", p.table.centre_W);
-    r.seed(f, s, "texture_seed", p.table.texture_seed);
-  }
+  read_table(r, wf, p.table);
   if (const auto it = wf.find("track"); it != wf.end()) read_track(r, it->second, p.track);
   if (const auto it = wf.find("train"); it != wf.end()) {
     const std::string s = w + ".train";
@@ -195,6 +199,7 @@ WorldParams read_world(const Reader& r, const YAML::Node& node) {
     r.fraction(f, s, "ambient", p.light.ambient);
     r.fraction(f, s, "diffuse", p.light.diffuse);
   }
+  p.track.random.region = tool_reach_region(p);  // this world's table and axis 1
   return p;
 }
 
@@ -273,6 +278,16 @@ TrackParams load_track_params(const std::filesystem::path& scenario_file) {
   if (found.size() > 1) r.fail(key, "one track: under world:, got it twice");
   TrackParams t = default_world_params().track;
   read_track(r, found.front(), t);
+  // The random track's region: this file's table and axis 1 (world.X_WS), read as
+  // load_world_params reads them; the world's other keys stay unread.
+  WorldParams place = default_world_params();
+  Fields wf;
+  for (const auto& kv : world)
+    if (kv.first.IsScalar() && (kv.first.Scalar() == "X_WS" || kv.first.Scalar() == "table"))
+      wf[kv.first.Scalar()] = kv.second;
+  read_pose(r, wf, "world", "X_WS", place.X_WS);
+  read_table(r, wf, place.table);
+  t.random.region = tool_reach_region(place);
   return t;
 }
 

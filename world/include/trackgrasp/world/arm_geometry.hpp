@@ -6,6 +6,7 @@
 // Also the fixed hover pose that `trackgrasp render` draws and the closed loop's start search
 // seeds from.
 #include <array>
+#include <cmath>
 
 namespace trackgrasp::world {
 
@@ -18,6 +19,15 @@ inline constexpr double kArmJointDrumExtraM = 0.008;
 /// not include control (DESIGN §2), so control::kPuma560PedestalHeightM is the same number
 /// (tests/render/robot_constants_test.cpp keeps the two equal).
 inline constexpr double kPedestalHeightM = 0.672;
+
+/// The tool's reach with the jaws down, from axis 1 (m): the loop's targets stay at least
+/// kToolReachMinM from it (the wrist over the shoulder) and at most 0.95 × the stretched arm
+/// (a2 + √(a3² + d4²), with the shoulder offset d3 beside it: PUMA560.md's DH numbers). The same
+/// numbers as sim's trajectory_params_for computes from control/ (tests/render/
+/// robot_constants_test.cpp keeps them equal); a random track is drawn inside them.
+inline constexpr double kToolReachMinM = 0.36;
+inline const double kToolReachMaxM =
+    0.95 * std::hypot(0.4318 + std::hypot(0.0203, 0.4318), 0.15005);
 
 /// The parallel-jaw gripper in the tool frame T: two fingers whose inner faces lie at
 /// ±jaw_opening/2 along y_T, from z_T = −kFingerLengthM to 0 (the tips at the tool point); the

@@ -76,10 +76,24 @@ struct TrackSegment {
 /// drawn from seed (the same seed, the same track): an ellipse around centre_W with its long
 /// axis as the stadium's (⟂ the line from axis 1, turned by yaw_rad), perturbed by low
 /// harmonics; continuous curvature, no self-crossing.
+/// A region of the table plane (W, m): the rectangle x_min..x_max × y_min..y_max and the ring
+/// min_radius_m..max_radius_m about (about_x, about_y). The default: the whole plane.
+struct PlanarRegion {
+  double x_min = -1e9, x_max = 1e9, y_min = -1e9, y_max = 1e9;
+  double about_x = 0.0, about_y = 0.0, min_radius_m = 0.0, max_radius_m = 1e9;
+  /// Whether (x, y) lies in the region with `margin_m` to spare on every side.
+  bool contains(double x, double y, double margin_m = 0.0) const;
+};
+
 struct RandomTrackParams {
   std::uint64_t seed = 1;
   double length_m = 1.6;           // [0.5, 3]
   double max_curvature_1pm = 8.0;  // [2, 50]
+  /// Every point of a drawn track lies in it (a draw that leaves it is redrawn). Not a scenario
+  /// key: default_world_params() and load_world_params() set the tool's reach over the table
+  /// (tool_reach_region), so a seed gives a track the arm can grasp on; a TrackParams built by
+  /// hand keeps the whole plane unless it sets one.
+  PlanarRegion region;
 };
 
 /// The track: `kind` picks which of the keys below make it. Every kind lies in the horizontal
@@ -237,8 +251,14 @@ struct WorldState {
   ArmState arm;
 };
 
-/// The defaults above (the values scenarios/default.yaml spells out).
+/// The defaults above (the values scenarios/default.yaml spells out), the random track's region
+/// set to tool_reach_region of them.
 WorldParams default_world_params();
+
+/// Where the loop's tool reaches with the jaws down (the targets' workspace of its trajectory
+/// generator, sim/src/arm_start.cpp trajectory_params_for): over p's table and
+/// kToolReachMinM..kToolReachMaxM (world/arm_geometry.hpp) from axis 1 (X_WS's origin).
+PlanarRegion tool_reach_region(const WorldParams& p);
 
 /// The world at tick t, with the arm as given. `track` must be Track(params.track); the
 /// caller keeps it to avoid rebuilding it each tick.
@@ -259,7 +279,8 @@ WorldParams load_world_params(const std::filesystem::path& scenario_file);
 WorldParams load_world_params(const core::YamlReader& reader);
 
 /// Only the `world.track` section of a scenario file (every other key and section is ignored,
-/// not even checked): for tools that need a scenario's path and nothing else
+/// not even checked, except world.X_WS and world.table, which place a random track's region):
+/// for tools that need a scenario's path and nothing else
 /// (`trackgrasp filter-eval --track FILE`). Absent keys under it default as in TrackParams.
 /// Throws core::Error(file, "world.track…", what was expected) as load_world_params does, and
 /// also when the file has no world.track (or has it twice).
