@@ -22,10 +22,6 @@ using core::Vec3;
 // straight line between targets.
 constexpr double kToolFloorMarginM = 0.025;
 constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
-// The inner reach clamp: with the tool pointing down at the hover height, joint 3 reaches its
-// folded limit 0.34 m from axis 1; the default track's nearest point is 0.43 m out. world/
-// draws random tracks inside the same numbers (world/arm_geometry.hpp).
-constexpr double kMinToolRadiusM = world::kToolReachMinM;
 
 /// printf into a std::string (error messages with numbers).
 template <typename... Args>
@@ -108,16 +104,18 @@ StartPose choose_start_pose(const ArmRunConfig& c, const world::Track& track,
 control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) {
   control::TrajectoryGeneratorParams tg = c.control.trajectory;
   tg.min_tool_z_m = c.world.table.centre_W.z() + kToolFloorMarginM;  // never into the table
-  // Targets stay over the table (the safety box, safety.hpp, is the table grown by 0.1 m).
-  tg.min_tool_x_m = c.world.table.centre_W.x() - 0.5 * c.world.table.size_x_m;
-  tg.max_tool_x_m = c.world.table.centre_W.x() + 0.5 * c.world.table.size_x_m;
-  tg.min_tool_y_m = c.world.table.centre_W.y() - 0.5 * c.world.table.size_y_m;
-  tg.max_tool_y_m = c.world.table.centre_W.y() + 0.5 * c.world.table.size_y_m;
-  // ... and inside the arm's reach, away from the stretched elbow (the tool points down, so
-  // the wrist centre is right above it: the stretched arm plus the shoulder offset d3).
+  // Targets stay over the table (the safety box, safety.hpp, is the table grown by 0.1 m) and
+  // inside the arm's reach, away from the stretched elbow (the tool points down, so the wrist
+  // centre is right above it: the stretched arm plus the shoulder offset d3) — the region a
+  // random track is drawn in (world::tool_reach_region).
+  const world::PlanarRegion reach = world::tool_reach_region(c.world);
+  tg.min_tool_x_m = reach.x_min;
+  tg.max_tool_x_m = reach.x_max;
+  tg.min_tool_y_m = reach.y_min;
+  tg.max_tool_y_m = reach.y_max;
   tg.max_tool_radius_m = kReachFraction * std::hypot(control::puma560_stretched_reach_m(),
                                                      control::kPuma560ShoulderOffsetM);
-  tg.min_tool_radius_m = kMinToolRadiusM;
+  tg.min_tool_radius_m = reach.min_radius_m;
   if (c.start_tool_W) {  // a start outside the targets' workspace would be clamped, i.e. moved
     Vec3 p = *c.start_tool_W;
     if (control::clamp_to_workspace(tg, c.world.X_WS.translation().head<2>(), p) ||

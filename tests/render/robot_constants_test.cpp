@@ -17,7 +17,7 @@ TEST(RobotConstants, RenderersPedestalHeightIsControlsPuma560Pedestal) {
 
 TEST(RobotConstants, WorldsToolReachIsTheLoopsWorkspaceFromControlsKinematics) {
   // sim's trajectory_params_for: 0.95 × hypot(the stretched arm, the shoulder offset), and the
-  // inner radius 0.36 m (sim/src/arm_start.cpp).
+  // inner radius 0.36 m that sim takes from world (sim/src/arm_start.cpp).
   EXPECT_EQ(world::kToolReachMaxM, 0.95 * std::hypot(control::puma560_stretched_reach_m(),
                                                      control::kPuma560ShoulderOffsetM));
   EXPECT_EQ(world::kToolReachMinM, 0.36);

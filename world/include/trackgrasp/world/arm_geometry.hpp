@@ -21,9 +21,10 @@ inline constexpr double kArmJointDrumExtraM = 0.008;
 inline constexpr double kPedestalHeightM = 0.672;
 
 /// The tool's reach with the jaws down, from axis 1 (m): the loop's targets stay at least
-/// kToolReachMinM from it (the wrist over the shoulder) and at most 0.95 × the stretched arm
-/// (a2 + √(a3² + d4²), with the shoulder offset d3 beside it: PUMA560.md's DH numbers). The same
-/// numbers as sim's trajectory_params_for computes from control/ (tests/render/
+/// kToolReachMinM from it (with the tool pointing down at the hover height, joint 3 reaches its
+/// folded limit 0.34 m out; the default track's nearest point is 0.43 m out) and at most 0.95 × the
+/// stretched arm (a2 + √(a3² + d4²), with the shoulder offset d3 beside it: PUMA560.md's DH
+/// numbers). The same numbers as sim's trajectory_params_for computes from control/ (tests/render/
 /// robot_constants_test.cpp keeps them equal); a random track is drawn inside them.
 inline constexpr double kToolReachMinM = 0.36;
 inline const double kToolReachMaxM =

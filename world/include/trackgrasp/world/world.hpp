@@ -72,10 +72,6 @@ struct TrackSegment {
   std::optional<double> curvature_end_1pm;
 };
 
-/// kRandom: a closed track of about length_m whose curvature stays within ±max_curvature_1pm,
-/// drawn from seed (the same seed, the same track): an ellipse around centre_W with its long
-/// axis as the stadium's (⟂ the line from axis 1, turned by yaw_rad), perturbed by low
-/// harmonics; continuous curvature, no self-crossing.
 /// A region of the table plane (W, m): the rectangle x_min..x_max × y_min..y_max and the ring
 /// min_radius_m..max_radius_m about (about_x, about_y). The default: the whole plane.
 struct PlanarRegion {
@@ -85,6 +81,10 @@ struct PlanarRegion {
   bool contains(double x, double y, double margin_m = 0.0) const;
 };
 
+/// kRandom: a closed track of about length_m whose curvature stays within ±max_curvature_1pm,
+/// drawn from seed (the same seed, the same track): an ellipse around centre_W with its long
+/// axis as the stadium's (⟂ the line from axis 1, turned by yaw_rad), perturbed by low
+/// harmonics; continuous curvature, no self-crossing.
 struct RandomTrackParams {
   std::uint64_t seed = 1;
   double length_m = 1.6;           // [0.5, 3]
