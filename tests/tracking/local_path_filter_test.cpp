@@ -87,10 +87,10 @@ TEST(LocalPathFilter, NoiseFreeStraightAndCircleAreExact) {
   EXPECT_NEAR(cw.curvature_mean, -1 / 0.15, 0.05);
 }
 
-TEST(LocalPathFilter, ClothoidIsInTheModel) {
-  // Curvature rising linearly along the path, κ = c·s, c = 20 1/m² (0 → 8 1/m over 0.4 m).
-  constexpr double c = 20.0, v = 0.2, h = 1e-4;
-  const Trajectory clothoid = [=](double t) {
+/// Curvature rising linearly along the path from 0, κ = c·s (1/m² for c), at speed v.
+Trajectory clothoid(double c, double v) {
+  return [=](double t) {
+    constexpr double h = 1e-4;
     const double s_end = v * t;
     Vec3 p(0.5, 0.0, 0.02);
     for (double s = 0; s < s_end; s += h) {
@@ -99,10 +99,30 @@ TEST(LocalPathFilter, ClothoidIsInTheModel) {
     }
     return p;
   };
+}
+
+TEST(LocalPathFilter, ClothoidIsInTheModel) {
+  // c = 20 1/m² (0 → 8 1/m over 0.4 m).
   auto f = make_filter("local");
-  const Scored r = run(*f, clothoid, 0.0, 2.0, 1.0);
+  const Scored r = run(*f, clothoid(20.0, 0.2), 0.0, 2.0, 1.0);
   EXPECT_LT(r.rms_m, 2e-3);
   EXPECT_LT(r.heading_rms_rad, 0.02);
+}
+
+TEST(LocalPathFilter, ClothoidMembersFollowACurvatureThatKeepsChanging) {
+  // A near-arc prior on κ1 (σ 1 1/m², first_sight's) fits a window of a clothoid (c = 25 1/m²,
+  // a random track's, 10 cm/s, σ 1 mm) as an arc and lags its heading; clothoid members
+  // (clothoid_rate_sigma 30) beside the arc ones win the blend there and take most of the lag.
+  const FilterParams arcs = {{"curvature_rate_sigma", 1.0}};
+  FilterParams both = arcs;
+  both["clothoid_rate_sigma"] = 30.0;
+  auto near_arcs = make_filter("local", arcs);
+  auto with_clothoids = make_filter("local", both);
+  const Scored a = run(*near_arcs, clothoid(25.0, 0.1), 0.001, 5.0, 2.0);
+  const Scored b = run(*with_clothoids, clothoid(25.0, 0.1), 0.001, 5.0, 2.0);
+  EXPECT_LT(b.heading_rms_rad, 0.7 * a.heading_rms_rad);
+  EXPECT_LT(b.rms_m, a.rms_m);
+  EXPECT_THROW(make_filter("local", {{"clothoid_rate_sigma", -1.0}}), core::Error);
 }
 
 TEST(LocalPathFilter, NoisyTracksAndReportsItsUncertainty) {

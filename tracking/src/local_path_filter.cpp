@@ -295,18 +295,30 @@ LocalPathParams scaled(LocalPathParams p, double k) {
   p.min_window_s = std::min(p.min_window_s * k, p.max_window_s);
   return p;
 }
+
+/// Member k's parameters: window kWindowScale[k mod 3]; the clothoid prior from k = 3 on.
+LocalPathParams member_params(const LocalPathParams& p, std::size_t k) {
+  LocalPathParams m = scaled(p, kWindowScale[k % LocalBank::kWindows]);
+  if (k >= LocalBank::kWindows && p.clothoid_rate_sigma > 0.0)
+    m.curvature_rate_sigma = p.clothoid_rate_sigma;
+  return m;
+}
 }  // namespace
 
 LocalBank::LocalBank(const LocalPathParams& p)
     : p_(p),
-      members_{Member{LocalPathFilter(scaled(p, kWindowScale[0]))},
-               Member{LocalPathFilter(scaled(p, kWindowScale[1]))},
-               Member{LocalPathFilter(scaled(p, kWindowScale[2]))}} {
+      members_{Member{LocalPathFilter(member_params(p, 0))},
+               Member{LocalPathFilter(member_params(p, 1))},
+               Member{LocalPathFilter(member_params(p, 2))},
+               Member{LocalPathFilter(member_params(p, 3))},
+               Member{LocalPathFilter(member_params(p, 4))},
+               Member{LocalPathFilter(member_params(p, 5))}},
+      count_(p.clothoid_rate_sigma > 0.0 ? kMaxMembers : kWindows) {
   reset();
 }
 
 void LocalBank::reset() {
-  for (Member& m : members_) {
+  for (Member& m : members()) {
     m.filter.reset();
     m.head = m.count = 0;
     m.mse = m.mse_cross = p_.r_m * p_.r_m;
@@ -336,7 +348,7 @@ void LocalBank::score(Member& m, core::Ticks t, const Vec3& z) {
 }
 
 void LocalBank::update(core::Ticks t, const std::optional<Vec3>& z) {
-  for (Member& m : members_) {
+  for (Member& m : members()) {
     m.filter.update(t, z);
     if (!z) continue;
     if (m.filter.window_points() == 0) m.scores = 0;  // restarted after a long gap
@@ -349,26 +361,26 @@ void LocalBank::update(core::Ticks t, const std::optional<Vec3>& z) {
   }
 }
 
-std::array<double, LocalBank::kWindows> LocalBank::weights() const {
-  std::array<double, kWindows> w{};
+std::array<double, LocalBank::kMaxMembers> LocalBank::weights() const {
+  std::array<double, kMaxMembers> w{};
   bool scored = true;
-  for (const Member& m : members_) scored = scored && m.scores >= kMinScores;
+  for (const Member& m : members()) scored = scored && m.scores >= kMinScores;
   if (!scored) {
-    w[1] = 1.0;  // the middle window until every window has a record
+    w[1] = 1.0;  // the middle window until every member has a record
     return w;
   }
   double sum = 0.0;
-  for (int k = 0; k < kWindows; ++k) sum += w[k] = 1.0 / std::max(members_[k].mse, 1e-12);
+  for (std::size_t k = 0; k < count_; ++k) sum += w[k] = 1.0 / std::max(members_[k].mse, 1e-12);
   for (double& x : w) x /= sum;
   return w;
 }
 
 FilterOutput LocalBank::predict(core::Ticks t_future) const {
-  const std::array<double, kWindows> w = weights();
+  const std::array<double, kMaxMembers> w = weights();
   FilterOutput out;
   double mse_cross = 0.0, noise = 0.0;
   bool scored = true;
-  for (int k = 0; k < kWindows; ++k) {
+  for (std::size_t k = 0; k < count_; ++k) {
     if (w[k] == 0.0) continue;
     const FilterOutput o = members_[k].filter.predict(t_future);
     if (!o.initialised) return o;
@@ -393,6 +405,8 @@ LocalPathParams read_local_params(ParamReader& r, const std::string& prefix) {
   p.r_m = r.get(prefix + "r_m", p.r_m, 0.0, 1.0, true);
   p.curvature_rate_sigma =
       r.get(prefix + "curvature_rate_sigma", p.curvature_rate_sigma, 0.0, 1e4, true);
+  p.clothoid_rate_sigma =
+      r.get(prefix + "clothoid_rate_sigma", p.clothoid_rate_sigma, 0.0, 1e4, true);
   p.accel_sigma = r.get(prefix + "accel_sigma", p.accel_sigma, 0.0, 100.0, true);
   p.max_curvature_1pm = r.get(prefix + "max_curvature_1pm", p.max_curvature_1pm, 0.1, 1000.0);
   return p;

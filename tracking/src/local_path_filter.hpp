@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,12 @@ struct LocalPathParams {
   double max_window_s = 2.5;         // and at most this long, s
   double r_m = 0.003;                // noise guess before the first fit, m
   double curvature_rate_sigma = 30;  // prior σ of κ1 about 0, 1/m²
-  double accel_sigma = 0.2;          // prior σ of a about 0, m/s²
-  double max_curvature_1pm = 15.0;   // predictions never bend harder than this, 1/m
+  /// LocalBank only: > 0 adds a second set of windows whose κ1 prior σ is this (1/m²), so that
+  /// nearly-arc members (a small curvature_rate_sigma: a steady heading on arcs and straights)
+  /// and clothoid members (a curvature that keeps changing) are scored side by side. 0: none.
+  double clothoid_rate_sigma = 0.0;
+  double accel_sigma = 0.2;         // prior σ of a about 0, m/s²
+  double max_curvature_1pm = 15.0;  // predictions never bend harder than this, 1/m
 };
 
 class LocalPathFilter final : public TrackingFilter {
@@ -103,9 +108,11 @@ class LocalPathFilter final : public TrackingFilter {
 };
 
 /// `local` itself: three LocalPathFilters whose windows are ½, 1 and 2 times the parameters'
-/// (window_m and min_window_s), self-scored like `best`'s two predictors — every measurement
-/// scores the predictions each made kScoreHorizonS earlier for its instant (exponential
-/// averages of the squared error and of its cross-track part) — and blended by inverse MSE.
+/// (window_m and min_window_s), six with clothoid_rate_sigma > 0 (the same three windows again
+/// with κ1's prior σ = clothoid_rate_sigma), self-scored like `best`'s two predictors — every
+/// measurement scores the predictions each made kScoreHorizonS earlier for its instant
+/// (exponential averages of the squared error and of its cross-track part) — and blended by
+/// inverse MSE.
 /// A short window follows a bend's entry sooner, a long one averages more noise on a steady
 /// stretch; the scores choose. The output's sigma_cross_m is the blend's own scored
 /// cross-track error at that horizon less the measurement noise (σ̂): what the predictor has
@@ -114,6 +121,7 @@ class LocalPathFilter final : public TrackingFilter {
 class LocalBank final : public TrackingFilter {
  public:
   static constexpr int kWindows = 3;
+  static constexpr int kMaxMembers = 2 * kWindows;
   explicit LocalBank(const LocalPathParams& p);
   std::string_view name() const override { return "local"; }
   void update(core::Ticks t, const std::optional<core::Vec3>& p_W) override;
@@ -134,10 +142,13 @@ class LocalBank final : public TrackingFilter {
     int scores = 0;
   };
   void score(Member& m, core::Ticks t, const core::Vec3& z);
-  std::array<double, kWindows> weights() const;
+  std::array<double, kMaxMembers> weights() const;
+  std::span<Member> members() { return {members_.data(), count_}; }
+  std::span<const Member> members() const { return {members_.data(), count_}; }
 
   LocalPathParams p_;
-  std::array<Member, kWindows> members_;
+  std::array<Member, kMaxMembers> members_;
+  std::size_t count_ = kWindows;  // members in use: kWindows, or kMaxMembers with clothoids
 };
 
 /// The `local` parameters from a FilterParams map (prefix "" for `local` itself, "local_" when
