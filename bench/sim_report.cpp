@@ -102,8 +102,10 @@ std::vector<CycleShare> cycle_breakdown_us(const SimBenchRecord& x) {
   v.push_back({"host", us(t.host_s)});
   v.push_back({"bias_lap", us(t.bias_lap_s)});
   v.push_back({"arm", us(t.arm_s)});
+  // The rest of the run's measured wall time (the loop's bookkeeping, and run_arm's call and
+  // return around its own total_s), so that the parts add up to the "total" reported.
   v.push_back(
-      {"other", us(t.total_s - t.setup_s - t.vision_s - t.host_s - t.bias_lap_s - t.arm_s)});
+      {"other", us(x.wall_s_median - t.setup_s - t.vision_s - t.host_s - t.bias_lap_s - t.arm_s)});
   v.push_back({"setup", us(t.setup_s)});
   return v;
 }

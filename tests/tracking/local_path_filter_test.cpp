@@ -123,6 +123,8 @@ TEST(LocalPathFilter, ClothoidMembersFollowACurvatureThatKeepsChanging) {
   EXPECT_LT(b.heading_rms_rad, 0.7 * a.heading_rms_rad);
   EXPECT_LT(b.rms_m, a.rms_m);
   EXPECT_THROW(make_filter("local", {{"clothoid_rate_sigma", -1.0}}), core::Error);
+  EXPECT_NO_THROW(make_filter("local", {{"clothoid_rate_sigma", 0.0}}));  // off
+  EXPECT_NO_THROW(make_filter("best", {{"inner_local", 1.0}, {"local_clothoid_rate_sigma", 0.0}}));
 }
 
 TEST(LocalPathFilter, NoisyTracksAndReportsItsUncertainty) {

@@ -406,7 +406,7 @@ LocalPathParams read_local_params(ParamReader& r, const std::string& prefix) {
   p.curvature_rate_sigma =
       r.get(prefix + "curvature_rate_sigma", p.curvature_rate_sigma, 0.0, 1e4, true);
   p.clothoid_rate_sigma =
-      r.get(prefix + "clothoid_rate_sigma", p.clothoid_rate_sigma, 0.0, 1e4, true);
+      r.get(prefix + "clothoid_rate_sigma", p.clothoid_rate_sigma, 0.0, 1e4);  // 0: off
   p.accel_sigma = r.get(prefix + "accel_sigma", p.accel_sigma, 0.0, 100.0, true);
   p.max_curvature_1pm = r.get(prefix + "max_curvature_1pm", p.max_curvature_1pm, 0.1, 1000.0);
   return p;
