@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <utility>
 
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/tracking/filter.hpp"
@@ -171,6 +172,56 @@ TEST(LocalPathFilter, SigmaIsMissingUntilScoredAndGrowsAtAJunction) {
   EXPECT_GE(on_straight, 0.0);
   EXPECT_LT(on_straight, 1e-3);
   EXPECT_GT(after, 5e-3);
+}
+
+/// Heading RMS (rad) of the filter's prediction for now, over the 1.5 s after a straight meets
+/// a circle of radius 0.15 m at t = 3 s, at 20 cm/s with σ 1 mm; its largest error too.
+std::pair<double, double> heading_after_junction(TrackingFilter& f) {
+  constexpr double v = 0.2, r = 0.15, t_j = 3.0;
+  const auto heading = [&](double t) { return t <= t_j ? 0.0 : v * (t - t_j) / r; };
+  const Trajectory junction = [&](double t) {
+    if (t <= t_j) return Vec3(0.4 + v * t, -0.1, 0.02);
+    return Vec3(0.4 + v * t_j + r * std::sin(heading(t)), -0.1 + r * (1 - std::cos(heading(t))),
+                0.02);
+  };
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 0.001);
+  double h2 = 0.0, worst = 0.0;
+  int count = 0;
+  for (core::Cycles k = 0; core::cycles_to_seconds(k) < t_j + 1.5; ++k) {
+    const double t = core::cycles_to_seconds(k);
+    f.update(core::cycles_to_ticks(k), junction(t) + Vec3(n(rng), n(rng), 0.0));
+    if (t < t_j) continue;
+    const double e =
+        std::remainder(f.predict(core::cycles_to_ticks(k)).heading_rad - heading(t), 2 * M_PI);
+    h2 += e * e;
+    worst = std::max(worst, std::abs(e));
+    ++count;
+  }
+  return {std::sqrt(h2 / count), worst};
+}
+
+TEST(LocalPathFilter, TheJunctionCutForgetsTheStraightSooner) {
+  // first_sight's windows (0.25 m, at least 1 s, κ1 prior σ 1): without the cut the fit drags
+  // the straight into the bend for the window's length; with it the window restarts at the
+  // junction.
+  const FilterParams set = {
+      {"window_m", 0.25}, {"min_window_s", 1.0}, {"curvature_rate_sigma", 1.0}};
+  FilterParams cut = set;
+  cut["junction_sigmas"] = 11.0;
+  auto plain = make_filter("local", set);
+  auto with_cut = make_filter("local", cut);
+  const auto [plain_rms, plain_worst] = heading_after_junction(*plain);
+  const auto [cut_rms, cut_worst] = heading_after_junction(*with_cut);
+  EXPECT_LT(cut_rms, 0.7 * plain_rms);
+  EXPECT_LT(cut_worst, plain_worst);
+  // On a plain straight the cut never fires: the same predictions as without it.
+  auto a = make_filter("local", set);
+  auto b = make_filter("local", cut);
+  const Scored sa = run(*a, straight, 0.001, 6.0);
+  const Scored sb = run(*b, straight, 0.001, 6.0);
+  EXPECT_NEAR(sb.heading_rms_rad, sa.heading_rms_rad, 0.2 * sa.heading_rms_rad);
+  EXPECT_THROW(make_filter("local", {{"junction_sigmas", -1.0}}), core::Error);
 }
 
 TEST(LocalPathFilter, ReversalGapsAndStopsStayFinite) {

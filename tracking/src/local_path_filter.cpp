@@ -19,9 +19,16 @@ constexpr std::size_t kMaxPoints = 512;  // the ring (the window is ≤ max_wind
 constexpr std::size_t kMaxGrid = 512;    // arc-length grid nodes of one fit
 constexpr double kGridStepM = 0.002;     // the grid's spacing (larger when the window is long)
 constexpr int kMinGaussNewtonPoints = 6;
-constexpr int kFirstFitSteps = 4;              // Gauss–Newton steps of the first fit (later: one)
-constexpr double kSigmaFloorM = 2e-4;          // σ̂ never below this
-constexpr double kCurvaturePriorSigma = 50.0;  // κ0's prior about 0 (1/m): only a damping
+constexpr int kFirstFitSteps = 4;      // Gauss–Newton steps of the first fit (later: one)
+constexpr double kSigmaFloorM = 2e-4;  // σ̂ never below this
+constexpr double kCurvaturePriorSigma = 50.0;
+// The junction cut (junction_sigmas > 0): the CUSUM's allowance per measurement (σ̂), the σ̂ it
+// never divides by less than (m), the speed below which it does not watch (m/s), and the
+// points a cut window keeps however recent the junction (0.2 s at 60 Hz).
+constexpr double kJunctionDrift = 0.5;
+constexpr double kJunctionSigmaFloorM = 5e-4;
+constexpr double kJunctionMinSpeedMps = 0.05;
+constexpr std::size_t kMinPointsAfterCut = 12;  // κ0's prior about 0 (1/m): only a damping
 // Step damping (Levenberg): a stopped train leaves θ0 and κ0 unobserved; these keep one step
 // from throwing them (rad, 1/m).
 constexpr double kHeadingStepSigma = 0.3;
@@ -47,6 +54,31 @@ void LocalPathFilter::reset() {
   z0_ = vz_ = 0.0;
   sigma_ = p_.r_m;
   fit_points_ = 0;
+  cusum_pos_ = cusum_neg_ = 0.0;
+  has_cut_ = false;
+}
+
+void LocalPathFilter::watch_for_junction(core::Ticks t, const Vec3& z) {
+  // A two-sided CUSUM of the new measurement's cross-track innovation against the fit carried
+  // to it, in units of the fit's σ̂: a junction (a step in κ) makes it one-signed. Crossing
+  // junction_sigmas cuts the window at the tick the crossing sum started from.
+  if (p_.junction_sigmas <= 0.0 || !fitted_ || fit_points_ < kMinGaussNewtonPoints) return;
+  if (std::abs(q_(5)) < kJunctionMinSpeedMps) {  // a (near) stop: no heading to be across
+    cusum_pos_ = cusum_neg_ = 0.0;
+    return;
+  }
+  const FilterOutput o = predict(t);
+  const double e = (z.head<2>() - o.p_W.head<2>()).dot(normal(o.heading_rad));
+  const double u = e / std::max(sigma_, kJunctionSigmaFloorM);
+  if (cusum_pos_ == 0.0) pos_start_ = t;
+  if (cusum_neg_ == 0.0) neg_start_ = t;
+  cusum_pos_ = std::max(0.0, cusum_pos_ + u - kJunctionDrift);
+  cusum_neg_ = std::max(0.0, cusum_neg_ - u - kJunctionDrift);
+  if (cusum_pos_ > p_.junction_sigmas || cusum_neg_ > p_.junction_sigmas) {
+    t_cut_ = cusum_pos_ > p_.junction_sigmas ? pos_start_ : neg_start_;
+    has_cut_ = true;
+    cusum_pos_ = cusum_neg_ = 0.0;
+  }
 }
 
 void LocalPathFilter::push(core::Ticks t, const Vec3& p) {
@@ -85,6 +117,12 @@ std::size_t LocalPathFilter::window_begin() const {
       std::clamp(p_.window_m / std::max(speed, 1e-3), p_.min_window_s, p_.max_window_s);
   std::size_t first = ring_.size() - 1;
   while (first > 0 && ring_[first - 1].tau >= -span) --first;
+  if (has_cut_) {  // nothing from before the last junction, but at least kMinPointsAfterCut
+    std::size_t cut = first;
+    while (cut < ring_.size() && ring_[cut].t < t_cut_) ++cut;
+    cut = std::min(cut, ring_.size() > kMinPointsAfterCut ? ring_.size() - kMinPointsAfterCut : 0);
+    first = std::max(first, cut);
+  }
   return first;
 }
 
@@ -238,6 +276,7 @@ void LocalPathFilter::update(core::Ticks t, const std::optional<Vec3>& z) {
   t_last_ = t;
   if (!z) return;
   if (!ring_.empty() && seconds_between(ring_.back().t, t) > kMaxCoastS) reset(), has_last_ = true;
+  watch_for_junction(t, *z);
   push(t, *z);
   if (fitted_) carry_forward(t);
   t_ref_ = t;
@@ -405,6 +444,7 @@ LocalPathParams read_local_params(ParamReader& r, const std::string& prefix) {
   p.r_m = r.get(prefix + "r_m", p.r_m, 0.0, 1.0, true);
   p.curvature_rate_sigma =
       r.get(prefix + "curvature_rate_sigma", p.curvature_rate_sigma, 0.0, 1e4, true);
+  p.junction_sigmas = r.get(prefix + "junction_sigmas", p.junction_sigmas, 0.0, 1e4);  // 0: off
   p.clothoid_rate_sigma =
       r.get(prefix + "clothoid_rate_sigma", p.clothoid_rate_sigma, 0.0, 1e4);  // 0: off
   p.accel_sigma = r.get(prefix + "accel_sigma", p.accel_sigma, 0.0, 100.0, true);

@@ -45,6 +45,11 @@ struct LocalPathParams {
   /// nearly-arc members (a small curvature_rate_sigma: a steady heading on arcs and straights)
   /// and clothoid members (a curvature that keeps changing) are scored side by side. 0: none.
   double clothoid_rate_sigma = 0.0;
+  /// > 0: the junction cut. A two-sided CUSUM of each measurement's cross-track innovation
+  /// (in units of the fit's σ̂) past this threshold marks a junction — a step in curvature —
+  /// and the window starts there (at least 0.2 s of points) until it would anyway, so that the
+  /// fit forgets the piece before the junction at once instead of over window_m. 0: off.
+  double junction_sigmas = 0.0;
   double accel_sigma = 0.2;         // prior σ of a about 0, m/s²
   double max_curvature_1pm = 15.0;  // predictions never bend harder than this, 1/m
 };
@@ -79,6 +84,7 @@ class LocalPathFilter final : public TrackingFilter {
     double theta = 0.0;
   };
   void push(core::Ticks t, const core::Vec3& p);
+  void watch_for_junction(core::Ticks t, const core::Vec3& z);
   std::size_t window_begin() const;
   /// value(sample) = a + b·τ over the window from `first` (least squares): {a, b}.
   template <class Get>
@@ -105,6 +111,11 @@ class LocalPathFilter final : public TrackingFilter {
   double z0_ = 0.0, vz_ = 0.0;
   double sigma_ = 0.0;
   int fit_points_ = 0;
+  // The junction cut: the two CUSUMs, the ticks they started from, the last junction's tick.
+  double cusum_pos_ = 0.0, cusum_neg_ = 0.0;
+  core::Ticks pos_start_ = 0, neg_start_ = 0;
+  core::Ticks t_cut_ = 0;
+  bool has_cut_ = false;
 };
 
 /// `local` itself: three LocalPathFilters whose windows are ½, 1 and 2 times the parameters'
