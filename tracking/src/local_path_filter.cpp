@@ -19,16 +19,16 @@ constexpr std::size_t kMaxPoints = 512;  // the ring (the window is ≤ max_wind
 constexpr std::size_t kMaxGrid = 512;    // arc-length grid nodes of one fit
 constexpr double kGridStepM = 0.002;     // the grid's spacing (larger when the window is long)
 constexpr int kMinGaussNewtonPoints = 6;
-constexpr int kFirstFitSteps = 4;      // Gauss–Newton steps of the first fit (later: one)
-constexpr double kSigmaFloorM = 2e-4;  // σ̂ never below this
-constexpr double kCurvaturePriorSigma = 50.0;
+constexpr int kFirstFitSteps = 4;              // Gauss–Newton steps of the first fit (later: one)
+constexpr double kSigmaFloorM = 2e-4;          // σ̂ never below this
+constexpr double kCurvaturePriorSigma = 50.0;  // κ0's prior about 0 (1/m): only a damping
 // The junction cut (junction_sigmas > 0): the CUSUM's allowance per measurement (σ̂), the σ̂ it
 // never divides by less than (m), the speed below which it does not watch (m/s), and the
 // points a cut window keeps however recent the junction (0.2 s at 60 Hz).
 constexpr double kJunctionDrift = 0.5;
 constexpr double kJunctionSigmaFloorM = 5e-4;
 constexpr double kJunctionMinSpeedMps = 0.05;
-constexpr std::size_t kMinPointsAfterCut = 12;  // κ0's prior about 0 (1/m): only a damping
+constexpr std::size_t kMinPointsAfterCut = 12;
 // Step damping (Levenberg): a stopped train leaves θ0 and κ0 unobserved; these keep one step
 // from throwing them (rad, 1/m).
 constexpr double kHeadingStepSigma = 0.3;
