@@ -239,9 +239,34 @@ IkChoice TrajectoryTask::followable_ik(const JointVector& seed) {
       }
     }
   }
+  if (!follows(best)) return braked_step(best);
   shaper_.scale_last_step(lo);
   last_.X_WT.translation() = shaper_.position();
   return best;
+}
+
+IkChoice TrajectoryTask::braked_step(IkChoice coast) {
+  // Not even the coast step follows: the shaped path grazes the stretched elbow, where a
+  // Cartesian motion reverses joint 3 within a period (8–11x its acceleration limit). Handed
+  // on as it was, the rate limiter reversed joint 3 within its limit instead, the arm fell
+  // 0.4 rad behind the command while the task planned on from its own, and the jaw tips
+  // dived from a 12 cm hover under the table (render mode, first_sight, 20 cm/s, seed 49;
+  // the ladder's rungs 1 and 3 at 30 cm/s, seeds 82 and 89). Here joints 1–3 move towards the
+  // coast step's as far as their acceleration limits allow (joint_fraction of them) and the
+  // shaped point restarts at rest where they take the tool: the command stays one the servos
+  // follow. (Restarted with the braked motion's speed instead, the shaped point carried it out
+  // of the workspace.) Joints 4–6 are the coast step's; joints 1–3 stay within their ranges.
+  ++braked_steps_;
+  const double dt2 = p_.period_s * p_.period_s;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double step = q_prev_[i] - q_prev2_[i];  // the last period's motion, rad
+    const double dstep = dt2 * p_.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2;
+    const double q = q_prev_[i] + step + std::clamp(coast.q[i] - q_prev_[i] - step, -dstep, dstep);
+    coast.q[i] = std::clamp(q, kPuma560Joints[i].min_rad, kPuma560Joints[i].max_rad);
+  }
+  shaper_.reset(eq_.X_WT(puma560_fk(coast.q)).translation());
+  last_.X_WT.translation() = shaper_.position();
+  return coast;
 }
 
 ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
@@ -270,8 +295,7 @@ ObjectEstimate TrajectoryTask::estimate_at(core::Ticks t) const {
   if (e.extrapolated_s <= kGapAccelerationS) {
     e.p_W = abg_.position_at(e.t);
   } else {
-    const core::Vec3 knee =
-        abg_.position_at(newest_t_ + core::seconds_to_ticks(kGapAccelerationS));
+    const core::Vec3 knee = abg_.position_at(newest_t_ + core::seconds_to_ticks(kGapAccelerationS));
     const double gap = e.extrapolated_s - kGapAccelerationS;
     const double knee_heading = heading_rad_ + newest_.curvature_1pm * speed * kGapAccelerationS;
     e.p_W = knee + Eigen::AngleAxisd(knee_heading - newest_.heading_rad, core::Vec3::UnitZ()) *

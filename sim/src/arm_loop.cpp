@@ -433,6 +433,7 @@ void collect_counters(const HostBlock& host, const LineBlock& line, control::Sha
   sum.workspace_clamps = task.workspace_clamps();
   sum.shaped_workspace_clamps = task.shaped_workspace_clamps();
   sum.joint_scaled_steps = task.joint_scaled_steps();
+  sum.joint_braked_steps = task.braked_steps();
   sum.q6_limit_half_turns = task.limit_half_turns();
   sum.q6_requested_half_turns = task.requested_half_turns();
   sum.q6_limit_holds = task.limit_holds();

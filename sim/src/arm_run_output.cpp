@@ -158,6 +158,7 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
   j["workspace_clamps"] = s.workspace_clamps;
   j["shaped_workspace_clamps"] = s.shaped_workspace_clamps;
   j["joint_scaled_steps"] = s.joint_scaled_steps;
+  j["joint_braked_steps"] = s.joint_braked_steps;
   j["q6_half_turns"] = {{"at_limit", s.q6_limit_half_turns},
                         {"requested", s.q6_requested_half_turns},
                         {"held_at_limit_periods", s.q6_limit_holds},

@@ -233,6 +233,75 @@ TEST(TrajectoryGenerator, AHeldCommandHoldsTheShapedToolPointToo) {
   EXPECT_EQ(task.ik_failures(), 10u);
 }
 
+/// Joints 1–3's largest second difference over a run of commands, as a multiple of
+/// joint_fraction of their acceleration limits (what the servos' rate limiter must cut).
+struct JointAccelWatch {
+  JointVector q1{}, q2{};
+  int n = 0;
+  double worst = 0.0;
+  void add(const JointVector& q, const TrajectoryGeneratorParams& p) {
+    if (n >= 2) {
+      for (std::size_t i = 0; i < 3; ++i) {
+        const double qdd = (q[i] - 2.0 * q1[i] + q2[i]) / (p.period_s * p.period_s);
+        worst = std::max(
+            worst, std::abs(qdd) / (p.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2));
+      }
+    }
+    q2 = q1;
+    q1 = q;
+    ++n;
+  }
+};
+
+TEST(TrajectoryGenerator, WhereNotEvenTheCoastFollowsTheArmJointsBrakeWithinTheirLimits) {
+  // A target swinging along the reach ring, beyond it and clamped onto it (a wild host
+  // prediction held at the workspace's edge: render mode, first_sight, 20 cm/s, seed 49). The
+  // shaped path grazes the stretched elbow, where joint 3 reverses within a period. Before the
+  // braked step the coast step went out as it was, here up to 20x over the limit; the servos'
+  // rate limiter cut it, the arm fell behind its command and the jaw tips went under the table.
+  const world::WorldParams w = world::default_world_params();
+  const TransformEquation eq = TransformEquation::with_gripper(w.X_WS, w.gripper_length_m);
+  TrajectoryGeneratorParams params;  // the shaper on, and sim's workspace (arm_start.cpp)
+  params.min_tool_z_m = 0.025;
+  params.min_tool_x_m = 0.25;
+  params.max_tool_x_m = 1.55;
+  params.min_tool_y_m = -0.8;
+  params.max_tool_y_m = 0.8;
+  params.min_tool_radius_m = 0.36;
+  params.max_tool_radius_m =
+      0.95 * std::hypot(puma560_stretched_reach_m(), kPuma560ShoulderOffsetM);
+  SetpointMailbox mailbox;
+  struct RingSwingPlanner final : ToolPlanner {
+    // Jaws down, 0.12 m up, 0.85 m from axis 1, its angle 1.26 ± 0.3 rad once a second.
+    core::Pose tool_target(Ticks t, const ObjectEstimate&) override {
+      const double a = 1.26 + 0.3 * std::sin(2.0 * std::numbers::pi * core::ticks_to_seconds(t));
+      return core::make_pose(R_down(), Vec3(0.85 * std::cos(a), 0.85 * std::sin(a), 0.12));
+    }
+    static core::Mat3 R_down() { return Vec3(1.0, -1.0, -1.0).asDiagonal(); }
+  } planner;
+  const core::Pose X_start = core::make_pose(
+      RingSwingPlanner::R_down(), Vec3(0.85 * std::cos(1.26), 0.85 * std::sin(1.26), 0.12));
+  const IkChoice start = ik_for_tool(eq, X_start, kQStart);
+  ASSERT_TRUE(ik_status_has_joints(start.status));
+  TrajectoryTask task(params, eq, mailbox, planner, start.q);
+  JointAccelWatch watch;
+  double lowest_m = 1e9;
+  for (int k = 0; k < 1000; ++k) {  // 20 s
+    const JointCommand& c = task.step(k * params.period_ticks());
+    watch.add(c.q, params);
+    lowest_m = std::min(lowest_m, eq.X_WT(puma560_fk(c.q)).translation().z());
+    for (std::size_t i = 0; i < 3; ++i) {
+      ASSERT_GE(c.q[i], kPuma560Joints[i].min_rad);
+      ASSERT_LE(c.q[i], kPuma560Joints[i].max_rad);
+    }
+  }
+  EXPECT_GT(task.braked_steps(), 10u);  // the case is exercised
+  EXPECT_LE(task.braked_steps(), task.joint_scaled_steps());
+  EXPECT_LE(watch.worst, 1.0 + 1e-9);  // every command is one the joints follow
+  EXPECT_GT(lowest_m, 0.1);            // the braked tool stays near its 0.12 m height
+  EXPECT_EQ(task.ik_failures(), 0u);
+}
+
 TEST(TrajectoryGenerator, EstimateGoesStaleAfterTheLimitAndIkFailureHoldsTheCommand) {
   Rig rig;
   const Circle obj;

@@ -239,6 +239,8 @@ class TrajectoryTask {
   /// Periods whose shaped step was scaled back because the joint command it solved to asked
   /// joints 1–3 for more acceleration than joint_fraction of their limit (step(), below).
   std::uint64_t joint_scaled_steps() const { return joint_scaled_steps_; }
+  /// ... of them, the steps whose coast did not follow either: joints 1–3 braked instead.
+  std::uint64_t braked_steps() const { return braked_steps_; }
   /// The tool-motion shaper (its limited_steps(): periods in which it changed the target).
   const ToolMotionShaper& tool_shaper() const { return shaper_; }
   /// Half turns of the jaws taken at q6's limits, and those the planner requested.
@@ -267,6 +269,10 @@ class TrajectoryTask {
   // The shaped pose's IK, with the shaped step scaled back (towards the shaper's coast point)
   // as far as needed for joints 1–3 to follow it within their acceleration limits.
   IkChoice followable_ik(const JointVector& seed);
+  /// Joints 1–3 of `coast` (the coast step's IK) brought within joint_fraction of their
+  /// acceleration limits of the last two commands; the shaped point restarted at rest where
+  /// they take the tool.
+  IkChoice braked_step(IkChoice coast);
   // The worst of |q̈_i| / (joint_fraction · max_accel_i), i = 1..3, for q after the last two
   // commands (second difference over the period): > 1, the joints could not follow q.
   double joint_accel_ratio(const JointVector& q) const;
@@ -274,7 +280,7 @@ class TrajectoryTask {
   ToolMotionShaper shaper_;
   std::uint64_t branch_refusals_ = 0;
   std::uint64_t used_ = 0, ik_failures_ = 0, floor_clamps_ = 0, workspace_clamps_ = 0;
-  std::uint64_t shaped_workspace_clamps_ = 0, joint_scaled_steps_ = 0;
+  std::uint64_t shaped_workspace_clamps_ = 0, joint_scaled_steps_ = 0, braked_steps_ = 0;
   // The commands of the last two periods (joints 1–3 are checked against their acceleration).
   JointVector q_prev_{}, q_prev2_{};
   std::uint64_t limit_half_turns_ = 0, requested_half_turns_ = 0, limit_holds_ = 0;

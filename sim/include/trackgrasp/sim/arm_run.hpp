@@ -271,6 +271,7 @@ struct ArmSummary {
   std::uint64_t workspace_clamps = 0;         // set points moved back over the table or into reach
   std::uint64_t shaped_workspace_clamps = 0;  // shaped tool points moved back the same way
   std::uint64_t joint_scaled_steps = 0;       // shaped steps scaled back for joints 1-3 to follow
+  std::uint64_t joint_braked_steps = 0;       // ... of them, not even the coast followed: braked
   // The jaws' half turns (trajectory task): at q6's limits, on the schema's request (q6 room
   // gate), and periods held at a limit because the schema forbade a half turn.
   std::uint64_t q6_limit_half_turns = 0, q6_requested_half_turns = 0, q6_limit_holds = 0;
