@@ -191,13 +191,16 @@ TrajectoryTask::TrajectoryTask(const TrajectoryGeneratorParams& params,
   q_prev_ = q_prev2_ = q_start;
 }
 
+double TrajectoryTask::followable_accel_radps2(std::size_t i) const {
+  return p_.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2;
+}
+
 double TrajectoryTask::joint_accel_ratio(const JointVector& q) const {
   const double dt2 = p_.period_s * p_.period_s;
   double worst = 0.0;
   for (std::size_t i = 0; i < 3; ++i) {
     const double qdd = (q[i] - 2.0 * q_prev_[i] + q_prev2_[i]) / dt2;
-    worst = std::max(worst,
-                     std::abs(qdd) / (p_.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2));
+    worst = std::max(worst, std::abs(qdd) / followable_accel_radps2(i));
   }
   return worst;
 }
@@ -227,19 +230,17 @@ IkChoice TrajectoryTask::followable_ik(const JointVector& seed) {
   double lo = 0.0, hi = 1.0;
   IkChoice best = solve(0.0);
   if (!ik_status_has_joints(best.status)) return full;
-  if (follows(best)) {
-    for (int k = 0; k < kBisections; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      IkChoice c = solve(mid);
-      if (follows(c)) {
-        lo = mid;
-        best = c;
-      } else {
-        hi = mid;
-      }
+  if (!follows(best)) return braked_step(best);
+  for (int k = 0; k < kBisections; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    IkChoice c = solve(mid);
+    if (follows(c)) {
+      lo = mid;
+      best = c;
+    } else {
+      hi = mid;
     }
   }
-  if (!follows(best)) return braked_step(best);
   shaper_.scale_last_step(lo);
   last_.X_WT.translation() = shaper_.position();
   return best;
@@ -260,7 +261,7 @@ IkChoice TrajectoryTask::braked_step(IkChoice coast) {
   const double dt2 = p_.period_s * p_.period_s;
   for (std::size_t i = 0; i < 3; ++i) {
     const double step = q_prev_[i] - q_prev2_[i];  // the last period's motion, rad
-    const double dstep = dt2 * p_.tool.joint_fraction * kPuma560Joints[i].max_accel_radps2;
+    const double dstep = dt2 * followable_accel_radps2(i);
     const double q = q_prev_[i] + step + std::clamp(coast.q[i] - q_prev_[i] - step, -dstep, dstep);
     coast.q[i] = std::clamp(q, kPuma560Joints[i].min_rad, kPuma560Joints[i].max_rad);
   }

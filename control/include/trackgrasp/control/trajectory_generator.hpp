@@ -276,6 +276,8 @@ class TrajectoryTask {
   // The worst of |q̈_i| / (joint_fraction · max_accel_i), i = 1..3, for q after the last two
   // commands (second difference over the period): > 1, the joints could not follow q.
   double joint_accel_ratio(const JointVector& q) const;
+  // joint_fraction of joint i's acceleration limit (rad/s², i = 0..2): what a command may ask.
+  double followable_accel_radps2(std::size_t i) const;
   JointCommand last_;
   ToolMotionShaper shaper_;
   std::uint64_t branch_refusals_ = 0;
