@@ -119,6 +119,34 @@ void LapRecord::add_heading(std::int64_t b, double heading_rad) {
       return;
     }
   }
+  // No bin is a full turn away: a path whose tangent turns by 0 a lap (a figure-eight: as much
+  // left as right). Its lap is where the position comes back, running the same way.
+  lap_by_position();
+}
+
+void LapRecord::lap_by_position() {
+  // The newest heading bin's position against the older ones at least kMinLapBins back: the
+  // nearest within kReturnM whose unwrapped heading is the same within kReturnHeadingRad — a
+  // lap that turned by 0; a crossing of the path passes within kReturnM too, but at the
+  // crossing's angle, and a path that turns ±2π a lap comes back 2π away.
+  const std::int64_t b = newest_;
+  if (b < pos_oldest_ || pos_newest_ - b >= kBins) return;
+  const std::size_t ib = static_cast<std::size_t>(b % kBins);
+  const double now = unwrapped_[ib];
+  double best = kReturnM * kReturnM;
+  std::int64_t found = -1;
+  for (std::int64_t k = b - kMinLapBins; k >= std::max(oldest_, pos_oldest_); --k) {
+    const std::size_t i = static_cast<std::size_t>(k % kBins);
+    const double d2 = (x_[i] - x_[ib]) * (x_[i] - x_[ib]) + (y_[i] - y_[ib]) * (y_[i] - y_[ib]);
+    const double turn = now - unwrapped_[i];  // unwrapped: a lap that turned 0
+    if (d2 < best && std::abs(turn) <= kReturnHeadingRad) {
+      best = d2;
+      found = k;
+    } else if (found >= 0 && d2 > 4.0 * kReturnM * kReturnM) {
+      break;  // past the most recent return
+    }
+  }
+  if (found >= 0) lap_bins_ = b - found;
 }
 
 double LapRecord::lap_m() const { return static_cast<double>(lap_bins_) * kBinM; }

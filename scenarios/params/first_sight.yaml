@@ -4,7 +4,11 @@
 #   trackgrasp sweep --scenario scenarios/L.yaml --params scenarios/params/first_sight.yaml \
 #       --vary speed=0.1,0.2,0.3 --seeds 50 --first-seed 1001
 # for L in default, eased, figure8, kidney, random, conveyor (and reversal without --vary),
-# against the default system with min_track_m 0. Results, the alternatives tried and the
+# against the default system with min_track_m 0; the straight plan (straight_*) on seeds
+# 1001-1010 by
+#   bash scripts/first_sight_eval.sh OUT 10 3 --params scenarios/params/first_sight.yaml \
+#       --first-seed 1001 --set control.grasp.straight_entry_s=E   (E = 0, 0.2, 0.5)
+# with and without the plan. Results, the alternatives tried and the
 # acceptance figures: docs/grasp_schema.md ("First sight") and
 # docs/journal/2026-12-24-first-sight.md.
 control:
@@ -13,6 +17,8 @@ control:
     consistency_lag_s: 0.1        # stable / close only while the predictions agree over 0.1 s
     close_jaw_tolerance_rad: 0.05 # close only with the measured jaws within 2.9 deg of the command
     close_wait_s: 0.5             # ... else abort 0.5 s after the contact time and try again
+    straight_curvature_1pm: 3     # once a lap is recorded (never before): the contact on a
+    straight_entry_s: 0.2         #   straight (|curvature| <= 3 1/m), >= 0.2 s into it
 sim:
   filter_params:
     inner_local: 1                # best's first-lap predictor: `local`, not ctrv

@@ -1,10 +1,12 @@
 // The lap record (control/lap_record.hpp): positions run round the default stadium (two 0.3 m
 // straights, two half circles of 0.15 m: 1.542 m a lap) give the lap's length and where its
-// straights are, with or without position noise of the rendered loop's size.
+// straights are, with or without position noise of the rendered loop's size; a figure-eight
+// (its heading turns by 0 a lap) gives its lap from the position.
 #include "trackgrasp/control/lap_record.hpp"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -126,6 +128,69 @@ TEST(LapRecord, AReversalStartsTheRecordAgain) {
   // A full lap backwards: a lap again (the heading turns −2π).
   for (; back < 0.5 + 1.2 * kLapM; back += 0.002) add_at(lap, s_turn + back, s_turn - back);
   EXPECT_NEAR(lap.lap_m(), kLapM, 0.015);
+}
+
+/// scenarios/figure8.yaml's path (its tangent turns by 0 a lap): straight 0.173 m, a right
+/// bend of radius 0.1 m through 240°, the crossing straight 0.346 m, a left bend back, straight
+/// 0.173 m; the position at arc length s (any number of laps) and whether s lies on a straight
+/// (inside by `margin`).
+struct FigureEight {
+  static constexpr double kStraightM = 0.173205081, kBendM = 0.418879020, kKappa = 10.0;
+  static constexpr double kLapM = 4 * kStraightM + 2 * kBendM;
+  static Eigen::Vector2d at(double s) {
+    s = std::fmod(s, kLapM);
+    Eigen::Vector2d p(0.58, 0.0);
+    double theta = 2.268928028;
+    const double pieces[5][2] = {{kStraightM, 0.0},
+                                 {kBendM, -kKappa},
+                                 {2 * kStraightM, 0.0},
+                                 {kBendM, kKappa},
+                                 {kStraightM, 0.0}};
+    for (const auto& [length, kappa] : pieces) {
+      const double u = std::min(s, length);
+      if (kappa == 0.0) {
+        p += u * Eigen::Vector2d(std::cos(theta), std::sin(theta));
+      } else {
+        p += (Eigen::Vector2d(std::sin(theta + kappa * u) - std::sin(theta),
+                              std::cos(theta) - std::cos(theta + kappa * u))) /
+             kappa;
+        theta += kappa * u;
+      }
+      s -= u;
+      if (s <= 0.0) break;
+    }
+    return p;
+  }
+  static bool on_straight(double s, double margin) {
+    s = std::fmod(s, kLapM);
+    const double a = kStraightM + kBendM, b = a + 2 * kStraightM;
+    return s < kStraightM - margin || (s > a + margin && s < b - margin) || s > b + kBendM + margin;
+  }
+};
+
+TEST(LapRecord, AFigureEightsLapIsWhereItsPositionComesBackRunningTheSameWay) {
+  // Its heading never turns a full turn: the lap is found from the position instead, not at
+  // the crossing (passed at 120°), and the straights of the next lap are forecast.
+  LapRecord lap;
+  constexpr double kL = FigureEight::kLapM;  // 1.531 m
+  double s = 0.0;
+  for (; s < 0.95 * kL; s += 0.002) lap.add(s, FigureEight::at(s).x(), FigureEight::at(s).y());
+  EXPECT_EQ(lap.lap_m(), 0.0) << "the crossing is not a lap";
+  for (; s < 1.3 * kL; s += 0.002) lap.add(s, FigureEight::at(s).x(), FigureEight::at(s).y());
+  EXPECT_NEAR(lap.lap_m(), kL, 0.015);
+  int checked = 0;
+  for (double d = s + 0.02; d < s + 0.8; d += 0.01) {
+    const bool forecast = lap.straight(d, d + 0.03, 3.0);
+    if (FigureEight::on_straight(d, 0.08) && FigureEight::on_straight(d + 0.03, 0.08)) {
+      EXPECT_TRUE(forecast) << "at " << d;
+      ++checked;
+    } else if (!FigureEight::on_straight(d, -0.08) || !FigureEight::on_straight(d + 0.03, -0.08)) {
+      EXPECT_FALSE(forecast) << "at " << d;
+    }
+  }
+  EXPECT_GT(checked, 10);
+  // The stadium (its heading turns 2π a lap) still gets its lap from the heading.
+  EXPECT_NEAR(run(1.8, 0.002, 0.0).lap_m(), kLapM, 0.015);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "support/test_support.hpp"
 #include "trackgrasp/core/error.hpp"
@@ -69,6 +70,25 @@ TEST(Paths, EveryShippedLayoutIsInReachAndTheTimeToClosureIsRecorded) {
                 r.summary.time_of_closure_s - r.summary.first_measurement_s, 1e-12)
         << name;
   }
+}
+
+TEST(Paths, OnAFigureEightTheFirstSightSetPlansItsContactOntoAStraightOfTheRecordedLap) {
+  // The figure-eight's tangent turns by 0 a lap; its lap record is found from the position
+  // (control/lap_record.hpp), so once a lap is recorded the contact falls on a straight. Seed
+  // 1001 at 20 cm/s (a tuning seed): without the plan the jaws close on a bend's exit, where
+  // the host's heading lags, and a finger hits the train.
+  std::vector<std::string> set =
+      parameter_set_overrides(testing::repo_scenario("params/first_sight.yaml").string());
+  set.emplace_back("speed=0.2");
+  set.emplace_back("seed=1001");
+  const std::string figure8 = testing::repo_scenario("figure8.yaml").string();
+  const ArmRunResult planned = run_arm(load_sim_scenario(figure8, set).run);
+  EXPECT_TRUE(planned.summary.success) << planned.summary.failure_reason;
+  EXPECT_LT(std::abs(planned.summary.closure_cross_mm), 5.0);
+  const std::vector<std::string> no_plan = {"control.grasp.straight_curvature_1pm=0"};
+  set.insert(set.end(), no_plan.begin(), no_plan.end());
+  const ArmRunResult anywhere = run_arm(load_sim_scenario(figure8, set).run);
+  EXPECT_FALSE(anywhere.summary.success) << "the plan is what makes this seed's grasp";
 }
 
 }  // namespace

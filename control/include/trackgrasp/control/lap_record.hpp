@@ -6,7 +6,8 @@
 // does not know the path, but it sees the host's predictions as the train runs. Recorded
 // against the distance run, one lap of them tells where the straights are, and the lap's
 // length is where the unwrapped heading has turned by a full 2π (a closed path run one way
-// round turns its tangent by ±2π per lap). How the heading turned one lap before a future
+// round turns its tangent by ±2π per lap; a figure-eight, which turns by 0, by where its
+// position comes back running the same way). How the heading turned one lap before a future
 // distance is the forecast of how it turns there.
 //
 // The heading is read from the recorded positions — the chord over ±kChordBins centimetres —
@@ -45,6 +46,12 @@ class LapRecord {
   /// integral of the predicted speed, which wanders (±30 % within a second at 10 cm/s in the
   /// render mode), so a lap of it drifts by centimetres against the path; the position does not.
   static constexpr int kAnchorBins = 20;
+  /// A path whose tangent turns by 0 a lap (a figure-eight) never has a bin a full turn back:
+  /// its lap is where the newest position comes back within kReturnM of one at least
+  /// kMinLapBins back, running the same way (unwrapped heading within kReturnHeadingRad).
+  static constexpr double kReturnM = 0.015;
+  static constexpr double kReturnHeadingRad = 0.5;
+  static constexpr int kMinLapBins = 50;
 
   /// One prediction at `tracked_m` (non-decreasing from call to call) at (x_m, y_m) in the
   /// table plane. A bin's position is the mean of the predictions that fell into it; bins
@@ -53,7 +60,8 @@ class LapRecord {
 
   /// The distance of the last full turn of the heading (m): from the newest bin back to the
   /// newest bin whose unwrapped heading differs from the newest by at least 2π, measured at
-  /// the last bin written while the heading turned (kTurningCurvature1pm); 0 until there is one
+  /// the last bin written while the heading turned (kTurningCurvature1pm); where no bin is a
+  /// full turn away, back to where the position came back (kReturnM); 0 until there is one
   /// (the first lap, and after a reversal).
   double lap_m() const;
 
@@ -78,6 +86,8 @@ class LapRecord {
   /// The unwrapped heading's turn across ±kWindowBins of heading bin k (both ends remembered:
   /// the caller checks).
   double turn_across(std::int64_t k) const;
+  /// The lap of a path that turns by 0 a lap, from the newest heading bin's position.
+  void lap_by_position();
   /// Whether the heading turns at bin k at least as a kTurningCurvature1pm bend would.
   bool turning_at(std::int64_t k) const;
 
