@@ -21,7 +21,7 @@ namespace trackgrasp::render::detail {
   V11(StencilOp) V11(StencilMask) V11(PolygonOffset) V11(ReadPixels) V11(PixelStorei)           \
   V11(ReadBuffer) V11(DrawBuffer) V11(GenTextures) V11(BindTexture) V11(TexImage2D)             \
   V11(TexParameteri) V11(DeleteTextures) V11(DrawArrays) V11(DrawElements) V11(CullFace)        \
-  V11(FrontFace)                                                                                \
+  V11(FrontFace) V11(GetTexImage)                                                               \
   EXT(ACTIVETEXTURE, ActiveTexture) EXT(GENBUFFERS, GenBuffers) EXT(BINDBUFFER, BindBuffer)     \
   EXT(BUFFERDATA, BufferData) EXT(DELETEBUFFERS, DeleteBuffers)                                 \
   EXT(CREATESHADER, CreateShader) EXT(SHADERSOURCE, ShaderSource)                               \

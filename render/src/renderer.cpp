@@ -24,12 +24,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "gl_api.hpp"
 #include "meshes.hpp"
@@ -354,14 +356,64 @@ GLuint link_program(const detail::GlApi& gl, GLuint vs, int shading) {
   return id;
 }
 
+// The mip levels the driver generated for each texture (level 0 first), kept for the process:
+// a context's first glGenerateMipmap costs ~50 ms on llvmpipe (it builds the blit it uses), and
+// every renderer of a sweep's runs uploads the same two textures. Uploading the driver's own
+// levels samples exactly as generating them again would.
+class MipLevels {
+ public:
+  using Levels = std::vector<std::vector<std::uint8_t>>;
+  /// The levels of `t` if they were stored (level 0 equal to t's texels), else nullptr.
+  std::shared_ptr<const Levels> find(const detail::GreyTexture& t) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& e : entries_)
+      if (e->front() == t.texels) return e;
+    return nullptr;
+  }
+  void store(Levels levels) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() < kMaxEntries)
+      entries_.push_back(std::make_shared<const Levels>(std::move(levels)));
+  }
+
+ private:
+  static constexpr std::size_t kMaxEntries = 16;  // a few worlds' textures
+  std::mutex mutex_;
+  std::vector<std::shared_ptr<const Levels>> entries_;
+};
+
+MipLevels& mip_levels() {
+  static MipLevels cache;
+  return cache;
+}
+
+void generate_mip_levels(const detail::GlApi& gl, const detail::GreyTexture& t) {
+  // Level 0, the driver's mipmap, and its levels read back for the next renderer.
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, t.size, t.size, 0, GL_RED, GL_UNSIGNED_BYTE,
+                t.texels.data());
+  gl.GenerateMipmap(GL_TEXTURE_2D);
+  MipLevels::Levels levels{t.texels};
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  for (int level = 1, n = t.size / 2; n >= 1; ++level, n /= 2) {
+    levels.emplace_back(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+    gl.GetTexImage(GL_TEXTURE_2D, level, GL_RED, GL_UNSIGNED_BYTE, levels.back().data());
+  }
+  mip_levels().store(std::move(levels));
+}
+
 GLuint upload_texture(const detail::GlApi& gl, const detail::GreyTexture& t) {
   GLuint id = 0;
   gl.GenTextures(1, &id);
   gl.BindTexture(GL_TEXTURE_2D, id);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, t.size, t.size, 0, GL_RED, GL_UNSIGNED_BYTE,
-                t.texels.data());
-  gl.GenerateMipmap(GL_TEXTURE_2D);
+  if (const auto levels = mip_levels().find(t)) {
+    for (std::size_t level = 0, n = static_cast<std::size_t>(t.size); level < levels->size();
+         ++level, n /= 2)
+      gl.TexImage2D(GL_TEXTURE_2D, static_cast<GLint>(level), GL_R8, static_cast<GLsizei>(n),
+                    static_cast<GLsizei>(n), 0, GL_RED, GL_UNSIGNED_BYTE, (*levels)[level].data());
+  } else {
+    generate_mip_levels(gl, t);
+  }
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);

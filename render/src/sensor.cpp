@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "trackgrasp/core/error.hpp"
 
@@ -41,29 +42,39 @@ double inverse_normal_cdf(double p) {
   return z;
 }
 
+// z for ((i + 0.5) / 2^16), i = 0 .. 2^16 − 1: the same for every sensor, made once per
+// process (a function-local static: thread-safe). Symmetric by construction: entry i and
+// entry 2^16−1−i are negatives.
+const std::vector<float>& standard_normal_table() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(kTableSize);
+    for (std::size_t i = 0; i < kTableSize / 2; ++i) {
+      const double z = inverse_normal_cdf((static_cast<double>(i) + 0.5) / kTableSize);
+      t[i] = static_cast<float>(z);
+      t[kTableSize - 1 - i] = static_cast<float>(-z);
+    }
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
 Sensor::Sensor(const SensorParams& params)
-    : params_(params), inverse_cdf_(kTableSize), noise_(kTableSize) {
+    : params_(params), inverse_cdf_(&standard_normal_table()), noise_(kTableSize) {
   if (!std::isfinite(params.noise_sigma_grey) || params.noise_sigma_grey < 0.0)
     throw core::Error("render", "noise_sigma_grey", "expected a finite σ >= 0 (grey levels)");
   if (!std::isfinite(params.gain_flicker) || params.gain_flicker < 0.0)
     throw core::Error("render", "gain_flicker", "expected a finite relative σ >= 0");
-  // The table is symmetric by construction: entry i and entry 2^16−1−i are negatives.
-  for (std::size_t i = 0; i < kTableSize / 2; ++i) {
-    const double z = inverse_normal_cdf((static_cast<double>(i) + 0.5) / kTableSize);
-    inverse_cdf_[i] = static_cast<float>(z);
-    inverse_cdf_[kTableSize - 1 - i] = static_cast<float>(-z);
-  }
   for (std::size_t i = 0; i < kTableSize; ++i)
-    noise_[i] = static_cast<float>(params.noise_sigma_grey) * inverse_cdf_[i];
+    noise_[i] = static_cast<float>(params.noise_sigma_grey) * (*inverse_cdf_)[i];
 }
 
 double Sensor::gain(int camera, std::int64_t frame) const {
   if (params_.gain_flicker == 0.0) return 1.0;
   // The gain draws from its own stream (the key's complement), apart from the pixels'.
   const std::uint64_t h = mix64(~frame_key(params_.seed, camera, frame));
-  const double z = inverse_cdf_[h & (kTableSize - 1)];
+  const double z = (*inverse_cdf_)[h & (kTableSize - 1)];
   return std::max(0.0, 1.0 + params_.gain_flicker * z);
 }
 

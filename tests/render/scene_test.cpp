@@ -41,7 +41,7 @@ TEST(Scene, SameSeedGivesByteIdenticalFramesAcrossRenderersAndOrder) {
   const world::WorldParams w = world::default_world_params();
   RenderParams p;  // default sensor: σ = 2 grey levels, 1 % flicker, seed 1
   Renderer a(w, default_rig(w), p);
-  Renderer b(w, default_rig(w), p);
+  Renderer b(w, default_rig(w), p);  // uploads the mip levels a's driver generated (renderer.cpp)
   const auto s7 = state_at(w, 7), s8 = state_at(w, 8);
   const auto a7 = render_camera(a, s7, 0, 7);
   render_camera(b, s8, 0, 8);  // a different frame first: no hidden state carries over

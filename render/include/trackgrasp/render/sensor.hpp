@@ -40,8 +40,8 @@ class Sensor {
 
  private:
   SensorParams params_;
-  std::vector<float> inverse_cdf_;  // z for ((i + 0.5) / 2^16), i = 0 .. 2^16 − 1
-  std::vector<float> noise_;        // σ · inverse_cdf_
+  const std::vector<float>* inverse_cdf_;  // z for ((i + 0.5) / 2^16), i = 0 .. 2^16 − 1 (shared)
+  std::vector<float> noise_;               // σ · inverse_cdf_
 };
 
 }  // namespace trackgrasp::render
