@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "sensor_simd.hpp"
 #include "trackgrasp/core/error.hpp"
 
 namespace trackgrasp::render {
@@ -58,6 +59,27 @@ const std::vector<float>& standard_normal_table() {
   return table;
 }
 
+// A pixel sensed: truncating v + ½ and clamping to [0, 255] is min(255, floor(max(0, v) + ½))
+// for every v, the formula in sensor.hpp (v = g · in + n, rounded as written: no fused
+// multiply-add, sensor_simd.cpp).
+std::uint8_t sensed(float g, std::uint8_t in, float n) {
+  const int v = static_cast<int>(g * static_cast<float>(in) + n + 0.5f);
+  return static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+}
+
+// Pixels [x0, x1) of a noisy row, one at a time: pixel x's noise is field x mod 4 of hash
+// row_counter + x / 4 + 1 of the frame's stream.
+void apply_one_by_one(std::uint8_t* row, int x0, int x1, std::uint64_t key,
+                      std::uint64_t row_counter, const float* table, float g) {
+  for (int x = x0; x < x1;) {
+    const int group = x / 4;
+    const std::uint64_t bits =
+        mix64(key + (row_counter + static_cast<std::uint64_t>(group) + 1) * kGolden);
+    for (; x < x1 && x / 4 == group; ++x)
+      row[x] = sensed(g, row[x], table[(bits >> (16 * (x & 3))) & (kTableSize - 1)]);
+  }
+}
+
 }  // namespace
 
 Sensor::Sensor(const SensorParams& params)
@@ -93,35 +115,28 @@ void Sensor::apply(int camera, std::int64_t frame, core::ImageView<std::uint8_t>
   const bool noisy = params_.noise_sigma_grey > 0.0;
   // One 64-bit hash feeds four pixels (16 bits each); hash k of row y is number
   // y · ceil(W / 4) + k + 1 of the frame's stream, so rows do not depend on one another and a
-  // region starts at the hash of its first group of four (x0 / 4) — the whole image's values.
-  const int groups = (image.width + 3) / 4;
-  constexpr int kChunk = 64;  // pixels per pass: the noise of a chunk, then the arithmetic
-  float n[kChunk];
-  const int gx0 = region.x0 & ~3;  // the first group's first column
+  // region starts at the hash of its first group of four — the whole image's values. Each row:
+  // the pixels before the region's first whole group one at a time, the rest a vector of
+  // hashes at a time (sensor_simd.hpp).
+  const std::uint64_t groups = static_cast<std::uint64_t>((image.width + 3) / 4);
   for (int y = region.y0; y < region.y1; ++y) {
     std::uint8_t* row = image.row(y);
-    std::uint64_t counter = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(groups) +
-                            static_cast<std::uint64_t>(gx0 / 4);
-    for (int x0 = gx0; x0 < region.x1; x0 += kChunk) {
-      const int len = std::min(kChunk, region.x1 - x0);
-      if (noisy) {
-        for (int j = 0; j < len; j += 4) {
-          const std::uint64_t bits = mix64(key + (++counter) * kGolden);
-          for (int k = 0; k < 4; ++k) n[j + k] = table[(bits >> (16 * k)) & (kTableSize - 1)];
-        }
-      } else {
-        for (int j = 0; j < len; ++j) n[j] = 0.0f;
-      }
-      // Branch-free (vectorises): truncating v + ½ and clamping to [0, 255] is
-      // min(255, floor(max(0, v) + ½)) for every v, the formula in sensor.hpp. The columns of
-      // the first group left of the region are not written.
-      const int skip = std::max(0, region.x0 - x0);
-      std::uint8_t* px = row + x0;
-      for (int j = skip; j < len; ++j) {
-        const int v = static_cast<int>(g * static_cast<float>(px[j]) + n[j] + 0.5f);
-        px[j] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
-      }
+    const std::uint64_t row_counter = static_cast<std::uint64_t>(y) * groups;
+    if (!noisy) {
+      for (int x = region.x0; x < region.x1; ++x) row[x] = sensed(g, row[x], 0.0f);
+      continue;
     }
+    const int first_group = std::min(region.x1, (region.x0 + 3) & ~3);
+    apply_one_by_one(row, region.x0, first_group, key, row_counter, table, g);
+    detail::NoisyRun run;
+    run.pixels = row + first_group;
+    run.count = region.x1 - first_group;
+    run.key = key;
+    run.counter = row_counter + static_cast<std::uint64_t>(first_group / 4);
+    run.noise = table;
+    run.gain = g;
+    const int done = run.count > 0 ? detail::apply_noisy_run(run) : 0;
+    apply_one_by_one(row, first_group + done, region.x1, key, row_counter, table, g);
   }
 }
 

@@ -38,14 +38,21 @@ void paint_capsule(core::ImageView<std::uint8_t> img, const Rect& clip, const Ve
   const Vec2 d = b - a;
   const double len2 = d.squaredNorm();
   const double r2 = r_px * r_px;
-  // Pixel by pixel: the boxes are clipped to the search window (tens of pixels a side).
+  // A capsule is convex, so each row's pixels inside it are one run: the test, pixel by pixel,
+  // only from each end of the row inwards to the run's first and last pixel, then the run
+  // filled — the pixels that testing every one would paint.
   for (int y = y0; y <= y1; ++y) {
-    std::uint8_t* row = img.row(y);
-    for (int x = x0; x <= x1; ++x) {
+    const auto inside = [&](int x) {
       const Vec2 p(x - a.x(), y - a.y());
       const double s = len2 > 0.0 ? std::clamp(p.dot(d) / len2, 0.0, 1.0) : 0.0;
-      if ((p - s * d).squaredNorm() <= r2) row[x] = value;
-    }
+      return (p - s * d).squaredNorm() <= r2;
+    };
+    int first = x0;
+    while (first <= x1 && !inside(first)) ++first;
+    if (first > x1) continue;
+    int last = x1;
+    while (last > first && !inside(last)) --last;
+    std::memset(img.row(y) + first, value, static_cast<std::size_t>(last - first + 1));
   }
 }
 

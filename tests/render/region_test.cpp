@@ -89,6 +89,29 @@ TEST(RenderRegions, ARegionOutsideItsImageIsRefused) {
   EXPECT_NO_THROW(r.render_stereo(s, 0, a.view(), b.view(), {PixelRect{}, PixelRect{}}));
 }
 
+TEST(SensorRegions, ThePixelByPixelHeadAndTheVectorRunGiveTheWholeImagesValues) {
+  // A region's pixels before its first whole group of four are sensed one by one, the rest a
+  // vector of hashes at a time (render/src/sensor_simd.hpp), the whole image's from pixel 0:
+  // every start within a group and every length of a partial last vector against it.
+  const Sensor sensor(SensorParams{3.0, 0.02, 11});
+  constexpr int kW = 203, kH = 3;
+  core::Plane<std::uint8_t> in(kW, kH), whole(kW, kH), part(kW, kH);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      in.row(y)[x] = static_cast<std::uint8_t>((x * 37 + y * 101) & 0xff);
+  core::copy_pixels(in.cview(), whole.view());
+  sensor.apply(0, 5, whole.view());
+  for (int x0 = 0; x0 < 8; ++x0) {
+    for (int x1 = x0 + 1; x1 <= x0 + 70 && x1 <= kW; ++x1) {
+      core::copy_pixels(in.cview(), part.view());
+      sensor.apply(0, 5, part.view(), PixelRect{x0, 1, x1, 2});
+      int wrong = 0;
+      for (int x = x0; x < x1; ++x) wrong += part.row(1)[x] != whole.row(1)[x];
+      ASSERT_EQ(wrong, 0) << "region " << x0 << ".." << x1;
+    }
+  }
+}
+
 TEST(SensorRegions, ARegionGetsExactlyTheWholeImagesValues) {
   constexpr std::uint32_t kSeed = 20261224;
   std::mt19937 rng(kSeed);
