@@ -2,7 +2,7 @@
 # sweeps.
 trackgrasp_module(sim DEPS trackgrasp::core trackgrasp::world trackgrasp::tracking
                   trackgrasp::control trackgrasp::render trackgrasp::pipe_emu trackgrasp::host
-                  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+                  PRIVATE_DEPS hwy::hwy TBB::tbb nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 # The gnuplot scripts in plots/ are part of the project: compiled into the library (so the
 # binary needs no install tree to find them) and written beside the data they plot.

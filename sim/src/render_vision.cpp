@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <limits>
 
+#include "ego_mask_simd.hpp"
 #include "simulator_oracle.hpp"
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/pipe_emu/emulator.hpp"
@@ -136,6 +137,7 @@ RenderCentroidSource::RenderCentroidSource(const world::WorldParams& world,
   for (int c = 0; c < 2; ++c) {
     frames_[static_cast<std::size_t>(c)].reset(w, h);
     keep_[static_cast<std::size_t>(c)].reset(w, h);
+    keep_nonzero_[static_cast<std::size_t>(c)] = render::PixelRect::whole(w, h);
     if (vision_.ego_render)
       for (auto& slot : ego_) slot[static_cast<std::size_t>(c)].reset(w, h);
   }
@@ -323,17 +325,21 @@ RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
   const core::PinholeCamera& cam = window_rig_.cameras[static_cast<std::size_t>(c)];
   const int w_px = keep.width, h_px = keep.height;
   PixelBox box{0, 0, w_px, h_px};  // the box that may keep pixels
+  PixelBox& nonzero = keep_nonzero_[static_cast<std::size_t>(c)];
   if (!(predicted && vision_.window_radius_m > 0.0)) {
     for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 255, static_cast<std::size_t>(w_px));
+    nonzero = box;
     return box;
   }
+  for (int y = nonzero.y0; y < nonzero.y1; ++y)  // all 0 again (outside it already is)
+    std::memset(keep.row(y) + nonzero.x0, 0, static_cast<std::size_t>(nonzero.x1 - nonzero.x0));
+  nonzero = PixelBox{};
   // The window: a capsule along the predicted heading, projected.
   const Vec3 along = vision_.window_half_length_m *
                      Vec3(std::cos(predicted->heading_rad), std::sin(predicted->heading_rad), 0);
   const Vec3 a_W = predicted->p_W - along, b_W = predicted->p_W + along;
   Vec2 a, b;
   const double z = std::min(cam.to_camera(a_W).z(), cam.to_camera(b_W).z());
-  for (int y = 0; y < h_px; ++y) std::memset(keep.row(y), 0, static_cast<std::size_t>(w_px));
   if (!(z > 1e-6 && cam.project(a_W, a, true) && cam.project(b_W, b, true))) {
     box.x1 = box.y1 = 0;  // the prediction is not in view: nothing can be kept
     return box;
@@ -344,6 +350,7 @@ RenderCentroidSource::PixelBox RenderCentroidSource::keep_window(
   box.y0 = std::clamp(static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)), 0, h_px);
   box.y1 = std::clamp(static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)) + 1, box.y0, h_px);
   paint_capsule(keep, Rect{box.x0, box.y0, box.x1, box.y1}, a, b, r, 255);
+  nonzero = box;
   return box;
 }
 
@@ -370,14 +377,12 @@ void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelB
   for (int y = std::max(0, by0 - 2); y < std::min(h_px, by1 + 2); ++y) {
     const std::uint8_t* ra = a.row(y);
     const std::uint8_t* rb = b.row(y);
-    for (int x = dx0; x < dx1; ++x) d[x] = static_cast<int>(ra[x]) - static_cast<int>(rb[x]);
+    detail::difference_row(ra, rb, dx0, dx1, d);
     for (int k = 1; k <= 2; ++k) {  // the clamp at the image's ends
       if (dx0 == 0) d[-k] = d[0];
       if (dx1 == w_px) d[w_px - 1 + k] = d[w_px - 1];
     }
-    std::int32_t* out = ego_tmp_.row(y);
-    for (int x = bx0; x < bx1; ++x)
-      out[x] = d[x - 2] + 4 * d[x - 1] + 6 * d[x] + 4 * d[x + 1] + d[x + 2];
+    detail::binomial5_row(d, bx0, bx1, ego_tmp_.row(y));
   }
   // Vertical pass (rows clamped), threshold, and the dilation's horizontal OR over ±r (the hot
   // row has r zeros beyond each end of [bx0, bx1), so the OR needs no bounds).
@@ -387,10 +392,7 @@ void RenderCentroidSource::drop_ego_motion(int c, std::size_t slot, const PixelB
   for (int y = by0; y < by1; ++y) {
     const std::int32_t* t[5];
     for (int k = -2; k <= 2; ++k) t[k + 2] = ego_tmp_.row(std::clamp(y + k, 0, h_px - 1));
-    for (int x = bx0; x < bx1; ++x) {
-      const int sum = t[0][x] + 4 * t[1][x] + 6 * t[2][x] + 4 * t[3][x] + t[4][x];
-      hot[x] = (sum >= thr || sum <= -thr) ? 1 : 0;
-    }
+    detail::hot_row(t, bx0, bx1, thr, hot);
     std::uint8_t* near = ego_near_.row(y);
     for (int x = x0; x < x1; ++x) near[x] = 0;
     for (int k = -r; k <= r; ++k)

@@ -285,6 +285,9 @@ class RenderCentroidSource {
   // one row's vertical OR of ego_near_.
   std::vector<std::uint8_t> ego_hot_row_, ego_any_row_;
   std::array<core::Plane<std::uint8_t>, 2> keep_;
+  // The rectangle of each keep mask that may hold non-zero pixels (the rest is 0): the last
+  // window's box, or the whole image.
+  Rects keep_nonzero_{};
   core::Ticks first_tick_ = 0;
   std::int64_t calls_ = 0;
   // Windowed rendering.
