@@ -7,6 +7,7 @@
 
 #include "sensor_simd.hpp"
 #include "trackgrasp/core/error.hpp"
+#include "trackgrasp/core/mix64.hpp"
 
 namespace trackgrasp::render {
 namespace {
@@ -14,13 +15,7 @@ namespace {
 constexpr int kTableBits = 16;
 constexpr std::size_t kTableSize = std::size_t{1} << kTableBits;
 
-// SplitMix64's finaliser (Steele, Lea, Flood, "Fast splittable pseudorandom number
-// generators", OOPSLA 2014): a bijective 64-bit mixer; fed a counter it is a good generator.
-constexpr std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
+using core::mix64;  // SplitMix64's finaliser: fed a counter it is a good generator
 constexpr std::uint64_t kGolden = 0x9E3779B97F4A7C15ULL;
 
 // One key per (seed, camera, frame): the pixel stream of that frame is mix64(key + k·golden).

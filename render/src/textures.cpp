@@ -5,14 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "trackgrasp/core/mix64.hpp"
+
 namespace trackgrasp::render::detail {
 namespace {
 
-std::uint64_t mix64(std::uint64_t z) {  // SplitMix64's finaliser (see sensor.cpp)
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
+using core::mix64;
 
 // A lattice value in [0, 1) for (seed, octave, i, j).
 double lattice(std::uint32_t seed, int octave, int i, int j) {
@@ -47,15 +45,15 @@ class Lattice {
   std::vector<double> values_;
 };
 
-// Periodic value noise with the lattice's cells across the tile, smoothstep-interpolated.
-double value_noise(const Lattice& lattice, double x, double y) {
-  const int cells = lattice.cells();
+// Periodic value noise with the grid's cells across the tile, smoothstep-interpolated.
+double value_noise(const Lattice& grid, double x, double y) {
+  const int cells = grid.cells();
   const double fx = x * cells, fy = y * cells;
   const int i0 = static_cast<int>(std::floor(fx)), j0 = static_cast<int>(std::floor(fy));
   const double tx = fx - i0, ty = fy - j0;
   const double sx = tx * tx * (3.0 - 2.0 * tx), sy = ty * ty * (3.0 - 2.0 * ty);
-  const double a = lattice.at(i0, j0), b = lattice.at(i0 + 1, j0);
-  const double c = lattice.at(i0, j0 + 1), d = lattice.at(i0 + 1, j0 + 1);
+  const double a = grid.at(i0, j0), b = grid.at(i0 + 1, j0);
+  const double c = grid.at(i0, j0 + 1), d = grid.at(i0 + 1, j0 + 1);
   return (a * (1 - sx) + b * sx) * (1 - sy) + (c * (1 - sx) + d * sx) * sy;
 }
 
