@@ -29,27 +29,30 @@ SimReport run_sim_bench(const SimBenchOptions& o, std::ostream* progress) {
   const int runs = o.quick ? 1 : std::max(1, o.runs);
   struct Mode {
     const char* name;
+    const char* scenario;  // a built-in one (sim/scenario.hpp)
     const char* mode;
     double target;
     std::vector<std::string> sets;
   };
-  // render+cal: the render mode with scenarios/render.yaml's bias calibration, its synthetic
-  // lap after 1 m of tracking so that the quick run (10 s) has it too. render-whole: the render
-  // mode drawing every frame whole (vision.render_window: false, what the loop did before the
-  // windowed rendering; the same centroids), the reference in the same run (no target).
-  const std::vector<Mode> modes = {{"model", "model", 500.0, {}},
-                                   {"render-whole", "render", 0.0, {"vision.render_window=false"}},
-                                   {"render", "render", 30.0, {}},
-                                   {"render+cal",
-                                    "render",
-                                    30.0,
-                                    {"oracle.bias_synthesis=true", "sim.bias_calibrate_after_m=1"}},
-                                   {"perfect", "perfect", 500.0, {}}};
+  // The render mode on the committed render scenario (scenarios/render.yaml, built in: parked
+  // tracking, the honest host, its bias lap once 2 m are tracked): render; drawing every frame
+  // whole (vision.render_window: false, what the loop did before the windowed rendering; the
+  // same centroids): render-whole; with the oracle's ego-motion mask (a second render of the
+  // scene without the train each cycle: what that oracle costs): render+ego. render-hover: the
+  // default scenario in the render mode, the arm hovering over the train (the host loses the train
+  // there and draws whole frames more often). The references have no target.
+  const std::vector<Mode> modes = {
+      {"model", "default", "model", 500.0, {}},
+      {"render-whole", "render", "render", 0.0, {"vision.render_window=false"}},
+      {"render", "render", "render", 30.0, {}},
+      {"render+ego", "render", "render", 0.0, {"oracle.ego_render=true"}},
+      {"render-hover", "default", "render", 0.0, {}},
+      {"perfect", "default", "perfect", 500.0, {}}};
   for (const Mode& m : modes) {
     std::vector<std::string> sets = {std::string("mode=") + m.mode,
                                      "duration=" + fmt("%.17g", duration)};
     sets.insert(sets.end(), m.sets.begin(), m.sets.end());
-    const sim::SimScenario s = sim::load_sim_scenario("default", sets);
+    const sim::SimScenario s = sim::load_sim_scenario(m.scenario, sets);
     std::vector<std::pair<double, sim::LoopTimes>> walls;
     SimBenchRecord rec;
     for (int i = 0; i < runs; ++i) {
@@ -111,7 +114,8 @@ std::vector<CycleShare> cycle_breakdown_us(const SimBenchRecord& x) {
 }
 
 void print_sim_table(const SimReport& r, std::ostream& out) {
-  out << "closed loop (trackgrasp sim, default scenario), one thread\n"
+  out << "closed loop (trackgrasp sim; render, render-whole, render+ego: the built-in render "
+         "scenario, the others the default one), one thread\n"
       << "mode          sim s   wall s median [min..max]      sim/wall   target   grasped\n";
   for (const auto& x : r.records)
     out << padded(x.mode, 14, false) << fmt("%5.1f", x.sim_s) << "   "

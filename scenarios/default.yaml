@@ -197,7 +197,7 @@ oracle:
   true_rig: auto               # true: the host triangulates with the simulator's true cameras;
                                # false: with the rig it calibrates itself (sim.host_calibration);
                                # auto: false in the render mode, true in the model mode
-  ego_render: true             # render mode: the ego-motion mask renders the true scene without
+  ego_render: false            # render mode: the ego-motion mask renders the true scene without
                                # the train (the simulator's renderer) and drops the pixels where
                                # that image changes (the arm and its shadow)
   bias_synthesis: false        # render mode: after sim.bias_calibrate_after_m tracked, a

@@ -22,4 +22,4 @@ control:
     min_track_m: 0
     q6_room_gate: false
 oracle:
-  ego_render: false            # no ego-motion mask (the default's is an oracle)
+  ego_render: false            # no ego-motion mask (an oracle; the default too)

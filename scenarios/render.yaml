@@ -8,8 +8,11 @@
 # table (a still arm makes no motion energy), the host learns the path from clean frames, and
 # once the predictions are stable the arm approaches, hovers and intercepts while the host
 # coasts on what it learned (it drops measurements while the moving tool is within 0.3 m).
-# What the rendered point gets wrong in the same way lap after lap (the train's shadow, the
-# table it uncovers) the host takes out with a map it makes from a synthetic lap.
+# What the rendered point gets wrong in the same way lap after lap (the train's outline against
+# the table, the sides each camera sees) the host takes out with a map it makes from its own
+# model of the train (a box of the train's size drawn through the rig it calibrated), and half
+# of each point's height error (the train's height is known) it takes off along the line of
+# sight. The host knows only what DESIGN §10 allows: no oracle is on (docs/host.md).
 # At the contact time the jaws close only once the measured wrist has caught up with the
 # commanded heading (docs/grasp_schema.md, "Where and when to close"). The contact is planned
 # onto a straight of the lap the schema recorded, half a second into it, after the host has
@@ -21,6 +24,15 @@ sim:
   altitude: track              # the rail top's height: the rendered point sits 1-3 cm low
   arm_coast_m: 0.3
   start_tool_W: [0.25, -0.45, 0.3]  # over the table's near corner, 0.3 m from the track
+  # The honest host's bias model: parameter set honest_host (scenarios/params/honest_host.yaml,
+  # chosen on tuning seeds 1001-1010 by the command there); the oracles' runs side by side:
+  # --params scenarios/params/render_oracles.yaml.
+  bias_model: true             # after 2 m tracked, the bias map from the host's own train model
+                               # (host::TrainModelScene; docs/host.md, "The honest bias model")
+  bias_model_samples: 1        # the model's pixels sample their centres (hard edges, as the
+                               # camera's point-sampled pixels)
+  altitude_sight_share: 0.5    # half of each point's height error taken off along its line of
+                               # sight (the other half is across it: docs/host.md)
 control:
   grasp:
     park_until_stable: true
@@ -33,8 +45,3 @@ control:
                                    # (4°): at 30 cm/s q6 overshoots at the bend exits
     close_wait_s: 0.5              # ... waiting up to 0.5 s past the contact time (0.3: the
                                    # aborted intercepts' retries hit the train in the bend)
-oracle:
-  bias_synthesis: true         # after 2 m tracked, a synthetic lap through the simulator's
-                               # renderer maps the rendered point's error per place (10-20 mm,
-                               # the same lap after lap) and the host subtracts it (docs/
-                               # render_vision.md, "Bias calibration"); an oracle (docs/host.md)

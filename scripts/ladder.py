@@ -1,23 +1,31 @@
 #!/usr/bin/env python3
 """The paper's system, rung by rung (issue 23): render-mode sweeps climbing one change at a
 time from scenarios/paper1993.yaml to scenarios/render.yaml, and the table docs/ladder.md.
+The oracles the runs are handed are added along the way and taken away again at the end:
+scenarios/render.yaml is the honest host (DESIGN §10).
 
     python3 scripts/ladder.py --seeds 100 --out ladder/          # every rung, then the table
     python3 scripts/ladder.py --seeds 10 --out ladder/ --table docs/ladder.md
     python3 scripts/ladder.py --list                             # the rungs and their commands
     python3 scripts/ladder.py --seeds 100 --rungs 5-10 --out ladder/  # some rungs only
+    python3 scripts/ladder.py --seeds 100 --rungs 0-4 --keep-others --out ladder/ \
+        --table docs/ladder.md       # rerun some rungs, the other rows kept from the table
 
 Each rung is one `trackgrasp sweep --scenario S --set ... --vary speed=0.1,0.2,0.3 --seeds N`
 (seeds 1..N, worker processes, --threads T); a rung whose OUT/rungK/results.csv is complete is
 not run again (delete it to rerun). The table: per speed, success, median |closure cross| of
 the grasped runs, median time from the first measurement to closure; safety violations over the
-rung; the oracles its runs list in summary.json. TRACKGRASP names the binary (default: the
-build's CLI). Exit 2 on bad arguments.
+rung; the oracles its runs list in summary.json. With --keep-others the rows of the rungs not
+run are kept from the existing --table file (their cells as they were; the note under the
+table says which rows were rerun, and when). TRACKGRASP names the binary (default: the build's
+CLI). Exit 2 on bad arguments.
 """
 import argparse
 import csv
 import json
+import datetime
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -29,7 +37,13 @@ SPEEDS = ["0.1", "0.2", "0.3"]
 TUNED_PIPE = ("{profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2, "
               "gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}")
 
-# (name, what changes, scenario, --set list): each rung's sets include the ones before it.
+# scenarios/render.yaml is the honest host; its runs without the host's own bias model and
+# height correction, and with the two render oracles (scenarios/params/render_oracles.yaml).
+NO_MODEL_SETS = ["sim.bias_model=false", "sim.bias_model_samples=4", "sim.altitude_sight_share=0"]
+ORACLE_SETS = ["oracle.ego_render=true", "oracle.bias_synthesis=true"] + NO_MODEL_SETS
+
+# (name, what changes, scenario, --set list): each rung's sets include the ones before it, back
+# to the last rung that names a scenario.
 RUNGS = [
     ("paper1993", "the 1993 system (scenarios/paper1993.yaml)", "scenarios/paper1993.yaml", []),
     ("tuned PIPE", "the render mode's PIPE program (5x5, I0-I2, K 32, T 8, floor 3)", None,
@@ -48,18 +62,18 @@ RUNGS = [
     ("contact plan", "the contact on a straight, 0.5 s in, and the close gate", None,
      ["control.grasp.straight_curvature_1pm=3", "control.grasp.straight_entry_s=0.5",
       "control.grasp.close_jaw_tolerance_rad=0.07", "control.grasp.close_wait_s=0.5"]),
-    ("render.yaml", "the bias map from a synthetic lap (oracle bias_synthesis): "
-     "scenarios/render.yaml", "scenarios/render.yaml", []),
-    ("+ true rig", "the simulator's true cameras (oracle true_rig)", "scenarios/render.yaml",
+    ("oracles", "the bias map from a synthetic lap (oracle bias_synthesis): scenarios/render.yaml "
+     "with the oracles' set (scenarios/params/render_oracles.yaml)", "scenarios/render.yaml",
+     ORACLE_SETS),
+    ("+ true rig", "the simulator's true cameras (oracle true_rig)", None,
      ["oracle.true_rig=true"]),
-    ("no oracle", "scenarios/render.yaml with no oracle at all: no ego mask, no bias map, "
-     "its own rig", "scenarios/render.yaml", ["oracle.ego_render=false",
-                                             "oracle.bias_synthesis=false"]),
+    ("no oracle", "no oracle at all: no ego mask, no bias map, its own rig",
+     "scenarios/render.yaml", NO_MODEL_SETS),
     ("honest bias model", "no oracle, and the bias map from the host's own scene (a box of the "
      "train's size through its calibrated rig: sim.bias_model)", None, ["sim.bias_model=true"]),
-    ("honest host", "the honest set (scenarios/params/honest_host.yaml): the model's pixels "
-     "point-sampled, half the height error taken off along the line of sight", None,
-     ["sim.bias_model_samples=1", "sim.altitude_sight_share=0.5"]),
+    ("render.yaml", "the honest host, scenarios/render.yaml as committed (the honest_host set): "
+     "the model's pixels point-sampled, half the height error taken off along the line of "
+     "sight", "scenarios/render.yaml", []),
 ]
 
 
@@ -139,9 +153,26 @@ def parse_rungs(text):
     return sorted(ks)
 
 
-def table(results, seeds, threads, machine, rungs_arg=None):
-    ks = sorted(results)
+def kept_cells(path):
+    """Rung number -> its row's cells after the change column (10 / 20 / 30 cm/s, safety
+    violations, oracles) in the table at path; {} when there is none."""
+    cells = {}
+    if not os.path.isfile(path):
+        return cells
+    with open(path) as f:
+        for line in f:
+            m = re.match(r"\| (\d+) ", line)
+            parts = [c.strip() for c in line.strip().strip("|").split(" | ")]
+            if m and len(parts) == 7:
+                cells[int(m.group(1))] = parts[2:]
+    return cells
+
+
+def table(results, seeds, threads, machine, rungs_arg=None, kept=None):
+    kept = {k: v for k, v in (kept or {}).items() if k not in results and k < len(RUNGS)}
+    ks = sorted(set(results) | set(kept))
     only = " --rungs %s" % rungs_arg if rungs_arg else ""
+    only += " --keep-others" if kept else ""
     lines = [
         "# The paper's system, rung by rung",
         "",
@@ -159,6 +190,9 @@ def table(results, seeds, threads, machine, rungs_arg=None):
     ]
     for k in ks:
         name, what = RUNGS[k][0], RUNGS[k][1]
+        if k in kept:
+            lines.append("| %d %s | %s | %s |" % (k, name, what, " | ".join(kept[k])))
+            continue
         rows, oracles = results[k]
         by_speed = {s: [r for r in rows if abs(float(r["speed"]) - float(s)) < 1e-9] for s in SPEEDS}
         safety = sum(int(r["safety_violations"] or 0) for r in rows)
@@ -168,6 +202,12 @@ def table(results, seeds, threads, machine, rungs_arg=None):
     if seeds < 100:
         lines += ["", "%d seeds per cell: a first reading; the full ladder is `--seeds 100` (%d "
                   "runs)." % (seeds, 100 * len(SPEEDS) * len(RUNGS))]
+    if kept:
+        lines += ["", "Rungs %s rerun on %s with this table's command; the rows of rungs %s "
+                  "are kept from the table's earlier run (their configurations unchanged)." % (
+                      ", ".join(str(k) for k in sorted(results)),
+                      datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"),
+                      ", ".join(str(k) for k in sorted(kept)))]
     if len(ks) < len(RUNGS):
         lines += ["", "Rungs %s only; the others are `--rungs` of their own (each rung's "
                   "command below holds the changes of the ones before it)." % rungs_arg]
@@ -195,6 +235,8 @@ def main():
     ap.add_argument("--table", help="write the table here (default: OUT/ladder.md)")
     ap.add_argument("--list", action="store_true", help="print each rung's command and exit")
     ap.add_argument("--rungs", help="only these rungs: A-B or A,B,... (default: all)")
+    ap.add_argument("--keep-others", action="store_true",
+                    help="keep the other rungs' rows of the existing --table file")
     a = ap.parse_args()
     if a.seeds < 1 or a.threads < 1:
         print("ladder.py: --seeds and --threads: positive integers", file=sys.stderr)
@@ -221,8 +263,9 @@ def main():
                            cwd=ROOT, check=True)
         results[k] = (read_rows(csv_path), oracles_of(cli, k))
     machine = "%d cores, %s" % (os.cpu_count(), platform_cpu())
-    write_atomically(a.table or os.path.join(a.out, "ladder.md"),
-                     table(results, a.seeds, a.threads, machine, a.rungs))
+    path = a.table or os.path.join(a.out, "ladder.md")
+    kept = kept_cells(path) if a.keep_others else None
+    write_atomically(path, table(results, a.seeds, a.threads, machine, a.rungs, kept))
     return 0
 
 

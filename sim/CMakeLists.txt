@@ -28,3 +28,14 @@ add_custom_command(
   DEPENDS ${default_scenario} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   COMMENT "Embedding scenarios/default.yaml")
 target_sources(trackgrasp_sim PRIVATE ${embedded_scenario})
+# ... and so is the committed render scenario (`--scenario render`, scenarios/render.yaml): the
+# render-mode loop `trackgrasp bench sim` times, wherever the binary runs.
+set(render_scenario ${PROJECT_SOURCE_DIR}/scenarios/render.yaml)
+set(embedded_render ${CMAKE_CURRENT_BINARY_DIR}/render_scenario_embedded.cpp)
+add_custom_command(
+  OUTPUT ${embedded_render}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_render} -DIN=${render_scenario}
+          -DSYMBOL=kRenderScenarioYaml -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${render_scenario} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding scenarios/render.yaml")
+target_sources(trackgrasp_sim PRIVATE ${embedded_render})

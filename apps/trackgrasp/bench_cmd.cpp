@@ -118,9 +118,11 @@ void add_bench_command(CLI::App& app) {
   auto sflags = std::make_shared<BenchPipeFlags>();  // uses json and quick
   CLI::App* sim = bench->add_subcommand(
       "sim",
-      "Closed-loop benchmark: simulated time over wall time of `trackgrasp sim` on the default "
-      "scenario, one thread, for each vision mode, against the targets (model >= 500x real "
-      "time, render >= 5x).");
+      "Closed-loop benchmark: simulated time over wall time of `trackgrasp sim`, one thread, for "
+      "each vision mode — the model and perfect modes on the default scenario, the render mode "
+      "on the built-in render scenario (scenarios/render.yaml) — against the targets (model "
+      ">= 500x real time, render >= 30x); with the per-cycle breakdown and references (whole "
+      "frames, the ego-mask oracle, the default scenario's hovering arm).");
   sim->add_option("--json", sflags->json, "Also write the results as JSON to this file");
   sim->add_flag("--quick", sflags->quick, "One 10 s run per mode: a smoke run");
   sim->footer("Example:\n  trackgrasp bench sim --json sim_bench.json");

@@ -46,7 +46,9 @@ void add_export_command(CLI::App& app) {
       "Examples:\n"
       "  trackgrasp export urdf --out puma560.urdf\n"
       "  trackgrasp export urdf --scenario scenarios/render.yaml --out puma560.urdf");
-  urdf->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
+  urdf->add_option("--scenario", f->scenario,
+                   "Scenario YAML, or a built-in one: 'default' (scenarios/default.yaml) or "
+                   "'render' (scenarios/render.yaml)")
       ->capture_default_str();
   urdf->add_option("--set", f->sets, "Override KEY=VALUE, as for `trackgrasp sim`");
   urdf->add_option("--out", f->out, "URDF file to write (atomically)")->required();

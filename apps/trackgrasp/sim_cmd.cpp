@@ -118,7 +118,9 @@ void add_sim_command(CLI::App& app) {
       "  trackgrasp sim --record run.mcap --out run/      # open run.mcap in Foxglove\n"
       "  xvfb-run -a trackgrasp sim --view --out run/");
   cmd->add_option("--out", f->out, "Output directory (created if absent)")->required();
-  cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
+  cmd->add_option("--scenario", f->scenario,
+                  "Scenario YAML, or a built-in one: 'default' (scenarios/default.yaml) or "
+                  "'render' (scenarios/render.yaml)")
       ->capture_default_str();
   cmd->add_option("--params", f->params,
                   "A named parameter set (scenarios/params/*.yaml): the file's keys override the "

@@ -155,7 +155,9 @@ void add_sweep_commands(CLI::App& app) {
                   "Finish the sweep kept in this directory (its sweep.json is the plan; the "
                   "runs in its journal.csv are not run again)")
       ->excludes("--out");
-  cmd->add_option("--scenario", f->scenario, "Scenario YAML, or 'default' (built in)")
+  cmd->add_option("--scenario", f->scenario,
+                  "Scenario YAML, or a built-in one: 'default' (scenarios/default.yaml) or "
+                  "'render' (scenarios/render.yaml)")
       ->capture_default_str();
   cmd->add_option("--vary", f->vary, "An axis KEY=V1,V2,... (keys as for sim --set)");
   cmd->add_option("--params", f->params,

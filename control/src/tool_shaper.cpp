@@ -57,15 +57,17 @@ struct Face {
   int axis;
 };
 
-// The faces of w that bound p (infinite bounds are none), at most 7: floor, four box sides, the
-// ring's outer and inner circles. A ring face needs a radial direction: none exactly on the axis.
-int faces_at(const ToolWorkspace& w, const core::Vec3& p, std::array<Face, 7>& out) {
+// The faces of w that bound p (infinite bounds are none), at most 8: floor, ceiling, four box
+// sides, the ring's outer and inner circles. A ring face needs a radial direction: none exactly
+// on the axis.
+int faces_at(const ToolWorkspace& w, const core::Vec3& p, std::array<Face, 8>& out) {
   int n = 0;
   const auto add = [&](const core::Vec3& normal, double room, int axis) {
     if (std::isfinite(room))
       out[static_cast<std::size_t>(n++)] = {normal, std::max(0.0, room), axis};
   };
   add(-core::Vec3::UnitZ(), p.z() - w.floor_z, 2);
+  add(core::Vec3::UnitZ(), w.ceiling_z - p.z(), 2);
   add(-core::Vec3::UnitX(), p.x() - w.x_min, 0);
   add(core::Vec3::UnitX(), w.x_max - p.x(), 0);
   add(-core::Vec3::UnitY(), p.y() - w.y_min, 1);
@@ -138,7 +140,7 @@ const core::Vec3& ToolMotionShaper::step(const core::Vec3& target, double dt,
   }
   limited |= clamp_norm(v_want, params_.max_speed_mps);
   if (joints) limited |= clamp_joints(v_want, joints->dq_dx, joints->speed_max_radps);
-  std::array<Face, 7> faces;
+  std::array<Face, 8> faces;
   const int n_faces = faces_at(workspace_, p_, faces);
   for (int i = 0; i < n_faces; ++i) {  // never faster towards a face than lets the point stop
     const Face& f = faces[static_cast<std::size_t>(i)];
@@ -186,6 +188,10 @@ WorkspaceMove move_into_workspace(const ToolWorkspace& w, core::Vec3& p, double 
     p.z() = w.floor_z;
     crossed(-core::Vec3::UnitZ());
     m.clamp.floor = true;
+  } else if (p.z() > w.ceiling_z + side_tolerance_m) {
+    p.z() = w.ceiling_z;
+    crossed(core::Vec3::UnitZ());
+    m.clamp.sides = true;
   }
   for (const auto& [lo, hi, axis] : {std::tuple{w.x_min, w.x_max, 0}, {w.y_min, w.y_max, 1}}) {
     const core::Vec3 e = core::Vec3::Unit(axis);

@@ -121,6 +121,8 @@ void TrajectoryGeneratorParams::validate() const {
     throw core::Error("trajectory", "heading_alpha", "a smoothing gain in (0, 1]");
   if (!std::isfinite(min_tool_z_m))
     throw core::Error("trajectory", "min_tool_z_m", "a finite height in metres");
+  if (!(max_tool_z_m > min_tool_z_m))
+    throw core::Error("trajectory", "max_tool_z_m", "a height above min_tool_z_m in metres");
   if (!(min_tool_x_m < max_tool_x_m) || !(min_tool_y_m < max_tool_y_m))
     throw core::Error("trajectory", "min_tool_x_m", "a workspace box with min < max in x and y");
   if (!(max_tool_radius_m > 0.0))
@@ -312,6 +314,7 @@ ToolWorkspace tool_workspace(const TrajectoryGeneratorParams& params,
                              const Eigen::Vector2d& axis1_W) {
   ToolWorkspace w;
   w.floor_z = params.min_tool_z_m;
+  w.ceiling_z = params.max_tool_z_m;
   w.x_min = params.min_tool_x_m;
   w.x_max = params.max_tool_x_m;
   w.y_min = params.min_tool_y_m;

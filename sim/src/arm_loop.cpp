@@ -1,6 +1,7 @@
 // The closed loop's blocks (arm_loop.hpp).
 #include "arm_loop.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -89,7 +90,20 @@ HostBlock::HostBlock(const ArmRunConfig& c, const world::Track& track)
     bias_model_ = std::make_unique<host::TrainModelScene>(train_model_params(c, rig_));
     scene = bias_model_.get();
   }
+  if (scene) {
+    timed_scene_ = std::make_unique<TimedScene>(*scene);
+    scene = timed_scene_.get();
+  }
   host_ = std::make_unique<host::Host>(p, scene);
+}
+
+std::optional<host::SyntheticScene::Readout> TimedScene::cycle(
+    core::Ticks t, const core::Vec3& put_W, double heading_rad,
+    const host::TrainPrediction& window) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::optional<Readout> r = scene_.cycle(t, put_W, heading_rad, window);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 std::optional<control::SetpointPacket> HostBlock::cycle(Ticks t, const world::WorldState& now,

@@ -40,6 +40,20 @@ namespace trackgrasp::sim::detail {
 /// the readout for the search window the host (host/host.hpp) programs, and the host gets it
 /// with the arm's encoder angles; what the host is handed beyond DESIGN §10 comes from
 /// simulator_oracle.hpp.
+/// A bias calibration scene (the host's own model or the oracle's lap) with the wall-clock
+/// seconds spent in its cycle() (`trackgrasp bench sim`'s `bias_lap`).
+class TimedScene : public host::SyntheticScene {
+ public:
+  explicit TimedScene(host::SyntheticScene& scene) : scene_(scene) {}
+  std::optional<Readout> cycle(core::Ticks t, const core::Vec3& put_W, double heading_rad,
+                               const host::TrainPrediction& window) override;
+  double seconds() const { return seconds_; }
+
+ private:
+  host::SyntheticScene& scene_;
+  double seconds_ = 0.0;
+};
+
 class HostBlock {
  public:
   HostBlock(const ArmRunConfig& config, const world::Track& track);
@@ -49,8 +63,8 @@ class HostBlock {
   /// The vision host and its cameras (null for kPerfect).
   const host::Host* host() const { return host_.get(); }
   const CameraVision* cameras() const { return cameras_.get(); }
-  /// The bias calibration's synthetic lap (bias_synthesis), else null.
-  const SyntheticLap* synthetic_lap() const { return synthetic_lap_.get(); }
+  /// Wall-clock seconds the bias calibration's lap took so far (either scene; 0 without one).
+  double bias_lap_seconds() const { return timed_scene_ ? timed_scene_->seconds() : 0.0; }
   const core::StereoRig& rig() const { return rig_; }
   /// The capture tick of the host's first measurement (perfect host: its first packet's).
   std::optional<core::Ticks> first_measurement() const { return first_measurement_; }
@@ -67,6 +81,7 @@ class HostBlock {
   std::unique_ptr<CameraVision> cameras_;
   std::unique_ptr<SyntheticLap> synthetic_lap_;        // bias_synthesis (an oracle)
   std::unique_ptr<host::TrainModelScene> bias_model_;  // bias_model (the host's own scene)
+  std::unique_ptr<TimedScene> timed_scene_;            // either of the two, timed
   std::unique_ptr<host::Host> host_;
   std::optional<core::Ticks> first_measurement_;
   std::optional<HostCalibration> calibration_;

@@ -147,7 +147,7 @@ void split_host_time(const detail::HostBlock& host, LoopTimes& times) {
     times.vision_s = v->seconds();
     if (const RenderCentroidSource* src = v->render_source()) times.render = src->times();
   }
-  if (const detail::SyntheticLap* lap = host.synthetic_lap()) times.bias_lap_s = lap->seconds();
+  times.bias_lap_s = host.bias_lap_seconds();
   times.host_s -= times.vision_s + times.bias_lap_s;
 }
 

@@ -21,6 +21,12 @@ using core::Vec3;
 // (0.04 m over the table); the joint-space path between rate-limited commands dips below the
 // straight line between targets.
 constexpr double kToolFloorMarginM = 0.025;
+// ... and no higher than this over the table: every grasp's pose is lower (the hover 0.08 m over
+// the rail top, a park 0.3 m up), and higher up the jaws-down pose leaves the arm's reach over
+// the far side of the workspace (wrist centre 0.2 m above the tips, 0.31 m shoulder: at 0.5 m
+// and 0.83 m out, 0.87 m from the shoulder), where the IK's best effort is not the target (a
+// host whose height ran up to 1 m in the render mode put the tool 0.12 m over the safety box).
+constexpr double kToolCeilingM = 0.5;
 constexpr double kReachFraction = 0.95;  // of the stretched arm: the reach clamp (0.833 m)
 
 /// printf into a std::string (error messages with numbers).
@@ -104,6 +110,7 @@ StartPose choose_start_pose(const ArmRunConfig& c, const world::Track& track,
 control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) {
   control::TrajectoryGeneratorParams tg = c.control.trajectory;
   tg.min_tool_z_m = c.world.table.centre_W.z() + kToolFloorMarginM;  // never into the table
+  tg.max_tool_z_m = c.world.table.centre_W.z() + kToolCeilingM;
   // Targets stay over the table (the safety box, safety.hpp, is the table grown by 0.1 m) and
   // inside the arm's reach, away from the stretched elbow (the tool points down, so the wrist
   // centre is right above it: the stretched arm plus the shoulder offset d3) — the region a
@@ -123,9 +130,10 @@ control::TrajectoryGeneratorParams trajectory_params_for(const ArmRunConfig& c) 
       throw core::Error(
           "arm", "start_tool_W",
           format_text("a point of the tool's workspace: over the table (x %.3g..%.3g, y %.3g..%.3g "
-                      "m), z >= %.3g m, %.3g..%.3g m from axis 1",
+                      "m), z %.3g..%.3g m, %.3g..%.3g m from axis 1",
                       tg.min_tool_x_m, tg.max_tool_x_m, tg.min_tool_y_m, tg.max_tool_y_m,
-                      tg.min_tool_z_m, tg.min_tool_radius_m, tg.max_tool_radius_m));
+                      tg.min_tool_z_m, tg.max_tool_z_m, tg.min_tool_radius_m,
+                      tg.max_tool_radius_m));
   }
   return tg;
 }

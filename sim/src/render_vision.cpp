@@ -111,7 +111,7 @@ RenderVisionParams default_render_vision_params() {
   p.sensor.noise_sigma_grey = 1.0;
   p.sensor.gain_flicker = 0.002;
   p.sensor.seed = 1;
-  p.ego_render = true;
+  p.ego_render = false;  // an oracle (oracle.ego_render)
   p.window_radius_m = 0.12;
   p.window_half_length_m = 0.1;
   p.min_pixels = 30;

@@ -17,7 +17,8 @@ namespace trackgrasp::sim {
 
 namespace detail {
 extern const std::string_view kDefaultScenarioYaml;  // default_scenario_embedded.cpp
-}
+extern const std::string_view kRenderScenarioYaml;   // render_scenario_embedded.cpp
+}  // namespace detail
 
 namespace {
 
@@ -352,6 +353,12 @@ std::vector<std::string> parameter_set_overrides(const std::string& file) {
 
 std::string_view default_scenario_yaml() { return detail::kDefaultScenarioYaml; }
 
+std::optional<std::string_view> builtin_scenario_yaml(const std::string& name) {
+  if (name == "default") return detail::kDefaultScenarioYaml;
+  if (name == "render") return detail::kRenderScenarioYaml;
+  return std::nullopt;
+}
+
 std::string_view to_string(HostVision mode) {
   switch (mode) {
     case HostVision::kPerfect:
@@ -366,10 +373,9 @@ std::string_view to_string(HostVision mode) {
 
 SimScenario load_sim_scenario(const std::string& file_or_default,
                               const std::vector<std::string>& overrides) {
-  const bool builtin = file_or_default == "default";
   YAML::Node root;
-  if (builtin) {
-    root = YAML::Load(std::string(detail::kDefaultScenarioYaml));
+  if (const std::optional<std::string_view> text = builtin_scenario_yaml(file_or_default)) {
+    root = YAML::Load(std::string(*text));
   } else {
     root = YamlReader(file_or_default).load();  // errors: missing, unreadable, not YAML
   }

@@ -1,8 +1,6 @@
 // The simulator oracle (simulator_oracle.hpp): what the loop's host gets from the simulator.
 #include "simulator_oracle.hpp"
 
-#include <chrono>
-
 #include "trackgrasp/core/error.hpp"
 #include "trackgrasp/render/default_rig.hpp"
 
@@ -38,11 +36,9 @@ std::optional<host::SyntheticScene::Readout> SyntheticLap::cycle(
     core::Ticks t, const core::Vec3& put_W, double heading_rad,
     const host::TrainPrediction& window) {
   if (!now_) throw core::Error("oracle", "synthetic lap", "set_world before the host's cycle");
-  const auto t0 = std::chrono::steady_clock::now();
   world::WorldState w = *now_;
   w.train.X_WTrain = world::train_pose(put_W, heading_rad);
   const std::optional<StereoCentroids> sc = source_->cycle(t, w, window);
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!sc) return std::nullopt;
   return Readout{sc->capture_tick, sc->measurement_tick, sc->uv};
 }

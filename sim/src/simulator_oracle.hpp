@@ -46,13 +46,10 @@ class SyntheticLap : public host::SyntheticScene {
   void set_world(const world::WorldState& now) { now_ = &now; }
   std::optional<Readout> cycle(core::Ticks t, const core::Vec3& put_W, double heading_rad,
                                const host::TrainPrediction& window) override;
-  /// Wall-clock seconds spent in cycle() so far (`trackgrasp bench sim`'s breakdown).
-  double seconds() const { return seconds_; }
 
  private:
   std::unique_ptr<RenderCentroidSource> source_;
   const world::WorldState* now_ = nullptr;
-  double seconds_ = 0.0;
 };
 
 }  // namespace trackgrasp::sim::detail

@@ -41,7 +41,8 @@ TEST(BenchSimCli, QuickRunReportsEveryModeAgainstItsTarget) {
   EXPECT_TRUE(modes.count("model"));
   EXPECT_TRUE(modes.count("render"));
   EXPECT_TRUE(modes.count("render-whole"));
-  EXPECT_TRUE(modes.count("render+cal"));
+  EXPECT_TRUE(modes.count("render+ego"));
+  EXPECT_TRUE(modes.count("render-hover"));
   std::filesystem::remove_all(dir);
 }
 

@@ -535,6 +535,29 @@ TEST(TrajectoryGenerator, TargetsBelowTheSafetyFloorAreRaisedAndCounted) {
   EXPECT_EQ(fine.floor_clamps(), 0u);
 }
 
+// A target over the ceiling (a host whose height ran away upwards) is lowered to it and
+// counted, and the shaped tool point rising towards it brakes so that it never passes it.
+TEST(TrajectoryGenerator, TargetsAboveTheSafetyCeilingAreLoweredAndTheToolStopsUnderIt) {
+  Rig rig;
+  rig.params.max_tool_z_m = 0.35;
+  HoverPlanner high(0.8);  // 0.8 m above the object
+  TrajectoryTask task(rig.params, rig.eq, rig.mailbox, high, kQStart);
+  SetpointPacket p;
+  p.p_W = Vec3(0.58, 0.0, 0.01);
+  rig.mailbox.post(p);
+  double top = -1.0;
+  for (int i = 0; i < 200; ++i) {  // 4 s: long enough to rise from the start pose and settle
+    const JointCommand& c = task.step(i * rig.params.period_ticks());
+    EXPECT_DOUBLE_EQ(c.X_WT_planned.translation().z(), 0.35);
+    top = std::max(top, c.X_WT.translation().z());
+  }
+  EXPECT_LE(top, 0.35);
+  EXPECT_GT(top, 0.34);  // it did rise to the ceiling
+  EXPECT_EQ(task.workspace_clamps(), 200u);
+  rig.params.max_tool_z_m = rig.params.min_tool_z_m;  // no room between floor and ceiling
+  EXPECT_THROW(rig.params.validate(), core::Error);
+}
+
 TEST(TrajectoryGenerator, MailboxKeepsTheNewestAndTheReaderRejectsOldPackets) {
   SetpointMailbox box;
   SetpointPacket a, b, out;

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "support/test_support.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
@@ -43,6 +45,15 @@ MeasuredError measured_error(const ArmRunResult& r, double from_s) {
   return e;
 }
 
+// The render scenario as it ran with the oracles (scenarios/params/render_oracles.yaml: the
+// rendered ego mask, the synthetic lap; the honest bias model off), then `sets`.
+std::vector<std::string> with_oracles(const std::vector<std::string>& sets) {
+  std::vector<std::string> all =
+      parameter_set_overrides(testing::repo_scenario("params/render_oracles.yaml").string());
+  all.insert(all.end(), sets.begin(), sets.end());
+  return all;
+}
+
 // Parked beside the track (scenarios/render.yaml at 30 cm/s: 2 m tracked at ~7 s), the rendered
 // points lie 11 mm below the train's centre and 12 mm off it in the table plane (RMS); the
 // map takes the vertical bias away and a third of the XY error (measured, seed 1, 10–20 s:
@@ -50,7 +61,7 @@ MeasuredError measured_error(const ArmRunResult& r, double from_s) {
 TEST(BiasSynthesis, TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway) {
   const auto run = [](bool on) {
     ArmRunConfig c = load_sim_scenario(testing::repo_scenario("render.yaml").string(),
-                                       {"duration=11", "speed=0.3"})
+                                       with_oracles({"duration=11", "speed=0.3"}))
                          .run;
     c.bias_synthesis = on;
     return run_arm(c);
@@ -83,10 +94,11 @@ TEST(BiasSynthesis, TheCalibrationLapTakesTheRenderedPointsRepeatingErrorAway) {
 // 8–11 s: XY 10.8 → 7.5 mm RMS, vertical mean −15.6 → −7.2 mm).
 TEST(BiasSynthesis, TheHostsOwnTrainModelTakesTheErrorDownWithNoOracle) {
   const auto run = [](bool model) {
-    ArmRunConfig c = load_sim_scenario(testing::repo_scenario("render.yaml").string(),
-                                       {"duration=11", "speed=0.3", "oracle.ego_render=false",
-                                        "oracle.bias_synthesis=false"})
-                         .run;
+    ArmRunConfig c =
+        load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                          with_oracles({"duration=11", "speed=0.3", "oracle.ego_render=false",
+                                        "oracle.bias_synthesis=false"}))
+            .run;
     c.bias_model = model;
     return run_arm(c);
   };
@@ -106,8 +118,8 @@ TEST(BiasSynthesis, TheHostsOwnTrainModelTakesTheErrorDownWithNoOracle) {
 // A slow train (10 cm/s: 0.7 px per temporal pair) through the honest set
 // (scenarios/params/honest_host.yaml): the model's pixels point-sampled, as the cameras'
 // frames are (their edges are hard), and half of each point's height error taken off along
-// its line of sight. Against the model with 4 x 4 coverage samples, whose sub-pixel edges stay under the
-// PIPE's threshold at that speed and flicker, the corrected points lie nearer the truth
+// its line of sight. Against the model with 4 x 4 coverage samples, whose sub-pixel edges stay
+// under the PIPE's threshold at that speed and flicker, the corrected points lie nearer the truth
 // (measured, seed 1, 24–28 s: XY 26.8 → 17.3 mm RMS).
 TEST(BiasSynthesis, ForASlowTrainTheHonestSetCorrectsBetterThanCoverageSamples) {
   const auto run = [](int samples, const char* share) {

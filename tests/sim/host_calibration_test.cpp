@@ -78,9 +78,12 @@ TEST(HostCalibration, ARunListsEveryOracleThatWasOnAndReportsItsOwnCalibration) 
   ASSERT_TRUE(without.summary.host_calibration.has_value());
   EXPECT_LT(without.summary.host_calibration->error.track_rms_mm, 6.0);
 
-  // The render mode's ego render and bias synthesis are oracles too; its default (auto) is
-  // the host's own rig, true_rig=true hands it the truth.
-  SimScenario render = load_sim_scenario("default", {"mode=render", "oracle.bias_synthesis=true"});
+  // The render mode's ego render and bias synthesis are oracles too (both off by default); its
+  // rig's default (auto) is the host's own, true_rig=true hands it the truth.
+  SimScenario plain = load_sim_scenario("default", {"mode=render", "duration=0.05"});
+  EXPECT_TRUE(run_arm(plain.run).summary.oracles.empty());
+  SimScenario render = load_sim_scenario(
+      "default", {"mode=render", "oracle.ego_render=true", "oracle.bias_synthesis=true"});
   render.run.duration_s = 0.05;
   const ArmRunResult r = run_arm(render.run);
   EXPECT_TRUE(lists(r.summary.oracles, "ego_render"));

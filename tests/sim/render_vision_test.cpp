@@ -142,10 +142,11 @@ TEST(RenderVisionArmMask, FollowingArmDoesNotPullTheTrackedPointOff) {
 }
 
 TEST(RenderVisionEgoMask, TheRenderedMaskKeepsTheFollowingArmAndItsShadowOut) {
-  // The default: the host's train-less rendering drops what the arm and its shadow change.
+  // The oracle: the host's train-less rendering drops what the arm and its shadow change.
   // Acquiring (the whole image) with the gripper following: without it the point is pulled
   // ~0.2 m up; with it the error is about the parked arm's.
   EvalConfig cfg;
+  cfg.vision.ego_render = true;
   cfg.speed_mps = 0.2;
   cfg.cycles = 300;
   cfg.arm = ArmMotion::kFollow;
@@ -163,6 +164,7 @@ TEST(RenderVisionEgoMask, AStillArmDropsNothing) {
   // The arm parked: its train-less image does not change, so the mask keeps every pixel and
   // the centroids are bit for bit those without it.
   EvalConfig cfg;
+  cfg.vision.ego_render = true;
   cfg.speed_mps = 0.2;
   cfg.cycles = 60;
   cfg.arm = ArmMotion::kParked;

@@ -37,8 +37,9 @@ TEST(RenderWindow, CentroidsEqualWholeFrameRenderingBitForBit) {
       control::TransformEquation::with_gripper(wp.X_WS, wp.gripper_length_m);
   RenderVisionParams whole_p = default_render_vision_params();
   whole_p.render_window = false;
-  RenderVisionParams window_p = default_render_vision_params();
-  ASSERT_TRUE(window_p.render_window);
+  whole_p.ego_render = true;  // the ego-motion mask's render windowed too
+  RenderVisionParams window_p = whole_p;
+  window_p.render_window = true;
   RenderCentroidSource whole(wp, rig, {}, whole_p), windowed(wp, rig, {}, window_p);
   control::JointVector q{};
   std::copy(world::kHoverPoseQ.begin(), world::kHoverPoseQ.end(), q.begin());
@@ -79,7 +80,9 @@ TEST(RenderWindow, CentroidsEqualWholeFrameRenderingBitForBit) {
 
 TEST(RenderWindow, AShortClosedLoopRenderRunWritesTheSameFilesAsWholeFrames) {
   const std::filesystem::path dir = trackgrasp::testing::make_scratch_dir("render_window_loop");
-  const std::vector<std::string> base = {"mode=render", "duration=5"};
+  // The ego-motion mask on (an oracle): its render is windowed too, and with the hovering arm's
+  // own motion masked the train is tracked through windows.
+  const std::vector<std::string> base = {"mode=render", "duration=5", "oracle.ego_render=true"};
   std::vector<std::string> whole_sets = base;
   whole_sets.emplace_back("vision.render_window=false");
   const ArmRunResult whole = run_arm(load_sim_scenario("default", whole_sets).run);

@@ -51,6 +51,18 @@ TEST(SimScenario, TheBuiltInDefaultIsTheRepositoryFile) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(std::string(default_scenario_yaml()), text.str());
+  EXPECT_EQ(std::string(*builtin_scenario_yaml("default")), text.str());
+}
+
+TEST(SimScenario, TheBuiltInRenderScenarioIsTheRepositoryFile) {
+  std::ifstream in(repo_scenario("render.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_TRUE(builtin_scenario_yaml("render").has_value());
+  EXPECT_EQ(std::string(*builtin_scenario_yaml("render")), text.str());
+  EXPECT_FALSE(builtin_scenario_yaml("render.yaml").has_value());
+  EXPECT_EQ(load_sim_scenario("render").resolved_yaml,
+            load_sim_scenario(repo_scenario("render.yaml").string()).resolved_yaml);
 }
 
 TEST(SimScenario, TheDefaultIsThePapersExperiment) {
@@ -100,17 +112,17 @@ TEST(SimScenario, TheHostAndRenderLoopKnobsAreReadAndChecked) {
   const SimScenario d = load_sim_scenario("default");
   EXPECT_FALSE(d.run.altitude_from_track);
   EXPECT_EQ(d.run.warmup_measurements, 30);
-  EXPECT_TRUE(d.run.render_vision.ego_render);
+  EXPECT_FALSE(d.run.render_vision.ego_render) << "an oracle: off by default";
   const SimScenario s =
       load_sim_scenario("default", {"sim.altitude=track", "sim.warmup_measurements=45",
-                                    "oracle.ego_render=false", "vision.ego_dilate_px=5"});
+                                    "oracle.ego_render=true", "vision.ego_dilate_px=5"});
   EXPECT_TRUE(s.run.altitude_from_track);
   EXPECT_EQ(s.run.altitude_sight_share, 0.0);
   EXPECT_EQ(load_sim_scenario("default", {"sim.altitude_sight_share=0.5"}).run.altitude_sight_share,
             0.5);
   EXPECT_TRUE(default_error_names({"sim.altitude_sight_share=1.5"}, "sim.altitude_sight_share"));
   EXPECT_EQ(s.run.warmup_measurements, 45);
-  EXPECT_FALSE(s.run.render_vision.ego_render);
+  EXPECT_TRUE(s.run.render_vision.ego_render);
   EXPECT_EQ(s.run.render_vision.ego_dilate_px, 5);
   EXPECT_TRUE(default_error_names({"sim.altitude=sky"}, "sim.altitude"));
   EXPECT_TRUE(d.run.start_q6_most_room);
@@ -175,12 +187,14 @@ TEST(SimScenario, TheParkedTrackingKnobsAreReadAndChecked) {
       default_error_names({"sim.bias_model=true", "oracle.bias_synthesis=true"}, "bias_model"));
   EXPECT_TRUE(default_error_names({"sim.bias_smoothing_cycles=8"}, "sim.bias_smoothing_cycles"))
       << "the old synthesis' key is gone";
-  // The shipped render scenario: the render mode with parked tracking.
+  // The shipped render scenario: the render mode with parked tracking and the honest host.
   const SimScenario r = load_sim_scenario(repo_scenario("render.yaml").string());
   EXPECT_EQ(r.run.vision, HostVision::kRender);
   EXPECT_TRUE(r.run.control.grasp.park_until_stable);
   EXPECT_GT(r.run.arm_coast_m, 0.0);
-  EXPECT_TRUE(r.run.bias_synthesis);
+  EXPECT_FALSE(r.run.bias_synthesis);
+  EXPECT_FALSE(r.run.render_vision.ego_render);
+  EXPECT_TRUE(r.run.bias_model);
   EXPECT_TRUE(r.run.start_tool_W.has_value());
   EXPECT_TRUE(r.run.altitude_from_track);
 }
@@ -310,14 +324,25 @@ TEST(SimScenario, AParameterSetIsItsKeysAsOverridesBeforeTheSetItems) {
   const std::vector<std::string> first_sight =
       parameter_set_overrides(testing::repo_scenario("params/first_sight.yaml").string());
   EXPECT_EQ(load_sim_scenario("default", first_sight).run.control.grasp.min_track_m, 0.0);
-  // The honest host's set over the render scenario: no oracle left on.
+  // The honest host's set over the render scenario changes nothing (render.yaml carries it);
+  // the oracles' set turns both render oracles on and the honest bias model off.
+  const std::string render = testing::repo_scenario("render.yaml").string();
   const SimScenario honest = load_sim_scenario(
-      testing::repo_scenario("render.yaml").string(),
-      parameter_set_overrides(testing::repo_scenario("params/honest_host.yaml").string()));
-  EXPECT_TRUE(honest.run.bias_model);
+      render, parameter_set_overrides(testing::repo_scenario("params/honest_host.yaml").string()));
+  const SimScenario plain = load_sim_scenario(render);
+  EXPECT_TRUE(honest.run.bias_model && plain.run.bias_model);
+  EXPECT_EQ(honest.run.bias_model_samples, plain.run.bias_model_samples);
+  EXPECT_EQ(honest.run.altitude_sight_share, plain.run.altitude_sight_share);
   EXPECT_GT(honest.run.altitude_sight_share, 0.0);
   EXPECT_FALSE(honest.run.render_vision.ego_render);
   EXPECT_FALSE(honest.run.bias_synthesis);
+  const SimScenario oracles = load_sim_scenario(
+      render,
+      parameter_set_overrides(testing::repo_scenario("params/render_oracles.yaml").string()));
+  EXPECT_TRUE(oracles.run.render_vision.ego_render);
+  EXPECT_TRUE(oracles.run.bias_synthesis);
+  EXPECT_FALSE(oracles.run.bias_model);
+  EXPECT_EQ(oracles.run.altitude_sight_share, 0.0);
   EXPECT_FALSE(honest.run.uses_true_rig());
   for (const char* bad : {"[1, 2]\n", "{}\n", "control: {grasp: {}}\n", "a: [\n"}) {
     std::ofstream(file) << bad;

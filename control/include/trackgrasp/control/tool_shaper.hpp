@@ -80,6 +80,7 @@ struct ToolJointMap {
 /// Infinite bounds (the default) are no face.
 struct ToolWorkspace {
   double floor_z = -std::numeric_limits<double>::infinity();
+  double ceiling_z = std::numeric_limits<double>::infinity();  // > floor_z
   double x_min = -std::numeric_limits<double>::infinity();
   double x_max = std::numeric_limits<double>::infinity();
   double y_min = -std::numeric_limits<double>::infinity();
@@ -90,15 +91,16 @@ struct ToolWorkspace {
 };
 
 /// What ToolMotionShaper::clamp_to_workspace() moved: the point was under the floor, and/or
-/// outside the box or the ring.
+/// over the ceiling or outside the box or the ring (`sides`).
 struct ToolWorkspaceClamp {
   bool floor = false;
   bool sides = false;
 };
 
-/// p moved to the nearest point of w: onto the floor, into the box, radially into the ring, in
-/// that order; a side face (box, ring) only once p is more than side_tolerance_m (≥ 0) outside
-/// it. `normals[0..crossed)` are the outward normals of the faces p was moved back through.
+/// p moved to the nearest point of w: onto the floor or under the ceiling, into the box,
+/// radially into the ring, in that order; the ceiling and a side face (box, ring) only once p
+/// is more than side_tolerance_m (≥ 0) outside it (the ceiling counts as a side).
+/// `normals[0..crossed)` are the outward normals of the faces p was moved back through.
 struct WorkspaceMove {
   ToolWorkspaceClamp clamp;
   std::array<core::Vec3, 4> normals;

@@ -58,6 +58,12 @@ struct TrajectoryGeneratorParams {
   /// raised to it and counted (TrajectoryTask::floor_clamps). The arm loop sets it to the table
   /// top plus a margin; the default leaves targets alone.
   double min_tool_z_m = -1e9;
+  /// Safety ceiling: a planner target above this height (W z of the tool) is lowered to it and
+  /// counted as a workspace clamp; > min_tool_z_m. The arm loop sets it under the safety box's
+  /// top (sim/safety.hpp); the default leaves targets alone. A hovering arm follows the host's
+  /// height, and a host whose estimate ran away upwards (the arm's own motion energy in the
+  /// render mode with no ego-motion mask) lifted the tool out of the box.
+  double max_tool_z_m = 1e9;
   /// Workspace box for planner targets (W x and y of the tool): a target outside is moved to
   /// the nearest point inside and counted (TrajectoryTask::workspace_clamps). The arm loop sets
   /// it to the table's footprint; the default leaves targets alone. A diverged estimate (after
@@ -87,7 +93,8 @@ struct TrajectoryGeneratorParams {
 
 /// The planner targets' workspace of `params` — the box over the table (x, y) and the reach
 /// ring round axis 1 (horizontal distance from axis1_W, radially) — with p moved to its nearest
-/// point inside; true when p moved. The floor (min_tool_z_m) is not part of it.
+/// point inside; true when p moved. The floor (min_tool_z_m) is not part of it; the ceiling
+/// (max_tool_z_m) is.
 bool clamp_to_workspace(const TrajectoryGeneratorParams& params, const Eigen::Vector2d& axis1_W,
                         core::Vec3& p);
 /// The same workspace, floor included, as the region the tool shaper brakes for: the shaped

@@ -294,7 +294,7 @@ struct LoopTimes {
   double setup_s = 0;     // before the first tick: start pose, host calibration, renderers
   double vision_s = 0;    // the cameras and the PIPE (model: projection and noise)
   double host_s = 0;      // the host's cycle less the cameras and the bias lap
-  double bias_lap_s = 0;  // the bias calibration's synthetic lap (an oracle; render+cal)
+  double bias_lap_s = 0;  // the bias calibration's lap (the host's own model or the oracle's)
   double arm_s = 0;       // the line, the trajectory generator, the servos and the gripper
   double total_s = 0;     // run_arm as a whole (the rest: world state, observers, rows, view)
   /// The render mode's cameras (RenderCentroidSource): renders, read-back, sensor, PIPE.

@@ -117,8 +117,9 @@ struct RenderVisionParams {
   /// is 3), grown by ego_dilate_px (the 3x3 gradient and the capture of the real frames). The
   /// changes of the arm-only image are exactly the arm's and its shadow's motion energy: the
   /// gripper following the prediction no longer pulls the centroid toward it
-  /// (docs/render_vision.md). Costs a second render per cycle.
-  bool ego_render = true;
+  /// (docs/render_vision.md). Costs a second render per cycle. An oracle (the simulator's
+  /// renderer and scene: docs/host.md, `oracle.ego_render`), so off by default.
+  bool ego_render = false;
   int ego_threshold_grey = 3;
   int ego_dilate_px = 3;
   /// Search window around the predicted image position: when cycle() is given the host's
@@ -175,7 +176,6 @@ struct RenderVisionTimes {
 ///     pipe: {profile: pipe1993, smooth: 5x5, border: replicate, temporal: I0-I2,
 ///            gradient_shift: 2, lut_gain: 32, threshold: 8, it_floor: 3}
 ///     backend: fused         # scalar | simd | fused
-///     ego_render: true       # the rendered ego-motion mask
 ///     ego_threshold_grey: 3
 ///     ego_dilate_px: 3
 ///     window_radius_m: 0.07  # 0: no window

@@ -23,7 +23,9 @@
 // speed.knots = [{t_s: 0, v_mps: V}]), filter=, mode=, seed=, duration=, pixel_noise=.
 #include <yaml-cpp/yaml.h>
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trackgrasp/render/render_params.hpp"
@@ -47,7 +49,8 @@ struct RunProvenance {
 };
 RunProvenance provenance_of(const SimScenario& s);
 
-/// `file_or_default`: a scenario file, or "default" for the built-in scenarios/default.yaml.
+/// `file_or_default`: a scenario file, or the name of a built-in one: "default"
+/// (scenarios/default.yaml) or "render" (scenarios/render.yaml), compiled in.
 /// Throws core::Error naming the file (or "--set KEY") and the dotted key.
 SimScenario load_sim_scenario(const std::string& file_or_default,
                               const std::vector<std::string>& overrides = {});
@@ -67,6 +70,9 @@ std::vector<std::string> parameter_set_overrides(const std::string& file);
 
 /// The text of the built-in default scenario (scenarios/default.yaml).
 std::string_view default_scenario_yaml();
+
+/// The text of the built-in scenario `name` ("default", "render"); nullopt for any other name.
+std::optional<std::string_view> builtin_scenario_yaml(const std::string& name);
 
 /// "model", "perfect" (and "render").
 std::string_view to_string(HostVision mode);
