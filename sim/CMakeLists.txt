@@ -17,25 +17,20 @@ add_custom_command(
 target_sources(trackgrasp_sim PRIVATE ${embedded})
 target_include_directories(trackgrasp_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# The built-in default scenario (`--scenario default`) is scenarios/default.yaml, compiled in so
-# that the file in the repository and the default the binary runs cannot drift apart.
-set(default_scenario ${PROJECT_SOURCE_DIR}/scenarios/default.yaml)
-set(embedded_scenario ${CMAKE_CURRENT_BINARY_DIR}/default_scenario_embedded.cpp)
-add_custom_command(
-  OUTPUT ${embedded_scenario}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_scenario} -DIN=${default_scenario}
-          -DSYMBOL=kDefaultScenarioYaml -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  DEPENDS ${default_scenario} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding scenarios/default.yaml")
-target_sources(trackgrasp_sim PRIVATE ${embedded_scenario})
-# ... and so is the committed render scenario (`--scenario render`, scenarios/render.yaml): the
-# render-mode loop `trackgrasp bench sim` times, wherever the binary runs.
-set(render_scenario ${PROJECT_SOURCE_DIR}/scenarios/render.yaml)
-set(embedded_render ${CMAKE_CURRENT_BINARY_DIR}/render_scenario_embedded.cpp)
-add_custom_command(
-  OUTPUT ${embedded_render}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_render} -DIN=${render_scenario}
-          -DSYMBOL=kRenderScenarioYaml -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  DEPENDS ${render_scenario} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding scenarios/render.yaml")
-target_sources(trackgrasp_sim PRIVATE ${embedded_render})
+# The built-in scenarios, compiled in so that the files in the repository and what the binary
+# runs cannot drift apart: `--scenario default` is scenarios/default.yaml, `--scenario render`
+# scenarios/render.yaml (the render-mode loop `trackgrasp bench sim` times, wherever the binary
+# runs). Each becomes trackgrasp::sim::detail::SYMBOL (sim/src/scenario.cpp).
+function(trackgrasp_embed_scenario name symbol)
+  set(in ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${name}_scenario_embedded.cpp)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${out} -DIN=${in} -DSYMBOL=${symbol}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+    DEPENDS ${in} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+    COMMENT "Embedding scenarios/${name}.yaml")
+  target_sources(trackgrasp_sim PRIVATE ${out})
+endfunction()
+trackgrasp_embed_scenario(default kDefaultScenarioYaml)
+trackgrasp_embed_scenario(render kRenderScenarioYaml)
