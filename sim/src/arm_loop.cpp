@@ -323,12 +323,17 @@ MetricsObserver::PacketError MetricsObserver::on_packet(const control::SetpointP
     hc2_ += std::pow(e.dot(X.linear().col(1)), 2);
     hh2_ += std::pow(heading_error, 2);
     ++n_hp_;
+    if (in_track_) {
+      hpt2_ += e.squaredNorm();
+      ++n_hpt_;
+    }
   }
   return {heading_error, (packet.p_W - X.translation()).norm()};
 }
 
 void MetricsObserver::on_row(control::GraspState state, int stable_count, const ToolError& e,
                              ArmSummary& sum) {
+  in_track_ = state == control::GraspState::kTrack;
   // TRACK once the arm has settled on the hover (the schema's stable count runs): the
   // approach from the start pose is not tracking.
   if (state != control::GraspState::kTrack || stable_count <= 0) return;
@@ -347,6 +352,7 @@ void MetricsObserver::on_row(control::GraspState state, int stable_count, const 
 void MetricsObserver::finish(ArmSummary& sum) const {
   sum.host_prediction_rms_mm = 1e3 * rms(hp2_, n_hp_);
   sum.host_prediction_cross_rms_mm = 1e3 * rms(hc2_, n_hp_);
+  sum.host_prediction_track_rms_mm = 1e3 * rms(hpt2_, n_hpt_);
   sum.host_heading_rms_deg = rms(hh2_, n_hp_) * 180.0 / std::numbers::pi;
   sum.track_cross_rms_mm = rms(tc2_, n_track_);
   sum.track_along_rms_mm = rms(ta2_, n_track_);

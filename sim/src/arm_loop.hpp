@@ -207,7 +207,8 @@ class MetricsObserver {
     double heading_rad = 0.0;  // its heading against the train's axis, mod π, signed
     double position_m = 0.0;   // |its position − the train's|, 3-D
   };
-  /// A packet sent: its error (and, after the first 2 s, into the summary's RMS figures).
+  /// A packet sent: its error (and, after the first 2 s, into the summary's RMS figures; into
+  /// the TRACK one too while the latest row was in TRACK).
   PacketError on_packet(const control::SetpointPacket& packet);
   void on_row(control::GraspState state, int stable_count, const ToolError& e, ArmSummary& sum);
   void finish(ArmSummary& sum) const;
@@ -216,7 +217,9 @@ class MetricsObserver {
   const ArmRunConfig& c_;
   const world::Track& track_;
   double hp2_ = 0, hc2_ = 0, hh2_ = 0, tc2_ = 0, ta2_ = 0, t32_ = 0;
-  std::size_t n_hp_ = 0, n_track_ = 0;
+  double hpt2_ = 0;  // the packets' squared errors while the schema was in TRACK
+  std::size_t n_hp_ = 0, n_track_ = 0, n_hpt_ = 0;
+  bool in_track_ = false;  // the latest row's state was TRACK
 };
 
 /// The state of one vision cycle that a row records.

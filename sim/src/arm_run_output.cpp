@@ -109,6 +109,7 @@ nlohmann::ordered_json summary_json(const ArmSummary& s) {
   j["closure_jaw_error_deg"] = s.closure_jaw_error_deg;
   j["host_prediction_rms_mm"] = s.host_prediction_rms_mm;
   j["host_prediction_cross_rms_mm"] = s.host_prediction_cross_rms_mm;
+  j["host_prediction_track_rms_mm"] = s.host_prediction_track_rms_mm;
   j["host_heading_rms_deg"] = s.host_heading_rms_deg;
   j["closure_3d_mm"] = s.closure_3d_mm;
   j["time_to_stable_tracking_s"] = s.time_to_intercept_s;

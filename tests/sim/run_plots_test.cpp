@@ -91,6 +91,19 @@ TEST(RunPlots, TheMarksAreTheRunsStatesClosureAndGraspAndTheErrorColumnIsTheHost
     }
   ASSERT_GT(n, 100);
   EXPECT_NEAR(std::sqrt(sum2 / n), r.summary.host_prediction_rms_mm, 1e-9);
+  // ... and over those sent while the schema was in TRACK (the state of the row before: a
+  // cycle's packet is sent before its row), the summary's TRACK figure.
+  double track2 = 0.0;
+  int n_track = 0;
+  for (std::size_t i = 1; i < r.rows.size(); ++i)
+    if (r.rows[i].sent && r.rows[i].host_prediction_t_s >= 2.0 - 1e-9 &&
+        r.rows[i - 1].state == "TRACK") {
+      track2 += r.rows[i].host_prediction_error_mm * r.rows[i].host_prediction_error_mm;
+      ++n_track;
+    }
+  ASSERT_GT(n_track, 10);
+  ASSERT_LT(n_track, n);
+  EXPECT_NEAR(std::sqrt(track2 / n_track), r.summary.host_prediction_track_rms_mm, 1e-9);
 
   if (!core::program_on_path("gnuplot")) {
     std::filesystem::remove_all(dir);

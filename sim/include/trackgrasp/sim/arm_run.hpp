@@ -279,6 +279,9 @@ struct ArmSummary {
   // The host's packets against the truth at their instant (capture + host horizon), after the
   // first 2 s: the tracking filter's quality in the loop.
   double host_prediction_rms_mm = 0.0, host_prediction_cross_rms_mm = 0.0;
+  /// The same RMS over the packets sent while the schema was in TRACK (the arm hovering over
+  /// the train, or parked with park_until_stable), mm; 0 when no packet was.
+  double host_prediction_track_rms_mm = 0.0;
   /// The packets' heading against the train's axis at the instant they are for (mod π), deg.
   double host_heading_rms_deg = 0.0;
   SafetyCounts safety;             // invariants after every servo step (safety.hpp)
