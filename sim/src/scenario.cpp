@@ -351,8 +351,6 @@ std::vector<std::string> parameter_set_overrides(const std::string& file) {
   return out;
 }
 
-std::string_view default_scenario_yaml() { return detail::kDefaultScenarioYaml; }
-
 std::optional<std::string_view> builtin_scenario_yaml(const std::string& name) {
   if (name == "default") return detail::kDefaultScenarioYaml;
   if (name == "render") return detail::kRenderScenarioYaml;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "support/parameter_sets.hpp"
 #include "support/test_support.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
 #include "trackgrasp/sim/scenario.hpp"
@@ -48,10 +49,7 @@ MeasuredError measured_error(const ArmRunResult& r, double from_s) {
 // The render scenario as it ran with the oracles (scenarios/params/render_oracles.yaml: the
 // rendered ego mask, the synthetic lap; the honest bias model off), then `sets`.
 std::vector<std::string> with_oracles(const std::vector<std::string>& sets) {
-  std::vector<std::string> all =
-      parameter_set_overrides(testing::repo_scenario("params/render_oracles.yaml").string());
-  all.insert(all.end(), sets.begin(), sets.end());
-  return all;
+  return testing::with_parameter_set("render_oracles.yaml", sets);
 }
 
 // Parked beside the track (scenarios/render.yaml at 30 cm/s: 2 m tracked at ~7 s), the rendered

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "support/parameter_sets.hpp"
 #include "support/test_support.hpp"
 #include "trackgrasp/sim/arm_run.hpp"
 #include "trackgrasp/sim/filter_eval.hpp"
@@ -51,10 +52,6 @@ TEST(Headline, ModelModeGraspsAtLeast95PercentAtEachSpeedWithNoSafetyViolation) 
   }
 }
 
-std::vector<std::string> render_oracles_sets() {
-  return parameter_set_overrides(testing::repo_scenario("params/render_oracles.yaml").string());
-}
-
 // README, the render mode: scenarios/render.yaml as committed — the honest host, no oracle —
 // 100 seeds: 99 / 100 / 99 %, median |closure cross| 1.9 / 1.9 / 2.0 mm. Seed 1 of each speed:
 // grasped and lifted, with no oracle in the summary and the closure within the 5 mm.
@@ -84,10 +81,10 @@ TEST(Headline, TheHonestRenderScenarioGraspsAt30CmPerSecondWithinFiveMillimetres
 // synthetic lap through the simulator's renderer) over render.yaml, 100 seeds: 93 / 100 / 100 %,
 // every closure under 10 mm. Seed 1 of each speed: grasped within 10 mm, both oracles listed.
 void expect_oracle_grasp(const std::string& speed) {
-  std::vector<std::string> sets = render_oracles_sets();
-  sets.push_back("speed=" + speed);
   const ArmRunConfig c =
-      load_sim_scenario(testing::repo_scenario("render.yaml").string(), sets).run;
+      load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                        testing::with_parameter_set("render_oracles.yaml", {"speed=" + speed}))
+          .run;
   const ArmRunResult r = run_arm(c);
   EXPECT_EQ(r.summary.oracles, (std::vector<std::string>{"ego_render", "bias_synthesis"}))
       << "speed " << speed;
@@ -133,10 +130,11 @@ TEST(Headline, FilterEvalBestMeetsItsStatedRmsAtEachSigma) {
 // target along the reach ring; the shaped point ran past it (no IK solution, joint 3 stopped
 // dead, overshot the stretched elbow) and the jaw tips went 3 mm under the table for 0.119 s.
 TEST(Headline, PaperFilterInRenderModeAt30CmPerSecondSeed52KeepsTheJawTipsAboveTheTable) {
-  std::vector<std::string> sets = render_oracles_sets();  // the scenario it was found in
-  sets.insert(sets.end(), {"sim.filter=paper", "speed=0.3", "seed=52"});
-  const ArmRunConfig c =
-      load_sim_scenario(testing::repo_scenario("render.yaml").string(), sets).run;
+  const ArmRunConfig c =  // the scenario it was found in: render.yaml with the oracles
+      load_sim_scenario(testing::repo_scenario("render.yaml").string(),
+                        testing::with_parameter_set("render_oracles.yaml",
+                                                    {"sim.filter=paper", "speed=0.3", "seed=52"}))
+          .run;
   const ArmSummary s = run_arm(c).summary;
   EXPECT_EQ(s.safety.tool_below_table, 0u) << s.safety.first;
   EXPECT_EQ(s.safety.violations(), 0u) << s.safety.first;

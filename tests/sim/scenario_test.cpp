@@ -50,7 +50,7 @@ TEST(SimScenario, TheBuiltInDefaultIsTheRepositoryFile) {
   std::ifstream in(repo_scenario("default.yaml"));
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_EQ(std::string(default_scenario_yaml()), text.str());
+  ASSERT_TRUE(builtin_scenario_yaml("default").has_value());
   EXPECT_EQ(std::string(*builtin_scenario_yaml("default")), text.str());
 }
 

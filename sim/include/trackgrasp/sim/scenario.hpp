@@ -68,9 +68,6 @@ SimScenario load_sim_scenario_document(const std::string& file_or_default, YAML:
 /// where the overrides are applied, as every --set is.
 std::vector<std::string> parameter_set_overrides(const std::string& file);
 
-/// The text of the built-in default scenario (scenarios/default.yaml).
-std::string_view default_scenario_yaml();
-
 /// The text of the built-in scenario `name` ("default", "render"); nullopt for any other name.
 std::optional<std::string_view> builtin_scenario_yaml(const std::string& name);
 
